@@ -1,0 +1,258 @@
+// dmesh: the command line. Parses options and calls the stage libraries; the only place that
+// catches errors and turns them into exit codes.
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mesher/mesher.h"
+#include "mesher/scene.h"
+
+namespace {
+
+using namespace dmesh;
+
+const char* kVersion = "0.1.0";
+
+const char* kExitCodes =
+    "Exit codes:\n"
+    "  0   success\n"
+    "  1   bad command line\n"
+    "  2   bad input: unreadable or malformed scene file, or a scene with no light\n"
+    "  3   an output file could not be written (nothing partial is left behind)\n"
+    "  4   a resource bound was reached (--max-curves, --max-vertices)\n"
+    "  70  internal error (a bug in dmesh: please report it with the scene)\n";
+
+void printMainHelp() {
+    std::cout << "dmesh " << kVersion
+              << ": exact discontinuity meshing for radiosity\n\n"
+                 "Usage: dmesh COMMAND [OPTIONS]\n\n"
+                 "Commands:\n"
+                 "  mesh SCENE.obj -o OUT.obj   discontinuity mesh of an OBJ/MTL scene\n"
+                 "  help [COMMAND]              this text, or a command's options\n\n"
+                 "Options for every command:\n"
+                 "  -h, --help      show help\n"
+                 "  --version       print the version\n\n"
+              << kExitCodes;
+}
+
+void printMeshHelp() {
+    const MeshOptions d;
+    std::cout
+        << "Usage: dmesh mesh SCENE.obj -o OUT.obj [OPTIONS]\n\n"
+           "Computes, in exact arithmetic, the D0 contact curves and the EV/VE critical curves of\n"
+           "every light on every receiver, and a constrained Delaunay triangulation of each\n"
+           "polygon along them. Writes OUT.obj (the mesh, grouped by polygon; curves as `l`\n"
+           "lines in groups d0, ev, ve), OUT.mtl and OUT.json (counts, invariants, seconds).\n\n"
+           "Options:\n"
+           "  -o, --output PATH        output OBJ (required)\n"
+           "  --max-edge L             longest mesh edge in scene units (default: --max-edge-rel\n"
+           "                           times the scene's bounding-box diagonal)\n"
+           "  --max-edge-rel F         longest edge relative to the scene diagonal (default "
+        << d.maxEdgeRelative
+        << ")\n"
+           "  --min-angle DEG          smallest triangle angle, at most 20.7 (default "
+        << d.minAngleDegrees
+        << ")\n"
+           "  --no-refine              no quality refinement: the bare constrained triangulation\n"
+           "  --max-curves N           stop past N curves (default "
+        << d.maxCurves
+        << ")\n"
+           "  --max-vertices N         stop past N mesh vertices (default "
+        << d.maxVertices
+        << ")\n"
+           "  --no-check               skip the exact invariant check (areas, curves on edges,\n"
+           "                           degenerate triangles, T-junctions)\n"
+           "  -q, --quiet              print errors only\n"
+           "  -h, --help               this text\n\n"
+        << kExitCodes;
+}
+
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+double parseNumber(const std::string& opt, const char* text) {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+        throw UsageError(opt + " expects a number, got '" + text + "'");
+    return v;
+}
+
+/// Terminal progress: a bar on standard error when it is a terminal, otherwise nothing.
+class Progress {
+public:
+    explicit Progress(bool quiet) : quiet_(quiet), tty_(!quiet && ::isatty(2)) {}
+    void stage(const char* name, double fraction) {
+        if (!tty_) return;
+        const int width = 30;
+        const int filled = int(fraction * width + 0.5);
+        std::fprintf(stderr, "\r  %-14s [%.*s%*s] %3d%%", name, filled,
+                     "##############################", width - filled, "", int(fraction * 100));
+        if (fraction >= 1.0) std::fprintf(stderr, "\r%60s\r", "");
+        std::fflush(stderr);
+    }
+    void line(const std::string& text) {
+        if (!quiet_) std::fprintf(stderr, "%s\n", text.c_str());
+    }
+    bool quiet() const { return quiet_; }
+
+private:
+    bool quiet_, tty_;
+};
+
+int runMesh(const std::vector<std::string>& args) {
+    MeshOptions opt;
+    std::string input, output;
+    bool quiet = false;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> const char* {
+            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
+            return args[++i].c_str();
+        };
+        if (a == "-h" || a == "--help") {
+            printMeshHelp();
+            return kExitOk;
+        } else if (a == "-o" || a == "--output") {
+            output = value();
+        } else if (a == "--max-edge") {
+            opt.maxEdge = parseNumber(a, value());
+            if (opt.maxEdge <= 0) throw UsageError("--max-edge must be positive");
+        } else if (a == "--max-edge-rel") {
+            opt.maxEdgeRelative = parseNumber(a, value());
+            if (opt.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
+        } else if (a == "--min-angle") {
+            opt.minAngleDegrees = parseNumber(a, value());
+            if (opt.minAngleDegrees < 0 || opt.minAngleDegrees > 20.7)
+                throw UsageError("--min-angle must be in [0, 20.7]");
+        } else if (a == "--no-refine") {
+            opt.refine = false;
+        } else if (a == "--max-curves") {
+            opt.maxCurves = long(parseNumber(a, value()));
+        } else if (a == "--max-vertices") {
+            opt.maxVertices = long(parseNumber(a, value()));
+        } else if (a == "--no-check") {
+            opt.checkInvariants = false;
+        } else if (a == "-q" || a == "--quiet") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            throw UsageError("unknown option " + a + " (see dmesh mesh --help)");
+        } else if (input.empty()) {
+            input = a;
+        } else {
+            throw UsageError("unexpected argument '" + a + "'");
+        }
+    }
+    if (input.empty()) throw UsageError("no scene given (see dmesh mesh --help)");
+    if (output.empty()) throw UsageError("no output given: -o OUT.obj");
+
+    Progress progress(quiet);
+    Diagnostics diag;
+    diag.sink = [&](const std::string& w) {
+        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
+    };
+    using Clock = std::chrono::steady_clock;
+    auto t0 = Clock::now();
+    progress.line("load   " + input);
+    Scene scene = loadScene(input, diag);
+    const double tLoad = std::chrono::duration<double>(Clock::now() - t0).count();
+    {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "load   %zu faces, %zu vertices, %.2f s",
+                      scene.faces.size(), scene.positions.size(), tLoad);
+        progress.line(buf);
+    }
+    progress.line("mesh   curves, triangulation, refinement");
+    MeshInvariants inv;
+    DiscontinuityMesh mesh = meshScene(scene, opt, diag, opt.checkInvariants ? &inv : nullptr,
+                                       [&](const char* s, double f) { progress.stage(s, f); });
+    const MeshStats& st = mesh.stats;
+    {
+        char buf[400];
+        std::snprintf(buf, sizeof buf,
+                      "mesh   %d polygons (%d lights): curves d0 %d, ev %d, ve %d; %d vertices, "
+                      "%d nodes, %d triangles\n"
+                      "       seconds: exact scene %.2f, contacts %.2f, events %.2f, "
+                      "triangulation %.2f, refinement %.2f",
+                      st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE, st.vertices,
+                      st.nodes, st.triangles, st.secondsExactScene, st.secondsContacts,
+                      st.secondsEvents, st.secondsTriangulation, st.secondsRefinement);
+        progress.line(buf);
+    }
+    if (opt.checkInvariants && !inv.ok()) {
+        std::fprintf(stderr,
+                     "dmesh: internal error: mesh invariants failed (area mismatches %d, curves "
+                     "not on edges %d, degenerate triangles %d, T-junctions %d, small angles "
+                     "%d of which excused %d)\n",
+                     inv.areaMismatches, inv.curvesNotOnEdges, inv.degenerateTriangles,
+                     inv.tJunctions, inv.smallAngleTriangles, inv.smallAngleExcused);
+        return kExitInternal;
+    }
+    std::ostringstream extra;
+    extra << "{\"scene\": \"" << input << "\", \"version\": \"" << kVersion
+          << "\", \"seconds_load\": " << tLoad << ", \"warnings\": " << diag.warnings.size()
+          << "}";
+    t0 = Clock::now();
+    writeMeshObj(mesh, output, opt.checkInvariants ? &inv : nullptr, extra.str());
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "write  %s (%.2f s)", output.c_str(),
+                  std::chrono::duration<double>(Clock::now() - t0).count());
+    progress.line(buf);
+    return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    try {
+        if (args.empty() || args[0] == "-h" || args[0] == "--help") {
+            printMainHelp();
+            return args.empty() ? kExitUsage : kExitOk;
+        }
+        if (args[0] == "--version") {
+            std::cout << "dmesh " << kVersion << "\n";
+            return kExitOk;
+        }
+        const std::string cmd = args[0];
+        std::vector<std::string> rest(args.begin() + 1, args.end());
+        if (cmd == "help") {
+            if (!rest.empty() && rest[0] == "mesh")
+                printMeshHelp();
+            else
+                printMainHelp();
+            return kExitOk;
+        }
+        if (cmd == "mesh") return runMesh(rest);
+        throw UsageError("unknown command '" + cmd + "' (see dmesh --help)");
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "dmesh: %s\n", e.what());
+        return kExitUsage;
+    } catch (const SceneError& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return kExitInput;
+    } catch (const OutputError& e) {
+        std::fprintf(stderr, "dmesh: %s\n", e.what());
+        return kExitOutput;
+    } catch (const LimitError& e) {
+        std::fprintf(stderr, "dmesh: %s\n", e.what());
+        return kExitLimit;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "dmesh: out of memory (lower --max-vertices or raise --max-edge)\n");
+        return kExitLimit;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "dmesh: internal error: %s\n", e.what());
+        return kExitInternal;
+    }
+}

@@ -1,0 +1,122 @@
+// A small bounding-volume hierarchy over axis-aligned boxes (double precision, conservative).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace dmesh {
+
+/// Axis-aligned box in double precision.
+struct Box3 {
+    std::array<double, 3> lo{1e300, 1e300, 1e300};
+    std::array<double, 3> hi{-1e300, -1e300, -1e300};
+
+    void add(const std::array<double, 3>& p) {
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], p[k]);
+            hi[k] = std::max(hi[k], p[k]);
+        }
+    }
+    void add(const Box3& b) {
+        add(b.lo);
+        add(b.hi);
+    }
+    bool overlaps(const Box3& b) const {
+        for (int k = 0; k < 3; ++k)
+            if (hi[k] < b.lo[k] || b.hi[k] < lo[k]) return false;
+        return true;
+    }
+    /// The box grown by a relative margin of its size plus an absolute one (for rounding).
+    Box3 enlarged(double rel, double abs) const {
+        Box3 r = *this;
+        for (int k = 0; k < 3; ++k) {
+            double m = rel * (hi[k] - lo[k]) + abs + 1e-12 * std::max(std::abs(lo[k]), std::abs(hi[k]));
+            r.lo[k] -= m;
+            r.hi[k] += m;
+        }
+        return r;
+    }
+    double diagonal() const {
+        double s = 0;
+        for (int k = 0; k < 3; ++k) s += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+        return std::sqrt(s);
+    }
+};
+
+/// Median-split BVH over item boxes; queries return item ids in increasing order.
+class BoxTree {
+public:
+    BoxTree() = default;
+    explicit BoxTree(std::vector<Box3> boxes) : boxes_(std::move(boxes)) {
+        std::vector<int> ids(boxes_.size());
+        for (size_t i = 0; i < ids.size(); ++i) ids[i] = int(i);
+        if (!ids.empty()) {
+            nodes_.push_back({});
+            buildInto(0, ids, 0, int(ids.size()));
+        }
+    }
+
+    /// Ids of the items whose boxes overlap `q`, sorted ascending (deterministic).
+    std::vector<int> query(const Box3& q) const {
+        std::vector<int> out;
+        if (nodes_.empty()) return out;
+        std::vector<int> stack{0};
+        while (!stack.empty()) {
+            const Node& n = nodes_[stack.back()];
+            stack.pop_back();
+            if (!n.box.overlaps(q)) continue;
+            if (n.count > 0) {
+                for (int i = 0; i < n.count; ++i)
+                    if (boxes_[items_[n.first + i]].overlaps(q)) out.push_back(items_[n.first + i]);
+            } else {
+                stack.push_back(n.first);
+                stack.push_back(n.first + 1);
+            }
+        }
+        std::sort(out.begin(), out.end());
+        return out;
+    }
+    const Box3& box(int i) const { return boxes_[i]; }
+
+private:
+    struct Node {
+        Box3 box;
+        int first = 0;  // leaf: first item; inner: first child node
+        int count = 0;  // leaf: item count; inner: 0
+    };
+    void buildInto(int slot, std::vector<int>& ids, int b, int e) {
+        Box3 box;
+        for (int i = b; i < e; ++i) box.add(boxes_[ids[i]]);
+        nodes_[slot].box = box;
+        if (e - b <= 4) {
+            nodes_[slot].first = int(items_.size());
+            nodes_[slot].count = e - b;
+            for (int i = b; i < e; ++i) items_.push_back(ids[i]);
+            return;
+        }
+        int axis = 0;
+        for (int k = 1; k < 3; ++k)
+            if (box.hi[k] - box.lo[k] > box.hi[axis] - box.lo[axis]) axis = k;
+        int mid = (b + e) / 2;
+        std::nth_element(ids.begin() + b, ids.begin() + mid, ids.begin() + e, [&](int x, int y) {
+            double cx = boxes_[x].lo[axis] + boxes_[x].hi[axis];
+            double cy = boxes_[y].lo[axis] + boxes_[y].hi[axis];
+            return cx < cy || (cx == cy && x < y);
+        });
+        int left = int(nodes_.size());
+        nodes_.push_back({});
+        nodes_.push_back({});
+        nodes_[slot].first = left;
+        buildInto(left, ids, b, mid);
+        buildInto(left + 1, ids, mid, e);
+    }
+
+    std::vector<Box3> boxes_;
+    std::vector<Node> nodes_;
+    std::vector<int> items_;
+};
+
+}  // namespace dmesh

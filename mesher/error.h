@@ -1,0 +1,73 @@
+// Errors and warnings shared by every stage.
+#pragma once
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dmesh {
+
+/// Process exit codes, documented in `dmesh --help` and README.md.
+enum ExitCode : int {
+    kExitOk = 0,
+    kExitUsage = 1,     ///< bad command line
+    kExitInput = 2,     ///< unreadable or malformed input file, or an unusable scene
+    kExitOutput = 3,    ///< an output file could not be written
+    kExitLimit = 4,     ///< a resource bound (--max-curves, ...) was reached
+    kExitInternal = 70  ///< a bug: an invariant of dmesh itself failed
+};
+
+/// A place in an input file; line 0 means "the file as a whole".
+struct SourceLocation {
+    std::string file;
+    int line = 0;
+
+    /// "file:line" (or "file" when line is 0).
+    std::string str() const {
+        return line > 0 ? file + ":" + std::to_string(line) : file;
+    }
+};
+
+/// Bad input: what() is "file:line: message".
+class SceneError : public std::runtime_error {
+public:
+    SceneError(SourceLocation where, const std::string& message)
+        : std::runtime_error(where.str() + ": " + message),
+          where_(std::move(where)),
+          message_(message) {}
+    const SourceLocation& where() const { return where_; }
+    const std::string& message() const { return message_; }
+
+private:
+    SourceLocation where_;
+    std::string message_;
+};
+
+/// An output file could not be written.
+class OutputError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// A resource bound was reached; what() names the bound and the option that raises it.
+class LimitError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// Collects warnings ("file:line: message"), each printed once through `sink` when set.
+struct Diagnostics {
+    std::vector<std::string> warnings;
+    std::function<void(const std::string&)> sink;
+
+    void warn(const SourceLocation& where, const std::string& message) {
+        std::string text = where.str() + ": warning: " + message;
+        for (const auto& w : warnings)
+            if (w == text) return;
+        warnings.push_back(text);
+        if (sink) sink(text);
+    }
+};
+
+}  // namespace dmesh

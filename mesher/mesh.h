@@ -1,0 +1,94 @@
+// The discontinuity mesh as it leaves the mesher: plain double data, no exact types.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "scene.h"
+
+namespace dmesh {
+
+/// Type of a mesh edge or curve, in increasing priority (an edge on two curves takes the larger).
+enum class EdgeType : uint8_t {
+    Refinement = 0,  ///< added by the triangulation or quality refinement
+    EV = 1,          ///< critical curve: light vertex x occluder edge (D1/D2)
+    VE = 2,          ///< critical curve: light edge x occluder vertex (D1/D2)
+    EEE = 3,         ///< critical curve: conic of three edges (D1/D2)
+    D0 = 4,          ///< value discontinuity: contact or intersection curve
+    Boundary = 5     ///< boundary of a receiver polygon
+};
+
+/// Lower-case name used in exports ("d0", "ev", ...).
+const char* edgeTypeName(EdgeType t);
+
+/// What generated a curve. Vertex and edge ids index the mesher's welded vertices and edges;
+/// -1 where not applicable.
+struct CurveGenerators {
+    int light = -1;           ///< polygon id of the light
+    int lightVertex = -1;     ///< EV: the light vertex
+    int lightEdge = -1;       ///< VE/EEE: the light edge
+    int occluder = -1;        ///< polygon id of the occluder (D0: the touching polygon)
+    int occluderVertex = -1;  ///< VE: the occluder vertex
+    int occluderEdge = -1;    ///< EV: the occluder edge
+};
+
+/// A discontinuity curve on one receiver, as the polyline of mesh vertices along it.
+struct MeshCurve {
+    EdgeType type = EdgeType::D0;
+    int receiver = -1;
+    CurveGenerators gen;
+    std::vector<int> vertices;  ///< indices into DiscontinuityMesh::vertices
+};
+
+/// One meshed polygon of the scene (a receiver, or a light: lights are meshed, not lit).
+struct MeshPolygon {
+    int face = -1;             ///< input face (Scene::faces)
+    std::string name;          ///< group or object name of the face
+    int material = 0;          ///< index into DiscontinuityMesh::materials
+    bool light = false;
+    Vec3d normal{0, 0, 0};     ///< unit front normal
+    double area = 0;           ///< polygon area
+    int firstTriangle = 0;     ///< triangles [firstTriangle, firstTriangle + triangleCount)
+    int triangleCount = 0;
+};
+
+/// A triangle; corners are nodes (cracked along D0 curves), counter-clockwise from the front.
+struct MeshTriangle {
+    std::array<int, 3> node{};               ///< indices into DiscontinuityMesh::nodes
+    std::array<EdgeType, 3> edge{};          ///< edge i joins corner i and corner (i+1)%3
+    int polygon = -1;                        ///< index into DiscontinuityMesh::polygons
+    bool hidden = false;                     ///< covered by a coplanar polygon in contact
+};
+
+/// A node: one value of the solution. Several nodes share a vertex where the mesh is cracked.
+struct MeshNode {
+    int vertex = -1;   ///< index into DiscontinuityMesh::vertices
+    int polygon = -1;  ///< the polygon whose triangles use it
+};
+
+/// Counts and timings of a meshing run.
+struct MeshStats {
+    int polygons = 0, receivers = 0, lights = 0;
+    int curvesD0 = 0, curvesEV = 0, curvesVE = 0, curvesEEE = 0;
+    int occluderCandidates = 0;   ///< (light, receiver, occluder) triples after shaft culling
+    int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
+    int tJunctions = 0;           ///< must be 0
+    int syncRounds = 0;           ///< rounds of vertex exchange along shared edges
+    double secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
+    double secondsTriangulation = 0, secondsRefinement = 0, secondsNodes = 0;
+};
+
+/// The discontinuity mesh.
+struct DiscontinuityMesh {
+    std::vector<Material> materials;
+    std::vector<Vec3d> vertices;  ///< unique positions (welded by exact equality)
+    std::vector<MeshNode> nodes;
+    std::vector<MeshTriangle> triangles;
+    std::vector<MeshPolygon> polygons;
+    std::vector<MeshCurve> curves;
+    MeshStats stats;
+};
+
+}  // namespace dmesh

@@ -1,0 +1,149 @@
+// OBJ/MTL/JSON export of the discontinuity mesh.
+#include <nlohmann/json.hpp>
+
+#include <cctype>
+#include <cstdio>
+#include <map>
+
+#include "atomic_file.h"
+#include "mesher.h"
+
+namespace dmesh {
+
+namespace {
+
+std::string stripExtension(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    const auto dot = path.find_last_of('.');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path;
+    return path.substr(0, dot);
+}
+
+std::string baseName(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+/// OBJ names end at white space: replace it.
+std::string objName(const std::string& s) {
+    std::string r = s.empty() ? "unnamed" : s;
+    for (char& c : r)
+        if (std::isspace(static_cast<unsigned char>(c))) c = '_';
+    return r;
+}
+
+void writeDouble(std::ostream& os, double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    os << buf;
+}
+
+}  // namespace
+
+void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
+                  const MeshInvariants* inv, const std::string& extraJson) {
+    const std::string stem = stripExtension(objPath);
+    const std::string mtlPath = stem + ".mtl";
+    const std::string jsonPath = stem + ".json";
+    AtomicFiles files;
+    std::ofstream& obj = files.open(objPath);
+    std::ofstream& mtl = files.open(mtlPath);
+    std::ofstream& js = files.open(jsonPath);
+
+    // MTL: the scene's materials, unchanged.
+    mtl << "# dmesh: materials of the discontinuity mesh\n";
+    for (const auto& m : mesh.materials) {
+        mtl << "newmtl " << objName(m.name) << "\n";
+        mtl << "Kd " << m.kd[0] << " " << m.kd[1] << " " << m.kd[2] << "\n";
+        if (m.emits()) mtl << "Ke " << m.ke[0] << " " << m.ke[1] << " " << m.ke[2] << "\n";
+        mtl << "\n";
+    }
+
+    // OBJ: one `v` per node (positions repeat where the mesh is cracked along D0 curves), one
+    // group per polygon, then the curves as `l` polylines grouped by type. Lines starting with
+    // "#@" carry structure for dmesh's own reader; other tools skip them as comments.
+    obj << "# dmesh discontinuity mesh\n";
+    obj << "# " << mesh.nodes.size() << " nodes, " << mesh.vertices.size() << " vertices, "
+        << mesh.triangles.size() << " triangles, " << mesh.curves.size() << " curves\n";
+    obj << "mtllib " << baseName(mtlPath) << "\n";
+    for (const auto& n : mesh.nodes) {
+        const Vec3d& p = mesh.vertices[n.vertex];
+        obj << "v ";
+        writeDouble(obj, p[0]);
+        obj << ' ';
+        writeDouble(obj, p[1]);
+        obj << ' ';
+        writeDouble(obj, p[2]);
+        obj << "\n";
+    }
+    for (size_t pi = 0; pi < mesh.polygons.size(); ++pi) {
+        const MeshPolygon& p = mesh.polygons[pi];
+        obj << "#@polygon " << pi << " face " << p.face << " light " << (p.light ? 1 : 0) << "\n";
+        for (int hidden = 0; hidden < 2; ++hidden) {
+            bool any = false;
+            for (int t = p.firstTriangle; t < p.firstTriangle + p.triangleCount; ++t) {
+                const MeshTriangle& tri = mesh.triangles[t];
+                if (tri.hidden != bool(hidden)) continue;
+                if (!any) {
+                    obj << "g " << objName(p.name) << (hidden ? "_hidden" : "") << "\n";
+                    obj << "usemtl " << objName(mesh.materials[p.material].name) << "\n";
+                    any = true;
+                }
+                obj << "f " << tri.node[0] + 1 << ' ' << tri.node[1] + 1 << ' ' << tri.node[2] + 1
+                    << "\n";
+            }
+        }
+    }
+    // A curve vertex is written as the first node of that vertex on the curve's polygon.
+    std::map<std::pair<int, int>, int> nodeOf;  // (polygon, vertex) -> node
+    for (size_t i = 0; i < mesh.nodes.size(); ++i)
+        nodeOf.emplace(std::make_pair(mesh.nodes[i].polygon, mesh.nodes[i].vertex), int(i));
+    for (EdgeType type : {EdgeType::D0, EdgeType::EV, EdgeType::VE, EdgeType::EEE}) {
+        bool any = false;
+        for (const auto& c : mesh.curves) {
+            if (c.type != type) continue;
+            if (!any) {
+                obj << "g " << edgeTypeName(type) << "\n";
+                any = true;
+            }
+            obj << "l";
+            for (int v : c.vertices) obj << ' ' << nodeOf.at({c.receiver, v}) + 1;
+            obj << "\n";
+        }
+    }
+
+    const MeshStats& st = mesh.stats;
+    nlohmann::ordered_json j;
+    j["format"] = "dmesh-mesh-1";
+    j["counts"] = {{"polygons", st.polygons},         {"receivers", st.receivers},
+                   {"lights", st.lights},             {"vertices", st.vertices},
+                   {"nodes", st.nodes},               {"triangles", st.triangles},
+                   {"hidden_triangles", st.hiddenTriangles},
+                   {"occluder_candidates", st.occluderCandidates},
+                   {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds}};
+    j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
+                   {"eee", st.curvesEEE}};
+    if (inv) {
+        j["invariants"] = {{"ok", inv->ok()},
+                           {"area_mismatches", inv->areaMismatches},
+                           {"curves_not_on_edges", inv->curvesNotOnEdges},
+                           {"degenerate_triangles", inv->degenerateTriangles},
+                           {"t_junctions", inv->tJunctions},
+                           {"small_angle_triangles", inv->smallAngleTriangles},
+                           {"small_angle_excused", inv->smallAngleExcused},
+                           {"visible_triangles", inv->visibleTriangles},
+                           {"min_angle_degrees", inv->minAngleDegrees}};
+    }
+    j["seconds"] = {{"exact_scene", st.secondsExactScene}, {"contacts", st.secondsContacts},
+                    {"events", st.secondsEvents},          {"triangulation", st.secondsTriangulation},
+                    {"refinement", st.secondsRefinement},  {"nodes", st.secondsNodes}};
+    if (!extraJson.empty()) {
+        auto extra = nlohmann::ordered_json::parse(extraJson, nullptr, false);
+        if (extra.is_object())
+            for (auto& [k, v] : extra.items()) j[k] = v;
+    }
+    js << j.dump(2) << "\n";
+    files.commit();
+}
+
+}  // namespace dmesh

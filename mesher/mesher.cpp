@@ -1,0 +1,483 @@
+#include <CGAL/Polygon_2_algorithms.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "mesher_internal.h"
+
+namespace dmesh {
+
+const char* edgeTypeName(EdgeType t) {
+    switch (t) {
+        case EdgeType::Refinement: return "refinement";
+        case EdgeType::EV: return "ev";
+        case EdgeType::VE: return "ve";
+        case EdgeType::EEE: return "eee";
+        case EdgeType::D0: return "d0";
+        case EdgeType::Boundary: return "boundary";
+    }
+    return "?";
+}
+
+namespace exact {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Point3Less {
+    bool operator()(const Point3& a, const Point3& b) const {
+        return CGAL::compare_xyz(a, b) == CGAL::SMALLER;
+    }
+};
+
+/// Vertices of `mesh` lying on its boundary or D0 curves, lifted to 3D.
+std::vector<Point3> liftedSharedVertices(const ExactScene& s, const ReceiverMesh& mesh) {
+    std::vector<Point3> out;
+    const auto& proj = s.polygons[mesh.polygon()].proj;
+    for (auto v : mesh.sharedVertices()) out.push_back(proj.lift(v->point()));
+    return out;
+}
+
+/// One exchange: every polygon receives the shared vertices of the polygons it touches that
+/// lie on its own boundary or D0 segments. Returns the polygons that gained a vertex.
+std::vector<char> exchangeOnce(ExactMeshing& m, long& inserted) {
+    const ExactScene& s = m.scene;
+    const int n = int(m.meshes.size());
+    std::vector<std::vector<Point3>> lifted(n);
+    for (int a = 0; a < n; ++a) lifted[a] = liftedSharedVertices(s, *m.meshes[a]);
+    std::vector<char> changed(n, 0);
+    inserted = 0;
+    for (int b = 0; b < n; ++b) {
+        const Polygon& pb = s.polygons[b];
+        std::vector<Point2> incoming;
+        for (int a : s.tree.query(pb.box.enlarged(0, 0))) {
+            if (a == b) continue;
+            for (const auto& p : lifted[a])
+                if (pb.plane.has_on(p)) incoming.push_back(pb.proj.project(p));
+        }
+        if (incoming.empty()) continue;
+        const int k = m.meshes[b]->insertOnShared(incoming);
+        if (k > 0) {
+            changed[b] = 1;
+            inserted += k;
+        }
+    }
+    return changed;
+}
+
+/// Makes polygons that touch agree on their shared vertices (no T-junctions). Shared segments
+/// were split at common points before refinement; what refinement added on one side is sent to
+/// the other, without refining again (a refinement after the exchange can split a shared edge
+/// anew, and the exchange then need not settle). One exchange settles since it adds no vertex
+/// of its own; a second round verifies that. Returns the number of rounds, -1 if unsettled.
+int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
+    long inserted = 0;
+    for (int round = 1; round <= std::max(2, opt.maxSyncRounds); ++round) {
+        exchangeOnce(m, inserted);
+        if (inserted == 0) return round;
+    }
+    return -1;
+}
+
+/// Exact points closer than double precision can resolve (two curves that meet the same edge a
+/// few ulps apart, as decimal input rounded to binary makes common) would give degenerate
+/// triangles once rounded. Positions are snapped to a grid of 2^-44 of the scene size and
+/// vertices that land on one point are merged (an edge collapse: triangles that lose a corner
+/// are dropped, and a merged vertex's nodes merge where each had a single node on a polygon).
+void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
+    const double q = std::ldexp(1.0, int(std::ceil(std::log2(std::max(diagonal, 1e-300)))) - 44);
+    std::map<Vec3d, int> ids;
+    std::vector<int> remap(m.vertices.size());
+    std::vector<Vec3d> merged;
+    for (size_t v = 0; v < m.vertices.size(); ++v) {
+        Vec3d p = m.vertices[v];
+        for (double& c : p) c = std::round(c / q) * q + 0.0;  // + 0.0 turns -0 into 0
+        auto [it, fresh] = ids.emplace(p, int(merged.size()));
+        if (fresh) merged.push_back(p);
+        remap[v] = it->second;
+    }
+    if (merged.size() == m.vertices.size()) {
+        m.vertices = std::move(merged);
+        return;
+    }
+    // Nodes: (polygon, old vertex) with one node each merge into one node per new vertex.
+    std::map<std::pair<int, int>, int> nodesPerOld;
+    for (const auto& n : m.nodes) nodesPerOld[{n.polygon, n.vertex}]++;
+    std::map<std::pair<int, int>, int> mergedNode;
+    std::vector<int> nodeRemap(m.nodes.size());
+    std::vector<MeshNode> nodes;
+    for (size_t i = 0; i < m.nodes.size(); ++i) {
+        const MeshNode& n = m.nodes[i];
+        const int nv = remap[n.vertex];
+        if (nodesPerOld[{n.polygon, n.vertex}] == 1) {
+            auto [it, fresh] = mergedNode.emplace(std::make_pair(n.polygon, nv), int(nodes.size()));
+            if (fresh) nodes.push_back({nv, n.polygon});
+            nodeRemap[i] = it->second;
+        } else {
+            nodeRemap[i] = int(nodes.size());
+            nodes.push_back({nv, n.polygon});
+        }
+    }
+    std::vector<MeshTriangle> tris;
+    for (auto& poly : m.polygons) {
+        const int first = int(tris.size());
+        for (int t = poly.firstTriangle; t < poly.firstTriangle + poly.triangleCount; ++t) {
+            MeshTriangle tri = m.triangles[t];
+            for (int& c : tri.node) c = nodeRemap[c];
+            const int a = nodes[tri.node[0]].vertex, b = nodes[tri.node[1]].vertex,
+                      c = nodes[tri.node[2]].vertex;
+            if (a == b || b == c || c == a) continue;
+            tris.push_back(tri);
+        }
+        poly.firstTriangle = first;
+        poly.triangleCount = int(tris.size()) - first;
+    }
+    for (auto& c : m.curves) {
+        std::vector<int> vs;
+        for (int v : c.vertices)
+            if (vs.empty() || vs.back() != remap[v]) vs.push_back(remap[v]);
+        c.vertices = std::move(vs);
+    }
+    m.stats.hiddenTriangles = 0;
+    for (const auto& t : tris) m.stats.hiddenTriangles += t.hidden;
+    m.vertices = std::move(merged);
+    m.nodes = std::move(nodes);
+    m.triangles = std::move(tris);
+}
+
+double angleAt(const Point2& a, const Point2& b, const Point2& c) {  // angle at a, degrees
+    const double ux = CGAL::to_double(b.x() - a.x()), uy = CGAL::to_double(b.y() - a.y());
+    const double vx = CGAL::to_double(c.x() - a.x()), vy = CGAL::to_double(c.y() - a.y());
+    return std::atan2(std::abs(ux * vy - uy * vx), ux * vx + uy * vy) * 180.0 / M_PI;
+}
+
+}  // namespace
+
+std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& opt,
+                                        Diagnostics& diag, const ProgressFn& progress) {
+    auto m = std::make_unique<ExactMeshing>();
+    MeshStats& st = m->stats;
+    auto t0 = Clock::now();
+    m->scene = buildExactScene(scene, diag);
+    const ExactScene& s = m->scene;
+    st.secondsExactScene = secondsSince(t0);
+    st.polygons = int(s.polygons.size());
+    st.lights = int(s.lights.size());
+    st.receivers = st.polygons - st.lights;
+    if (s.lights.empty()) throw SceneError({scene.path, 0}, "no light: every emitting face was dropped");
+
+    const int n = int(s.polygons.size());
+    std::vector<std::vector<Curve>> curves(n);
+    std::vector<std::vector<int>> covered(n);
+    long totalCurves = 0;
+    auto checkCurves = [&] {
+        if (totalCurves > opt.maxCurves)
+            throw LimitError("more than " + std::to_string(opt.maxCurves) +
+                             " discontinuity curves (--max-curves); raise it or simplify the scene");
+    };
+
+    t0 = Clock::now();
+    for (int r = 0; r < n; ++r) {
+        Contacts c = contactCurves(s, r);
+        st.curvesD0 += int(c.curves.size());
+        totalCurves += long(c.curves.size());
+        curves[r] = std::move(c.curves);
+        covered[r] = std::move(c.coveredBy);
+        if (progress) progress("contacts", double(r + 1) / n);
+    }
+    checkCurves();
+    st.secondsContacts = secondsSince(t0);
+
+    t0 = Clock::now();
+    EventCounters counters;
+    for (int r = 0; r < n; ++r) {
+        if (s.polygons[r].light) continue;
+        for (int l : s.lights) {
+            for (auto& c : criticalCurves(s, r, l, counters)) {
+                (c.type == EdgeType::EV ? st.curvesEV : st.curvesVE)++;
+                curves[r].push_back(std::move(c));
+                ++totalCurves;
+            }
+            checkCurves();
+        }
+        if (progress) progress("events", double(r + 1) / n);
+    }
+    st.occluderCandidates = int(counters.occluders);
+    st.secondsEvents = secondsSince(t0);
+
+    t0 = Clock::now();
+    for (int r = 0; r < n; ++r) {
+        m->meshes.push_back(
+            std::make_unique<ReceiverMesh>(s, r, std::move(curves[r]), std::move(covered[r])));
+        if (progress) progress("triangulation", double(r + 1) / n);
+    }
+    st.secondsTriangulation = secondsSince(t0);
+
+    t0 = Clock::now();
+    RefineCriteria crit;
+    crit.minAngleDegrees = opt.minAngleDegrees;
+    crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
+    if (opt.refine)
+        for (int r = 0; r < n; ++r) {
+            m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
+            m->meshes[r]->refine(crit);
+            if (progress) progress("refinement", double(r + 1) / n);
+        }
+    st.syncRounds = exchangeSharedVertices(*m, opt);
+    if (st.syncRounds < 0)
+        diag.warn({scene.path, 0}, "vertex exchange along shared edges did not settle in " +
+                                       std::to_string(opt.maxSyncRounds) + " rounds");
+    long vertices = 0;
+    for (const auto& mesh : m->meshes) vertices += long(mesh->cdt().number_of_vertices());
+    if (vertices > opt.maxVertices)
+        throw LimitError("more than " + std::to_string(opt.maxVertices) +
+                         " mesh vertices (--max-vertices); raise it, or raise --max-edge");
+    st.secondsRefinement = secondsSince(t0);
+    return m;
+}
+
+MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
+    MeshInvariants inv;
+    const ExactScene& s = m.scene;
+    const double bound = std::min(minAngleDegrees, 20.7) - 1e-6;
+    for (size_t r = 0; r < m.meshes.size(); ++r) {
+        const ReceiverMesh& rm = *m.meshes[r];
+        const CdtPlus& cdt = rm.cdt();
+        const Polygon& poly = s.polygons[r];
+        // Areas: the chart is a linear map of the plane, so 2D areas compare exactly.
+        // Summed on the exact type: a chain of lazy additions would be evaluated recursively.
+        FT::ET sum = 0;
+        for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+            if (!f->info().inReceiver) continue;
+            const Point2 &a = f->vertex(0)->point(), &b = f->vertex(1)->point(),
+                         &c = f->vertex(2)->point();
+            const FT area = CGAL::area(a, b, c);
+            if (CGAL::sign(area) != CGAL::POSITIVE) ++inv.degenerateTriangles;
+            sum += CGAL::exact(area);
+            if (f->info().hidden) continue;
+            ++inv.visibleTriangles;
+            const double angle = std::min({angleAt(a, b, c), angleAt(b, c, a), angleAt(c, a, b)});
+            inv.minAngleDegrees = std::min(inv.minAngleDegrees, angle);
+            if (angle < bound) {
+                ++inv.smallAngleTriangles;
+                // Excused: a corner at an input vertex (outline vertex or curve end point or
+                // crossing) where the input itself forms a small angle, as Ruppert/Shewchuk allow.
+                bool excused = false;
+                for (int k = 0; k < 3 && !excused; ++k) {
+                    auto v = f->vertex(k);
+                    if (rm.isReceived(v->point())) {  // forced by a touching polygon's mesh
+                        excused = true;
+                        break;
+                    }
+                    int constrainedIncident = 0;
+                    double smallest = 180;
+                    std::vector<Point2> nbrs;
+                    auto ec = cdt.incident_edges(v), done = ec;
+                    do {
+                        if (cdt.is_infinite(*ec) || !cdt.is_constrained(*ec)) continue;
+                        auto fh = ec->first;
+                        int i = ec->second;
+                        auto w = fh->vertex(CdtPlus::cw(i)) == v ? fh->vertex(CdtPlus::ccw(i))
+                                                                 : fh->vertex(CdtPlus::cw(i));
+                        nbrs.push_back(w->point());
+                        ++constrainedIncident;
+                    } while (++ec != done);
+                    for (size_t i = 0; i < nbrs.size(); ++i)
+                        for (size_t j = i + 1; j < nbrs.size(); ++j)
+                            smallest = std::min(smallest, angleAt(v->point(), nbrs[i], nbrs[j]));
+                    if (constrainedIncident >= 2 && smallest < 60.0) excused = true;
+                }
+                if (excused) ++inv.smallAngleExcused;
+            }
+        }
+        const FT polyArea = CGAL::polygon_area_2(poly.outline.begin(), poly.outline.end(), K());
+        if (sum != CGAL::exact(polyArea)) ++inv.areaMismatches;
+        // Curves: consecutive vertices along each constraint must be constrained mesh edges.
+        auto checkConstraint = [&](CdtPlus::Constraint_id cid) {
+            if (cid.vl_ptr() == nullptr) return;
+            CdtPlus::Vertex_handle prev;
+            for (auto it = cdt.vertices_in_constraint_begin(cid);
+                 it != cdt.vertices_in_constraint_end(cid); ++it) {
+                if (prev != CdtPlus::Vertex_handle() && prev != *it) {
+                    CdtPlus::Face_handle fh;
+                    int i;
+                    if (!cdt.is_edge(prev, *it, fh, i) || !fh->is_constrained(i))
+                        ++inv.curvesNotOnEdges;
+                }
+                prev = *it;
+            }
+        };
+        checkConstraint(rm.boundaryConstraint());
+        for (size_t k = 0; k < rm.curves().size(); ++k) checkConstraint(rm.curveConstraint(k));
+    }
+    // T-junctions: a shared vertex of one polygon lying on a boundary or D0 segment of another
+    // polygon must be a vertex there too.
+    for (size_t a = 0; a < m.meshes.size(); ++a) {
+        const auto lifted = liftedSharedVertices(s, *m.meshes[a]);
+        for (int b : s.tree.query(s.polygons[a].box.enlarged(0, 0))) {
+            if (size_t(b) == a) continue;
+            const Polygon& pb = s.polygons[b];
+            const ReceiverMesh& mb = *m.meshes[b];
+            for (const auto& p3 : lifted) {
+                if (!pb.plane.has_on(p3)) continue;
+                const Point2 p = pb.proj.project(p3);
+                bool on = false;
+                for (const auto& seg : mb.sharedSegments())
+                    if (seg.has_on(p)) {
+                        on = true;
+                        break;
+                    }
+                if (!on) continue;
+                CdtPlus::Locate_type lt;
+                int li;
+                mb.cdt().locate(p, lt, li);
+                if (lt != CdtPlus::VERTEX) ++inv.tJunctions;
+            }
+        }
+    }
+    return inv;
+}
+
+DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
+    DiscontinuityMesh out;
+    const ExactScene& s = m.scene;
+    out.materials = s.source->materials;
+    out.stats = m.stats;
+    auto t0 = Clock::now();
+    std::map<Point3, int, Point3Less> vertexIds;
+    auto vertexId = [&](const Point3& p) {
+        auto [it, fresh] = vertexIds.emplace(p, int(out.vertices.size()));
+        if (fresh) out.vertices.push_back(toDouble(p));
+        return it->second;
+    };
+    for (size_t r = 0; r < m.meshes.size(); ++r) {
+        const ReceiverMesh& rm = *m.meshes[r];
+        const CdtPlus& cdt = rm.cdt();
+        const Polygon& poly = s.polygons[r];
+        MeshPolygon mp;
+        mp.face = poly.face;
+        mp.name = s.polygonName(int(r));
+        mp.material = poly.material;
+        mp.light = poly.light;
+        const Vector3 nv = poly.plane.orthogonal_vector();
+        const double nx = CGAL::to_double(nv.x()), ny = CGAL::to_double(nv.y()),
+                     nz = CGAL::to_double(nv.z());
+        const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+        mp.normal = {nx / len, ny / len, nz / len};
+        const double nk = std::abs(mp.normal[poly.proj.dropAxis]);
+        mp.area = std::abs(CGAL::to_double(
+                      CGAL::polygon_area_2(poly.outline.begin(), poly.outline.end(), K()))) / nk;
+        mp.firstTriangle = int(out.triangles.size());
+
+        // Global vertex ids and corner lists per vertex.
+        std::map<CdtPlus::Vertex_handle, int> gid;
+        for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
+            gid[v] = vertexId(poly.proj.lift(v->point()));
+        std::vector<CdtPlus::Face_handle> faces;
+        std::map<CdtPlus::Face_handle, int> faceIndex;
+        for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+            if (f->info().inReceiver) {
+                faceIndex[f] = int(faces.size());
+                faces.push_back(f);
+            }
+        // Nodes: at each vertex, faces are joined across non-D0 edges, except at the end points
+        // and crossings of D0 curves, where every corner is its own node (DESIGN.md).
+        std::vector<std::array<int, 3>> cornerNode(faces.size(), {-1, -1, -1});
+        for (size_t fi = 0; fi < faces.size(); ++fi) {
+            for (int k = 0; k < 3; ++k) {
+                if (cornerNode[fi][k] >= 0) continue;
+                auto v = faces[fi]->vertex(k);
+                int d0Edges = 0;
+                {
+                    auto ec = cdt.incident_edges(v), done = ec;
+                    do {
+                        if (cdt.is_infinite(*ec)) continue;
+                        if (rm.edgeType(ec->first, ec->second) == EdgeType::D0) ++d0Edges;
+                    } while (++ec != done);
+                }
+                const bool singular = d0Edges > 0 && (d0Edges != 2 || rm.isD0Endpoint(v->point()));
+                const int node = int(out.nodes.size());
+                out.nodes.push_back({gid[v], int(out.polygons.size())});
+                cornerNode[fi][k] = node;
+                if (singular) continue;
+                // Flood over faces around v through edges that are not D0.
+                std::vector<CdtPlus::Face_handle> stack{faces[fi]};
+                while (!stack.empty()) {
+                    auto f = stack.back();
+                    stack.pop_back();
+                    const int i = f->index(v);
+                    for (int e : {CdtPlus::cw(i), CdtPlus::ccw(i)}) {
+                        if (rm.edgeType(f, e) == EdgeType::D0) continue;
+                        auto g = f->neighbor(e);
+                        auto it = faceIndex.find(g);
+                        if (it == faceIndex.end()) continue;
+                        int& c = cornerNode[it->second][g->index(v)];
+                        if (c >= 0) continue;
+                        c = node;
+                        stack.push_back(g);
+                    }
+                }
+            }
+        }
+        const bool flip = poly.proj.orientationSign() < 0;
+        for (size_t fi = 0; fi < faces.size(); ++fi) {
+            MeshTriangle t;
+            t.polygon = int(out.polygons.size());
+            t.hidden = faces[fi]->info().hidden;
+            const std::array<int, 3> order = flip ? std::array<int, 3>{0, 2, 1}
+                                                  : std::array<int, 3>{0, 1, 2};
+            for (int c = 0; c < 3; ++c) {
+                t.node[c] = cornerNode[fi][order[c]];
+                // The edge from corner c to corner c+1 is opposite the third corner.
+                const int opposite = order[(c + 2) % 3];
+                t.edge[c] = rm.edgeType(faces[fi], opposite);
+            }
+            out.triangles.push_back(t);
+            if (t.hidden) ++out.stats.hiddenTriangles;
+        }
+        mp.triangleCount = int(out.triangles.size()) - mp.firstTriangle;
+        // Curves as polylines of global vertices.
+        for (size_t k = 0; k < rm.curves().size(); ++k) {
+            auto cid = rm.curveConstraint(k);
+            if (cid.vl_ptr() == nullptr) continue;
+            MeshCurve mc;
+            mc.type = rm.curves()[k].type;
+            mc.receiver = int(out.polygons.size());
+            mc.gen = rm.curves()[k].gen;
+            for (auto it = cdt.vertices_in_constraint_begin(cid);
+                 it != cdt.vertices_in_constraint_end(cid); ++it) {
+                const int g = gid[*it];
+                if (mc.vertices.empty() || mc.vertices.back() != g) mc.vertices.push_back(g);
+            }
+            out.curves.push_back(std::move(mc));
+        }
+        out.polygons.push_back(std::move(mp));
+    }
+    weldNearVertices(out, s.bounds.diagonal());
+    out.stats.vertices = int(out.vertices.size());
+    out.stats.nodes = int(out.nodes.size());
+    out.stats.triangles = int(out.triangles.size());
+    out.stats.secondsNodes = secondsSince(t0);
+    return out;
+}
+
+}  // namespace exact
+
+DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diagnostics& diag,
+                            MeshInvariants* invariants, const ProgressFn& progress) {
+    auto m = exact::meshExact(scene, options, diag, progress);
+    if (options.checkInvariants || invariants) {
+        MeshInvariants inv = exact::checkInvariants(*m, options.minAngleDegrees);
+        m->stats.tJunctions = inv.tJunctions;
+        if (invariants) *invariants = inv;
+    }
+    return exact::toPlainMesh(*m);
+}
+
+}  // namespace dmesh

@@ -1,0 +1,56 @@
+// The discontinuity mesher's public interface (plain types only).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "mesh.h"
+#include "scene.h"
+
+namespace dmesh {
+
+/// Options of `dmesh mesh`.
+struct MeshOptions {
+    double maxEdge = 0;              ///< longest mesh edge (scene units); 0: maxEdgeRelative
+    double maxEdgeRelative = 0.05;   ///< longest edge as a fraction of the scene's diagonal
+    double minAngleDegrees = 20.0;   ///< smallest triangle angle (Delaunay refinement, <= 20.7)
+    bool refine = true;              ///< quality refinement; off: the bare constrained mesh
+    int maxSyncRounds = 3;           ///< rounds of vertex exchange along shared edges
+    long maxCurves = 2000000;        ///< stop with an error past this many curves
+    long maxVertices = 20000000;     ///< stop with an error past this many mesh vertices
+    bool checkInvariants = true;     ///< verify the mesh invariants (exactly) before returning
+};
+
+/// Exact invariants of a mesh, checked before export (all must be zero / true).
+struct MeshInvariants {
+    int areaMismatches = 0;         ///< receivers whose triangle areas do not sum exactly
+    int curvesNotOnEdges = 0;       ///< curve pieces that are not mesh edges
+    int degenerateTriangles = 0;    ///< zero-area (collinear) triangles
+    int tJunctions = 0;             ///< vertices inside an edge of another receiver they share
+    int smallAngleTriangles = 0;    ///< visible triangles below the angle bound
+    int smallAngleExcused = 0;      ///< ... of which touch a small input angle or a vertex
+                                    ///< forced by a touching polygon
+    int visibleTriangles = 0;       ///< triangles inside receivers and not hidden
+    double minAngleDegrees = 180;   ///< smallest angle over visible triangles
+    /// The exact invariants (the angle bound is a quality target, reported separately).
+    bool ok() const {
+        return areaMismatches == 0 && curvesNotOnEdges == 0 && degenerateTriangles == 0 &&
+               tJunctions == 0;
+    }
+};
+
+/// Progress callback: stage name and fraction done in [0, 1].
+using ProgressFn = std::function<void(const char* stage, double fraction)>;
+
+/// Meshes every polygon of the scene along its discontinuity curves. Throws LimitError when a
+/// bound of `options` is passed.
+DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diagnostics& diag,
+                            MeshInvariants* invariants = nullptr, const ProgressFn& progress = {});
+
+/// Writes OUT.obj (groups per polygon, `l` curves in groups d0/ev/ve/eee), OUT.mtl beside it,
+/// and OUT.json (counts and timings; `extra` is merged in). Each file is written to a temporary
+/// name and renamed, so nothing partial is left on failure. Throws OutputError.
+void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
+                  const MeshInvariants* invariants, const std::string& extraJson = "");
+
+}  // namespace dmesh

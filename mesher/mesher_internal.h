@@ -1,0 +1,29 @@
+// Exact intermediate results of the mesher, for tests and the later stages inside mesher/.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "mesher.h"
+#include "receiver_mesh.h"
+
+namespace dmesh::exact {
+
+/// Everything the exact mesher computed: the exact scene and one triangulation per polygon.
+struct ExactMeshing {
+    ExactScene scene;
+    std::vector<std::unique_ptr<ReceiverMesh>> meshes;  ///< one per polygon, same index
+    MeshStats stats;
+};
+
+/// Runs the exact mesher (curves, triangulation, refinement, vertex exchange).
+std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& options,
+                                        Diagnostics& diag, const ProgressFn& progress = {});
+
+/// Checks the invariants exactly.
+MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees);
+
+/// Converts to the plain mesh (the one rounding step), with nodes cracked along D0 curves.
+DiscontinuityMesh toPlainMesh(const ExactMeshing& m);
+
+}  // namespace dmesh::exact

@@ -1,0 +1,83 @@
+// The exact constrained Delaunay triangulation of one receiver (or light) in its 2D chart.
+// Mesher-internal.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "critical_curves.h"
+
+namespace dmesh::exact {
+
+/// Quality refinement settings of a receiver triangulation.
+struct RefineCriteria {
+    double minAngleDegrees = 20.0;  ///< smallest angle (capped at 20.7, CGAL's termination bound)
+    double maxEdge = 0;             ///< longest edge, scene units; 0: no size bound
+};
+
+/// The triangulation of one polygon with its boundary and curves as constraints.
+class ReceiverMesh {
+public:
+    using Vertex = CdtPlus::Vertex_handle;
+    using FaceH = CdtPlus::Face_handle;
+
+    /// Inserts the polygon's outline and every curve as constraints; marks faces.
+    ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
+                 std::vector<int> coveredBy);
+
+    int polygon() const { return polygon_; }
+    const std::vector<Curve>& curves() const { return curves_; }
+    CdtPlus& cdt() { return *cdt_; }
+    const CdtPlus& cdt() const { return *cdt_; }
+
+    /// Delaunay refinement of the visible part (inside, not hidden); hidden parts stay coarse.
+    void refine(const RefineCriteria& criteria);
+
+    /// Type of the edge (f, i): the highest-priority constraint containing it, else Refinement.
+    EdgeType edgeType(FaceH f, int i) const;
+
+    /// Constraint id of curve k (its vertices in order: cdt().vertices_in_constraint(...)).
+    CdtPlus::Constraint_id curveConstraint(size_t k) const { return curveIds_[k]; }
+    CdtPlus::Constraint_id boundaryConstraint() const { return boundaryId_; }
+
+    /// Segments where another polygon may share this one's vertices: the boundary edges and the
+    /// D0 curves, in the chart.
+    const std::vector<Segment2>& sharedSegments() const { return shared_; }
+
+    /// Points of `points` (this chart) that lie on a shared segment and are not yet vertices are
+    /// inserted; returns how many were inserted.
+    int insertOnShared(const std::vector<Point2>& points);
+
+    /// Splits every shared segment (boundary edges, D0 curves) into equal pieces no longer than
+    /// `maxEdge`. The points depend only on the segment's 3D end points, so polygons that share
+    /// a segment get the same points.
+    void presplitShared(double maxEdge);
+
+    /// Vertices lying on a boundary or D0 constraint.
+    std::vector<Vertex> sharedVertices() const;
+
+    /// True for the end points of D0 curves (where each triangle corner gets its own node).
+    bool isD0Endpoint(const Point2& p) const;
+
+    /// True for vertices received from a touching polygon by insertOnShared.
+    bool isReceived(const Point2& p) const;
+
+    /// Recomputes inReceiver / hidden of every face from exact point-in-polygon tests.
+    void markFaces();
+
+private:
+    const ExactScene& scene_;
+    int polygon_;
+    std::unique_ptr<CdtPlus> cdt_;
+    std::vector<Curve> curves_;
+    std::vector<CdtPlus::Constraint_id> curveIds_;
+    CdtPlus::Constraint_id boundaryId_;
+    std::map<const void*, EdgeType> constraintType_;
+    std::vector<std::vector<Point2>> covers_;  ///< projected outlines of covering polygons
+    std::vector<Segment2> shared_;
+    std::vector<Point2> d0Endpoints_;  ///< sorted
+    std::vector<Point2> received_;     ///< sorted
+};
+
+}  // namespace dmesh::exact

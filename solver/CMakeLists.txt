@@ -1,0 +1,1 @@
+# dmesh_solver (form factors, backprojection, gathering, reconstruction) lands here.

@@ -1,0 +1,21 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+set(DMESH_SCENES_DIR ${PROJECT_SOURCE_DIR}/scenes)
+set(DMESH_FIXTURES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
+
+# Loader tests: no CGAL, fast to build.
+add_executable(scene_loader_test mesher/scene_loader_test.cpp)
+target_link_libraries(scene_loader_test PRIVATE dmesh_scene Catch2::Catch2WithMain)
+target_compile_definitions(scene_loader_test PRIVATE
+  DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
+catch_discover_tests(scene_loader_test)
+
+add_executable(mesher_test
+  mesher/critical_curves_test.cpp
+  mesher/mesher_test.cpp
+)
+target_link_libraries(mesher_test PRIVATE dmesh_mesher CGAL::CGAL Catch2::Catch2WithMain)
+target_compile_definitions(mesher_test PRIVATE
+  DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
+catch_discover_tests(mesher_test)

@@ -1,0 +1,1 @@
+# dmesh_viewer (Embree camera rays, OpenImageIO output, overlays) lands here.
