@@ -34,7 +34,7 @@ std::string objName(const std::string& s) {
 
 void writeDouble(std::ostream& os, double v) {
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
+    std::snprintf(buf, sizeof buf, "%.17g", v + 0.0);  // + 0.0: no "-0"
     os << buf;
 }
 

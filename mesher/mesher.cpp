@@ -88,7 +88,7 @@ int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
 /// Exact points closer than double precision can resolve (two curves that meet the same edge a
 /// few ulps apart, as decimal input rounded to binary makes common) would give degenerate
 /// triangles once rounded. Positions are snapped to a grid of 2^-44 of the scene size and
-/// vertices that land on one point are merged (an edge collapse: triangles that lose a corner
+/// vertices that land on one grid point are merged (an edge collapse: triangles that lose a corner
 /// are dropped, and a merged vertex's nodes merge where each had a single node on a polygon).
 void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
     const double q = std::ldexp(1.0, int(std::ceil(std::log2(std::max(diagonal, 1e-300)))) - 44);
@@ -96,10 +96,10 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
     std::vector<int> remap(m.vertices.size());
     std::vector<Vec3d> merged;
     for (size_t v = 0; v < m.vertices.size(); ++v) {
-        Vec3d p = m.vertices[v];
-        for (double& c : p) c = std::round(c / q) * q + 0.0;  // + 0.0 turns -0 into 0
-        auto [it, fresh] = ids.emplace(p, int(merged.size()));
-        if (fresh) merged.push_back(p);
+        Vec3d key = m.vertices[v];
+        for (double& c : key) c = std::round(c / q) * q + 0.0;  // + 0.0 turns -0 into 0
+        auto [it, fresh] = ids.emplace(key, int(merged.size()));
+        if (fresh) merged.push_back(m.vertices[v]);  // the first exact point's rounding
         remap[v] = it->second;
     }
     if (merged.size() == m.vertices.size()) {

@@ -1,1 +1,164 @@
+// EV/VE critical curves and D0 contact curves against closed-form geometry, exactly.
 #include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <set>
+
+#include "mesher/critical_curves.h"
+
+using namespace dmesh;
+using namespace dmesh::exact;
+
+namespace {
+
+/// A scene built in code: y is up; each quad is given counter-clockwise from its front.
+struct SceneBuilder {
+    Scene scene;
+    SceneBuilder() {
+        scene.path = "test.obj";
+        scene.materials.push_back(Material{"default"});
+        Material light{"light"};
+        light.kd = {0, 0, 0};
+        light.ke = {1, 1, 1};
+        scene.materials.push_back(light);
+    }
+    int vertex(const Vec3d& p) {
+        for (size_t i = 0; i < scene.positions.size(); ++i)
+            if (scene.positions[i] == p) return int(i);
+        scene.positions.push_back(p);
+        return int(scene.positions.size() - 1);
+    }
+    /// A horizontal square [x0,x1] x [z0,z1] at height y, facing up (+y) or down.
+    void square(double x0, double x1, double z0, double z1, double y, bool up, bool light,
+                const std::string& name) {
+        std::vector<int> v{vertex({x0, y, z0}), vertex({x0, y, z1}), vertex({x1, y, z1}),
+                           vertex({x1, y, z0})};
+        if (!up) std::reverse(v.begin(), v.end());
+        Face f;
+        f.vertices = v;
+        f.material = light ? 1 : 0;
+        f.group = name;
+        f.where = {"test.obj", int(scene.faces.size()) + 1};
+        scene.faces.push_back(f);
+    }
+};
+
+using Seg = std::pair<Point3, Point3>;
+
+Seg normalized(Point3 a, Point3 b) {
+    if (CGAL::compare_xyz(b, a) == CGAL::SMALLER) std::swap(a, b);
+    return {a, b};
+}
+
+struct SegLess {
+    bool operator()(const Seg& s, const Seg& t) const {
+        auto c = CGAL::compare_xyz(s.first, t.first);
+        if (c != CGAL::EQUAL) return c == CGAL::SMALLER;
+        return CGAL::compare_xyz(s.second, t.second) == CGAL::SMALLER;
+    }
+};
+
+}  // namespace
+
+TEST_CASE("EV and VE curves of a parallel occluder equal the similar-triangle points exactly",
+          "[mesher][exact]") {
+    // Light at y = 3, occluder at y = 1.25 (between), floor at y = 0. A ray from light point q
+    // through occluder point p meets the floor at q + t (p - q) with t = 3 / (3 - 1.25) = 12/7:
+    // not a binary fraction, so only exact arithmetic reproduces it.
+    SceneBuilder b;
+    b.square(-10, 10, -10, 10, 0, true, false, "floor");
+    b.square(-1, 1, -1, 1, 3, false, true, "light");
+    b.square(-0.5, 0.75, -0.25, 0.5, 1.25, true, false, "occluder");
+    Diagnostics diag;
+    ExactScene s = buildExactScene(b.scene, diag);
+    REQUIRE(s.polygons.size() == 3);
+    const int floor = 0, light = 1, occluder = 2;
+
+    EventCounters counters;
+    auto curves = criticalCurves(s, floor, light, counters);
+    CHECK(counters.occluders == 1);
+
+    const FT t = FT(3) / (FT(3) - FT(1.25));
+    auto trace = [&](const Point3& q, const Point3& p) { return q + t * (p - q); };
+    const Polygon& lp = s.polygons[light];
+    const Polygon& op = s.polygons[occluder];
+    const Polygon& fp = s.polygons[floor];
+
+    std::set<Seg, SegLess> expectedEV, expectedVE, gotEV, gotVE;
+    for (int v : lp.vertices)  // every occluder edge is free, hence a silhouette
+        for (size_t i = 0; i < op.vertices.size(); ++i) {
+            const Point3& a = s.points[op.vertices[i]];
+            const Point3& c = s.points[op.vertices[(i + 1) % op.vertices.size()]];
+            expectedEV.insert(normalized(trace(s.points[v], a), trace(s.points[v], c)));
+        }
+    for (size_t i = 0; i < lp.vertices.size(); ++i)
+        for (int w : op.vertices) {
+            const Point3& q1 = s.points[lp.vertices[i]];
+            const Point3& q2 = s.points[lp.vertices[(i + 1) % lp.vertices.size()]];
+            expectedVE.insert(normalized(trace(q1, s.points[w]), trace(q2, s.points[w])));
+        }
+    for (const auto& c : curves) {
+        REQUIRE(c.points.size() == 2);
+        Seg seg = normalized(fp.proj.lift(c.points[0]), fp.proj.lift(c.points[1]));
+        CHECK(c.gen.light == light);
+        CHECK(c.gen.occluder == occluder);
+        (c.type == EdgeType::EV ? gotEV : gotVE).insert(seg);
+    }
+    CHECK(expectedEV.size() == 16);
+    CHECK(expectedVE.size() == 16);
+    CHECK(gotEV == expectedEV);  // exact rational equality of every end point
+    CHECK(gotVE == expectedVE);
+
+    // One concrete point, written out: light corner (1,3,1) through occluder corner
+    // (0.75,1.25,0.5) lands at x = 1 + 12/7 (0.75 - 1) = 4/7, z = 1 + 12/7 (0.5 - 1) = 1/7.
+    const Point3 corner(FT(4) / 7, 0, FT(1) / 7);
+    bool found = false;
+    for (const auto& sg : gotEV) found |= sg.first == corner || sg.second == corner;
+    CHECK(found);
+}
+
+TEST_CASE("no events from occluders behind the light or below the receiver", "[mesher][exact]") {
+    SceneBuilder b;
+    b.square(-10, 10, -10, 10, 0, true, false, "floor");
+    b.square(-1, 1, -1, 1, 3, false, true, "light");
+    b.square(-0.5, 0.5, -0.5, 0.5, 4, true, false, "above-light");
+    b.square(-0.5, 0.5, -0.5, 0.5, -1, true, false, "below-floor");
+    Diagnostics diag;
+    ExactScene s = buildExactScene(b.scene, diag);
+    EventCounters counters;
+    CHECK(criticalCurves(s, 0, 1, counters).empty());
+    CHECK(counters.occluders == 0);
+}
+
+TEST_CASE("a square lying on the floor gives its outline as D0 curves and covers the floor",
+          "[mesher][exact]") {
+    SceneBuilder b;
+    b.square(-10, 10, -10, 10, 0, true, false, "floor");
+    b.square(-1, 1, -1, 1, 3, false, true, "light");
+    b.square(-0.5, 0.5, -0.25, 0.25, 0, false, false, "mat");  // facing down, on the floor
+    Diagnostics diag;
+    ExactScene s = buildExactScene(b.scene, diag);
+    Contacts c = contactCurves(s, 0);
+    CHECK(c.curves.size() == 4);
+    CHECK(c.coveredBy == std::vector<int>{2});
+    FT length = 0;
+    for (const auto& cv : c.curves) {
+        CHECK(cv.type == EdgeType::D0);
+        length += CGAL::squared_distance(cv.points[0], cv.points[1]);
+    }
+    CHECK(length == FT(1) + FT(1) + FT(0.25) + FT(0.25));  // squared side lengths
+}
+
+TEST_CASE("clipping a line to a non-convex polygon gives every inside interval",
+          "[mesher][exact]") {
+    // A U shape: the line y = 2 crosses both arms.
+    std::vector<Point2> u{{0, 0}, {3, 0}, {3, 3}, {2, 3}, {2, 1}, {1, 1}, {1, 3}, {0, 3}};
+    auto iv = clipLineToPolygon(u, Point2(-1, 2), Vector2(1, 0));
+    REQUIRE(iv.size() == 2);
+    CHECK(iv[0] == std::make_pair(FT(1), FT(2)));
+    CHECK(iv[1] == std::make_pair(FT(3), FT(4)));
+    // Along the bottom edge (on the boundary): the closed polygon contains it.
+    auto edge = clipLineToPolygon(u, Point2(0, 0), Vector2(1, 0));
+    REQUIRE(edge.size() == 1);
+    CHECK(edge[0] == std::make_pair(FT(0), FT(3)));
+}

@@ -1,1 +1,275 @@
+// The whole mesher on the shipped scenes: invariants, D0 footprint, cracks, export, determinism.
 #include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "mesher/mesher_internal.h"
+
+namespace fs = std::filesystem;
+using namespace dmesh;
+
+namespace {
+
+std::string scenePath(const std::string& name) {
+    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
+}
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        static int counter = 0;
+        path = fs::temp_directory_path() /
+               ("dmesh-mesher-test-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
+        fs::remove_all(path);
+        fs::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+};
+
+std::string readFile(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+int polygonNamed(const exact::ExactMeshing& m, const std::string& name) {
+    for (size_t i = 0; i < m.scene.polygons.size(); ++i)
+        if (m.scene.polygonName(int(i)) == name) return int(i);
+    return -1;
+}
+
+}  // namespace
+
+TEST_CASE("cube on floor: four D0 segments form the footprint, its inside is hidden",
+          "[mesher]") {
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    MeshOptions opt;
+    auto m = exact::meshExact(scene, opt, diag);
+    const int floor = polygonNamed(*m, "floor");
+    REQUIRE(floor >= 0);
+    const exact::ReceiverMesh& rm = *m->meshes[floor];
+    const auto& proj = m->scene.polygons[floor].proj;
+
+    std::vector<const exact::Curve*> d0;
+    for (const auto& c : rm.curves())
+        if (c.type == EdgeType::D0) d0.push_back(&c);
+    REQUIRE(d0.size() == 4);
+    // The end points are exactly the four bottom corners of the cube, each used twice.
+    std::map<std::pair<double, double>, int> corners;
+    for (const auto* c : d0)
+        for (const auto& p : {c->points.front(), c->points.back()}) {
+            const exact::Point3 q = proj.lift(p);
+            CHECK(q.y() == 0);
+            CHECK(CGAL::abs(q.x()) == exact::FT(0.5));
+            CHECK(CGAL::abs(q.z()) == exact::FT(0.5));
+            corners[{CGAL::to_double(q.x()), CGAL::to_double(q.z())}]++;
+        }
+    CHECK(corners.size() == 4);
+    for (const auto& [k, n] : corners) CHECK(n == 2);
+
+    // Each D0 curve is a chain of constrained mesh edges.
+    const auto& cdt = rm.cdt();
+    for (size_t k = 0; k < rm.curves().size(); ++k) {
+        if (rm.curves()[k].type != EdgeType::D0) continue;
+        auto cid = rm.curveConstraint(k);
+        exact::CdtPlus::Vertex_handle prev;
+        int pieces = 0;
+        for (auto it = cdt.vertices_in_constraint_begin(cid);
+             it != cdt.vertices_in_constraint_end(cid); ++it) {
+            if (prev != exact::CdtPlus::Vertex_handle()) {
+                exact::CdtPlus::Face_handle fh;
+                int i;
+                REQUIRE(cdt.is_edge(prev, *it, fh, i));
+                CHECK(fh->is_constrained(i));
+                ++pieces;
+            }
+            prev = *it;
+        }
+        CHECK(pieces >= 1);
+    }
+    // Hidden faces are exactly the faces inside the footprint.
+    int hidden = 0, inside = 0;
+    for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+        if (!f->info().inReceiver) continue;
+        const exact::Point3 c = proj.lift(CGAL::centroid(
+            f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
+        const bool in = CGAL::abs(c.x()) < exact::FT(0.5) && CGAL::abs(c.z()) < exact::FT(0.5);
+        inside += in;
+        hidden += f->info().hidden;
+        CHECK(f->info().hidden == in);
+    }
+    CHECK(hidden > 0);
+    CHECK(hidden == inside);
+}
+
+TEST_CASE("cube on floor: the mesh is cracked along D0 curves", "[mesher]") {
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    DiscontinuityMesh mesh = meshScene(scene, MeshOptions{}, diag);
+    int floor = -1;
+    for (size_t i = 0; i < mesh.polygons.size(); ++i)
+        if (mesh.polygons[i].name == "floor") floor = int(i);
+    REQUIRE(floor >= 0);
+    // Per floor vertex: its nodes and the corners that use them.
+    std::map<int, std::map<int, int>> cornersOfNode;  // vertex -> node -> corners
+    const MeshPolygon& fp = mesh.polygons[floor];
+    for (int t = fp.firstTriangle; t < fp.firstTriangle + fp.triangleCount; ++t)
+        for (int n : mesh.triangles[t].node) cornersOfNode[mesh.nodes[n].vertex][n]++;
+    int footprintCorners = 0, d0Interior = 0;
+    for (const auto& [v, nodes] : cornersOfNode) {
+        const Vec3d& p = mesh.vertices[v];
+        const bool onX = std::abs(std::abs(p[0]) - 0.5) == 0 && std::abs(p[2]) <= 0.5;
+        const bool onZ = std::abs(std::abs(p[2]) - 0.5) == 0 && std::abs(p[0]) <= 0.5;
+        const bool corner = std::abs(p[0]) == 0.5 && std::abs(p[2]) == 0.5;
+        if (corner) {
+            // End point of D0 curves: every triangle corner is its own node.
+            ++footprintCorners;
+            for (const auto& [n, k] : nodes) CHECK(k == 1);
+            CHECK(nodes.size() >= 2);
+        } else if (onX || onZ) {
+            // Inside a D0 curve: one node on each side.
+            ++d0Interior;
+            CHECK(nodes.size() == 2);
+        } else {
+            CHECK(nodes.size() == 1);
+        }
+    }
+    CHECK(footprintCorners == 4);
+    CHECK(d0Interior >= 4);
+}
+
+TEST_CASE("every shipped scene: exact areas, curves on edges, no degenerate triangle, no "
+          "T-junction, angle bound",
+          "[mesher]") {
+    const std::string name = GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100");
+    INFO(name);
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath(name), diag);
+    MeshInvariants inv;
+    DiscontinuityMesh mesh = meshScene(scene, MeshOptions{}, diag, &inv);
+    CHECK(inv.areaMismatches == 0);
+    CHECK(inv.curvesNotOnEdges == 0);
+    CHECK(inv.degenerateTriangles == 0);
+    CHECK(inv.tJunctions == 0);
+    CHECK(inv.ok());
+    REQUIRE(inv.visibleTriangles > 0);
+    // Delaunay refinement guarantees 20 degrees away from small input angles; triangles next to
+    // small input angles, and vertices forced by a touching polygon's mesh, are excused. CGAL's
+    // cluster handling leaves a few more near clusters of constraints: allow 0.5%.
+    const int unexcused = inv.smallAngleTriangles - inv.smallAngleExcused;
+    CHECK(unexcused <= 0.005 * inv.visibleTriangles);
+    // After rounding to double, no triangle is degenerate either.
+    for (const auto& t : mesh.triangles) {
+        const Vec3d& a = mesh.vertices[mesh.nodes[t.node[0]].vertex];
+        const Vec3d& b = mesh.vertices[mesh.nodes[t.node[1]].vertex];
+        const Vec3d& c = mesh.vertices[mesh.nodes[t.node[2]].vertex];
+        const Vec3d u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        const Vec3d n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        const Vec3d& fn = mesh.polygons[t.polygon].normal;
+        // Counter-clockwise from the front: the geometric normal agrees with the polygon's.
+        CHECK(n[0] * fn[0] + n[1] * fn[1] + n[2] * fn[2] > 0);
+    }
+    // Triangle areas (double) add up to the polygon areas.
+    for (const auto& p : mesh.polygons) {
+        double sum = 0;
+        for (int t = p.firstTriangle; t < p.firstTriangle + p.triangleCount; ++t) {
+            const auto& tr = mesh.triangles[t];
+            const Vec3d& a = mesh.vertices[mesh.nodes[tr.node[0]].vertex];
+            const Vec3d& b = mesh.vertices[mesh.nodes[tr.node[1]].vertex];
+            const Vec3d& c = mesh.vertices[mesh.nodes[tr.node[2]].vertex];
+            const Vec3d u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            sum += 0.5 * std::sqrt(std::pow(u[1] * v[2] - u[2] * v[1], 2) +
+                                   std::pow(u[2] * v[0] - u[0] * v[2], 2) +
+                                   std::pow(u[0] * v[1] - u[1] * v[0], 2));
+        }
+        CHECK(sum == Approx(p.area).epsilon(1e-9));
+    }
+}
+
+TEST_CASE("Cornell box: non-planar left wall split with a warning at its line; light D0 on the "
+          "ceiling",
+          "[mesher]") {
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cornell-box"), diag);
+    auto m = exact::meshExact(scene, MeshOptions{}, diag);
+    bool warned = false;
+    for (const auto& w : diag.warnings)
+        warned |= w.find("cornell-box.obj:61: warning: face is not planar") != std::string::npos;
+    CHECK(warned);
+    CHECK(m->scene.polygons.size() == 17);  // 16 faces, the left wall in two triangles
+    const int ceiling = polygonNamed(*m, "ceiling");
+    REQUIRE(ceiling >= 0);
+    int d0 = 0;
+    for (const auto& c : m->meshes[ceiling]->curves()) d0 += c.type == EdgeType::D0;
+    CHECK(d0 == 4);  // the coplanar light's outline
+    // Every floor contact of the two blocks: 4 + 4 D0 segments.
+    const int floor = polygonNamed(*m, "floor");
+    int floorD0 = 0;
+    for (const auto& c : m->meshes[floor]->curves()) floorD0 += c.type == EdgeType::D0;
+    CHECK(floorD0 == 8);
+}
+
+TEST_CASE("export: OBJ, MTL and JSON are written, load back, and are deterministic",
+          "[mesher]") {
+    TempDir tmp;
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cornell-box"), diag);
+    MeshInvariants inv;
+    DiscontinuityMesh a = meshScene(scene, MeshOptions{}, diag, &inv);
+    DiscontinuityMesh b = meshScene(scene, MeshOptions{}, diag, &inv);
+    fs::create_directories(tmp.path / "a");
+    fs::create_directories(tmp.path / "b");
+    const fs::path pa = tmp.path / "a" / "m.obj", pb = tmp.path / "b" / "m.obj";
+    writeMeshObj(a, pa.string(), &inv);
+    writeMeshObj(b, pb.string(), &inv);
+    REQUIRE(fs::exists(tmp.path / "a" / "m.mtl"));
+    REQUIRE(fs::exists(tmp.path / "a" / "m.json"));
+    CHECK(readFile(pa) == readFile(pb));
+    const std::string json = readFile(tmp.path / "a" / "m.json");
+    CHECK(json.find("\"t_junctions\": 0") != std::string::npos);
+    CHECK(json.find("\"ok\": true") != std::string::npos);
+    // The OBJ loads back as a scene: one face per triangle, the light kept.
+    Diagnostics diag2;
+    Scene back = loadScene(pa.string(), diag2);
+    CHECK(back.faces.size() <= a.triangles.size());
+    CHECK(back.faces.size() >= a.triangles.size() - size_t(a.stats.hiddenTriangles));
+    int lights = 0;
+    for (const auto& f : back.faces) lights += back.materials[f.material].emits();
+    CHECK(lights > 0);
+    // Curves are `l` lines in groups by type.
+    const std::string obj = readFile(pa);
+    CHECK(obj.find("\ng d0\nl ") != std::string::npos);
+    CHECK(obj.find("\ng ev\nl ") != std::string::npos);
+    CHECK(obj.find("\ng ve\nl ") != std::string::npos);
+}
+
+TEST_CASE("export into a missing folder fails with OutputError and leaves nothing", "[mesher]") {
+    TempDir tmp;
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    DiscontinuityMesh mesh = meshScene(scene, MeshOptions{}, diag);
+    const fs::path out = tmp.path / "missing" / "m.obj";
+    CHECK_THROWS_AS(writeMeshObj(mesh, out.string(), nullptr), OutputError);
+    CHECK(fs::is_empty(tmp.path));
+}
+
+TEST_CASE("resource bounds stop the mesher with LimitError", "[mesher]") {
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    MeshOptions opt;
+    opt.maxCurves = 5;
+    CHECK_THROWS_AS(meshScene(scene, opt, diag), LimitError);
+    opt = MeshOptions{};
+    opt.maxVertices = 50;
+    CHECK_THROWS_AS(meshScene(scene, opt, diag), LimitError);
+}

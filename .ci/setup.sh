@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages dmesh needs (only those missing), then configures and builds
+# dmesh in Release mode into build/. Run as root from anywhere.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  cmake make g++ python3 time
+  libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+  libtinyobjloader-dev nlohmann-json3-dev catch2
+  libembree-dev libtbb-dev libopenimageio-dev libglm-dev python3-imath openimageio-tools
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "installing: ${missing[*]}"
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"

@@ -1,0 +1,182 @@
+#!/usr/bin/env bash
+# Benchmark of `dmesh mesh` on the shipped scenes.
+#
+# Meshes cube-on-floor, cornell-box and boxes-100 N times each and prints one
+# Markdown table with the medians over the runs of the step times (from the
+# output JSON's "seconds" object and "seconds_load"), of the process's wall
+# clock and of its peak resident memory (/usr/bin/time -f %M), then whether the
+# targets hold: cornell-box under 5 s, boxes-100 under 60 s, peak under 2 GB.
+#
+# Exit status: 0 when every run succeeded (whether or not the targets hold),
+# 1 when dmesh failed or produced an unreadable JSON, 2 for a bad command line.
+set -euo pipefail
+
+usage() {
+  cat <<'EOF'
+Usage: tests/bench/bench_mesher.sh [--runs N] [--dmesh PATH]
+
+Meshes scenes/cube-on-floor, scenes/cornell-box and scenes/boxes-100 N times each
+and prints a Markdown table of medians (step times, wall clock, peak memory).
+
+Options:
+  --runs N       runs per scene (default 3)
+  --dmesh PATH   the dmesh binary (default: build/dmesh in the repository root)
+  -h, --help     this text
+EOF
+}
+
+script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(cd "$script_dir/../.." && pwd)
+
+runs=3
+dmesh="$root/build/dmesh"
+
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --runs)
+      [[ $# -ge 2 ]] || { echo "bench_mesher.sh: --runs needs a value" >&2; exit 2; }
+      runs=$2; shift 2 ;;
+    --runs=*) runs=${1#--runs=}; shift ;;
+    --dmesh)
+      [[ $# -ge 2 ]] || { echo "bench_mesher.sh: --dmesh needs a value" >&2; exit 2; }
+      dmesh=$2; shift 2 ;;
+    --dmesh=*) dmesh=${1#--dmesh=}; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "bench_mesher.sh: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+
+if ! [[ "$runs" =~ ^[1-9][0-9]*$ ]]; then
+  echo "bench_mesher.sh: --runs must be a positive integer, got '$runs'" >&2
+  exit 2
+fi
+if [[ ! -x "$dmesh" || -d "$dmesh" ]]; then
+  echo "bench_mesher.sh: dmesh binary not found or not executable: $dmesh" >&2
+  exit 1
+fi
+if [[ ! -x /usr/bin/time ]]; then
+  echo "bench_mesher.sh: /usr/bin/time is required (Debian package 'time')" >&2
+  exit 1
+fi
+command -v python3 >/dev/null || { echo "bench_mesher.sh: python3 is required" >&2; exit 1; }
+
+scenes=(
+  scenes/cube-on-floor/cube-on-floor.obj
+  scenes/cornell-box/cornell-box.obj
+  scenes/boxes-100/boxes-100.obj
+)
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+for scene in "${scenes[@]}"; do
+  if [[ ! -f "$root/$scene" ]]; then
+    echo "bench_mesher.sh: scene not found: $root/$scene" >&2
+    exit 1
+  fi
+  name=$(basename "$scene" .obj)
+  for ((i = 1; i <= runs; i++)); do
+    dir="$tmp/$name/$i"
+    mkdir -p "$dir"
+    echo "bench: $name run $i/$runs" >&2
+    start=$(date +%s.%N)
+    status=0
+    /usr/bin/time -f %M -o "$dir/maxrss" \
+      "$dmesh" mesh "$root/$scene" -o "$dir/OUT.obj" -q \
+      >"$dir/stdout" 2>"$dir/stderr" || status=$?
+    end=$(date +%s.%N)
+    if [[ $status -ne 0 ]]; then
+      echo "bench_mesher.sh: dmesh failed on $scene (run $i, exit $status):" >&2
+      tail -n 20 "$dir/stderr" >&2 || true
+      tail -n 2 "$dir/maxrss" >&2 2>/dev/null || true
+      exit 1
+    fi
+    if [[ ! -s "$dir/OUT.json" ]]; then
+      echo "bench_mesher.sh: dmesh wrote no $dir/OUT.json for $scene" >&2
+      exit 1
+    fi
+    printf '%s %s\n' "$start" "$end" >"$dir/wall"
+  done
+done
+
+cpu=$(grep -m1 '^model name' /proc/cpuinfo 2>/dev/null | sed 's/^[^:]*:[[:space:]]*//' || true)
+[[ -n "$cpu" ]] || cpu=$(uname -m)
+
+python3 - "$tmp" "$runs" "$(nproc)" "$cpu" "${scenes[@]}" <<'PY'
+import json, os, statistics, sys
+
+tmp, runs, nproc, cpu = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+scenes = sys.argv[5:]
+
+steps = ["contacts", "events", "triangulation", "refinement", "nodes"]
+count_keys = [("counts", "polygons"), ("curves", "d0"), ("curves", "ev"),
+              ("curves", "ve"), ("counts", "vertices"), ("counts", "triangles")]
+
+def fail(msg):
+    print("bench_mesher.sh: " + msg, file=sys.stderr)
+    sys.exit(1)
+
+rows, results = [], {}
+for scene in scenes:
+    name = os.path.splitext(os.path.basename(scene))[0]
+    counts_seen = set()
+    series = {k: [] for k in ["load"] + steps + ["total", "peak_kb"]}
+    for i in range(1, runs + 1):
+        d = os.path.join(tmp, name, str(i))
+        try:
+            with open(os.path.join(d, "OUT.json")) as f:
+                j = json.load(f)
+            sec = j["seconds"]
+            series["load"].append(float(j["seconds_load"]))
+            for s in steps:
+                series[s].append(float(sec[s]))
+            counts_seen.add(tuple(int(j[a][b]) for a, b in count_keys))
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            fail("%s run %d: unreadable OUT.json: %r" % (name, i, e))
+        with open(os.path.join(d, "wall")) as f:
+            start, end = map(float, f.read().split())
+        series["total"].append(end - start)
+        with open(os.path.join(d, "maxrss")) as f:
+            lines = [l for l in f.read().split() if l.strip()]
+        try:
+            series["peak_kb"].append(int(lines[-1]))
+        except (IndexError, ValueError):
+            fail("%s run %d: cannot read /usr/bin/time output %r" % (name, i, lines))
+    if len(counts_seen) != 1:
+        print("warning: %s: counts differ between runs: %s" % (name, sorted(counts_seen)),
+              file=sys.stderr)
+    counts = sorted(counts_seen)[0]
+    med = {k: statistics.median(v) for k, v in series.items()}
+    results[name] = (med, max(series["peak_kb"]))
+    rows.append([name] + [str(c) for c in counts]
+                + ["%.3f" % med["load"]] + ["%.3f" % med[s] for s in steps]
+                + ["%.2f" % med["total"], "%.1f" % (med["peak_kb"] / 1024.0)])
+
+header = ["scene", "polygons", "curves d0", "ev", "ve", "mesh vertices", "triangles",
+          "load s", "contacts s", "events s", "triangulation s", "refinement s",
+          "nodes s", "total s", "peak MB"]
+print("| " + " | ".join(header) + " |")
+print("|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|")
+for r in rows:
+    print("| " + " | ".join(r) + " |")
+print()
+print("Medians over %d run%s per scene; total s is the wall clock of the dmesh process "
+      "(load to files written), peak MB its maximum resident set (/usr/bin/time %%M). "
+      "Machine: nproc %s, CPU %s." % (runs, "" if runs == 1 else "s", nproc, cpu))
+print()
+
+def target(label, ok, detail):
+    print("- %s: %s (%s)" % (label, "HOLDS" if ok else "MISSED", detail))
+
+print("Targets:")
+if "cornell-box" in results:
+    t = results["cornell-box"][0]["total"]
+    target("cornell-box under 5 s", t < 5.0, "median %.2f s" % t)
+if "boxes-100" in results:
+    t = results["boxes-100"][0]["total"]
+    target("boxes-100 under 60 s", t < 60.0, "median %.2f s" % t)
+worst = max(results.items(), key=lambda kv: kv[1][1])
+peak_mb = worst[1][1] / 1024.0
+target("peak under 2 GB", worst[1][1] < 2 * 1024 * 1024,
+       "largest peak over all runs %.1f MB, %s" % (peak_mb, worst[0]))
+PY
