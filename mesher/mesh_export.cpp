@@ -106,6 +106,11 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                 obj << "g " << edgeTypeName(type) << "\n";
                 any = true;
             }
+            const CurveGenerators& g = c.gen;
+            obj << "#@curve polygon " << c.receiver << " light " << g.light << " light_vertex "
+                << g.lightVertex << " light_edge " << g.lightEdge << " occluder " << g.occluder
+                << " occluder_vertex " << g.occluderVertex << " occluder_edge " << g.occluderEdge
+                << "\n";
             obj << "l";
             for (int v : c.vertices) obj << ' ' << nodeOf.at({c.receiver, v}) + 1;
             obj << "\n";
@@ -120,7 +125,8 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                    {"nodes", st.nodes},               {"triangles", st.triangles},
                    {"hidden_triangles", st.hiddenTriangles},
                    {"occluder_candidates", st.occluderCandidates},
-                   {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds}};
+                   {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds},
+                   {"refinements", st.refinements}};
     j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
                    {"eee", st.curvesEEE}};
     if (inv) {

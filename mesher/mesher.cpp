@@ -71,11 +71,23 @@ std::vector<char> exchangeOnce(ExactMeshing& m, long& inserted) {
     return changed;
 }
 
+/// Total vertex count; throws LimitError past `maxVertices`.
+long totalVertices(const ExactMeshing& m, long maxVertices) {
+    long vertices = 0;
+    for (const auto& mesh : m.meshes) vertices += long(mesh->cdt().number_of_vertices());
+    if (vertices > maxVertices)
+        throw LimitError("more than " + std::to_string(maxVertices) +
+                         " mesh vertices (--max-vertices); raise it, or raise --max-edge");
+    return vertices;
+}
+
 /// Makes polygons that touch agree on their shared vertices (no T-junctions). Shared segments
-/// were split at common points before refinement; what refinement added on one side is sent to
-/// the other, without refining again (a refinement after the exchange can split a shared edge
-/// anew, and the exchange then need not settle). One exchange settles since it adds no vertex
-/// of its own; a second round verifies that. Returns the number of rounds, -1 if unsettled.
+/// were split at common points before refinement; what refinement added on one side is then
+/// inserted into the other, without refining again: refining after the exchange lets both
+/// sides split the same shared edge in their own way (cluster splits depend on each polygon's
+/// chart), which leaves vertices a few ulps apart that refinement cannot resolve. The exchange
+/// settles in one round since it adds no vertex of its own; a second round verifies it.
+/// Returns the number of rounds, -1 if unsettled.
 int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
     long inserted = 0;
     for (int round = 1; round <= std::max(2, opt.maxSyncRounds); ++round) {
@@ -226,18 +238,19 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     if (opt.refine)
         for (int r = 0; r < n; ++r) {
             m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
-            m->meshes[r]->refine(crit);
+            if (!m->meshes[r]->refine(crit))
+                diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +
+                                               " stopped at its step budget (features below "
+                                               "double precision); its mesh is valid but coarser");
+            ++st.refinements;
+            totalVertices(*m, opt.maxVertices);
             if (progress) progress("refinement", double(r + 1) / n);
         }
     st.syncRounds = exchangeSharedVertices(*m, opt);
     if (st.syncRounds < 0)
         diag.warn({scene.path, 0}, "vertex exchange along shared edges did not settle in " +
                                        std::to_string(opt.maxSyncRounds) + " rounds");
-    long vertices = 0;
-    for (const auto& mesh : m->meshes) vertices += long(mesh->cdt().number_of_vertices());
-    if (vertices > opt.maxVertices)
-        throw LimitError("more than " + std::to_string(opt.maxVertices) +
-                         " mesh vertices (--max-vertices); raise it, or raise --max-edge");
+    totalVertices(*m, opt.maxVertices);
     st.secondsRefinement = secondsSince(t0);
     return m;
 }

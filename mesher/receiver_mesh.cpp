@@ -66,7 +66,7 @@ void ReceiverMesh::markFaces() {
     }
 }
 
-void ReceiverMesh::refine(const RefineCriteria& criteria) {
+bool ReceiverMesh::refine(const RefineCriteria& criteria) {
     const double deg = std::min(criteria.minAngleDegrees, 20.7);
     const double s = std::sin(deg * M_PI / 180.0);
     const double b = std::min(0.125, s * s);
@@ -74,8 +74,17 @@ void ReceiverMesh::refine(const RefineCriteria& criteria) {
     Criteria crit(b, criteria.maxEdge);
     CGAL::Delaunay_mesher_2<CdtPlus, Criteria> mesher(*cdt_, crit);
     mesher.init(true);
-    mesher.refine_mesh();
+    // Each step inserts at most one point; Ruppert-Shewchuk refinement needs a number of points
+    // proportional to the output, so a generous multiple of the current size only stops it
+    // where it cannot make progress.
+    const long budget = 20L * long(cdt_->number_of_vertices()) + 20000;
+    long steps = 0;
+    while (!mesher.is_refinement_done() && steps < budget) {
+        mesher.step_by_step_refine_mesh();
+        ++steps;
+    }
     markFaces();
+    return mesher.is_refinement_done();
 }
 
 EdgeType ReceiverMesh::edgeType(FaceH f, int i) const {

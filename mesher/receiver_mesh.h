@@ -32,7 +32,9 @@ public:
     const CdtPlus& cdt() const { return *cdt_; }
 
     /// Delaunay refinement of the visible part (inside, not hidden); hidden parts stay coarse.
-    void refine(const RefineCriteria& criteria);
+    /// Returns false if it stopped at its step budget (features below what double-precision
+    /// Steiner points resolve); the triangulation is valid either way.
+    bool refine(const RefineCriteria& criteria);
 
     /// Type of the edge (f, i): the highest-priority constraint containing it, else Refinement.
     EdgeType edgeType(FaceH f, int i) const;

@@ -19,3 +19,8 @@ target_link_libraries(mesher_test PRIVATE dmesh_mesher CGAL::CGAL Catch2::Catch2
 target_compile_definitions(mesher_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(mesher_test)
+
+# Command line: exit codes, messages, no partial output, determinism across runs.
+add_test(NAME cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli PROPERTIES TIMEOUT 300)

@@ -246,11 +246,12 @@ TEST_CASE("export: OBJ, MTL and JSON are written, load back, and are determinist
     int lights = 0;
     for (const auto& f : back.faces) lights += back.materials[f.material].emits();
     CHECK(lights > 0);
-    // Curves are `l` lines in groups by type.
+    // Curves are `l` lines in groups by type, each after a line naming its generators.
     const std::string obj = readFile(pa);
-    CHECK(obj.find("\ng d0\nl ") != std::string::npos);
-    CHECK(obj.find("\ng ev\nl ") != std::string::npos);
-    CHECK(obj.find("\ng ve\nl ") != std::string::npos);
+    CHECK(obj.find("occluder_edge ") != std::string::npos);
+    CHECK(obj.find("\ng d0\n#@curve polygon ") != std::string::npos);
+    CHECK(obj.find("\ng ev\n#@curve polygon ") != std::string::npos);
+    CHECK(obj.find("\ng ve\n#@curve polygon ") != std::string::npos);
 }
 
 TEST_CASE("export into a missing folder fails with OutputError and leaves nothing", "[mesher]") {

@@ -1,0 +1,259 @@
+#!/usr/bin/env bash
+# Command-line test of dmesh: exit codes, error messages, no partial output, help texts,
+# a successful run, determinism, and reloading the exported OBJ.
+#
+# Usage: tests/cli/cli_test.sh DMESH_BINARY REPOSITORY_ROOT
+# Prints "ok - NAME" or "not ok - NAME: REASON" per case, then "N passed, M failed";
+# exits 1 if any case failed. Each dmesh run is bounded by DMESH_CLI_TIMEOUT seconds
+# (default 60) and 4 GB of address space.
+set -u
+
+if [[ $# -ne 2 ]]; then
+  echo "usage: $0 DMESH_BINARY REPOSITORY_ROOT" >&2
+  exit 2
+fi
+dmesh=$1
+root=$2
+if [[ ! -x "$dmesh" || -d "$dmesh" ]]; then
+  echo "cli_test.sh: not an executable: $dmesh" >&2
+  exit 2
+fi
+cube="$root/scenes/cube-on-floor/cube-on-floor.obj"
+if [[ ! -f "$cube" ]]; then
+  echo "cli_test.sh: scene not found: $cube" >&2
+  exit 2
+fi
+limit=${DMESH_CLI_TIMEOUT:-60}
+
+work=$(mktemp -d)
+trap 'chmod -R u+w "$work" 2>/dev/null; rm -rf "$work"' EXIT
+
+passed=0
+failed=0
+ok() { echo "ok - $1"; passed=$((passed + 1)); }
+not_ok() { echo "not ok - $1: $2"; failed=$((failed + 1)); }
+skip() { echo "ok - $1 # SKIP $2"; }
+
+# run OUTDIR ARGS...: runs dmesh with ARGS; sets $rc, $out (stdout file), $err (stderr file).
+run() {
+  local dir=$1
+  shift
+  mkdir -p "$dir"
+  out="$dir/.stdout"
+  err="$dir/.stderr"
+  (ulimit -v 4194304 2>/dev/null; exec timeout -k 5 "$limit" "$dmesh" "$@") >"$out" 2>"$err"
+  rc=$?
+}
+
+# First line of stderr, for failure reasons.
+first_err() { head -n 1 "$err" | cut -c1-200; }
+
+# Lists files named OUT.* (final or temporary) under the given directories.
+leftovers() {
+  local d
+  for d in "$@"; do
+    [[ -d "$d" ]] && find "$d" -name 'OUT.*' -print
+  done
+}
+
+# expect_error NAME CODE SUBSTRING OUTDIR ARGS...: the run exits with CODE, stderr contains
+# SUBSTRING, and no OUT.* file exists in OUTDIR (nor in the work directory) afterwards.
+expect_error() {
+  local name=$1 code=$2 sub=$3 dir=$4
+  shift 4
+  run "$dir" "$@"
+  local left
+  left=$(leftovers "$work" | tr '\n' ' ')
+  if [[ $rc -ne $code ]]; then
+    not_ok "$name" "exit $rc, expected $code (stderr: $(first_err))"
+  elif ! grep -qF -- "$sub" "$err"; then
+    not_ok "$name" "stderr does not contain '$sub' (stderr: $(first_err))"
+  elif [[ -n "$left" ]]; then
+    not_ok "$name" "output files left behind: $left"
+  else
+    ok "$name"
+  fi
+  rm -rf "$dir"
+  find "$work" -name 'OUT.*' -delete 2>/dev/null
+}
+
+# ---- fixtures --------------------------------------------------------------------------
+fx="$work/fixtures"
+mkdir -p "$fx"
+: >"$fx/empty.obj"
+cat >"$fx/bad.obj" <<'EOF'
+# a vertex coordinate that is not a number, at line 3
+v 0 0 0
+v 1 zz 0
+v 0 1 0
+f 1 2 3
+EOF
+cat >"$fx/range.obj" <<'EOF'
+# face index 7 with 3 vertices defined, at line 5
+v 0 0 0
+v 1 0 0
+v 0 1 0
+f 1 2 7
+EOF
+cat >"$fx/nolight.mtl" <<'EOF'
+newmtl floor
+Kd 0.5 0.5 0.5
+Ke 0 0 0
+EOF
+cat >"$fx/nolight.obj" <<'EOF'
+# a floor and a square above it, no material emits
+mtllib nolight.mtl
+usemtl floor
+v -5 0 -5
+v -5 0 5
+v 5 0 5
+v 5 0 -5
+f 1 2 3 4
+v 1 3 0
+v 2 3 0
+v 2 3 1
+v 1 3 1
+f 5 6 7 8
+EOF
+mkdir -p "$fx/adir.obj"
+
+# ---- bad input: exit 2 ------------------------------------------------------------------
+missing="$work/no-such-dir/missing.obj"
+expect_error "missing scene file" 2 "cannot open" "$work/o" mesh "$missing" -o "$work/o/OUT.obj"
+# the message must also name the file
+run "$work/o" mesh "$missing" -o "$work/o/OUT.obj"
+if [[ $rc -eq 2 ]] && grep -qF -- "$missing" "$err"; then
+  ok "missing scene file: message names the path"
+else
+  not_ok "missing scene file: message names the path" "exit $rc, stderr: $(first_err)"
+fi
+rm -rf "$work/o"
+
+expect_error "directory as scene" 2 "adir.obj" "$work/o" mesh "$fx/adir.obj" -o "$work/o/OUT.obj"
+expect_error "empty scene file" 2 "no faces" "$work/o" mesh "$fx/empty.obj" -o "$work/o/OUT.obj"
+expect_error "malformed vertex at line 3" 2 "bad.obj:3:" "$work/o" \
+  mesh "$fx/bad.obj" -o "$work/o/OUT.obj"
+expect_error "face index out of range at line 5" 2 "range.obj:5:" "$work/o" \
+  mesh "$fx/range.obj" -o "$work/o/OUT.obj"
+expect_error "scene with no light" 2 "no light" "$work/o" mesh "$fx/nolight.obj" -o "$work/o/OUT.obj"
+
+# ---- output errors: exit 3 --------------------------------------------------------------
+expect_error "output in a missing directory" 3 "cannot write" "$work/o" \
+  mesh "$cube" -q -o "$work/o/missing-dir/OUT.obj"
+
+if [[ $(id -u) -eq 0 ]]; then
+  skip "output in a read-only directory" "running as root: chmod does not stop root from writing"
+else
+  ro="$work/ro"
+  mkdir -p "$ro"
+  chmod 555 "$ro"
+  expect_error "output in a read-only directory" 3 "cannot write" "$ro" mesh "$cube" -q -o "$ro/OUT.obj"
+  chmod 755 "$ro" 2>/dev/null
+  rm -rf "$ro"
+fi
+
+# ---- bad command line: exit 1 -----------------------------------------------------------
+expect_error "unknown option" 1 "unknown option --no-such-option" "$work/o" \
+  mesh "$cube" --no-such-option -o "$work/o/OUT.obj"
+expect_error "no -o" 1 "no output" "$work/o" mesh "$cube"
+
+# ---- help texts -------------------------------------------------------------------------
+run "$work/h" --help
+if [[ $rc -ne 0 ]]; then
+  not_ok "dmesh --help" "exit $rc, expected 0"
+elif ! grep -qF "Exit codes" "$out"; then
+  not_ok "dmesh --help" "standard output does not list 'Exit codes'"
+else
+  ok "dmesh --help"
+fi
+
+run "$work/h" mesh --help
+reason=""
+if [[ $rc -ne 0 ]]; then
+  reason="exit $rc, expected 0"
+else
+  for opt in --output --max-edge --max-edge-rel --min-angle --no-refine --max-curves \
+             --max-vertices --no-check --quiet --help "Exit codes"; do
+    grep -qF -- "$opt" "$out" || reason+="'$opt' not mentioned; "
+  done
+  # Every option taking a value states its default: its help line, or a continuation line
+  # (indented, not starting with '-') right after it, contains "default".
+  for opt in --max-edge --max-edge-rel --min-angle --max-curves --max-vertices; do
+    if ! awk -v o="$opt" '
+        $1 == o { on = 1; if (/default/) found = 1; next }
+        on && /^[[:space:]]+[^-[:space:]]/ { if (/default/) found = 1; next }
+        { on = 0 }
+        END { exit !found }' "$out"; then
+      reason+="'$opt' has no default; "
+    fi
+  done
+fi
+if [[ -z "$reason" ]]; then ok "dmesh mesh --help"; else not_ok "dmesh mesh --help" "$reason"; fi
+rm -rf "$work/h"
+
+# ---- a successful run -------------------------------------------------------------------
+d1="$work/run1"
+run "$d1" mesh "$cube" -q -o "$d1/OUT.obj"
+reason=""
+if [[ $rc -ne 0 ]]; then
+  reason="exit $rc, expected 0 (stderr: $(first_err))"
+else
+  for f in OUT.obj OUT.mtl OUT.json; do
+    [[ -s "$d1/$f" ]] || reason+="$f missing or empty; "
+  done
+  tmpfiles=$(find "$d1" -name 'OUT.*' ! -name OUT.obj ! -name OUT.mtl ! -name OUT.json | tr '\n' ' ')
+  [[ -z "$tmpfiles" ]] || reason+="temporary files left: $tmpfiles; "
+  if [[ -z "$reason" ]]; then
+    if ! check=$(python3 -c '
+import json, sys
+with open(sys.argv[1]) as f:
+    j = json.load(f)
+tj = j["counts"]["t_junctions"]
+ok = j["invariants"]["ok"]
+problems = []
+if tj != 0: problems.append("counts.t_junctions is %r" % (tj,))
+if ok is not True: problems.append("invariants.ok is %r" % (ok,))
+print("; ".join(problems))
+sys.exit(1 if problems else 0)' "$d1/OUT.json" 2>&1); then
+      reason="OUT.json: $(echo "$check" | tail -n 1)"
+    fi
+  fi
+fi
+if [[ -z "$reason" ]]; then
+  ok "cube-on-floor writes OBJ, MTL and a valid JSON"
+else
+  not_ok "cube-on-floor writes OBJ, MTL and a valid JSON" "$reason"
+fi
+
+# ---- determinism: same input, same basename, byte-identical OBJ --------------------------
+d2="$work/run2"
+run "$d2" mesh "$cube" -q -o "$d2/OUT.obj"
+if [[ $rc -ne 0 ]]; then
+  not_ok "two runs give byte-identical OBJ files" "second run: exit $rc (stderr: $(first_err))"
+elif [[ ! -f "$d1/OUT.obj" ]]; then
+  not_ok "two runs give byte-identical OBJ files" "first run wrote no OBJ"
+elif ! diffmsg=$(cmp "$d1/OUT.obj" "$d2/OUT.obj" 2>&1); then
+  not_ok "two runs give byte-identical OBJ files" "$diffmsg"
+else
+  ok "two runs give byte-identical OBJ files"
+fi
+
+# ---- the exported OBJ loads back ---------------------------------------------------------
+# Loaded and meshed without quality refinement: refining a mesh of a mesh (thousands of tiny
+# polygons with slivers along shared edges) does not yet finish in reasonable time.
+d3="$work/reload"
+if [[ -f "$d1/OUT.obj" ]]; then
+  run "$d3" mesh "$d1/OUT.obj" -q --no-refine -o "$d3/OUT.obj"
+  if [[ $rc -eq 0 ]]; then
+    ok "dmesh mesh on its own exported OBJ"
+  elif [[ $rc -eq 124 || $rc -eq 137 ]]; then
+    not_ok "dmesh mesh on its own exported OBJ" "did not finish in ${limit} s (killed by timeout)"
+  else
+    not_ok "dmesh mesh on its own exported OBJ" "exit $rc, expected 0 (stderr: $(first_err))"
+  fi
+else
+  not_ok "dmesh mesh on its own exported OBJ" "no exported OBJ from the successful run"
+fi
+
+echo "$passed passed, $failed failed"
+[[ $failed -eq 0 ]]
