@@ -20,6 +20,10 @@ target_compile_definitions(mesher_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(mesher_test)
 
+add_executable(solver_test solver/form_factor_test.cpp)
+target_link_libraries(solver_test PRIVATE dmesh_solver Catch2::Catch2WithMain)
+catch_discover_tests(solver_test)
+
 # Command line: exit codes, messages, no partial output, determinism across runs.
 add_test(NAME cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR})

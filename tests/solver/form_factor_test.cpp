@@ -1,0 +1,88 @@
+// Form factors against the closed-form values of ORACLES.md (Baum, Rushmeier & Winget 1989;
+// Howell's catalogue of configuration factors).
+#include <catch2/catch.hpp>
+
+#include "solver/form_factor.h"
+
+using namespace dmesh;
+
+namespace {
+
+/// A horizontal square [x0,x1] x [y0,y1] at height z, wound so that its normal points down
+/// (its front faces a receiver below it).
+std::vector<Vec3d> squareFacingDown(double x0, double x1, double y0, double y1, double z) {
+    return {{x0, y0, z}, {x0, y1, z}, {x1, y1, z}, {x1, y0, z}};
+}
+
+}  // namespace
+
+TEST_CASE("point-to-polygon form factors equal the analytic values", "[solver]") {
+    const Vec3d origin{0, 0, 0}, up{0, 0, 1};
+    // Unit square at height 1, receiver under a corner: 0.1385316.
+    const auto corner = squareFacingDown(0, 1, 0, 1, 1);
+    CHECK(pointPolygonFormFactor(origin, up, corner) == Approx(0.1385316).margin(1e-6));
+    // Unit square centred above the receiver: 0.2394565.
+    const auto centre = squareFacingDown(-0.5, 0.5, -0.5, 0.5, 1);
+    CHECK(pointPolygonFormFactor(origin, up, centre) == Approx(0.2394565).margin(1e-6));
+    // The signed formula: positive when the polygon's front faces the point, negative reversed.
+    CHECK(lambertFormFactor(origin, up, corner) == Approx(0.1385316).margin(1e-6));
+    std::vector<Vec3d> reversed(corner.rbegin(), corner.rend());
+    CHECK(lambertFormFactor(origin, up, reversed) == Approx(-0.1385316).margin(1e-6));
+    // Four corner squares tile the centred one (scaled by 1/2 in x,y at the same height):
+    // the four quarter-squares of side 1/2 sum to the centred value.
+    double quarters = 0;
+    for (double sx : {-0.5, 0.0})
+        for (double sy : {-0.5, 0.0})
+            quarters += pointPolygonFormFactor(origin, up, squareFacingDown(sx, sx + 0.5, sy, sy + 0.5, 1));
+    CHECK(quarters == Approx(0.2394565).margin(1e-6));
+}
+
+TEST_CASE("polygons are clipped to the front of the receiver point", "[solver]") {
+    const Vec3d origin{0, 0, 0}, up{0, 0, 1};
+    // A vertical unit square standing on the receiver plane beside the point, and the same
+    // square extended below the plane: the part below adds nothing.
+    const std::vector<Vec3d> wall{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}};
+    const std::vector<Vec3d> deeper{{1, 0, -1}, {1, 1, -1}, {1, 1, 1}, {1, 0, 1}};
+    const double f = pointPolygonFormFactor(origin, up, wall);
+    CHECK(f > 0);
+    CHECK(pointPolygonFormFactor(origin, up, deeper) == Approx(f).margin(1e-12));
+    // Entirely behind the receiver: zero.
+    CHECK(pointPolygonFormFactor(origin, up, squareFacingDown(0, 1, 0, 1, -1)) == 0);
+    // A polygon in the receiver's own plane: zero.
+    CHECK(pointPolygonFormFactor(origin, up, squareFacingDown(1, 2, 0, 1, 0)) == 0);
+}
+
+namespace {
+
+/// Area-to-area form factor F(1 -> 2) by the midpoint rule over an n x n grid of unit square 1
+/// (in the plane z = 0, [0,1]^2, normal +z) of the point-to-polygon factor to polygon 2.
+double squareToPolygon(const std::vector<Vec3d>& target, int n) {
+    double sum = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const Vec3d x{(i + 0.5) / n, (j + 0.5) / n, 0};
+            sum += pointPolygonFormFactor(x, {0, 0, 1}, target);
+        }
+    return sum / (double(n) * n);
+}
+
+}  // namespace
+
+TEST_CASE("integrated point factors reproduce Howell's area-to-area factors", "[solver]") {
+    // C-11, X = Y = 1: parallel, directly opposed unit squares at distance 1.
+    CHECK(squareToPolygon(squareFacingDown(0, 1, 0, 1, 1), 64) ==
+          Approx(0.199825).epsilon(0.005));
+    // C-11, X = 1, Y = 2: opposed 1 x 2 rectangles at distance 1 (receiver 1 x 2 as well).
+    {
+        const auto target = squareFacingDown(0, 1, 0, 2, 1);
+        double sum = 0;
+        const int n = 48;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < 2 * n; ++j)
+                sum += pointPolygonFormFactor({(i + 0.5) / n, (j + 0.5) / n, 0}, {0, 0, 1}, target);
+        CHECK(sum / (2.0 * n * n) == Approx(0.285875).epsilon(0.005));
+    }
+    // C-14, W = H = 1: perpendicular unit squares sharing the edge x = 1... here y = 0.
+    const std::vector<Vec3d> wall{{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}};  // normal +y
+    CHECK(squareToPolygon(wall, 64) == Approx(0.200044).epsilon(0.005));
+}
