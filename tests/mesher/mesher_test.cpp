@@ -274,3 +274,27 @@ TEST_CASE("resource bounds stop the mesher with LimitError", "[mesher]") {
     opt.maxVertices = 50;
     CHECK_THROWS_AS(meshScene(scene, opt, diag), LimitError);
 }
+
+TEST_CASE("degenerate configurations mesh with every exact invariant", "[mesher]") {
+    // penetrate: a box sinking through the floor; facetoface: two boxes sharing a face;
+    // boxinbox: a box pushed into another; lighttouch: a box whose top touches the light;
+    // collinear: an occluder whose edges are collinear with the light's in projection;
+    // vertexinlight: a box reaching up into the light's plane.
+    struct Case {
+        const char* name;
+        int d0;  // D0 curves over all polygons
+    };
+    const Case c = GENERATE(Case{"penetrate", 8}, Case{"facetoface", 7}, Case{"boxinbox", 12},
+                            Case{"lighttouch", 4}, Case{"collinear", 0}, Case{"vertexinlight", 0});
+    INFO(c.name);
+    Diagnostics diag;
+    Scene scene =
+        loadScene(std::string(DMESH_FIXTURES_DIR) + "/degenerate/" + c.name + ".obj", diag);
+    MeshInvariants inv;
+    DiscontinuityMesh mesh = meshScene(scene, MeshOptions{}, diag, &inv);
+    CHECK(inv.ok());
+    CHECK(inv.tJunctions == 0);
+    CHECK(mesh.stats.curvesD0 == c.d0);
+    CHECK(mesh.stats.curvesEV > 0);
+    CHECK(inv.smallAngleTriangles - inv.smallAngleExcused <= 0.005 * inv.visibleTriangles);
+}
