@@ -29,11 +29,12 @@ struct Box3 {
             if (hi[k] < b.lo[k] || b.hi[k] < lo[k]) return false;
         return true;
     }
-    /// The box grown by a relative margin of its size plus an absolute one (for rounding).
-    Box3 enlarged(double rel, double abs) const {
+    /// The box grown by a rounding margin (1e-12 of its coordinates): a conservative bound of
+    /// the exact polygon it was computed from.
+    Box3 padded() const {
         Box3 r = *this;
         for (int k = 0; k < 3; ++k) {
-            double m = rel * (hi[k] - lo[k]) + abs + 1e-12 * std::max(std::abs(lo[k]), std::abs(hi[k]));
+            const double m = 1e-12 * std::max(std::abs(lo[k]), std::abs(hi[k]));
             r.lo[k] -= m;
             r.hi[k] += m;
         }

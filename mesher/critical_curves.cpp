@@ -149,7 +149,7 @@ Contacts contactCurves(const ExactScene& s, int receiver) {
     const Polygon& rec = s.polygons[receiver];
     Contacts result;
     std::vector<Curve> raw;
-    for (int oid : s.tree.query(rec.box.enlarged(0, 0))) {
+    for (int oid : s.tree.query(rec.box.padded())) {
         if (oid == receiver) continue;
         const Polygon& occ = s.polygons[oid];
         CurveGenerators gen;
@@ -214,7 +214,7 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     Box3 shaft = rec.box;
     shaft.add(lit.box);
     std::vector<int> occluders;
-    for (int oid : s.tree.query(shaft.enlarged(0, 0))) {
+    for (int oid : s.tree.query(shaft.padded())) {
         if (oid == receiver || oid == light) continue;
         const Polygon& occ = s.polygons[oid];
         if (!anyStrictlyInFront(s, occ, rec) || !anyStrictlyInFront(s, occ, lit)) continue;

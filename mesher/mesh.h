@@ -76,7 +76,6 @@ struct MeshStats {
     int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
     int tJunctions = 0;           ///< must be 0
     int syncRounds = 0;           ///< rounds of the final vertex exchange along shared edges
-    int refinements = 0;          ///< polygon refinements run
     double secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
     double secondsTriangulation = 0, secondsRefinement = 0, secondsNodes = 0;
 };

@@ -125,8 +125,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                    {"nodes", st.nodes},               {"triangles", st.triangles},
                    {"hidden_triangles", st.hiddenTriangles},
                    {"occluder_candidates", st.occluderCandidates},
-                   {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds},
-                   {"refinements", st.refinements}};
+                   {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds}};
     j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
                    {"eee", st.curvesEEE}};
     if (inv) {

@@ -44,31 +44,36 @@ std::vector<Point3> liftedSharedVertices(const ExactScene& s, const ReceiverMesh
     return out;
 }
 
-/// One exchange: every polygon receives the shared vertices of the polygons it touches that
-/// lie on its own boundary or D0 segments. Returns the polygons that gained a vertex.
-std::vector<char> exchangeOnce(ExactMeshing& m, long& inserted) {
-    const ExactScene& s = m.scene;
-    const int n = int(m.meshes.size());
-    std::vector<std::vector<Point3>> lifted(n);
-    for (int a = 0; a < n; ++a) lifted[a] = liftedSharedVertices(s, *m.meshes[a]);
-    std::vector<char> changed(n, 0);
-    inserted = 0;
-    for (int b = 0; b < n; ++b) {
-        const Polygon& pb = s.polygons[b];
-        std::vector<Point2> incoming;
-        for (int a : s.tree.query(pb.box.enlarged(0, 0))) {
-            if (a == b) continue;
-            for (const auto& p : lifted[a])
-                if (pb.plane.has_on(p)) incoming.push_back(pb.proj.project(p));
-        }
-        if (incoming.empty()) continue;
-        const int k = m.meshes[b]->insertOnShared(incoming);
-        if (k > 0) {
-            changed[b] = 1;
-            inserted += k;
-        }
+/// The shared vertices of every polygon, lifted to 3D.
+std::vector<std::vector<Point3>> liftedSharedVertices(const ExactMeshing& m) {
+    std::vector<std::vector<Point3>> lifted;
+    for (const auto& mesh : m.meshes) lifted.push_back(liftedSharedVertices(m.scene, *mesh));
+    return lifted;
+}
+
+/// The shared vertices of the polygons touching polygon b that lie in b's plane, in b's chart.
+std::vector<Point2> incomingShared(const ExactMeshing& m, int b,
+                                   const std::vector<std::vector<Point3>>& lifted) {
+    const Polygon& pb = m.scene.polygons[b];
+    std::vector<Point2> incoming;
+    for (int a : m.scene.tree.query(pb.box.padded())) {
+        if (a == b) continue;
+        for (const auto& p : lifted[a])
+            if (pb.plane.has_on(p)) incoming.push_back(pb.proj.project(p));
     }
-    return changed;
+    return incoming;
+}
+
+/// One exchange: every polygon receives the shared vertices of the polygons it touches that
+/// lie on its own boundary or D0 segments. Returns the number of vertices inserted.
+long exchangeOnce(ExactMeshing& m) {
+    const auto lifted = liftedSharedVertices(m);
+    long inserted = 0;
+    for (int b = 0; b < int(m.meshes.size()); ++b) {
+        const auto incoming = incomingShared(m, b, lifted);
+        if (!incoming.empty()) inserted += m.meshes[b]->insertOnShared(incoming);
+    }
+    return inserted;
 }
 
 /// Total vertex count; throws LimitError past `maxVertices`.
@@ -89,11 +94,8 @@ long totalVertices(const ExactMeshing& m, long maxVertices) {
 /// settles in one round since it adds no vertex of its own; a second round verifies it.
 /// Returns the number of rounds, -1 if unsettled.
 int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
-    long inserted = 0;
-    for (int round = 1; round <= std::max(2, opt.maxSyncRounds); ++round) {
-        exchangeOnce(m, inserted);
-        if (inserted == 0) return round;
-    }
+    for (int round = 1; round <= opt.maxSyncRounds; ++round)
+        if (exchangeOnce(m) == 0) return round;
     return -1;
 }
 
@@ -242,7 +244,6 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
                 diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +
                                                " stopped at its step budget (features below "
                                                "double precision); its mesh is valid but coarser");
-            ++st.refinements;
             totalVertices(*m, opt.maxVertices);
             if (progress) progress("refinement", double(r + 1) / n);
         }
@@ -331,29 +332,9 @@ MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
     }
     // T-junctions: a shared vertex of one polygon lying on a boundary or D0 segment of another
     // polygon must be a vertex there too.
-    for (size_t a = 0; a < m.meshes.size(); ++a) {
-        const auto lifted = liftedSharedVertices(s, *m.meshes[a]);
-        for (int b : s.tree.query(s.polygons[a].box.enlarged(0, 0))) {
-            if (size_t(b) == a) continue;
-            const Polygon& pb = s.polygons[b];
-            const ReceiverMesh& mb = *m.meshes[b];
-            for (const auto& p3 : lifted) {
-                if (!pb.plane.has_on(p3)) continue;
-                const Point2 p = pb.proj.project(p3);
-                bool on = false;
-                for (const auto& seg : mb.sharedSegments())
-                    if (seg.has_on(p)) {
-                        on = true;
-                        break;
-                    }
-                if (!on) continue;
-                CdtPlus::Locate_type lt;
-                int li;
-                mb.cdt().locate(p, lt, li);
-                if (lt != CdtPlus::VERTEX) ++inv.tJunctions;
-            }
-        }
-    }
+    const auto lifted = liftedSharedVertices(m);
+    for (int b = 0; b < int(m.meshes.size()); ++b)
+        inv.tJunctions += int(m.meshes[b]->missingOnShared(incomingShared(m, b, lifted)).size());
     return inv;
 }
 

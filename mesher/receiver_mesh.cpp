@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 namespace dmesh::exact {
 
@@ -100,24 +101,23 @@ EdgeType ReceiverMesh::edgeType(FaceH f, int i) const {
 }
 
 std::vector<ReceiverMesh::Vertex> ReceiverMesh::sharedVertices() const {
+    // The vertices of the boundary and D0 constraints, each once, in constraint order.
     std::vector<Vertex> out;
-    for (auto v = cdt_->finite_vertices_begin(); v != cdt_->finite_vertices_end(); ++v) {
-        auto fc = cdt_->incident_faces(v), done = fc;
-        bool shared = false;
-        do {
-            const int i = fc->index(v);
-            for (int k : {CdtPlus::cw(i), CdtPlus::ccw(i)}) {
-                const EdgeType t = edgeType(fc, k);
-                if (t == EdgeType::Boundary || t == EdgeType::D0) shared = true;
-            }
-        } while (!shared && ++fc != done);
-        if (shared) out.push_back(v);
-    }
+    std::set<Vertex> seen;
+    auto collect = [&](CdtPlus::Constraint_id cid) {
+        if (cid.vl_ptr() == nullptr) return;
+        for (auto it = cdt_->vertices_in_constraint_begin(cid);
+             it != cdt_->vertices_in_constraint_end(cid); ++it)
+            if (seen.insert(*it).second) out.push_back(*it);
+    };
+    collect(boundaryId_);
+    for (size_t k = 0; k < curves_.size(); ++k)
+        if (curves_[k].type == EdgeType::D0) collect(curveIds_[k]);
     return out;
 }
 
-int ReceiverMesh::insertOnShared(const std::vector<Point2>& points) {
-    int inserted = 0;
+std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& points) const {
+    std::vector<Point2> out;
     for (const auto& p : points) {
         bool on = false;
         for (const auto& s : shared_)
@@ -128,9 +128,18 @@ int ReceiverMesh::insertOnShared(const std::vector<Point2>& points) {
         if (!on) continue;
         CdtPlus::Locate_type lt;
         int li;
-        FaceH f = cdt_->locate(p, lt, li);
-        if (lt == CdtPlus::VERTEX) continue;
-        cdt_->insert(p, f);
+        cdt_->locate(p, lt, li);
+        if (lt != CdtPlus::VERTEX) out.push_back(p);
+    }
+    return out;
+}
+
+int ReceiverMesh::insertOnShared(const std::vector<Point2>& points) {
+    int inserted = 0;
+    for (const auto& p : missingOnShared(points)) {
+        const auto before = cdt_->number_of_vertices();
+        cdt_->insert(p);  // a point given twice is inserted once
+        if (cdt_->number_of_vertices() == before) continue;
         received_.push_back(p);
         ++inserted;
     }

@@ -47,8 +47,11 @@ public:
     /// D0 curves, in the chart.
     const std::vector<Segment2>& sharedSegments() const { return shared_; }
 
-    /// Points of `points` (this chart) that lie on a shared segment and are not yet vertices are
-    /// inserted; returns how many were inserted.
+    /// The points of `points` (this chart) that lie on a shared segment but are not vertices:
+    /// where another polygon's vertices would make T-junctions here.
+    std::vector<Point2> missingOnShared(const std::vector<Point2>& points) const;
+
+    /// Inserts missingOnShared(points); returns how many vertices were added.
     int insertOnShared(const std::vector<Point2>& points);
 
     /// Splits every shared segment (boundary edges, D0 curves) into equal pieces no longer than
