@@ -15,6 +15,9 @@
 
 #include "mesher/mesher.h"
 #include "mesher/scene.h"
+#include "solver/mesh_reader.h"
+#include "solver/radiosity.h"
+#include "solver/solution_io.h"
 
 namespace {
 
@@ -26,7 +29,7 @@ const char* kExitCodes =
     "Exit codes:\n"
     "  0   success\n"
     "  1   bad command line\n"
-    "  2   bad input: unreadable or malformed scene file, or a scene with no light\n"
+    "  2   bad input: unreadable or malformed scene or mesh file, or a scene with no light\n"
     "  3   an output file could not be written (nothing partial is left behind)\n"
     "  4   a resource bound was reached (--max-curves, --max-vertices)\n"
     "  70  internal error (a bug in dmesh: please report it with the scene)\n";
@@ -37,6 +40,7 @@ void printMainHelp() {
                  "Usage: dmesh COMMAND [OPTIONS]\n\n"
                  "Commands:\n"
                  "  mesh SCENE.obj -o OUT.obj   discontinuity mesh of an OBJ/MTL scene\n"
+                 "  solve MESH.obj -o OUT.ply   radiosity on a mesh written by `dmesh mesh`\n"
                  "  help [COMMAND]              this text, or a command's options\n\n"
                  "Options for every command:\n"
                  "  -h, --help      show help\n"
@@ -71,6 +75,51 @@ void printMeshHelp() {
         << ")\n"
            "  --no-check               skip the exact invariant check (areas, curves on edges,\n"
            "                           degenerate triangles, T-junctions)\n"
+           "  -q, --quiet              print errors only\n"
+           "  -h, --help               this text\n\n"
+        << kExitCodes;
+}
+
+void printSolveHelp() {
+    const SolveOptions d;
+    std::cout
+        << "Usage: dmesh solve MESH.obj -o OUT.ply [OPTIONS]\n\n"
+           "Solves radiosity on a discontinuity mesh written by `dmesh mesh`: exact direct light\n"
+           "at every node (the visible part of each light by backprojection, Lambert's formula),\n"
+           "then interreflection by gathering from source patches (form factors with Embree\n"
+           "shadow rays), iterated until the largest relative change is below the tolerance.\n"
+           "Writes OUT.ply (binary; per-node radiosity B and direct irradiance, W/m^2, float),\n"
+           "OUT.obj (per-vertex display colours) and OUT.json (counts, rays, residuals, energy\n"
+           "balance, seconds).\n\n"
+           "Options:\n"
+           "  -o, --output PATH        output PLY (required)\n"
+           "  --direct exact|sampled   direct light by backprojection (default) or by stratified\n"
+           "                           shadow rays times the unoccluded form factor\n"
+           "  --direct-rays N          shadow rays per node and light when sampled (default "
+        << d.directRays
+        << ")\n"
+           "  --gather-rays N          shadow rays per node and patch (default "
+        << d.gatherRays
+        << ")\n"
+           "  --patch-size L           longest source-patch edge in scene units\n"
+           "  --patch-size-rel F       ... relative to the scene diagonal (default "
+        << d.patchSizeRel
+        << ")\n"
+           "  --bounces N              gathering iterations at most; 0: direct light only\n"
+           "                           (default "
+        << d.maxBounces
+        << ")\n"
+           "  --tolerance T            stop when no node changes by more than T relative\n"
+           "                           (default "
+        << d.tolerance
+        << ")\n"
+           "  --threads N              worker threads, 0 for all cores (default 0); the result\n"
+           "                           does not depend on it\n"
+           "  --seed S                 seed of the stratified jitter (default "
+        << d.seed
+        << ")\n"
+           "  --ray-benchmark N        also measure Embree's raw occlusion throughput with N rays\n"
+           "                           (reported in OUT.json as raw_rays_per_second)\n"
            "  -q, --quiet              print errors only\n"
            "  -h, --help               this text\n\n"
         << kExitCodes;
@@ -212,6 +261,129 @@ int runMesh(const std::vector<std::string>& args) {
     return kExitOk;
 }
 
+int parseCount(const std::string& opt, const char* text, long lo, long hi) {
+    const double v = parseNumber(opt, text);
+    if (v != std::floor(v) || v < lo || v > hi)
+        throw UsageError(opt + " expects a whole number in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], got '" + text + "'");
+    return int(v);
+}
+
+int runSolve(const std::vector<std::string>& args) {
+    SolveOptions opt;
+    std::string input, output;
+    bool quiet = false;
+    long rayBenchmark = 0;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> const char* {
+            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
+            return args[++i].c_str();
+        };
+        if (a == "-h" || a == "--help") {
+            printSolveHelp();
+            return kExitOk;
+        } else if (a == "-o" || a == "--output") {
+            output = value();
+        } else if (a == "--direct") {
+            const std::string v = value();
+            if (v == "exact")
+                opt.direct = DirectMethod::Exact;
+            else if (v == "sampled")
+                opt.direct = DirectMethod::Sampled;
+            else
+                throw UsageError("--direct expects exact or sampled, got '" + v + "'");
+        } else if (a == "--direct-rays") {
+            opt.directRays = parseCount(a, value(), 1, 1 << 20);
+        } else if (a == "--gather-rays") {
+            opt.gatherRays = parseCount(a, value(), 1, 1 << 16);
+        } else if (a == "--patch-size") {
+            opt.patchSize = parseNumber(a, value());
+            if (opt.patchSize <= 0) throw UsageError("--patch-size must be positive");
+        } else if (a == "--patch-size-rel") {
+            opt.patchSizeRel = parseNumber(a, value());
+            if (opt.patchSizeRel <= 0) throw UsageError("--patch-size-rel must be positive");
+        } else if (a == "--bounces") {
+            opt.maxBounces = parseCount(a, value(), 0, 100000);
+        } else if (a == "--tolerance") {
+            opt.tolerance = parseNumber(a, value());
+            if (opt.tolerance <= 0) throw UsageError("--tolerance must be positive");
+        } else if (a == "--threads") {
+            opt.threads = parseCount(a, value(), 0, 4096);
+        } else if (a == "--seed") {
+            opt.seed = uint64_t(parseCount(a, value(), 0, 2000000000));
+        } else if (a == "--ray-benchmark") {
+            rayBenchmark = parseCount(a, value(), 1, 2000000000);
+        } else if (a == "-q" || a == "--quiet") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            throw UsageError("unknown option " + a + " (see dmesh solve --help)");
+        } else if (input.empty()) {
+            input = a;
+        } else {
+            throw UsageError("unexpected argument '" + a + "'");
+        }
+    }
+    if (input.empty()) throw UsageError("no mesh given (see dmesh solve --help)");
+    if (output.empty()) throw UsageError("no output given: -o OUT.ply");
+
+    Progress progress(quiet);
+    Diagnostics diag;
+    diag.sink = [&](const std::string& w) {
+        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
+    };
+    using Clock = std::chrono::steady_clock;
+    auto t0 = Clock::now();
+    progress.line("read   " + input);
+    const DiscontinuityMesh mesh = readMeshObj(input, diag);
+    const double tRead = std::chrono::duration<double>(Clock::now() - t0).count();
+    char buf[600];
+    std::snprintf(buf, sizeof buf, "read   %zu polygons, %zu nodes, %zu triangles, %.2f s",
+                  mesh.polygons.size(), mesh.nodes.size(), mesh.triangles.size(), tRead);
+    progress.line(buf);
+    const Solution sol =
+        solveRadiosity(mesh, opt, diag, [&](const char* s, double f) { progress.stage(s, f); });
+    const SolveStats& st = sol.stats;
+    const double gatherRate = st.secondsFormFactors > 0 ? st.gatherRays / st.secondsFormFactors : 0;
+    std::snprintf(buf, sizeof buf,
+                  "solve  %d nodes, %d patches, %lld pairs; direct %s %.2f s (%.0f nodes/s); "
+                  "form factors %.2f s (%lld rays, %.3g rays/s)\n"
+                  "       %d iterations, last change %.2g%s; emitted %.4g W, radiosity %.4g W "
+                  "(green channel)",
+                  st.nodes, st.patches, (long long)st.pairs,
+                  opt.direct == DirectMethod::Exact ? "exact" : "sampled", st.secondsDirect,
+                  st.secondsDirect > 0 ? st.nodes / st.secondsDirect : 0.0, st.secondsFormFactors,
+                  (long long)st.gatherRays, gatherRate, st.iterations,
+                  st.residuals.empty() ? 0.0 : st.residuals.back(),
+                  st.converged ? " (converged)" : " (NOT converged)", st.emittedPower[1],
+                  st.radiosityPower[1]);
+    progress.line(buf);
+    for (size_t k = 0; k < st.residuals.size(); ++k) {
+        std::snprintf(buf, sizeof buf, "gather iteration %3zu: largest relative change %.3e", k + 1,
+                      st.residuals[k]);
+        progress.line(buf);
+    }
+    std::ostringstream extra;
+    extra.precision(6);
+    extra << "{\"version\": \"" << kVersion << "\", \"seconds_read\": " << tRead
+          << ", \"warnings\": " << diag.warnings.size();
+    if (rayBenchmark > 0) {
+        const double raw = rawOcclusionRaysPerSecond(mesh, rayBenchmark, opt.threads, opt.seed);
+        extra << ", \"raw_rays_per_second\": " << raw << ", \"gather_to_raw_ratio\": "
+              << (raw > 0 ? gatherRate / raw : 0);
+        std::snprintf(buf, sizeof buf, "bench  raw Embree occlusion %.3g rays/s; gather at %.2f of it",
+                      raw, raw > 0 ? gatherRate / raw : 0);
+        progress.line(buf);
+    }
+    extra << "}";
+    t0 = Clock::now();
+    writeSolution(mesh, sol, opt, output, input, extra.str());
+    std::snprintf(buf, sizeof buf, "write  %s (%.2f s)", output.c_str(),
+                  std::chrono::duration<double>(Clock::now() - t0).count());
+    progress.line(buf);
+    return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -230,11 +402,14 @@ int main(int argc, char** argv) {
         if (cmd == "help") {
             if (!rest.empty() && rest[0] == "mesh")
                 printMeshHelp();
+            else if (!rest.empty() && rest[0] == "solve")
+                printSolveHelp();
             else
                 printMainHelp();
             return kExitOk;
         }
         if (cmd == "mesh") return runMesh(rest);
+        if (cmd == "solve") return runSolve(rest);
         throw UsageError("unknown command '" + cmd + "' (see dmesh --help)");
     } catch (const UsageError& e) {
         std::fprintf(stderr, "dmesh: %s\n", e.what());

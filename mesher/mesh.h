@@ -50,6 +50,8 @@ struct MeshPolygon {
     bool light = false;
     Vec3d normal{0, 0, 0};     ///< unit front normal
     double area = 0;           ///< polygon area
+    std::vector<Vec3d> outline;  ///< the polygon's corners (input doubles), counter-clockwise
+                                 ///< from the front; occluders and patches are built from it
     int firstTriangle = 0;     ///< triangles [firstTriangle, firstTriangle + triangleCount)
     int triangleCount = 0;
 };

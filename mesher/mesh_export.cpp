@@ -54,8 +54,15 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
     mtl << "# dmesh: materials of the discontinuity mesh\n";
     for (const auto& m : mesh.materials) {
         mtl << "newmtl " << objName(m.name) << "\n";
-        mtl << "Kd " << m.kd[0] << " " << m.kd[1] << " " << m.kd[2] << "\n";
-        if (m.emits()) mtl << "Ke " << m.ke[0] << " " << m.ke[1] << " " << m.ke[2] << "\n";
+        // %.17g: the solver reads the materials back from here, and must get the same doubles.
+        mtl << "Kd";
+        for (double c : m.kd) writeDouble(mtl << ' ', c);
+        mtl << "\n";
+        if (m.emits()) {
+            mtl << "Ke";
+            for (double c : m.ke) writeDouble(mtl << ' ', c);
+            mtl << "\n";
+        }
         mtl << "\n";
     }
 
@@ -79,12 +86,18 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
     for (size_t pi = 0; pi < mesh.polygons.size(); ++pi) {
         const MeshPolygon& p = mesh.polygons[pi];
         obj << "#@polygon " << pi << " face " << p.face << " light " << (p.light ? 1 : 0) << "\n";
+        // The corners as input doubles: the solver builds occluders and patches from them.
+        obj << "#@outline " << pi << ' ' << p.outline.size();
+        for (const Vec3d& c : p.outline)
+            for (double x : c) writeDouble(obj << ' ', x);
+        obj << "\n";
         for (int hidden = 0; hidden < 2; ++hidden) {
             bool any = false;
             for (int t = p.firstTriangle; t < p.firstTriangle + p.triangleCount; ++t) {
                 const MeshTriangle& tri = mesh.triangles[t];
                 if (tri.hidden != bool(hidden)) continue;
                 if (!any) {
+                    obj << "#@hidden " << hidden << "\n";
                     obj << "g " << objName(p.name) << (hidden ? "_hidden" : "") << "\n";
                     obj << "usemtl " << objName(mesh.materials[p.material].name) << "\n";
                     any = true;

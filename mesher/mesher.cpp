@@ -1,9 +1,11 @@
 #include <CGAL/Polygon_2_algorithms.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <set>
 
 #include "mesher_internal.h"
 
@@ -103,7 +105,8 @@ int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
 /// few ulps apart, as decimal input rounded to binary makes common) would give degenerate
 /// triangles once rounded. Positions are snapped to a grid of 2^-44 of the scene size and
 /// vertices that land on one grid point are merged (an edge collapse: triangles that lose a corner
-/// are dropped, and a merged vertex's nodes merge where each had a single node on a polygon).
+/// are dropped, and a merged vertex's nodes merge where each had a single node on a polygon;
+/// a node left without triangles is dropped where its polygon has another node there).
 void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
     const double q = std::ldexp(1.0, int(std::ceil(std::log2(std::max(diagonal, 1e-300)))) - 44);
     std::map<Vec3d, int> ids;
@@ -158,10 +161,30 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
             if (vs.empty() || vs.back() != remap[v]) vs.push_back(remap[v]);
         c.vertices = std::move(vs);
     }
+    // A node whose triangles all collapsed has no area to carry a value: drop it (keeping the
+    // order of the others) where its polygon has another node at its vertex, so that curves
+    // still find a node at each of their vertices and every other node has a triangle.
+    std::vector<int> kept(nodes.size(), -1);
+    std::set<std::pair<int, int>> covered;  // (polygon, vertex) of the nodes with triangles
+    for (const auto& t : tris)
+        for (int c : t.node) {
+            kept[c] = 0;
+            covered.emplace(nodes[c].polygon, nodes[c].vertex);
+        }
+    for (size_t i = 0; i < nodes.size(); ++i)
+        if (kept[i] < 0 && covered.emplace(nodes[i].polygon, nodes[i].vertex).second) kept[i] = 0;
+    std::vector<MeshNode> used;
+    for (size_t i = 0; i < nodes.size(); ++i)
+        if (kept[i] == 0) {
+            kept[i] = int(used.size());
+            used.push_back(nodes[i]);
+        }
+    for (auto& t : tris)
+        for (int& c : t.node) c = kept[c];
     m.stats.hiddenTriangles = 0;
     for (const auto& t : tris) m.stats.hiddenTriangles += t.hidden;
     m.vertices = std::move(merged);
-    m.nodes = std::move(nodes);
+    m.nodes = std::move(used);
     m.triangles = std::move(tris);
 }
 
@@ -359,6 +382,8 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
         mp.name = s.polygonName(int(r));
         mp.material = poly.material;
         mp.light = poly.light;
+        mp.outline.reserve(poly.vertices.size());
+        for (int v : poly.vertices) mp.outline.push_back(s.pointsD[v]);
         const Vector3 nv = poly.plane.orthogonal_vector();
         const double nx = CGAL::to_double(nv.x()), ny = CGAL::to_double(nv.y()),
                      nz = CGAL::to_double(nv.z());
@@ -454,6 +479,12 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
         out.polygons.push_back(std::move(mp));
     }
     weldNearVertices(out, s.bounds.diagonal());
+    // Each polygon's visible triangles first, then its hidden ones: the order of the OBJ export
+    // (a group per part), so that a mesh read back from the files equals this one.
+    for (const MeshPolygon& p : out.polygons)
+        std::stable_partition(out.triangles.begin() + p.firstTriangle,
+                              out.triangles.begin() + p.firstTriangle + p.triangleCount,
+                              [](const MeshTriangle& t) { return !t.hidden; });
     out.stats.vertices = int(out.vertices.size());
     out.stats.nodes = int(out.nodes.size());
     out.stats.triangles = int(out.triangles.size());

@@ -24,4 +24,9 @@ double lambertFormFactor(const Vec3d& x, const Vec3d& n, const std::vector<Vec3d
 /// of x, then Lambert's formula, with the sign made positive. In [0, 1].
 double pointPolygonFormFactor(const Vec3d& x, const Vec3d& n, const std::vector<Vec3d>& polygon);
 
+/// pointPolygonFormFactor for a polygon of at most 8 corners, without allocating and with a
+/// polynomial arc tangent (the gather calls it for every node and patch): the same value to
+/// about 1e-7 relative, far below the gather's visibility sampling error.
+double pointPolygonFormFactorSmall(const Vec3d& x, const Vec3d& n, const Vec3d* corners, int count);
+
 }  // namespace dmesh

@@ -20,8 +20,18 @@ target_compile_definitions(mesher_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(mesher_test)
 
-add_executable(solver_test solver/form_factor_test.cpp)
-target_link_libraries(solver_test PRIVATE dmesh_solver Catch2::Catch2WithMain)
+# Solver tests mesh small scenes in-process, so they link the mesher too.
+add_executable(solver_test
+  solver/form_factor_test.cpp
+  solver/backprojection_test.cpp
+  solver/radiosity_test.cpp
+  solver/mesh_reader_test.cpp
+  solver/solution_io_test.cpp
+  solver/reconstruction_test.cpp
+)
+target_link_libraries(solver_test PRIVATE dmesh_solver dmesh_mesher Catch2::Catch2WithMain)
+target_compile_definitions(solver_test PRIVATE
+  DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(solver_test)
 
 # Command line: exit codes, messages, no partial output, determinism across runs.

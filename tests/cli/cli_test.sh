@@ -255,5 +255,64 @@ else
   not_ok "dmesh mesh on its own exported OBJ" "no exported OBJ from the successful run"
 fi
 
+# ---- dmesh solve -----------------------------------------------------------------------
+# On the mesh of the successful run: outputs, bad input with its line, usage errors, no
+# partial output, and identical results with one and two threads.
+ds="$work/solve"
+if [[ -f "$d1/OUT.obj" ]]; then
+  # Successful solves write solved.*, so that OUT.* files stay the sign of partial output.
+  mkdir -p "$ds/mesh"
+  sed 's/^mtllib .*/mtllib mesh.mtl/' "$d1/OUT.obj" >"$ds/mesh/mesh.obj"
+  cp "$d1/OUT.mtl" "$ds/mesh/mesh.mtl"
+  mesh="$ds/mesh/mesh.obj"
+  find "$work" -name 'OUT.*' -delete  # the mesh runs' outputs, kept until here
+  run "$ds/a" solve "$mesh" -q --threads 1 -o "$ds/a/solved.ply"
+  if [[ $rc -ne 0 ]]; then
+    not_ok "dmesh solve writes PLY, OBJ and JSON" "exit $rc (stderr: $(first_err))"
+  elif [[ ! -s "$ds/a/solved.ply" || ! -s "$ds/a/solved.obj" || ! -s "$ds/a/solved.json" ]]; then
+    not_ok "dmesh solve writes PLY, OBJ and JSON" "missing output: $(ls "$ds/a" | tr '\n' ' ')"
+  elif ! head -c 200 "$ds/a/solved.ply" | grep -aq "binary_little_endian"; then
+    not_ok "dmesh solve writes PLY, OBJ and JSON" "PLY is not binary little endian"
+  elif ! python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['converged'] and j['counts']['nodes']>0" "$ds/a/solved.json"; then
+    not_ok "dmesh solve writes PLY, OBJ and JSON" "JSON does not report a converged solve"
+  else
+    ok "dmesh solve writes PLY, OBJ and JSON"
+  fi
+  run "$ds/b" solve "$mesh" -q --threads 2 -o "$ds/b/solved.ply"
+  if [[ $rc -ne 0 ]]; then
+    not_ok "dmesh solve: one and two threads give the same PLY" "exit $rc (stderr: $(first_err))"
+  elif ! diffmsg=$(cmp "$ds/a/solved.ply" "$ds/b/solved.ply" 2>&1); then
+    not_ok "dmesh solve: one and two threads give the same PLY" "$diffmsg"
+  else
+    ok "dmesh solve: one and two threads give the same PLY"
+  fi
+  # A mesh file cut in the middle of a face line.
+  # A mesh file cut after a face line, then a face with two vertices.
+  line=$(grep -n '^f ' "$mesh" | sed -n 10p | cut -d: -f1)
+  head -n "$line" "$mesh" | sed 's/^mtllib .*/mtllib cut.mtl/' >"$fx/cut.obj"
+  printf 'f 1 2\n' >>"$fx/cut.obj"
+  cp "$ds/mesh/mesh.mtl" "$fx/cut.mtl"
+  expect_error "solve: a face with two vertices at its line" 2 "cut.obj:$((line + 1)):" "$ds/c" \
+    solve "$fx/cut.obj" -o "$ds/c/OUT.ply"
+  expect_error "solve: a scene OBJ instead of a mesh" 2 "not a dmesh mesh" "$ds/c" \
+    solve "$cube" -o "$ds/c/OUT.ply"
+  expect_error "solve: missing mesh file" 2 "cannot open" "$ds/c" \
+    solve "$missing" -o "$ds/c/OUT.ply"
+  expect_error "solve: output in a missing directory" 3 "cannot write" "$ds/c" \
+    solve "$mesh" -q -o "$work/no-such-dir/OUT.ply"
+  expect_error "solve: --bounces must be a whole number" 1 "--bounces" "$ds/c" \
+    solve "$mesh" --bounces 1.5 -o "$ds/c/OUT.ply"
+  expect_error "solve: unknown --direct method" 1 "exact or sampled" "$ds/c" \
+    solve "$mesh" --direct maybe -o "$ds/c/OUT.ply"
+  run "$work/h" solve --help
+  if [[ $rc -eq 0 ]] && grep -q -- "--gather-rays" "$out"; then
+    ok "dmesh solve --help lists its options"
+  else
+    not_ok "dmesh solve --help lists its options" "exit $rc"
+  fi
+else
+  not_ok "dmesh solve writes PLY, OBJ and JSON" "no exported OBJ from the successful run"
+fi
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

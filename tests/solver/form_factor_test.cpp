@@ -86,3 +86,19 @@ TEST_CASE("integrated point factors reproduce Howell's area-to-area factors", "[
     const std::vector<Vec3d> wall{{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}};  // normal +y
     CHECK(squareToPolygon(wall, 64) == Approx(0.200044).epsilon(0.005));
 }
+
+TEST_CASE("the gather's fast form factor equals the general one to 2e-7", "[solver]") {
+    const std::vector<Vec3d> quad{{-0.3, -0.2, 0.7}, {0.9, -0.4, 1.1}, {1.0, 0.8, 0.4}, {-0.2, 0.6, -0.3}};
+    for (double tilt : {0.0, 0.4, 1.2, 2.0}) {
+        const Vec3d n{std::sin(tilt), 0, std::cos(tilt)};
+        for (double x0 : {-0.5, 0.0, 0.3}) {
+            const Vec3d x{x0, 0.1, 0};
+            CHECK(pointPolygonFormFactorSmall(x, n, quad.data(), 4) ==
+                  Approx(pointPolygonFormFactor(x, n, quad)).epsilon(2e-7).margin(1e-12));
+            CHECK(pointPolygonFormFactorSmall(x, n, quad.data(), 3) ==
+                  Approx(pointPolygonFormFactor(x, n, {quad[0], quad[1], quad[2]}))
+                      .epsilon(2e-7)
+                      .margin(1e-12));
+        }
+    }
+}

@@ -1,0 +1,646 @@
+#include "radiosity.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+
+#include "backprojection.h"
+#include "embree_scene.h"
+#include "form_factor.h"
+#include "geometry.h"
+
+namespace dmesh {
+
+using namespace geo;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+/// splitmix64: a deterministic stream per (seed, a, b), independent of the thread that runs it.
+struct Rng {
+    uint64_t s;
+    Rng(uint64_t seed, uint64_t a, uint64_t b)
+        : s(seed * 0x9E3779B97F4A7C15ull ^ (a * 0xD1B54A32D192ED03ull) ^ (b * 0xBF58476D1CE4E5B9ull)) {
+        next();
+    }
+    uint64_t next() {
+        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+/// A source patch (or a piece of a light for sampling): a planar triangle or convex quad.
+struct Patch {
+    std::vector<Vec3d> corners;
+    int polygon = -1;
+    Vec3d normal{0, 0, 0};
+    Vec3d centroid{0, 0, 0};
+    double area = 0;
+};
+
+Patch makePatch(std::vector<Vec3d> corners, int polygon) {
+    Patch p;
+    p.corners = std::move(corners);
+    p.polygon = polygon;
+    const Vec3d nn = newellNormal(p.corners);
+    p.area = 0.5 * norm(nn);
+    p.normal = normalize(nn);
+    for (const auto& c : p.corners) p.centroid = add(p.centroid, c);
+    p.centroid = mul(p.centroid, 1.0 / p.corners.size());
+    return p;
+}
+
+/// A point of the patch from (s, t) in the unit square, and the patch area per unit square area
+/// there (uniform samples of the square, weighted by it, integrate over the patch).
+Vec3d samplePatch(const Patch& p, double s, double t, double& jacobian) {
+    const auto& c = p.corners;
+    if (c.size() == 3) {
+        const double r = std::sqrt(s);
+        jacobian = p.area;
+        const double a = 1 - r, b = r * (1 - t), g = r * t;
+        return {a * c[0][0] + b * c[1][0] + g * c[2][0], a * c[0][1] + b * c[1][1] + g * c[2][1],
+                a * c[0][2] + b * c[1][2] + g * c[2][2]};
+    }
+    const Vec3d ds = add(mul(sub(c[1], c[0]), 1 - t), mul(sub(c[2], c[3]), t));
+    const Vec3d dt = add(mul(sub(c[3], c[0]), 1 - s), mul(sub(c[2], c[1]), s));
+    jacobian = norm(cross(ds, dt));
+    Vec3d q{0, 0, 0};
+    q = madd(q, c[0], (1 - s) * (1 - t));
+    q = madd(q, c[1], s * (1 - t));
+    q = madd(q, c[2], s * t);
+    q = madd(q, c[3], (1 - s) * t);
+    return q;
+}
+
+/// Splits a polygon into patches whose edges are at most `size` long: convex quads into a grid
+/// of quads, other polygons into triangles (ear clipping) subdivided regularly.
+void subdivide(const std::vector<Vec3d>& outline, int polygon, double size, std::vector<Patch>& out) {
+    const Vec3d n = newellNormal(outline);
+    if (norm(n) == 0) return;
+    auto cells = [&](double len) { return std::max(1, int(std::ceil(len / size - 1e-9))); };
+    if (outline.size() == 4 && isConvex(outline, n)) {
+        const auto& c = outline;
+        const int nu = cells(std::max(norm(sub(c[1], c[0])), norm(sub(c[2], c[3]))));
+        const int nv = cells(std::max(norm(sub(c[3], c[0])), norm(sub(c[2], c[1]))));
+        auto at = [&](int i, int j) {
+            const double s = double(i) / nu, t = double(j) / nv;
+            Vec3d q{0, 0, 0};
+            q = madd(q, c[0], (1 - s) * (1 - t));
+            q = madd(q, c[1], s * (1 - t));
+            q = madd(q, c[2], s * t);
+            q = madd(q, c[3], (1 - s) * t);
+            return q;
+        };
+        for (int j = 0; j < nv; ++j)
+            for (int i = 0; i < nu; ++i)
+                out.push_back(makePatch({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, polygon));
+        return;
+    }
+    for (const auto& tri : triangulate(outline, n)) {
+        const Vec3d& a = outline[tri[0]];
+        const Vec3d& b = outline[tri[1]];
+        const Vec3d& c = outline[tri[2]];
+        const int k = cells(std::max({norm(sub(b, a)), norm(sub(c, b)), norm(sub(a, c))}));
+        auto at = [&](int i, int j) {
+            return add(a, add(mul(sub(b, a), double(i) / k), mul(sub(c, a), double(j) / k)));
+        };
+        for (int j = 0; j < k; ++j)
+            for (int i = 0; i + j < k; ++i) {
+                out.push_back(makePatch({at(i, j), at(i + 1, j), at(i, j + 1)}, polygon));
+                if (i + j + 1 < k)
+                    out.push_back(makePatch({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, polygon));
+            }
+    }
+}
+
+bool insideConvex(const Patch& p, const Vec3d& q, double tol) {
+    const size_t k = p.corners.size();
+    for (size_t i = 0; i < k; ++i) {
+        const Vec3d e = sub(p.corners[(i + 1) % k], p.corners[i]);
+        if (dot(cross(e, sub(q, p.corners[i])), p.normal) < -tol * norm(e)) return false;
+    }
+    return true;
+}
+
+/// Runs body(begin, end) over [0, n) on the arena's threads, in chunks.
+template <class F>
+void parallelChunks(tbb::task_arena& arena, int n, int grain, F&& body) {
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, n, grain),
+                          [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });
+    });
+}
+
+/// Reports progress from worker threads, throttled, from the calling thread's callback.
+struct Progress {
+    Progress(const SolveProgressFn& f, const char* s, int n) : fn(f), step(s), total(n) {}
+    const SolveProgressFn& fn;
+    const char* step;
+    int total;
+    std::atomic<int> done{0};
+    std::mutex mutex;
+    void add(int k) {
+        const int d = done.fetch_add(k) + k;
+        if (!fn) return;
+        std::unique_lock<std::mutex> lock(mutex, std::try_to_lock);
+        if (lock.owns_lock()) fn(step, total > 0 ? double(d) / total : 1.0);
+    }
+};
+
+}  // namespace
+
+Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
+                        Diagnostics& diag, const SolveProgressFn& progress) {
+    const auto tStart = Clock::now();
+    Solution sol;
+    SolveStats& st = sol.stats;
+    const int nNodes = int(mesh.nodes.size());
+    st.nodes = nNodes;
+    st.triangles = int(mesh.triangles.size());
+    st.polygons = int(mesh.polygons.size());
+    if (mesh.polygons.empty() || mesh.triangles.empty())
+        throw SceneError({"", 0}, "the mesh has no triangles to solve");
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+
+    // --- Setup: evaluation points, lights, occluders, Embree, patches ---------------------------
+    auto t0 = Clock::now();
+    BoxD bounds;
+    for (const auto& v : mesh.vertices) bounds.add(v);
+    const double diagonal = norm(sub(bounds.hi, bounds.lo));
+    double magnitude = 0;
+    for (int k = 0; k < 3; ++k)
+        magnitude = std::max({magnitude, std::abs(bounds.lo[k]), std::abs(bounds.hi[k])});
+    // Shadow rays run in single precision inside Embree: start them this far off the surface.
+    const double rayOffset = 2e-5 * (diagonal + magnitude);
+
+    auto pos = [&](int node) -> const Vec3d& { return mesh.vertices[mesh.nodes[node].vertex]; };
+    std::vector<double> triArea(mesh.triangles.size());
+    std::vector<int> cornerStart(nNodes + 1, 0), cornerTri;
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const auto& tri = mesh.triangles[t];
+        triArea[t] = 0.5 * norm(cross(sub(pos(tri.node[1]), pos(tri.node[0])),
+                                      sub(pos(tri.node[2]), pos(tri.node[0]))));
+        if (tri.hidden) continue;
+        for (int c = 0; c < 3; ++c) ++cornerStart[tri.node[c] + 1];
+    }
+    for (int i = 0; i < nNodes; ++i) cornerStart[i + 1] += cornerStart[i];
+    cornerTri.resize(cornerStart[nNodes]);
+    {
+        std::vector<int> fill(cornerStart.begin(), cornerStart.end() - 1);
+        for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+            if (mesh.triangles[t].hidden) continue;
+            for (int c = 0; c < 3; ++c) cornerTri[fill[mesh.triangles[t].node[c]]++] = int(t);
+        }
+    }
+    // Each node is evaluated a tiny, scale-relative distance inside its widest visible corner:
+    // at a D0 crack this is the one-sided limit on that side, elsewhere the value at the vertex
+    // (to within 1e-6 of the corner's shortest edge).
+    sol.evalPoint.assign(nNodes, Vec3d{0, 0, 0});
+    // Shadow rays start further in (Embree rounds to single precision), and off the surface.
+    std::vector<Vec3d> rayOrigin(nNodes);
+    std::vector<uint8_t> nodeVisible(nNodes, 0);
+    for (int i = 0; i < nNodes; ++i) {
+        const Vec3d& p = pos(i);
+        sol.evalPoint[i] = p;
+        double bestAngle = -1;
+        for (int k = cornerStart[i]; k < cornerStart[i + 1]; ++k) {
+            const auto& tri = mesh.triangles[cornerTri[k]];
+            const int c = tri.node[0] == i ? 0 : tri.node[1] == i ? 1 : 2;
+            const Vec3d e1 = sub(pos(tri.node[(c + 1) % 3]), p);
+            const Vec3d e2 = sub(pos(tri.node[(c + 2) % 3]), p);
+            const double l1 = norm(e1), l2 = norm(e2);
+            if (l1 == 0 || l2 == 0) continue;
+            const double angle = std::atan2(norm(cross(e1, e2)), dot(e1, e2));
+            if (angle <= bestAngle) continue;
+            bestAngle = angle;
+            const Vec3d bis = normalize(add(mul(e1, 1 / l1), mul(e2, 1 / l2)));
+            sol.evalPoint[i] = madd(p, bis, 1e-6 * std::min(l1, l2));
+            rayOrigin[i] = madd(p, bis, std::min(rayOffset, 0.25 * std::min(l1, l2)));
+        }
+        rayOrigin[i] = madd(bestAngle >= 0 ? rayOrigin[i] : p,
+                            mesh.polygons[mesh.nodes[i].polygon].normal, rayOffset);
+        nodeVisible[i] = cornerStart[i + 1] > cornerStart[i];
+    }
+    auto normalOf = [&](int node) -> const Vec3d& {
+        return mesh.polygons[mesh.nodes[node].polygon].normal;
+    };
+    auto materialOf = [&](int node) -> const Material& {
+        return mesh.materials[mesh.polygons[mesh.nodes[node].polygon].material];
+    };
+
+    const std::vector<LightSource> lights = meshLights(mesh);
+    st.lights = int(lights.size());
+    const OccluderSet occluders(mesh);
+    std::vector<Vec3d> ev;
+    std::vector<std::array<int, 3>> et;
+    for (const auto& poly : mesh.polygons) {
+        if (poly.outline.size() < 3) continue;
+        const int base = int(ev.size());
+        for (const auto& c : poly.outline) ev.push_back(c);
+        for (const auto& t : triangulate(poly.outline, newellNormal(poly.outline)))
+            et.push_back({base + t[0], base + t[1], base + t[2]});
+    }
+    const EmbreeScene embree(ev, et);
+
+    const double patchSize = options.patchSize > 0 ? options.patchSize
+                                                   : options.patchSizeRel * diagonal;
+    std::vector<Patch> patches;
+    std::vector<int> polyPatchStart(mesh.polygons.size() + 1, 0);
+    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
+        polyPatchStart[p] = int(patches.size());
+        if (options.maxBounces > 0) subdivide(mesh.polygons[p].outline, int(p), patchSize, patches);
+    }
+    polyPatchStart[mesh.polygons.size()] = int(patches.size());
+    st.patches = int(patches.size());
+
+    // Patch values are area-weighted means of node values: weights per (patch, node).
+    std::vector<std::vector<std::pair<int, double>>> patchNodes(patches.size());
+    {
+        std::vector<double> patchArea(patches.size(), 0);
+        std::vector<std::vector<std::pair<int, double>>> acc(patches.size());
+        for (size_t t = 0; t < mesh.triangles.size() && !patches.empty(); ++t) {
+            const auto& tri = mesh.triangles[t];
+            if (tri.hidden || triArea[t] == 0) continue;
+            const Vec3d c = mul(add(add(pos(tri.node[0]), pos(tri.node[1])), pos(tri.node[2])), 1.0 / 3);
+            int best = -1;
+            double bestDist = 1e300;
+            for (int j = polyPatchStart[tri.polygon]; j < polyPatchStart[tri.polygon + 1]; ++j) {
+                if (insideConvex(patches[j], c, 1e-9 * patchSize)) {
+                    best = j;
+                    break;
+                }
+                const double d = norm(sub(patches[j].centroid, c));
+                if (d < bestDist) bestDist = d, best = j;
+            }
+            if (best < 0) continue;
+            for (int k = 0; k < 3; ++k) acc[best].push_back({tri.node[k], triArea[t] / 3});
+            patchArea[best] += triArea[t];
+        }
+        for (size_t j = 0; j < patches.size(); ++j) {
+            if (patchArea[j] > 0) {
+                std::sort(acc[j].begin(), acc[j].end());
+                for (const auto& [node, w] : acc[j]) {
+                    if (!patchNodes[j].empty() && patchNodes[j].back().first == node)
+                        patchNodes[j].back().second += w / patchArea[j];
+                    else
+                        patchNodes[j].push_back({node, w / patchArea[j]});
+                }
+                continue;
+            }
+            // A patch smaller than the mesh: interpolate at its centroid in the containing
+            // visible triangle. A fully hidden patch keeps no weights (it is never seen).
+            const auto& poly = mesh.polygons[patches[j].polygon];
+            for (int t = poly.firstTriangle; t < poly.firstTriangle + poly.triangleCount; ++t) {
+                const auto& tri = mesh.triangles[t];
+                if (tri.hidden || triArea[t] == 0) continue;
+                const Vec3d& a = pos(tri.node[0]);
+                const Vec3d& b = pos(tri.node[1]);
+                const Vec3d& c = pos(tri.node[2]);
+                const Vec3d q = patches[j].centroid;
+                const Vec3d n2 = cross(sub(b, a), sub(c, a));
+                const double inv = 1 / dot(n2, n2);
+                const double wb = dot(cross(sub(q, a), sub(c, a)), n2) * inv;
+                const double wc = dot(cross(sub(b, a), sub(q, a)), n2) * inv;
+                const double wa = 1 - wb - wc;
+                if (wa < -1e-9 || wb < -1e-9 || wc < -1e-9) continue;
+                patchNodes[j] = {{tri.node[0], wa}, {tri.node[1], wb}, {tri.node[2], wc}};
+                break;
+            }
+        }
+    }
+    st.secondsSetup = secondsSince(t0);
+
+    // --- Direct light ---------------------------------------------------------------------------
+    t0 = Clock::now();
+    sol.irradiance.assign(nNodes, Vec3d{0, 0, 0});
+    std::atomic<int64_t> occluderTests{0}, directRays{0};
+    std::vector<std::vector<Patch>> lightPieces(lights.size());
+    for (size_t l = 0; l < lights.size(); ++l)
+        for (const auto& piece : lights[l].convex) {
+            const Vec3d n = newellNormal(piece);
+            for (const auto& t : triangulate(piece, n))
+                lightPieces[l].push_back(makePatch({piece[t[0]], piece[t[1]], piece[t[2]]},
+                                                   lights[l].polygon));
+        }
+    {
+        Progress prog(progress, "direct light", nNodes);
+        parallelChunks(arena, nNodes, 64, [&](int begin, int end) {
+            int64_t tests = 0, rays = 0;
+            std::vector<Vec3d> from(16), to(16);
+            bool hit[16];
+            for (int i = begin; i < end; ++i) {
+                if (!nodeVisible[i]) continue;
+                const Vec3d& x = sol.evalPoint[i];
+                const Vec3d& n = normalOf(i);
+                const int polygon = mesh.nodes[i].polygon;
+                Vec3d e{0, 0, 0};
+                for (size_t l = 0; l < lights.size(); ++l) {
+                    const LightSource& light = lights[l];
+                    if (light.polygon == polygon) continue;
+                    double f = 0;
+                    if (options.direct == DirectMethod::Exact) {
+                        f = visibleFormFactor(x, n, polygon, light, occluders, &tests);
+                    } else {
+                        const double fu = unoccludedFormFactor(x, n, light);
+                        if (fu <= 0) continue;
+                        const Vec3d& o = rayOrigin[i];
+                        double wSum = 0, wVis = 0;
+                        Rng rng(options.seed, uint64_t(i), uint64_t(l) + 0x5bd1e995ull);
+                        for (const Patch& piece : lightPieces[l]) {
+                            const int want = std::max(1, int(std::lround(options.directRays * piece.area / light.area)));
+                            const int k = std::max(1, int(std::ceil(std::sqrt(double(want)))));
+                            int batch = 0;
+                            std::vector<double> w;
+                            w.reserve(16);
+                            auto flush = [&] {
+                                if (batch == 0) return;
+                                embree.occluded16(batch, from.data(), to.data(), 0, 0, hit);
+                                for (int b = 0; b < batch; ++b) {
+                                    wSum += w[b];
+                                    if (!hit[b]) wVis += w[b];
+                                }
+                                rays += batch;
+                                batch = 0;
+                                w.clear();
+                            };
+                            for (int a = 0; a < k; ++a)
+                                for (int b = 0; b < k; ++b) {
+                                    double jac;
+                                    const Vec3d q = samplePatch(piece, (a + rng.uniform()) / k,
+                                                                (b + rng.uniform()) / k, jac);
+                                    const Vec3d d = sub(q, x);
+                                    const double r2 = dot(d, d);
+                                    const double cx = dot(n, d), cl = -dot(light.normal, d);
+                                    if (cx <= 0 || cl <= 0 || r2 == 0) continue;
+                                    w.push_back(jac * cx * cl / (r2 * r2));
+                                    from[batch] = o;
+                                    // End just off the light, on its front: it must not hit it.
+                                    to[batch] = madd(q, light.normal, rayOffset);
+                                    if (++batch == 16) flush();
+                                }
+                            flush();
+                        }
+                        f = wSum > 0 ? fu * wVis / wSum : 0;
+                    }
+                    for (int c = 0; c < 3; ++c) e[c] += M_PI * light.radiance[c] * f;
+                }
+                sol.irradiance[i] = e;
+            }
+            occluderTests += tests;
+            directRays += rays;
+            prog.add(end - begin);
+        });
+    }
+    st.occluderTests = occluderTests;
+    st.directRays = directRays;
+    st.secondsDirect = secondsSince(t0);
+
+    // --- Form factors from every node to every patch ---------------------------------------------
+    t0 = Clock::now();
+    std::vector<std::vector<std::pair<int, float>>> rows(nNodes);
+    std::atomic<int64_t> gatherRays{0};
+    const int k = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, options.gatherRays))))));
+    if (!patches.empty()) {
+        Progress prog(progress, "form factors", nNodes);
+        parallelChunks(arena, nNodes, 16, [&](int begin, int end) {
+            int64_t rays = 0;
+            // Rays of all the patches of one node go out in full packets of 16.
+            struct Pending {
+                int patch;
+                double fu, wSum = 0, wVis = 0;
+            };
+            std::vector<Pending> pending;
+            std::vector<Vec3d> to;
+            std::vector<double> w;
+            std::vector<int> owner;
+            std::vector<Vec3d> from(16);
+            bool hit[16];
+            for (int i = begin; i < end; ++i) {
+                if (!nodeVisible[i]) continue;
+                const Vec3d& x = sol.evalPoint[i];
+                const Vec3d& n = normalOf(i);
+                const int polygon = mesh.nodes[i].polygon;
+                const Vec3d& o = rayOrigin[i];
+                pending.clear();
+                to.clear();
+                w.clear();
+                owner.clear();
+                for (int j = 0; j < int(patches.size()); ++j) {
+                    const Patch& p = patches[j];
+                    if (p.polygon == polygon || patchNodes[j].empty()) continue;
+                    if (!(dot(p.normal, sub(x, p.centroid)) > 0)) {
+                        // x behind the patch's plane (up to the patch's own corners)
+                        bool front = false;
+                        for (const auto& c : p.corners) front |= dot(p.normal, sub(x, c)) > 0;
+                        if (!front) continue;
+                    }
+                    bool ahead = false;
+                    for (const auto& c : p.corners) ahead |= dot(n, sub(c, x)) > 0;
+                    if (!ahead) continue;
+                    const double fu = pointPolygonFormFactorSmall(x, n, p.corners.data(),
+                                                                  int(p.corners.size()));
+                    if (!(fu > 1e-12)) continue;
+                    Rng rng(options.seed, uint64_t(i), uint64_t(j));
+                    const int owned = int(pending.size());
+                    pending.push_back({j, fu});
+                    for (int a = 0; a < k; ++a)
+                        for (int b = 0; b < k; ++b) {
+                            double jac;
+                            const Vec3d q = samplePatch(p, (a + rng.uniform()) / k,
+                                                        (b + rng.uniform()) / k, jac);
+                            const Vec3d d = sub(q, x);
+                            const double r2 = dot(d, d);
+                            const double cx = dot(n, d), cp = -dot(p.normal, d);
+                            if (cx <= 0 || cp <= 0 || r2 == 0) continue;
+                            w.push_back(jac * cx * cp / (r2 * r2));
+                            to.push_back(madd(q, p.normal, rayOffset));
+                            owner.push_back(owned);
+                        }
+                }
+                std::fill(from.begin(), from.end(), o);
+                for (size_t r0 = 0; r0 < to.size(); r0 += 16) {
+                    const int batch = int(std::min<size_t>(16, to.size() - r0));
+                    embree.occluded16(batch, from.data(), to.data() + r0, 0, 0, hit);
+                    for (int m = 0; m < batch; ++m) {
+                        Pending& pd = pending[owner[r0 + m]];
+                        pd.wSum += w[r0 + m];
+                        if (!hit[m]) pd.wVis += w[r0 + m];
+                    }
+                }
+                rays += int64_t(to.size());
+                auto& row = rows[i];
+                for (const Pending& pd : pending) {
+                    const double f = pd.wSum > 0 ? pd.fu * pd.wVis / pd.wSum : 0;
+                    if (f > 0) row.push_back({pd.patch, float(f)});
+                }
+                row.shrink_to_fit();
+            }
+            gatherRays += rays;
+            prog.add(end - begin);
+        });
+    }
+    {
+        double fMin = 1e300, fMax = 0, fSum = 0;
+        int counted = 0;
+        for (int i = 0; i < nNodes; ++i) {
+            st.pairs += int64_t(rows[i].size());
+            if (!nodeVisible[i] || patches.empty()) continue;
+            double f = 0;
+            for (const auto& [j, fij] : rows[i]) f += fij;
+            fMin = std::min(fMin, f);
+            fMax = std::max(fMax, f);
+            fSum += f;
+            ++counted;
+        }
+        if (counted > 0) {
+            st.formFactorSumMin = fMin;
+            st.formFactorSumMax = fMax;
+            st.formFactorSumMean = fSum / counted;
+        }
+    }
+    st.gatherRays = gatherRays;
+    st.secondsFormFactors = secondsSince(t0);
+
+    // --- Gathering iterations (Jacobi: iteration k adds the k-th bounce) -------------------------
+    t0 = Clock::now();
+    std::vector<Vec3d> reflected(nNodes, Vec3d{0, 0, 0}), next(nNodes);
+    std::vector<Vec3d> rho(nNodes), emitted(nNodes);
+    for (int i = 0; i < nNodes; ++i) {
+        const Material& m = materialOf(i);
+        rho[i] = m.kd;
+        emitted[i] = nodeVisible[i] ? mul(m.ke, M_PI) : Vec3d{0, 0, 0};
+        for (int c = 0; c < 3; ++c) reflected[i][c] = rho[i][c] * sol.irradiance[i][c];
+    }
+    std::vector<Vec3d> patchValue(patches.size());
+    for (int it = 0; it < options.maxBounces && !patches.empty(); ++it) {
+        for (size_t j = 0; j < patches.size(); ++j) {
+            Vec3d v{0, 0, 0};
+            for (const auto& [node, w] : patchNodes[j]) v = madd(v, reflected[node], w);
+            patchValue[j] = v;
+        }
+        double bMax = 0;
+        for (int i = 0; i < nNodes; ++i) bMax = std::max(bMax, maxComponent(add(reflected[i], emitted[i])));
+        const double floor = 1e-6 * bMax;
+        std::vector<double> change(nNodes, 0);
+        parallelChunks(arena, nNodes, 1024, [&](int begin, int end) {
+            for (int i = begin; i < end; ++i) {
+                Vec3d g{0, 0, 0};
+                for (const auto& [j, f] : rows[i]) g = madd(g, patchValue[j], double(f));
+                double ch = 0;
+                for (int c = 0; c < 3; ++c) {
+                    next[i][c] = rho[i][c] * (sol.irradiance[i][c] + g[c]);
+                    const double b = next[i][c] + emitted[i][c];
+                    ch = std::max(ch, std::abs(next[i][c] - reflected[i][c]) / std::max(b, floor));
+                }
+                change[i] = ch;
+            }
+        });
+        reflected.swap(next);
+        const double residual = floor > 0 ? *std::max_element(change.begin(), change.end()) : 0;
+        st.residuals.push_back(residual);
+        st.iterations = it + 1;
+        if (progress) progress("gathering", double(it + 1) / options.maxBounces);
+        if (residual < options.tolerance) {
+            st.converged = true;
+            break;
+        }
+    }
+    if (options.maxBounces == 0) st.converged = true;
+    sol.radiosity.resize(nNodes);
+    for (int i = 0; i < nNodes; ++i) sol.radiosity[i] = nodeVisible[i] ? add(reflected[i], emitted[i]) : Vec3d{0, 0, 0};
+    st.secondsIterations = secondsSince(t0);
+
+    // --- Energy balance --------------------------------------------------------------------------
+    for (const auto& l : lights) st.emittedPower = madd(st.emittedPower, l.radiance, M_PI * l.area);
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const auto& tri = mesh.triangles[t];
+        if (tri.hidden) continue;
+        const double w = triArea[t] / 3;
+        for (int c = 0; c < 3; ++c) {
+            const int nd = tri.node[c];
+            st.radiosityPower = madd(st.radiosityPower, sol.radiosity[nd], w);
+            st.reflectedPower = madd(st.reflectedPower, sub(sol.radiosity[nd], emitted[nd]), w);
+            st.directPower = madd(st.directPower, sol.irradiance[nd], w);
+        }
+    }
+    if (!st.converged)
+        diag.warn({"", 0}, "gathering stopped after " + std::to_string(st.iterations) +
+                               " iterations with a relative change of " +
+                               std::to_string(st.residuals.empty() ? 0 : st.residuals.back()) +
+                               " (tolerance " + std::to_string(options.tolerance) +
+                               "; raise --bounces)");
+    st.secondsTotal = secondsSince(tStart);
+    return sol;
+}
+
+}  // namespace dmesh
+
+namespace dmesh {
+
+double rawOcclusionRaysPerSecond(const DiscontinuityMesh& mesh, int64_t rays, int threads,
+                                 uint64_t seed) {
+    std::vector<Vec3d> ev;
+    std::vector<std::array<int, 3>> et;
+    std::vector<Patch> targets;
+    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
+        const auto& poly = mesh.polygons[p];
+        if (poly.outline.size() < 3) continue;
+        const int base = int(ev.size());
+        for (const auto& c : poly.outline) ev.push_back(c);
+        for (const auto& t : triangulate(poly.outline, newellNormal(poly.outline))) {
+            et.push_back({base + t[0], base + t[1], base + t[2]});
+            targets.push_back(makePatch({poly.outline[t[0]], poly.outline[t[1]], poly.outline[t[2]]}, int(p)));
+        }
+    }
+    if (targets.empty() || mesh.nodes.empty() || rays <= 0) return 0;
+    const EmbreeScene embree(ev, et);
+    BoxD bounds;
+    for (const auto& v : ev) bounds.add(v);
+    const double offset = 2e-5 * (norm(sub(bounds.hi, bounds.lo)) +
+                                  std::max(maxComponent(bounds.hi), -std::min({bounds.lo[0], bounds.lo[1], bounds.lo[2]})));
+    const int64_t packets = (rays + 15) / 16;
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    std::atomic<int64_t> blocked{0};
+    const auto t0 = Clock::now();
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int64_t>(0, packets, 256),
+                          [&](const tbb::blocked_range<int64_t>& r) {
+            Vec3d from[16], to[16];
+            bool hit[16];
+            int64_t b = 0;
+            for (int64_t k = r.begin(); k < r.end(); ++k) {
+                Rng rng(seed, uint64_t(k), 0x1234567ull);
+                const int node = int(rng.next() % mesh.nodes.size());
+                const Patch& target = targets[rng.next() % targets.size()];
+                const Vec3d o = madd(mesh.vertices[mesh.nodes[node].vertex],
+                                     mesh.polygons[mesh.nodes[node].polygon].normal, offset);
+                for (int i = 0; i < 16; ++i) {
+                    double jac;
+                    from[i] = o;
+                    to[i] = madd(samplePatch(target, rng.uniform(), rng.uniform(), jac),
+                                 target.normal, offset);
+                }
+                embree.occluded16(16, from, to, 0, 0, hit);
+                for (int i = 0; i < 16; ++i) b += hit[i];
+            }
+            blocked += b;
+        });
+    });
+    const double s = secondsSince(t0);
+    return s > 0 ? double(packets * 16) / s : 0;
+}
+
+}  // namespace dmesh
