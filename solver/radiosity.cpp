@@ -49,6 +49,10 @@ struct Patch {
     Vec3d normal{0, 0, 0};
     Vec3d centroid{0, 0, 0};
     double area = 0;
+    double offset = 0;  ///< dot(normal, any corner): the plane is dot(normal, q) = offset
+    // Sampling: quads as q = c0 + s u + t v + s t w, with the area density bilinear in (s, t).
+    Vec3d u{0, 0, 0}, v{0, 0, 0}, w{0, 0, 0};
+    double jac[4] = {0, 0, 0, 0};
 };
 
 Patch makePatch(std::vector<Vec3d> corners, int polygon) {
@@ -60,6 +64,18 @@ Patch makePatch(std::vector<Vec3d> corners, int polygon) {
     p.normal = normalize(nn);
     for (const auto& c : p.corners) p.centroid = add(p.centroid, c);
     p.centroid = mul(p.centroid, 1.0 / p.corners.size());
+    p.offset = dot(p.normal, p.centroid);
+    const auto& c = p.corners;
+    if (c.size() == 4) {
+        p.u = sub(c[1], c[0]);
+        p.v = sub(c[3], c[0]);
+        p.w = add(sub(c[0], c[1]), sub(c[2], c[3]));
+        const Vec3d e01 = p.u, e03 = p.v, e32 = sub(c[2], c[3]), e12 = sub(c[2], c[1]);
+        p.jac[0] = std::abs(dot(p.normal, cross(e01, e03)));
+        p.jac[1] = std::abs(dot(p.normal, cross(e01, e12)));
+        p.jac[2] = std::abs(dot(p.normal, cross(e32, e03)));
+        p.jac[3] = std::abs(dot(p.normal, cross(e32, e12)));
+    }
     return p;
 }
 
@@ -74,15 +90,11 @@ Vec3d samplePatch(const Patch& p, double s, double t, double& jacobian) {
         return {a * c[0][0] + b * c[1][0] + g * c[2][0], a * c[0][1] + b * c[1][1] + g * c[2][1],
                 a * c[0][2] + b * c[1][2] + g * c[2][2]};
     }
-    const Vec3d ds = add(mul(sub(c[1], c[0]), 1 - t), mul(sub(c[2], c[3]), t));
-    const Vec3d dt = add(mul(sub(c[3], c[0]), 1 - s), mul(sub(c[2], c[1]), s));
-    jacobian = norm(cross(ds, dt));
-    Vec3d q{0, 0, 0};
-    q = madd(q, c[0], (1 - s) * (1 - t));
-    q = madd(q, c[1], s * (1 - t));
-    q = madd(q, c[2], s * t);
-    q = madd(q, c[3], (1 - s) * t);
-    return q;
+    jacobian = (1 - t) * ((1 - s) * p.jac[0] + s * p.jac[1]) + t * ((1 - s) * p.jac[2] + s * p.jac[3]);
+    const double st = s * t;
+    return {c[0][0] + s * p.u[0] + t * p.v[0] + st * p.w[0],
+            c[0][1] + s * p.u[1] + t * p.v[1] + st * p.w[1],
+            c[0][2] + s * p.u[2] + t * p.v[2] + st * p.w[2]};
 }
 
 /// Splits a polygon into patches whose edges are at most `size` long: convex quads into a grid
@@ -441,21 +453,17 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                 for (int j = 0; j < int(patches.size()); ++j) {
                     const Patch& p = patches[j];
                     if (p.polygon == polygon || patchNodes[j].empty()) continue;
-                    if (!(dot(p.normal, sub(x, p.centroid)) > 0)) {
-                        // x behind the patch's plane (up to the patch's own corners)
-                        bool front = false;
-                        for (const auto& c : p.corners) front |= dot(p.normal, sub(x, c)) > 0;
-                        if (!front) continue;
-                    }
+                    // x must be in front of the patch, and the patch partly in front of x.
+                    if (!(dot(p.normal, x) > p.offset)) continue;
+                    const double nx = dot(n, x);
                     bool ahead = false;
-                    for (const auto& c : p.corners) ahead |= dot(n, sub(c, x)) > 0;
+                    for (const auto& c : p.corners) ahead |= dot(n, c) > nx;
                     if (!ahead) continue;
-                    const double fu = pointPolygonFormFactorSmall(x, n, p.corners.data(),
-                                                                  int(p.corners.size()));
-                    if (!(fu > 1e-12)) continue;
+                    // The analytic factor comes after the rays, and only for patches that some
+                    // ray reaches: in cluttered scenes most candidate patches are hidden.
                     Rng rng(options.seed, uint64_t(i), uint64_t(j));
                     const int owned = int(pending.size());
-                    pending.push_back({j, fu});
+                    pending.push_back({j, 0.0});
                     for (int a = 0; a < k; ++a)
                         for (int b = 0; b < k; ++b) {
                             double jac;
@@ -483,8 +491,12 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                 rays += int64_t(to.size());
                 auto& row = rows[i];
                 for (const Pending& pd : pending) {
-                    const double f = pd.wSum > 0 ? pd.fu * pd.wVis / pd.wSum : 0;
-                    if (f > 0) row.push_back({pd.patch, float(f)});
+                    if (!(pd.wVis > 0)) continue;
+                    const Patch& p = patches[pd.patch];
+                    const double fu = pointPolygonFormFactorSmall(x, n, p.corners.data(),
+                                                                  int(p.corners.size()));
+                    const double f = fu * pd.wVis / pd.wSum;
+                    if (f > 1e-12) row.push_back({pd.patch, float(f)});
                 }
                 row.shrink_to_fit();
             }
