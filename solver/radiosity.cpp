@@ -14,6 +14,7 @@
 #include "embree_scene.h"
 #include "form_factor.h"
 #include "geometry.h"
+#include "reconstruction.h"
 
 namespace dmesh {
 
@@ -136,15 +137,6 @@ void subdivide(const std::vector<Vec3d>& outline, int polygon, double size, std:
                     out.push_back(makePatch({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, polygon));
             }
     }
-}
-
-bool insideConvex(const Patch& p, const Vec3d& q, double tol) {
-    const size_t k = p.corners.size();
-    for (size_t i = 0; i < k; ++i) {
-        const Vec3d e = sub(p.corners[(i + 1) % k], p.corners[i]);
-        if (dot(cross(e, sub(q, p.corners[i])), p.normal) < -tol * norm(e)) return false;
-    }
-    return true;
 }
 
 /// Runs body(begin, end) over [0, n) on the arena's threads, in chunks.
@@ -278,59 +270,36 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
     polyPatchStart[mesh.polygons.size()] = int(patches.size());
     st.patches = int(patches.size());
 
-    // Patch values are area-weighted means of node values: weights per (patch, node).
-    std::vector<std::vector<std::pair<int, double>>> patchNodes(patches.size());
+    // Every patch carries k x k fixed stratified samples, located once in the mesh. The gather
+    // reads the reconstructed solution at the samples that a node's shadow rays reach, so light
+    // does not leak through patch averages (a patch half under a box is not half lit).
+    const int k = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, options.gatherRays))))));
+    const int kk = k * k;
+    struct PatchSample {
+        Vec3d pos{0, 0, 0};
+        double jac = 0;
+        int tri = -1;  ///< visible mesh triangle under the sample, -1 if none (hidden: dark)
+        double b1 = 0, b2 = 0;
+    };
+    std::vector<PatchSample> samples(patches.size() * kk);
+    std::vector<uint8_t> patchUsable(patches.size(), 0);
     {
-        std::vector<double> patchArea(patches.size(), 0);
-        std::vector<std::vector<std::pair<int, double>>> acc(patches.size());
-        for (size_t t = 0; t < mesh.triangles.size() && !patches.empty(); ++t) {
-            const auto& tri = mesh.triangles[t];
-            if (tri.hidden || triArea[t] == 0) continue;
-            const Vec3d c = mul(add(add(pos(tri.node[0]), pos(tri.node[1])), pos(tri.node[2])), 1.0 / 3);
-            int best = -1;
-            double bestDist = 1e300;
-            for (int j = polyPatchStart[tri.polygon]; j < polyPatchStart[tri.polygon + 1]; ++j) {
-                if (insideConvex(patches[j], c, 1e-9 * patchSize)) {
-                    best = j;
-                    break;
-                }
-                const double d = norm(sub(patches[j].centroid, c));
-                if (d < bestDist) bestDist = d, best = j;
-            }
-            if (best < 0) continue;
-            for (int k = 0; k < 3; ++k) acc[best].push_back({tri.node[k], triArea[t] / 3});
-            patchArea[best] += triArea[t];
-        }
+        static const std::vector<Vec3d> none;
+        const Reconstruction locator(mesh, none);
         for (size_t j = 0; j < patches.size(); ++j) {
-            if (patchArea[j] > 0) {
-                std::sort(acc[j].begin(), acc[j].end());
-                for (const auto& [node, w] : acc[j]) {
-                    if (!patchNodes[j].empty() && patchNodes[j].back().first == node)
-                        patchNodes[j].back().second += w / patchArea[j];
-                    else
-                        patchNodes[j].push_back({node, w / patchArea[j]});
+            Rng rng(options.seed, 0x5A3C9E1Full, uint64_t(j));
+            for (int a = 0; a < k; ++a)
+                for (int b = 0; b < k; ++b) {
+                    PatchSample& ps = samples[j * kk + a * k + b];
+                    ps.pos = samplePatch(patches[j], (a + rng.uniform()) / k, (b + rng.uniform()) / k, ps.jac);
+                    const auto loc = locator.locate(patches[j].polygon, ps.pos, 1e-7);
+                    if (loc && !mesh.triangles[loc->triangle].hidden) {
+                        ps.tri = loc->triangle;
+                        ps.b1 = loc->b1;
+                        ps.b2 = loc->b2;
+                        patchUsable[j] = 1;
+                    }
                 }
-                continue;
-            }
-            // A patch smaller than the mesh: interpolate at its centroid in the containing
-            // visible triangle. A fully hidden patch keeps no weights (it is never seen).
-            const auto& poly = mesh.polygons[patches[j].polygon];
-            for (int t = poly.firstTriangle; t < poly.firstTriangle + poly.triangleCount; ++t) {
-                const auto& tri = mesh.triangles[t];
-                if (tri.hidden || triArea[t] == 0) continue;
-                const Vec3d& a = pos(tri.node[0]);
-                const Vec3d& b = pos(tri.node[1]);
-                const Vec3d& c = pos(tri.node[2]);
-                const Vec3d q = patches[j].centroid;
-                const Vec3d n2 = cross(sub(b, a), sub(c, a));
-                const double inv = 1 / dot(n2, n2);
-                const double wb = dot(cross(sub(q, a), sub(c, a)), n2) * inv;
-                const double wc = dot(cross(sub(b, a), sub(q, a)), n2) * inv;
-                const double wa = 1 - wb - wc;
-                if (wa < -1e-9 || wb < -1e-9 || wc < -1e-9) continue;
-                patchNodes[j] = {{tri.node[0], wa}, {tri.node[1], wb}, {tri.node[2], wc}};
-                break;
-            }
         }
     }
     st.secondsSetup = secondsSince(t0);
@@ -422,22 +391,26 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
 
     // --- Form factors from every node to every patch ---------------------------------------------
     t0 = Clock::now();
-    std::vector<std::vector<std::pair<int, float>>> rows(nNodes);
+    // Per node: (sample, coefficient) for every patch sample a shadow ray reaches; the gathered
+    // irradiance is the sum of coefficient x reflected radiosity at the sample.
+    std::vector<std::vector<std::pair<uint32_t, float>>> rows(nNodes);
+    std::vector<int> pairCount(nNodes, 0);
+    std::vector<double> formFactorSum(nNodes, 0);
     std::atomic<int64_t> gatherRays{0};
-    const int k = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, options.gatherRays))))));
     if (!patches.empty()) {
         Progress prog(progress, "form factors", nNodes);
         parallelChunks(arena, nNodes, 16, [&](int begin, int end) {
             int64_t rays = 0;
             // Rays of all the patches of one node go out in full packets of 16.
             struct Pending {
-                int patch;
-                double fu, wSum = 0, wVis = 0;
+                int patch, firstRay, rayCount = 0;
+                double wSum = 0, wVis = 0;
             };
             std::vector<Pending> pending;
             std::vector<Vec3d> to;
             std::vector<double> w;
-            std::vector<int> owner;
+            std::vector<uint32_t> sampleOf;
+            std::vector<uint8_t> visible;
             std::vector<Vec3d> from(16);
             bool hit[16];
             for (int i = begin; i < end; ++i) {
@@ -449,54 +422,56 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                 pending.clear();
                 to.clear();
                 w.clear();
-                owner.clear();
+                sampleOf.clear();
+                const double nx = dot(n, x);
                 for (int j = 0; j < int(patches.size()); ++j) {
                     const Patch& p = patches[j];
-                    if (p.polygon == polygon || patchNodes[j].empty()) continue;
+                    if (p.polygon == polygon || !patchUsable[j]) continue;
                     // x must be in front of the patch, and the patch partly in front of x.
                     if (!(dot(p.normal, x) > p.offset)) continue;
-                    const double nx = dot(n, x);
                     bool ahead = false;
                     for (const auto& c : p.corners) ahead |= dot(n, c) > nx;
                     if (!ahead) continue;
-                    // The analytic factor comes after the rays, and only for patches that some
-                    // ray reaches: in cluttered scenes most candidate patches are hidden.
-                    Rng rng(options.seed, uint64_t(i), uint64_t(j));
-                    const int owned = int(pending.size());
-                    pending.push_back({j, 0.0});
-                    for (int a = 0; a < k; ++a)
-                        for (int b = 0; b < k; ++b) {
-                            double jac;
-                            const Vec3d q = samplePatch(p, (a + rng.uniform()) / k,
-                                                        (b + rng.uniform()) / k, jac);
-                            const Vec3d d = sub(q, x);
-                            const double r2 = dot(d, d);
-                            const double cx = dot(n, d), cp = -dot(p.normal, d);
-                            if (cx <= 0 || cp <= 0 || r2 == 0) continue;
-                            w.push_back(jac * cx * cp / (r2 * r2));
-                            to.push_back(madd(q, p.normal, rayOffset));
-                            owner.push_back(owned);
-                        }
+                    Pending pd{j, int(to.size())};
+                    for (int s = 0; s < kk; ++s) {
+                        const PatchSample& ps = samples[size_t(j) * kk + s];
+                        const Vec3d d = sub(ps.pos, x);
+                        const double r2 = dot(d, d);
+                        const double cx = dot(n, d), cp = -dot(p.normal, d);
+                        if (cx <= 0 || cp <= 0 || r2 == 0) continue;
+                        w.push_back(ps.jac * cx * cp / (r2 * r2));
+                        to.push_back(madd(ps.pos, p.normal, rayOffset));
+                        sampleOf.push_back(uint32_t(size_t(j) * kk + s));
+                    }
+                    pd.rayCount = int(to.size()) - pd.firstRay;
+                    if (pd.rayCount > 0) pending.push_back(pd);
                 }
+                visible.assign(to.size(), 0);
                 std::fill(from.begin(), from.end(), o);
                 for (size_t r0 = 0; r0 < to.size(); r0 += 16) {
                     const int batch = int(std::min<size_t>(16, to.size() - r0));
                     embree.occluded16(batch, from.data(), to.data() + r0, 0, 0, hit);
-                    for (int m = 0; m < batch; ++m) {
-                        Pending& pd = pending[owner[r0 + m]];
-                        pd.wSum += w[r0 + m];
-                        if (!hit[m]) pd.wVis += w[r0 + m];
-                    }
+                    for (int m = 0; m < batch; ++m) visible[r0 + m] = !hit[m];
                 }
                 rays += int64_t(to.size());
                 auto& row = rows[i];
-                for (const Pending& pd : pending) {
+                for (Pending& pd : pending) {
+                    for (int r = pd.firstRay; r < pd.firstRay + pd.rayCount; ++r) {
+                        pd.wSum += w[r];
+                        if (visible[r]) pd.wVis += w[r];
+                    }
+                    // The analytic factor only for patches that some ray reaches: in cluttered
+                    // scenes most candidate patches are hidden.
                     if (!(pd.wVis > 0)) continue;
                     const Patch& p = patches[pd.patch];
                     const double fu = pointPolygonFormFactorSmall(x, n, p.corners.data(),
                                                                   int(p.corners.size()));
-                    const double f = fu * pd.wVis / pd.wSum;
-                    if (f > 1e-12) row.push_back({pd.patch, float(f)});
+                    if (!(fu * pd.wVis / pd.wSum > 1e-12)) continue;
+                    ++pairCount[i];
+                    formFactorSum[i] += fu * pd.wVis / pd.wSum;
+                    for (int r = pd.firstRay; r < pd.firstRay + pd.rayCount; ++r)
+                        if (visible[r] && samples[sampleOf[r]].tri >= 0)
+                            row.push_back({sampleOf[r], float(fu * w[r] / pd.wSum)});
                 }
                 row.shrink_to_fit();
             }
@@ -508,10 +483,9 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
         double fMin = 1e300, fMax = 0, fSum = 0;
         int counted = 0;
         for (int i = 0; i < nNodes; ++i) {
-            st.pairs += int64_t(rows[i].size());
+            st.pairs += pairCount[i];
             if (!nodeVisible[i] || patches.empty()) continue;
-            double f = 0;
-            for (const auto& [j, fij] : rows[i]) f += fij;
+            const double f = formFactorSum[i];
             fMin = std::min(fMin, f);
             fMax = std::max(fMax, f);
             fSum += f;
@@ -536,12 +510,19 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
         emitted[i] = nodeVisible[i] ? mul(m.ke, M_PI) : Vec3d{0, 0, 0};
         for (int c = 0; c < 3; ++c) reflected[i][c] = rho[i][c] * sol.irradiance[i][c];
     }
-    std::vector<Vec3d> patchValue(patches.size());
+    std::vector<Vec3d> sampleValue(samples.size());
     for (int it = 0; it < options.maxBounces && !patches.empty(); ++it) {
-        for (size_t j = 0; j < patches.size(); ++j) {
-            Vec3d v{0, 0, 0};
-            for (const auto& [node, w] : patchNodes[j]) v = madd(v, reflected[node], w);
-            patchValue[j] = v;
+        for (size_t s = 0; s < samples.size(); ++s) {
+            const PatchSample& ps = samples[s];
+            if (ps.tri < 0) {
+                sampleValue[s] = {0, 0, 0};
+                continue;
+            }
+            const auto& tn = mesh.triangles[ps.tri].node;
+            const double b0 = 1 - ps.b1 - ps.b2;
+            Vec3d v = mul(reflected[tn[0]], b0);
+            v = madd(v, reflected[tn[1]], ps.b1);
+            sampleValue[s] = madd(v, reflected[tn[2]], ps.b2);
         }
         double bMax = 0;
         for (int i = 0; i < nNodes; ++i) bMax = std::max(bMax, maxComponent(add(reflected[i], emitted[i])));
@@ -550,7 +531,7 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
         parallelChunks(arena, nNodes, 1024, [&](int begin, int end) {
             for (int i = begin; i < end; ++i) {
                 Vec3d g{0, 0, 0};
-                for (const auto& [j, f] : rows[i]) g = madd(g, patchValue[j], double(f));
+                for (const auto& [smp, f] : rows[i]) g = madd(g, sampleValue[smp], double(f));
                 double ch = 0;
                 for (int c = 0; c < 3; ++c) {
                     next[i][c] = rho[i][c] * (sol.irradiance[i][c] + g[c]);
