@@ -18,21 +18,25 @@
 #include "solver/mesh_reader.h"
 #include "solver/radiosity.h"
 #include "solver/solution_io.h"
+#include "cli_common.h"
+
+namespace dmesh::cli {
+const char* kVersion = "0.1.0";
+const char* kExitCodes =
+    "Exit codes:\n"
+    "  0   success\n"
+    "  1   bad command line (including an unusable camera given as options)\n"
+    "  2   bad input: unreadable or malformed scene, mesh, solution or camera file, or a\n"
+    "      scene with no light\n"
+    "  3   an output file could not be written (nothing partial is left behind)\n"
+    "  4   a resource bound was reached (--max-curves, --max-vertices)\n"
+    "  70  internal error (a bug in dmesh: please report it with the scene)\n";
+}  // namespace dmesh::cli
 
 namespace {
 
 using namespace dmesh;
-
-const char* kVersion = "0.1.0";
-
-const char* kExitCodes =
-    "Exit codes:\n"
-    "  0   success\n"
-    "  1   bad command line\n"
-    "  2   bad input: unreadable or malformed scene or mesh file, or a scene with no light\n"
-    "  3   an output file could not be written (nothing partial is left behind)\n"
-    "  4   a resource bound was reached (--max-curves, --max-vertices)\n"
-    "  70  internal error (a bug in dmesh: please report it with the scene)\n";
+using namespace dmesh::cli;
 
 void printMainHelp() {
     std::cout << "dmesh " << kVersion
@@ -41,6 +45,8 @@ void printMainHelp() {
                  "Commands:\n"
                  "  mesh SCENE.obj -o OUT.obj   discontinuity mesh of an OBJ/MTL scene\n"
                  "  solve MESH.obj -o OUT.ply   radiosity on a mesh written by `dmesh mesh`\n"
+                 "  view SOLVED.ply -o IMG.png  render a solution (PNG or EXR)\n"
+                 "  run SCENE.obj -o OUTDIR     mesh, solve and render in one go\n"
                  "  help [COMMAND]              this text, or a command's options\n\n"
                  "Options for every command:\n"
                  "  -h, --help      show help\n"
@@ -124,41 +130,6 @@ void printSolveHelp() {
            "  -h, --help               this text\n\n"
         << kExitCodes;
 }
-
-struct UsageError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
-
-double parseNumber(const std::string& opt, const char* text) {
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(text, &end);
-    if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-        throw UsageError(opt + " expects a number, got '" + text + "'");
-    return v;
-}
-
-/// Terminal progress: a bar on standard error when it is a terminal, otherwise nothing.
-class Progress {
-public:
-    explicit Progress(bool quiet) : quiet_(quiet), tty_(!quiet && ::isatty(2)) {}
-    void stage(const char* name, double fraction) {
-        if (!tty_) return;
-        const int width = 30;
-        const int filled = int(fraction * width + 0.5);
-        std::fprintf(stderr, "\r  %-14s [%.*s%*s] %3d%%", name, filled,
-                     "##############################", width - filled, "", int(fraction * 100));
-        if (fraction >= 1.0) std::fprintf(stderr, "\r%60s\r", "");
-        std::fflush(stderr);
-    }
-    void line(const std::string& text) {
-        if (!quiet_) std::fprintf(stderr, "%s\n", text.c_str());
-    }
-    bool quiet() const { return quiet_; }
-
-private:
-    bool quiet_, tty_;
-};
 
 int runMesh(const std::vector<std::string>& args) {
     MeshOptions opt;
@@ -249,7 +220,7 @@ int runMesh(const std::vector<std::string>& args) {
         return kExitInternal;
     }
     std::ostringstream extra;
-    extra << "{\"scene\": \"" << input << "\", \"version\": \"" << kVersion
+    extra << "{\"scene\": \"" << relativeToFolderOf(input, output) << "\", \"version\": \"" << kVersion
           << "\", \"seconds_load\": " << tLoad << ", \"warnings\": " << diag.warnings.size()
           << "}";
     t0 = Clock::now();
@@ -259,14 +230,6 @@ int runMesh(const std::vector<std::string>& args) {
                   std::chrono::duration<double>(Clock::now() - t0).count());
     progress.line(buf);
     return kExitOk;
-}
-
-int parseCount(const std::string& opt, const char* text, long lo, long hi) {
-    const double v = parseNumber(opt, text);
-    if (v != std::floor(v) || v < lo || v > hi)
-        throw UsageError(opt + " expects a whole number in [" + std::to_string(lo) + ", " +
-                         std::to_string(hi) + "], got '" + text + "'");
-    return int(v);
 }
 
 int runSolve(const std::vector<std::string>& args) {
@@ -377,7 +340,7 @@ int runSolve(const std::vector<std::string>& args) {
     }
     extra << "}";
     t0 = Clock::now();
-    writeSolution(mesh, sol, opt, output, input, extra.str());
+    writeSolution(mesh, sol, opt, output, relativeToFolderOf(input, output), extra.str());
     std::snprintf(buf, sizeof buf, "write  %s (%.2f s)", output.c_str(),
                   std::chrono::duration<double>(Clock::now() - t0).count());
     progress.line(buf);
@@ -404,12 +367,18 @@ int main(int argc, char** argv) {
                 printMeshHelp();
             else if (!rest.empty() && rest[0] == "solve")
                 printSolveHelp();
+            else if (!rest.empty() && rest[0] == "view")
+                printViewHelp();
+            else if (!rest.empty() && rest[0] == "run")
+                printRunHelp();
             else
                 printMainHelp();
             return kExitOk;
         }
         if (cmd == "mesh") return runMesh(rest);
         if (cmd == "solve") return runSolve(rest);
+        if (cmd == "view") return runView(rest);
+        if (cmd == "run") return runRun(rest);
         throw UsageError("unknown command '" + cmd + "' (see dmesh --help)");
     } catch (const UsageError& e) {
         std::fprintf(stderr, "dmesh: %s\n", e.what());

@@ -393,6 +393,7 @@ SolutionFile readSolutionPly(const std::string& path) {
 
     // Header: ASCII lines up to "end_header".
     std::vector<HeaderElement> elements;
+    std::string meshName;
     int lineNo = 0;
     bool ended = false;
     for (std::string line; std::getline(in, line);) {
@@ -412,7 +413,10 @@ SolutionFile readSolutionPly(const std::string& path) {
             continue;
         }
         if (w.empty()) throw SceneError({path, lineNo}, "empty header line");
-        if (w[0] == "comment" || w[0] == "obj_info") continue;
+        if (w[0] == "comment" || w[0] == "obj_info") {
+            if (w[0] == "comment" && w.size() == 3 && w[1] == "mesh") meshName = w[2];
+            continue;
+        }
         if (w[0] == "end_header") {
             if (w.size() != 1) throw SceneError({path, lineNo}, "malformed end_header");
             ended = true;
@@ -495,6 +499,7 @@ SolutionFile readSolutionPly(const std::string& path) {
         throw SceneError({path, 0}, "truncated: the binary body could not be read");
 
     SolutionFile s;
+    s.mesh = meshName;
     const size_t nv = size_t(ve.count), nf = size_t(fe.count);
     s.position.resize(nv);
     s.radiosity.resize(nv);

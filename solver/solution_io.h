@@ -32,6 +32,7 @@ void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
 
 /// A solution read back from a PLY written by writeSolution.
 struct SolutionFile {
+    std::string mesh;               ///< the "comment mesh" header line: the mesh it solves
     std::vector<Vec3d> position;    ///< per node
     std::vector<Vec3d> radiosity;   ///< per node
     std::vector<Vec3d> irradiance;  ///< per node

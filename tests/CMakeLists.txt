@@ -34,6 +34,15 @@ target_compile_definitions(solver_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(solver_test)
 
+add_executable(viewer_test
+  viewer/image_test.cpp
+  viewer/renderer_test.cpp
+)
+target_link_libraries(viewer_test PRIVATE dmesh_viewer dmesh_mesher Catch2::Catch2WithMain)
+target_compile_definitions(viewer_test PRIVATE
+  DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
+catch_discover_tests(viewer_test)
+
 # Command line: exit codes, messages, no partial output, determinism across runs.
 add_test(NAME cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR})

@@ -1,1 +1,27 @@
-# dmesh_viewer (Embree camera rays, OpenImageIO output, overlays) lands here.
+# Rendering of solved meshes: camera, Embree primary rays, overlays, images through OpenImageIO.
+find_package(OpenImageIO CONFIG REQUIRED)
+# Debian's OpenImageIO target lists include directories of optional packages (OpenCV) that may
+# not be installed; CMake refuses missing include directories, so keep only those that exist.
+foreach(target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  if(TARGET ${target})
+    get_target_property(dirs ${target} INTERFACE_INCLUDE_DIRECTORIES)
+    if(dirs)
+      set(kept "")
+      foreach(d IN LISTS dirs)
+        if(d MATCHES "^\\$<" OR EXISTS "${d}")
+          list(APPEND kept "${d}")
+        endif()
+      endforeach()
+      set_target_properties(${target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${kept}")
+    endif()
+  endif()
+endforeach()
+
+add_library(dmesh_viewer STATIC
+  image.cpp
+  camera.cpp
+  renderer.cpp
+)
+target_include_directories(dmesh_viewer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dmesh_viewer PUBLIC dmesh_solver
+                      PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)

@@ -314,5 +314,67 @@ else
   not_ok "dmesh solve writes PLY, OBJ and JSON" "no exported OBJ from the successful run"
 fi
 
+# ---- dmesh view and dmesh run ---------------------------------------------------------------
+if [[ -f "$ds/a/solved.ply" ]]; then
+  dv="$work/view"
+  run "$dv" view "$ds/a/solved.ply" -q --size 80x60 --spp 1 -o "$dv/shaded.png"
+  if [[ $rc -eq 0 && -s "$dv/shaded.png" ]]; then
+    ok "dmesh view finds the mesh from the PLY and writes a PNG"
+  else
+    not_ok "dmesh view finds the mesh from the PLY and writes a PNG" "exit $rc (stderr: $(first_err))"
+  fi
+  run "$dv" view "$ds/a/solved.ply" -q --size 80x60 --threads 1 -o "$dv/one.exr"
+  run "$dv" view "$ds/a/solved.ply" -q --size 80x60 --threads 2 -o "$dv/two.exr"
+  if [[ $rc -eq 0 ]] && cmp -s "$dv/one.exr" "$dv/two.exr"; then
+    ok "dmesh view: one and two threads give byte-identical EXR files"
+  else
+    not_ok "dmesh view: one and two threads give byte-identical EXR files" "exit $rc or files differ"
+  fi
+  expect_error "view: zero field of view" 1 "field of view" "$dv/e" \
+    view "$ds/a/solved.ply" --fov 0 -o "$dv/e/OUT.png"
+  expect_error "view: eye equal to target" 1 "same point" "$dv/e" \
+    view "$ds/a/solved.ply" --eye 1,2,3 --target 1,2,3 -o "$dv/e/OUT.png"
+  printf '{"eye": [0, 1, 2], "target": [0, 1, 2]}\n' >"$fx/badcam.json"
+  expect_error "view: a camera file with eye equal to target" 2 "badcam.json" "$dv/e" \
+    view "$ds/a/solved.ply" --camera "$fx/badcam.json" -o "$dv/e/OUT.png"
+  expect_error "view: unwritable image path" 3 "cannot write" "$dv/e" \
+    view "$ds/a/solved.ply" -q --size 40x30 -o "$work/no-such-dir/OUT.png"
+  expect_error "view: unsupported image format" 1 ".png or .exr" "$dv/e" \
+    view "$ds/a/solved.ply" -o "$dv/e/OUT.jpg"
+  expect_error "view: unknown mode" 1 "--mode" "$dv/e" \
+    view "$ds/a/solved.ply" --mode fancy -o "$dv/e/OUT.png"
+fi
+
+dr="$work/runout"
+run "$work/r" run "$cube" -q --size 96x64 --spp 1 -o "$dr"
+missing_files=""
+for f in mesh.obj mesh.mtl mesh.json solved.ply solved.obj solved.json shaded.png shaded.exr \
+         wire.png reference.png error.png report.json; do
+  [[ -s "$dr/$f" ]] || missing_files="$missing_files $f"
+done
+if [[ $rc -ne 0 ]]; then
+  not_ok "dmesh run writes every file" "exit $rc (stderr: $(first_err))"
+elif [[ -n "$missing_files" ]]; then
+  not_ok "dmesh run writes every file" "missing:$missing_files"
+elif ! python3 - "$dr/report.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+for stage in ("mesh", "solve", "view"):
+    assert j[stage]["seconds"] > 0, stage
+assert j["version"] and j["seconds_total"] > 0
+assert set(j["view"]["modes"]) == {"shaded", "wire", "reference", "error"}
+PY
+then
+  not_ok "dmesh run writes every file" "report.json lacks stage times"
+else
+  ok "dmesh run writes every file"
+fi
+run "$work/r2" run "$cube" -q --fov 0 -o "$work/r2/out"
+if [[ $rc -eq 1 && ! -e "$work/r2/out" ]] && grep -q "field of view" "$err"; then
+  ok "dmesh run: a bad camera stops before any work or output"
+else
+  not_ok "dmesh run: a bad camera stops before any work or output" "exit $rc (stderr: $(first_err))"
+fi
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -1,0 +1,81 @@
+// Shared pieces of the command line: usage errors, number parsing, terminal progress, and the
+// commands implemented outside main.cpp.
+#pragma once
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dmesh::cli {
+
+extern const char* kVersion;
+extern const char* kExitCodes;
+
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+inline double parseNumber(const std::string& opt, const char* text) {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+        throw UsageError(opt + " expects a number, got '" + text + "'");
+    return v;
+}
+
+/// Terminal progress: a bar on standard error when it is a terminal, otherwise nothing.
+class Progress {
+public:
+    explicit Progress(bool quiet) : quiet_(quiet), tty_(!quiet && ::isatty(2)) {}
+    void stage(const char* name, double fraction) {
+        if (!tty_) return;
+        const int width = 30;
+        const int filled = int(fraction * width + 0.5);
+        std::fprintf(stderr, "\r  %-14s [%.*s%*s] %3d%%", name, filled,
+                     "##############################", width - filled, "", int(fraction * 100));
+        if (fraction >= 1.0) std::fprintf(stderr, "\r%60s\r", "");
+        std::fflush(stderr);
+    }
+    void line(const std::string& text) {
+        if (!quiet_) std::fprintf(stderr, "%s\n", text.c_str());
+    }
+    bool quiet() const { return quiet_; }
+
+private:
+    bool quiet_, tty_;
+};
+
+inline int parseCount(const std::string& opt, const char* text, long lo, long hi) {
+    const double v = parseNumber(opt, text);
+    if (v != std::floor(v) || v < lo || v > hi)
+        throw UsageError(opt + " expects a whole number in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], got '" + text + "'");
+    return int(v);
+}
+
+/// `path` relative to the folder of `file` (so that a folder of outputs can move as a whole);
+/// `path` unchanged when that is not possible.
+inline std::string relativeToFolderOf(const std::string& path, const std::string& file) {
+    std::error_code ec;
+    namespace fs = std::filesystem;
+    const fs::path base = fs::absolute(fs::path(file), ec).parent_path();
+    if (ec) return path;
+    const fs::path rel = fs::relative(fs::absolute(fs::path(path), ec), base, ec);
+    return ec || rel.empty() ? path : rel.string();
+}
+
+/// `dmesh view` and `dmesh run` (view.cpp), with their help texts.
+int runView(const std::vector<std::string>& args);
+int runRun(const std::vector<std::string>& args);
+void printViewHelp();
+void printRunHelp();
+
+}  // namespace dmesh::cli

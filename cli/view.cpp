@@ -1,0 +1,477 @@
+// dmesh view and dmesh run: rendering a solution, and the whole pipeline in one process.
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "mesher/atomic_file.h"
+#include "mesher/mesher.h"
+#include "solver/backprojection.h"
+#include "solver/geometry.h"
+#include "solver/mesh_reader.h"
+#include "solver/radiosity.h"
+#include "solver/solution_io.h"
+#include "viewer/camera.h"
+#include "viewer/renderer.h"
+
+namespace dmesh::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+Vec3d parseVec(const std::string& opt, const std::string& text) {
+    Vec3d v{};
+    std::stringstream ss(text);
+    std::string part;
+    int k = 0;
+    while (std::getline(ss, part, ',')) {
+        if (k >= 3) throw UsageError(opt + " expects x,y,z, got '" + text + "'");
+        v[k++] = parseNumber(opt, part.c_str());
+    }
+    if (k != 3) throw UsageError(opt + " expects x,y,z, got '" + text + "'");
+    return v;
+}
+
+/// Camera options of view and run.
+struct CameraArgs {
+    std::string file;
+    std::optional<Vec3d> eye, target, up;
+    std::optional<double> fov;
+    std::optional<std::pair<int, int>> size;
+
+    /// Consumes a camera option at args[i]; false when args[i] is not one.
+    bool parse(const std::vector<std::string>& args, size_t& i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
+            return args[++i];
+        };
+        if (a == "--camera") file = value();
+        else if (a == "--eye") eye = parseVec(a, value());
+        else if (a == "--target") target = parseVec(a, value());
+        else if (a == "--up") up = parseVec(a, value());
+        else if (a == "--fov") fov = parseNumber(a, value().c_str());
+        else if (a == "--size") {
+            const std::string v = value();
+            const auto x = v.find('x');
+            if (x == std::string::npos) throw UsageError("--size expects WxH, got '" + v + "'");
+            size = std::make_pair(parseCount(a, v.substr(0, x).c_str(), 1, 16384),
+                                  parseCount(a, v.substr(x + 1).c_str(), 1, 16384));
+        } else
+            return false;
+        return true;
+    }
+
+    /// The camera: --camera FILE, else --eye/--target, else camera.json in `sceneDir`, else a
+    /// view framing the mesh; then the individual options override. `where` names its source.
+    Camera resolve(const std::string& sceneDir, const DiscontinuityMesh* mesh,
+                   std::string& where) const {
+        Camera c;
+        bool fromOptions = false;
+        if (!file.empty()) {
+            c = readCameraJson(file);
+            where = file;
+        } else if (eye || target) {
+            if (!eye || !target) throw UsageError("--eye and --target go together");
+            fromOptions = true;
+            where = "command line";
+        } else if (!sceneDir.empty() && fs::exists(fs::path(sceneDir) / "camera.json")) {
+            where = (fs::path(sceneDir) / "camera.json").string();
+            c = readCameraJson(where);
+        } else if (mesh) {
+            BoxD box;
+            for (const auto& v : mesh->vertices) box.add(v);
+            c = frameBox(box.lo, box.hi);
+            where = "framing the scene";
+        }
+        if (eye) c.eye = *eye, fromOptions = true;
+        if (target) c.target = *target, fromOptions = true;
+        if (up) c.up = *up, fromOptions = true;
+        if (fov) c.fovDegrees = *fov, fromOptions = true;
+        if (size) c.width = size->first, c.height = size->second;
+        if (auto problem = cameraProblem(c)) {
+            if (fromOptions) throw UsageError("bad camera: " + *problem);
+            throw SceneError({where, 0}, "bad camera: " + *problem);
+        }
+        return c;
+    }
+};
+
+/// View options shared by view and run.
+struct ViewArgs {
+    RenderOptions render;
+    std::optional<double> exposure;
+    bool parse(const std::vector<std::string>& args, size_t& i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> const char* {
+            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
+            return args[++i].c_str();
+        };
+        if (a == "--spp") render.samples = parseCount(a, value(), 1, 4096);
+        else if (a == "--exposure") exposure = parseNumber(a, value());
+        else if (a == "--line-width") {
+            render.lineWidth = parseNumber(a, value());
+            if (render.lineWidth <= 0) throw UsageError("--line-width must be positive");
+        } else if (a == "--error-scale") {
+            render.errorScale = parseNumber(a, value());
+            if (render.errorScale <= 0) throw UsageError("--error-scale must be positive");
+        } else if (a == "--no-legend") render.legend = false;
+        else if (a == "--threads") render.threads = parseCount(a, value(), 0, 4096);
+        else return false;
+        return true;
+    }
+};
+
+bool displayMode(RenderMode m) { return m == RenderMode::Wire || m == RenderMode::Error; }
+
+void checkImagePath(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    for (char& ch : ext) ch = char(std::tolower((unsigned char)ch));
+    if (ext != ".png" && ext != ".exr")
+        throw UsageError("the image must be a .png or .exr file, got '" + path + "'");
+}
+
+/// Renders one mode and writes it; returns the stats.
+RenderStats renderTo(const SceneView& view, const Camera& cam, RenderOptions opt,
+                     const std::optional<double>& exposure, const std::string& path,
+                     Progress& progress) {
+    const std::string label = std::string("render ") + renderModeName(opt.mode);
+    opt.progress = [&](double f) { progress.stage(label.c_str(), f); };
+    if (opt.mode == RenderMode::Wire && exposure) {
+        opt.autoExposure = false;
+        opt.exposure = *exposure;
+    }
+    RenderStats st;
+    const Image img = view.render(cam, opt, &st);
+    ToneMap tone;
+    tone.exposure = displayMode(opt.mode) ? 0 : (exposure ? *exposure : st.exposure);
+    writeImage(path, img, tone);
+    if (!displayMode(opt.mode)) st.exposure = tone.exposure;
+    return st;
+}
+
+std::string statsLine(const char* what, const std::string& path, const RenderStats& st) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf, "view   %-9s %s: %.2f s, %lld rays (%.3g rays/s)%s", what,
+                  path.c_str(), st.seconds, (long long)st.primaryRays,
+                  st.seconds > 0 ? st.primaryRays / st.seconds : 0.0,
+                  st.backprojections ? (", " + std::to_string(st.backprojections) + " backprojections").c_str() : "");
+    return buf;
+}
+
+nlohmann::ordered_json renderJson(const RenderStats& st) {
+    return {{"seconds", st.seconds}, {"primary_rays", st.primaryRays},
+            {"rays_per_second", st.seconds > 0 ? st.primaryRays / st.seconds : 0.0},
+            {"backprojections", st.backprojections}, {"exposure_stops", st.exposure}};
+}
+
+}  // namespace
+
+void printViewHelp() {
+    const RenderOptions d;
+    std::cout
+        << "Usage: dmesh view SOLVED.ply -o IMAGE.png|IMAGE.exr [OPTIONS]\n\n"
+           "Renders a solution written by `dmesh solve` with Embree camera rays. The mesh is\n"
+           "found from the PLY (or --mesh); the camera from the options, else camera.json\n"
+           "beside the scene, else a view framing the scene. EXR holds linear radiance\n"
+           "(W sr^-1 m^-2); PNG is sRGB after the exposure.\n\n"
+           "Options:\n"
+           "  -o, --output PATH       image to write (.png or .exr; required)\n"
+           "  --mesh PATH             the mesh OBJ the solution belongs to\n"
+           "  --mode MODE             shaded (linear reconstruction, default), flat (constant per\n"
+           "                          element), wire (mesh edges over shaded: D0 magenta, EV/VE\n"
+           "                          yellow, EEE cyan, boundary white, refinement grey),\n"
+           "                          reference (exact direct light per sample + indirect light\n"
+           "                          of the solution), error (|shaded - reference| / reference)\n"
+           "  --camera FILE.json      camera file: {\"eye\", \"target\", \"up\", \"fov\", \"size\"}\n"
+           "  --eye X,Y,Z --target X,Y,Z [--up X,Y,Z] [--fov DEG]   pinhole camera\n"
+           "  --size WxH              image size in pixels (default 512x512)\n"
+           "  --spp N                 samples per pixel, stratified (default "
+        << d.samples
+        << ")\n"
+           "  --exposure STOPS        PNG exposure (default: the 99th percentile of the lit\n"
+           "                          receivers maps to 0.9)\n"
+           "  --line-width PX         wire mode line width (default "
+        << d.lineWidth
+        << ")\n"
+           "  --error-scale F         error mode: relative error at the top of the colour bar\n"
+           "                          (default "
+        << d.errorScale
+        << ")\n"
+           "  --no-legend             no legend or colour bar\n"
+           "  --threads N             0 for all cores (default); the image does not depend on it\n"
+           "  -q, --quiet             print errors only\n\n"
+        << kExitCodes;
+}
+
+void printRunHelp() {
+    std::cout
+        << "Usage: dmesh run SCENE.obj -o OUTDIR [OPTIONS]\n\n"
+           "Meshes, solves and renders a scene in one process. Writes into OUTDIR: mesh.obj\n"
+           "(.mtl, .json), solved.ply (.obj, .json), shaded.png, shaded.exr, wire.png,\n"
+           "reference.png, error.png and report.json (counts, seconds and settings of every\n"
+           "stage, the version).\n\n"
+           "Options:\n"
+           "  -o, --output DIR        output folder (created if missing; required)\n"
+           "  --max-edge-rel F        mesher: longest edge relative to the scene diagonal\n"
+           "  --bounces N             solver: gathering iterations (0: direct light only)\n"
+           "  --gather-rays N         solver: shadow rays per node and patch\n"
+           "  --patch-size-rel F      solver: source patch size relative to the scene diagonal\n"
+           "  camera and view options as for `dmesh view` (--camera, --eye, --target, --up,\n"
+           "  --fov, --size, --spp, --exposure, --line-width, --error-scale, --no-legend,\n"
+           "  --threads)\n"
+           "  -q, --quiet             print errors only\n\n"
+        << kExitCodes;
+}
+
+int runView(const std::vector<std::string>& args) {
+    std::string input, output, meshPath;
+    CameraArgs camArgs;
+    ViewArgs viewArgs;
+    bool quiet = false;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
+            return args[++i];
+        };
+        if (a == "-h" || a == "--help") {
+            printViewHelp();
+            return kExitOk;
+        } else if (a == "-o" || a == "--output") {
+            output = value();
+        } else if (a == "--mesh") {
+            meshPath = value();
+        } else if (a == "--mode") {
+            const std::string m = value();
+            if (!parseRenderMode(m, viewArgs.render.mode))
+                throw UsageError("--mode expects shaded, flat, wire, reference or error, got '" + m + "'");
+        } else if (camArgs.parse(args, i) || viewArgs.parse(args, i)) {
+        } else if (a == "-q" || a == "--quiet") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            throw UsageError("unknown option " + a + " (see dmesh view --help)");
+        } else if (input.empty()) {
+            input = a;
+        } else {
+            throw UsageError("unexpected argument '" + a + "'");
+        }
+    }
+    if (input.empty()) throw UsageError("no solution given (see dmesh view --help)");
+    if (output.empty()) throw UsageError("no output given: -o IMAGE.png");
+    checkImagePath(output);
+    Progress progress(quiet);
+    Diagnostics diag;
+    diag.sink = [&](const std::string& w) {
+        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
+    };
+    auto t0 = Clock::now();
+    const SolutionFile sol = readSolutionPly(input);
+    if (meshPath.empty()) {
+        if (sol.mesh.empty())
+            throw SceneError({input, 0}, "the solution does not name its mesh: give --mesh MESH.obj");
+        const fs::path m(sol.mesh);
+        meshPath = m.is_absolute() ? m.string() : (fs::path(input).parent_path() / m).string();
+    }
+    const DiscontinuityMesh mesh = readMeshObj(meshPath, diag);
+    if (mesh.nodes.size() != sol.radiosity.size() || mesh.triangles.size() != sol.triangles.size())
+        throw SceneError({input, 0}, "the solution has " + std::to_string(sol.radiosity.size()) +
+                                         " nodes and " + std::to_string(sol.triangles.size()) +
+                                         " triangles, but " + meshPath + " has " +
+                                         std::to_string(mesh.nodes.size()) + " and " +
+                                         std::to_string(mesh.triangles.size()));
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+        if (mesh.triangles[t].node != sol.triangles[t])
+            throw SceneError({input, 0}, "the solution's triangle " + std::to_string(t) +
+                                             " differs from the mesh's: not the mesh it solves");
+    // The scene folder (for camera.json) from the mesh's JSON report.
+    std::string sceneDir;
+    {
+        const fs::path js = fs::path(meshPath).replace_extension(".json");
+        std::ifstream in(js);
+        if (in) {
+            auto j = nlohmann::json::parse(in, nullptr, false);
+            if (j.is_object() && j.contains("scene") && j["scene"].is_string()) {
+                fs::path sc(j["scene"].get<std::string>());
+                if (!sc.is_absolute()) sc = fs::path(meshPath).parent_path() / sc;
+                sceneDir = sc.parent_path().string();
+            }
+        }
+    }
+    std::string where;
+    const Camera cam = camArgs.resolve(sceneDir, &mesh, where);
+    char buf[300];
+    std::snprintf(buf, sizeof buf, "read   %s and %s (%.2f s); camera from %s", input.c_str(),
+                  meshPath.c_str(), since(t0), where.c_str());
+    progress.line(buf);
+    const SceneView view(mesh, sol.radiosity, sol.irradiance);
+    const RenderStats st = renderTo(view, cam, viewArgs.render, viewArgs.exposure, output, progress);
+    progress.line(statsLine(renderModeName(viewArgs.render.mode), output, st));
+    return kExitOk;
+}
+
+int runRun(const std::vector<std::string>& args) {
+    std::string input, outDir;
+    MeshOptions meshOpt;
+    SolveOptions solveOpt;
+    CameraArgs camArgs;
+    ViewArgs viewArgs;
+    bool quiet = false;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> const char* {
+            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
+            return args[++i].c_str();
+        };
+        if (a == "-h" || a == "--help") {
+            printRunHelp();
+            return kExitOk;
+        } else if (a == "-o" || a == "--output") {
+            outDir = value();
+        } else if (a == "--max-edge-rel") {
+            meshOpt.maxEdgeRelative = parseNumber(a, value());
+            if (meshOpt.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
+        } else if (a == "--bounces") {
+            solveOpt.maxBounces = parseCount(a, value(), 0, 100000);
+        } else if (a == "--gather-rays") {
+            solveOpt.gatherRays = parseCount(a, value(), 1, 1 << 16);
+        } else if (a == "--patch-size-rel") {
+            solveOpt.patchSizeRel = parseNumber(a, value());
+            if (solveOpt.patchSizeRel <= 0) throw UsageError("--patch-size-rel must be positive");
+        } else if (camArgs.parse(args, i) || viewArgs.parse(args, i)) {
+        } else if (a == "-q" || a == "--quiet") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            throw UsageError("unknown option " + a + " (see dmesh run --help)");
+        } else if (input.empty()) {
+            input = a;
+        } else {
+            throw UsageError("unexpected argument '" + a + "'");
+        }
+    }
+    if (input.empty()) throw UsageError("no scene given (see dmesh run --help)");
+    if (outDir.empty()) throw UsageError("no output folder given: -o OUTDIR");
+    solveOpt.threads = viewArgs.render.threads;
+    const auto tAll = Clock::now();
+    Progress progress(quiet);
+    Diagnostics diag;
+    diag.sink = [&](const std::string& w) {
+        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
+    };
+    // Everything that can be checked before the work starts: the camera and the folder.
+    const std::string sceneDir = fs::path(input).parent_path().string();
+    std::string camWhere;
+    const Camera early = camArgs.resolve(sceneDir, nullptr, camWhere);
+    (void)early;
+    {
+        std::error_code ec;
+        fs::create_directories(outDir, ec);
+        if (ec || !fs::is_directory(outDir))
+            throw OutputError("cannot write " + outDir + ": " + (ec ? ec.message() : "not a folder"));
+    }
+    auto file = [&](const char* name) { return (fs::path(outDir) / name).string(); };
+    nlohmann::ordered_json report;
+    report["format"] = "dmesh-run-1";
+    report["version"] = kVersion;
+    report["scene"] = input;
+
+    auto t0 = Clock::now();
+    progress.line("load   " + input);
+    const Scene scene = loadScene(input, diag);
+    const double tLoad = since(t0);
+    t0 = Clock::now();
+    progress.line("mesh   curves, triangulation, refinement");
+    MeshInvariants inv;
+    const DiscontinuityMesh mesh =
+        meshScene(scene, meshOpt, diag, &inv, [&](const char* s, double f) { progress.stage(s, f); });
+    if (!inv.ok()) {
+        std::fprintf(stderr, "dmesh: internal error: mesh invariants failed\n");
+        return kExitInternal;
+    }
+    const double tMesh = since(t0);
+    {
+        nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, file("mesh.obj"))},
+                                        {"version", kVersion}};
+        writeMeshObj(mesh, file("mesh.obj"), &inv, extra.dump());
+    }
+    const MeshStats& ms = mesh.stats;
+    char buf[400];
+    std::snprintf(buf, sizeof buf, "mesh   %d polygons, curves d0 %d ev %d ve %d, %d nodes, %d triangles (%.2f s)",
+                  ms.polygons, ms.curvesD0, ms.curvesEV, ms.curvesVE, ms.nodes, ms.triangles, tMesh);
+    progress.line(buf);
+    report["mesh"] = {{"seconds", tMesh}, {"seconds_load", tLoad}, {"polygons", ms.polygons},
+                      {"curves", {{"d0", ms.curvesD0}, {"ev", ms.curvesEV}, {"ve", ms.curvesVE}, {"eee", ms.curvesEEE}}},
+                      {"vertices", ms.vertices}, {"nodes", ms.nodes}, {"triangles", ms.triangles},
+                      {"max_edge_rel", meshOpt.maxEdgeRelative}};
+
+    t0 = Clock::now();
+    progress.line("solve  direct light, form factors, gathering");
+    const Solution sol =
+        solveRadiosity(mesh, solveOpt, diag, [&](const char* s, double f) { progress.stage(s, f); });
+    const SolveStats& ss = sol.stats;
+    writeSolution(mesh, sol, solveOpt, file("solved.ply"), "mesh.obj");
+    const double tSolve = since(t0);
+    std::snprintf(buf, sizeof buf, "solve  %d nodes, %d patches, %lld rays, %d iterations%s (%.2f s)",
+                  ss.nodes, ss.patches, (long long)(ss.gatherRays + ss.directRays), ss.iterations,
+                  ss.converged ? "" : " (not converged)", tSolve);
+    progress.line(buf);
+    report["solve"] = {{"seconds", tSolve}, {"seconds_direct", ss.secondsDirect},
+                       {"seconds_form_factors", ss.secondsFormFactors},
+                       {"seconds_iterations", ss.secondsIterations}, {"nodes", ss.nodes},
+                       {"patches", ss.patches}, {"pairs", ss.pairs}, {"rays", ss.gatherRays + ss.directRays},
+                       {"iterations", ss.iterations}, {"converged", ss.converged},
+                       {"bounces", solveOpt.maxBounces}, {"emitted_w", ss.emittedPower},
+                       {"radiosity_w", ss.radiosityPower}};
+
+    t0 = Clock::now();
+    std::string where;
+    const Camera cam = camArgs.resolve(sceneDir, &mesh, where);
+    const SceneView view(mesh, sol.radiosity, sol.irradiance);
+    nlohmann::ordered_json views;
+    RenderOptions ro = viewArgs.render;
+    ro.mode = RenderMode::Shaded;
+    RenderStats shaded;
+    {
+        ro.progress = [&](double f) { progress.stage("render shaded", f); };
+        const Image img = view.render(cam, ro, &shaded);
+        ToneMap tone;
+        tone.exposure = viewArgs.exposure ? *viewArgs.exposure : shaded.exposure;
+        shaded.exposure = tone.exposure;
+        writeImage(file("shaded.png"), img, tone);
+        writeImage(file("shaded.exr"), img);
+    }
+    views["shaded"] = renderJson(shaded);
+    progress.line(statsLine("shaded", file("shaded.png"), shaded));
+    const std::optional<double> exposure = viewArgs.exposure ? viewArgs.exposure : std::optional<double>(shaded.exposure);
+    for (RenderMode m : {RenderMode::Wire, RenderMode::Reference, RenderMode::Error}) {
+        ro.mode = m;
+        const std::string path = file((std::string(renderModeName(m)) + ".png").c_str());
+        const RenderStats st = renderTo(view, cam, ro, exposure, path, progress);
+        views[renderModeName(m)] = renderJson(st);
+        progress.line(statsLine(renderModeName(m), path, st));
+    }
+    const double tView = since(t0);
+    report["view"] = {{"seconds", tView}, {"camera_from", where},
+                      {"camera", {{"eye", cam.eye}, {"target", cam.target}, {"up", cam.up},
+                                  {"fov", cam.fovDegrees}, {"size", {cam.width, cam.height}}}},
+                      {"samples_per_pixel", ro.samples}, {"modes", views}};
+    report["seconds_total"] = since(tAll);
+    report["warnings"] = diag.warnings;
+    AtomicFiles files;
+    files.open(file("report.json")) << report.dump(2) << "\n";
+    files.commit();
+    std::snprintf(buf, sizeof buf, "done   %s (%.2f s in all): look at shaded.png and wire.png",
+                  outDir.c_str(), since(tAll));
+    progress.line(buf);
+    return kExitOk;
+}
+
+}  // namespace dmesh::cli

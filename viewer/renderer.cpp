@@ -1,0 +1,365 @@
+#include "renderer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+
+#include "solver/backprojection.h"
+#include "solver/embree_scene.h"
+#include "solver/geometry.h"
+#include "solver/reconstruction.h"
+
+namespace dmesh {
+
+using namespace geo;
+
+const char* renderModeName(RenderMode m) {
+    switch (m) {
+        case RenderMode::Shaded: return "shaded";
+        case RenderMode::Flat: return "flat";
+        case RenderMode::Wire: return "wire";
+        case RenderMode::Reference: return "reference";
+        case RenderMode::Error: return "error";
+    }
+    return "?";
+}
+
+bool parseRenderMode(const std::string& name, RenderMode& mode) {
+    for (RenderMode m : {RenderMode::Shaded, RenderMode::Flat, RenderMode::Wire,
+                         RenderMode::Reference, RenderMode::Error})
+        if (name == renderModeName(m)) {
+            mode = m;
+            return true;
+        }
+    return false;
+}
+
+Rgb overlayColour(EdgeType type) {
+    switch (type) {
+        case EdgeType::D0: return {1.0f, 0.0f, 1.0f};        // magenta
+        case EdgeType::EV:
+        case EdgeType::VE: return {1.0f, 0.85f, 0.0f};       // yellow
+        case EdgeType::EEE: return {0.0f, 0.9f, 1.0f};       // cyan
+        case EdgeType::Boundary: return {1.0f, 1.0f, 1.0f};  // white
+        case EdgeType::Refinement: return {0.35f, 0.35f, 0.35f};
+    }
+    return {1, 1, 1};
+}
+
+namespace {
+
+/// A deterministic stream per pixel (splitmix64).
+struct PixelRng {
+    uint64_t s;
+    PixelRng(uint64_t seed, uint64_t pixel) : s(seed * 0x9E3779B97F4A7C15ull ^ (pixel * 0xD1B54A32D192ED03ull)) {}
+    double uniform() {
+        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        z ^= z >> 31;
+        return double(z >> 11) * (1.0 / 9007199254740992.0);
+    }
+};
+
+float luminance(const Vec3d& c) { return float(0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]); }
+
+double segmentDistance(double px, double py, const std::array<double, 2>& a,
+                       const std::array<double, 2>& b) {
+    const double ex = b[0] - a[0], ey = b[1] - a[1];
+    const double len2 = ex * ex + ey * ey;
+    double t = len2 > 0 ? ((px - a[0]) * ex + (py - a[1]) * ey) / len2 : 0;
+    t = std::clamp(t, 0.0, 1.0);
+    const double dx = px - (a[0] + t * ex), dy = py - (a[1] + t * ey);
+    return std::sqrt(dx * dx + dy * dy);
+}
+
+}  // namespace
+
+struct SceneView::Impl {
+    const DiscontinuityMesh& mesh;
+    const std::vector<Vec3d>& radiosity;
+    const std::vector<Vec3d>& irradiance;
+    std::vector<int> primToTriangle;
+    std::unique_ptr<EmbreeScene> embree;
+    Reconstruction linear, constant;
+    std::vector<Vec3d> indirect;  ///< per node: B - pi*Le - rho*E_direct (reflected indirect)
+    std::unique_ptr<Reconstruction> indirectRec;
+    OccluderSet occluders;
+    std::vector<LightSource> lights;
+    std::vector<std::array<EdgeType, 3>> overlay;
+    double sceneScale = 1;
+
+    Impl(const DiscontinuityMesh& m, const std::vector<Vec3d>& b, const std::vector<Vec3d>& e)
+        : mesh(m), radiosity(b), irradiance(e), linear(m, b, ReconstructionMode::Linear),
+          constant(m, b, ReconstructionMode::Constant), occluders(m), lights(meshLights(m)) {
+        std::vector<Vec3d> pos(m.nodes.size());
+        for (size_t i = 0; i < m.nodes.size(); ++i) pos[i] = m.vertices[m.nodes[i].vertex];
+        std::vector<std::array<int, 3>> tris;
+        for (size_t t = 0; t < m.triangles.size(); ++t) {
+            if (m.triangles[t].hidden) continue;
+            tris.push_back(m.triangles[t].node);
+            primToTriangle.push_back(int(t));
+        }
+        embree = std::make_unique<EmbreeScene>(pos, tris);
+        BoxD box;
+        for (const auto& v : m.vertices) box.add(v);
+        sceneScale = m.vertices.empty() ? 1 : norm(sub(box.hi, box.lo));
+        indirect.resize(m.nodes.size());
+        for (size_t i = 0; i < m.nodes.size(); ++i) {
+            const Material& mat = m.materials[m.polygons[m.nodes[i].polygon].material];
+            for (int c = 0; c < 3; ++c)
+                indirect[i][c] = std::max(0.0, b[i][c] - M_PI * mat.ke[c] - mat.kd[c] * e[i][c]);
+        }
+        indirectRec = std::make_unique<Reconstruction>(m, indirect, ReconstructionMode::Linear);
+        // Overlay types: the curves an edge lies on, by the vertices at its ends. A D0 curve is
+        // a contact: it is drawn on both polygons that meet there (receiver -1 in the key).
+        std::map<std::tuple<int, int, int>, EdgeType> curveEdge;
+        for (const auto& c : m.curves)
+            for (size_t k = 0; k + 1 < c.vertices.size(); ++k) {
+                const int a = std::min(c.vertices[k], c.vertices[k + 1]);
+                const int z = std::max(c.vertices[k], c.vertices[k + 1]);
+                const int owner = c.type == EdgeType::D0 ? -1 : c.receiver;
+                auto [it, fresh] = curveEdge.emplace(std::make_tuple(owner, a, z), c.type);
+                if (!fresh && int(c.type) > int(it->second)) it->second = c.type;
+            }
+        overlay.resize(m.triangles.size());
+        for (size_t t = 0; t < m.triangles.size(); ++t) {
+            const auto& tri = m.triangles[t];
+            for (int k = 0; k < 3; ++k) {
+                const int va = m.nodes[tri.node[k]].vertex, vb = m.nodes[tri.node[(k + 1) % 3]].vertex;
+                const int lo = std::min(va, vb), hi = std::max(va, vb);
+                auto it = curveEdge.find({-1, lo, hi});
+                if (it == curveEdge.end()) it = curveEdge.find({tri.polygon, lo, hi});
+                overlay[t][k] = it != curveEdge.end() ? it->second
+                                : tri.edge[k] == EdgeType::Boundary ? EdgeType::Boundary
+                                                                    : EdgeType::Refinement;
+            }
+        }
+    }
+
+    /// Closest front-facing hit: triangle, barycentrics, point. Back faces show black.
+    bool trace(const Vec3d& eye, const Vec3d& dir, int& tri, double& b1, double& b2, Vec3d& p,
+               bool& front) const {
+        const RayHit h = embree->intersect(eye, dir, 0, INFINITY);
+        if (!h.hit) return false;
+        tri = primToTriangle[h.triangle];
+        b1 = std::clamp(h.b1, 0.0, 1.0);
+        b2 = std::clamp(h.b2, 0.0, 1.0 - b1);
+        const auto& t = mesh.triangles[tri];
+        const Vec3d& a = mesh.vertices[mesh.nodes[t.node[0]].vertex];
+        const Vec3d& b = mesh.vertices[mesh.nodes[t.node[1]].vertex];
+        const Vec3d& c = mesh.vertices[mesh.nodes[t.node[2]].vertex];
+        p = add(a, add(mul(sub(b, a), b1), mul(sub(c, a), b2)));
+        front = dot(dir, mesh.polygons[t.polygon].normal) < 0;
+        return true;
+    }
+
+    Vec3d reference(int tri, double b1, double b2, const Vec3d& p, int64_t& bps) const {
+        const int poly = mesh.triangles[tri].polygon;
+        const MeshPolygon& P = mesh.polygons[poly];
+        const Material& mat = mesh.materials[P.material];
+        Vec3d e{0, 0, 0};
+        for (const auto& l : lights) {
+            if (l.polygon == poly) continue;
+            const double f = visibleFormFactor(p, P.normal, poly, l, occluders);
+            ++bps;
+            e = madd(e, l.radiance, M_PI * f);
+        }
+        const Vec3d ind = indirectRec->at(tri, b1, b2);
+        Vec3d b;
+        for (int c = 0; c < 3; ++c) b[c] = M_PI * mat.ke[c] + mat.kd[c] * e[c] + ind[c];
+        return mul(b, 1 / M_PI);
+    }
+};
+
+SceneView::SceneView(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
+                     const std::vector<Vec3d>& irradiance)
+    : impl_(std::make_unique<Impl>(mesh, radiosity, irradiance)) {}
+
+SceneView::~SceneView() = default;
+
+EdgeType SceneView::overlayType(int triangle, int edge) const { return impl_->overlay[triangle][edge]; }
+
+int SceneView::triangleAt(const Camera& camera, int x, int y) const {
+    const CameraFrame f(camera);
+    int tri;
+    double b1, b2;
+    Vec3d p;
+    bool front;
+    if (!impl_->trace(f.eye, f.direction(x + 0.5, y + 0.5), tri, b1, b2, p, front)) return -1;
+    return tri;
+}
+
+double SceneView::autoExposure(const Image& linear, const Camera& camera) const {
+    std::vector<float> v;
+    v.reserve(linear.pixels.size());
+    for (int y = 0; y < linear.height; ++y)
+        for (int x = 0; x < linear.width; ++x) {
+            const int t = triangleAt(camera, x, y);
+            if (t < 0 || impl_->mesh.polygons[impl_->mesh.triangles[t].polygon].light) continue;
+            const Rgb& c = linear.at(x, y);
+            v.push_back(std::max({c[0], c[1], c[2]}));
+        }
+    if (v.empty()) return 0;
+    const size_t k = std::min(v.size() - 1, size_t(0.99 * v.size()));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[k] > 0 ? std::log2(0.9 / v[k]) : 0;
+}
+
+Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderStats* stats) const {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Impl& s = *impl_;
+    const CameraFrame frame(camera);
+    const int W = camera.width, H = camera.height;
+    const int k = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, opt.samples))))));
+    const bool wantShaded = opt.mode != RenderMode::Reference;
+    const bool wantReference = opt.mode == RenderMode::Reference || opt.mode == RenderMode::Error;
+    Image shaded(W, H), ref(W, H);
+    std::atomic<int64_t> rays{0}, bps{0};
+    std::atomic<int> rowsDone{0};
+    std::mutex progressMutex;
+    tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
+            int64_t localRays = 0, localBps = 0;
+            for (int y = r.begin(); y < r.end(); ++y)
+                for (int x = 0; x < W; ++x) {
+                    PixelRng rng(opt.seed, uint64_t(y) * W + x);
+                    Vec3d sumS{0, 0, 0}, sumR{0, 0, 0};
+                    for (int a = 0; a < k; ++a)
+                        for (int b = 0; b < k; ++b) {
+                            const double sx = x + (a + rng.uniform()) / k;
+                            const double sy = y + (b + rng.uniform()) / k;
+                            int tri;
+                            double b1, b2;
+                            Vec3d p;
+                            bool front;
+                            ++localRays;
+                            if (!s.trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front) || !front)
+                                continue;
+                            if (wantShaded) {
+                                const Reconstruction& rec =
+                                    opt.mode == RenderMode::Flat ? s.constant : s.linear;
+                                sumS = add(sumS, mul(rec.at(tri, b1, b2), 1 / M_PI));
+                            }
+                            if (wantReference) sumR = add(sumR, s.reference(tri, b1, b2, p, localBps));
+                        }
+                    const double inv = 1.0 / (k * k);
+                    shaded.at(x, y) = {float(sumS[0] * inv), float(sumS[1] * inv), float(sumS[2] * inv)};
+                    ref.at(x, y) = {float(sumR[0] * inv), float(sumR[1] * inv), float(sumR[2] * inv)};
+                }
+            rays += localRays;
+            bps += localBps;
+            const int done = rowsDone.fetch_add(int(r.size())) + int(r.size());
+            if (opt.progress) {
+                std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
+                if (lock.owns_lock()) opt.progress(double(done) / H);
+            }
+        });
+    });
+    Image out;
+    double exposure = 0;
+    switch (opt.mode) {
+        case RenderMode::Shaded:
+        case RenderMode::Flat:
+            exposure = autoExposure(shaded, camera);
+            out = std::move(shaded);
+            break;
+        case RenderMode::Reference:
+            exposure = autoExposure(ref, camera);
+            out = std::move(ref);
+            break;
+        case RenderMode::Wire: {
+            exposure = opt.autoExposure ? autoExposure(shaded, camera) : opt.exposure;
+            out = exposeForDisplay(shaded, exposure);
+            // Edges of the triangle seen through each pixel centre, within half the line width.
+            for (int y = 0; y < H; ++y)
+                for (int x = 0; x < W; ++x) {
+                    int tri;
+                    double b1, b2;
+                    Vec3d p;
+                    bool front;
+                    const double px = x + 0.5, py = y + 0.5;
+                    if (!s.trace(frame.eye, frame.direction(px, py), tri, b1, b2, p, front)) continue;
+                    const auto& t = s.mesh.triangles[tri];
+                    std::optional<std::array<double, 2>> q[3];
+                    for (int c = 0; c < 3; ++c) q[c] = frame.project(s.mesh.vertices[s.mesh.nodes[t.node[c]].vertex]);
+                    int best = -1;
+                    for (int e = 0; e < 3; ++e) {
+                        if (!q[e] || !q[(e + 1) % 3]) continue;
+                        if (segmentDistance(px, py, *q[e], *q[(e + 1) % 3]) > 0.5 * opt.lineWidth) continue;
+                        if (best < 0 || int(s.overlay[tri][e]) > int(s.overlay[tri][best])) best = e;
+                    }
+                    if (best >= 0) out.at(x, y) = overlayColour(s.overlay[tri][best]);
+                }
+            if (opt.legend) {
+                const int sc = std::max(1, (std::min(W, H) + 300) / 600);
+                const struct { const char* label; EdgeType type; } items[] = {
+                    {"D0 (contact)", EdgeType::D0}, {"EV/VE", EdgeType::EV}, {"EEE", EdgeType::EEE},
+                    {"boundary", EdgeType::Boundary}, {"refinement", EdgeType::Refinement}};
+                const int line = textHeight(sc) + 3 * sc;
+                int wmax = 0;
+                for (const auto& it : items) wmax = std::max(wmax, textWidth(it.label, sc));
+                fillRect(out, 2 * sc, 2 * sc, wmax + 14 * sc, 5 * line + 4 * sc, {0, 0, 0});
+                for (int i = 0; i < 5; ++i) {
+                    const int yy = 4 * sc + i * line;
+                    fillRect(out, 4 * sc, yy, 6 * sc, textHeight(sc), overlayColour(items[i].type));
+                    drawText(out, 12 * sc, yy, items[i].label, {1, 1, 1}, sc);
+                }
+            }
+            break;
+        }
+        case RenderMode::Error: {
+            // Relative difference of luminance; dark reference pixels are compared against 1% of
+            // the image's bright end, so that umbrae do not divide by zero.
+            std::vector<float> lum;
+            for (const auto& c : ref.pixels) lum.push_back(luminance({c[0], c[1], c[2]}));
+            std::vector<float> sorted = lum;
+            const size_t q = std::min(sorted.size() - 1, size_t(0.99 * sorted.size()));
+            std::nth_element(sorted.begin(), sorted.begin() + q, sorted.end());
+            const float floorL = std::max(1e-12f, 0.01f * sorted[q]);
+            out = Image(W, H);
+            for (size_t i = 0; i < out.pixels.size(); ++i) {
+                const Rgb& a = shaded.pixels[i];
+                const float ls = luminance({a[0], a[1], a[2]});
+                const float e = std::abs(ls - lum[i]) / std::max(lum[i], floorL);
+                out.pixels[i] = (ls == 0 && lum[i] == 0) ? Rgb{0, 0, 0} : falseColour(e / opt.errorScale);
+            }
+            if (opt.legend) {
+                // A box at the bottom left: the quantity, the colour bar, its scale.
+                const int sc = std::max(1, (std::min(W, H) + 300) / 600);
+                const char* what = "|shaded - reference| / reference";
+                char top[32];
+                std::snprintf(top, sizeof top, "%g%%", opt.errorScale * 100);
+                const int th = textHeight(sc);
+                const int barW = std::max(textWidth(what, sc), 60 * sc), barH = 6 * sc;
+                const int x0 = 4 * sc, y0 = H - (3 * th + barH + 10 * sc);
+                fillRect(out, x0 - 2 * sc, y0 - 2 * sc, barW + 4 * sc, 2 * th + barH + 9 * sc, {0, 0, 0});
+                drawText(out, x0, y0, what, {1, 1, 1}, sc);
+                const int yb = y0 + th + 2 * sc;
+                for (int i = 0; i < barW; ++i)
+                    fillRect(out, x0 + i, yb, 1, barH, falseColour(double(i) / std::max(1, barW - 1)));
+                drawText(out, x0, yb + barH + 2 * sc, "0", {1, 1, 1}, sc);
+                drawText(out, x0 + barW - textWidth(top, sc), yb + barH + 2 * sc, top, {1, 1, 1}, sc);
+            }
+            break;
+        }
+    }
+    if (stats) {
+        stats->primaryRays = rays;
+        stats->backprojections = bps;
+        stats->exposure = exposure;
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    return out;
+}
+
+}  // namespace dmesh
