@@ -451,12 +451,28 @@ int runRun(const std::vector<std::string>& args) {
     views["shaded"] = renderJson(shaded);
     progress.line(statsLine("shaded", file("shaded.png"), shaded));
     const std::optional<double> exposure = viewArgs.exposure ? viewArgs.exposure : std::optional<double>(shaded.exposure);
-    for (RenderMode m : {RenderMode::Wire, RenderMode::Reference, RenderMode::Error}) {
-        ro.mode = m;
-        const std::string path = file((std::string(renderModeName(m)) + ".png").c_str());
-        const RenderStats st = renderTo(view, cam, ro, exposure, path, progress);
-        views[renderModeName(m)] = renderJson(st);
-        progress.line(statsLine(renderModeName(m), path, st));
+    {
+        ro.mode = RenderMode::Wire;
+        const RenderStats st = renderTo(view, cam, ro, exposure, file("wire.png"), progress);
+        views["wire"] = renderJson(st);
+        progress.line(statsLine("wire", file("wire.png"), st));
+    }
+    {
+        // One pass gives the error map and, on the way, the reference image.
+        ro.mode = RenderMode::Error;
+        ro.progress = [&](double f) { progress.stage("render reference", f); };
+        RenderStats st;
+        Image reference;
+        const Image err = view.render(cam, ro, &st, nullptr, &reference);
+        ToneMap tone;
+        tone.exposure = *exposure;
+        writeImage(file("reference.png"), reference, tone);
+        writeImage(file("error.png"), err);
+        st.exposure = tone.exposure;
+        views["reference"] = renderJson(st);
+        views["error"] = renderJson(st);
+        progress.line(statsLine("reference", file("reference.png"), st));
+        progress.line(statsLine("error", file("error.png"), st));
     }
     const double tView = since(t0);
     report["view"] = {{"seconds", tView}, {"camera_from", where},

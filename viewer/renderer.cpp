@@ -198,23 +198,44 @@ int SceneView::triangleAt(const Camera& camera, int x, int y) const {
     return tri;
 }
 
-double SceneView::autoExposure(const Image& linear, const Camera& camera) const {
+namespace {
+
+/// Stops that map the 99th percentile of the brightest channel over pixels whose mask is 1
+/// (receivers only, no light) to 0.9.
+double exposureOf(const Image& linear, const std::vector<uint8_t>& mask) {
     std::vector<float> v;
     v.reserve(linear.pixels.size());
-    for (int y = 0; y < linear.height; ++y)
-        for (int x = 0; x < linear.width; ++x) {
-            const int t = triangleAt(camera, x, y);
-            if (t < 0 || impl_->mesh.polygons[impl_->mesh.triangles[t].polygon].light) continue;
-            const Rgb& c = linear.at(x, y);
-            v.push_back(std::max({c[0], c[1], c[2]}));
-        }
+    for (size_t i = 0; i < linear.pixels.size(); ++i) {
+        if (mask[i] != 1) continue;
+        const Rgb& c = linear.pixels[i];
+        v.push_back(std::max({c[0], c[1], c[2]}));
+    }
     if (v.empty()) return 0;
     const size_t k = std::min(v.size() - 1, size_t(0.99 * v.size()));
     std::nth_element(v.begin(), v.begin() + k, v.end());
     return v[k] > 0 ? std::log2(0.9 / v[k]) : 0;
 }
 
-Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderStats* stats) const {
+}  // namespace
+
+double SceneView::autoExposure(const Image& linear, const Camera& camera) const {
+    const CameraFrame frame(camera);
+    std::vector<uint8_t> mask(linear.pixels.size(), 0);
+    for (int y = 0; y < linear.height; ++y)
+        for (int x = 0; x < linear.width; ++x) {
+            int tri;
+            double b1, b2;
+            Vec3d p;
+            bool front;
+            if (impl_->trace(frame.eye, frame.direction(x + 0.5, y + 0.5), tri, b1, b2, p, front))
+                mask[size_t(y) * linear.width + x] =
+                    !impl_->mesh.polygons[impl_->mesh.triangles[tri].polygon].light;
+        }
+    return exposureOf(linear, mask);
+}
+
+Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderStats* stats,
+                        Image* shadedOut, Image* referenceOut) const {
     const auto t0 = std::chrono::steady_clock::now();
     const Impl& s = *impl_;
     const CameraFrame frame(camera);
@@ -223,6 +244,7 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     const bool wantShaded = opt.mode != RenderMode::Reference;
     const bool wantReference = opt.mode == RenderMode::Reference || opt.mode == RenderMode::Error;
     Image shaded(W, H), ref(W, H);
+    std::vector<uint8_t> receiverMask(size_t(W) * H, 0);  // pixels showing a lit receiver
     std::atomic<int64_t> rays{0}, bps{0};
     std::atomic<int> rowsDone{0};
     std::mutex progressMutex;
@@ -245,6 +267,9 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                             ++localRays;
                             if (!s.trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front) || !front)
                                 continue;
+                            // 1: receivers only so far; 2: a light is in the pixel
+                            uint8_t& m = receiverMask[size_t(y) * W + x];
+                            m = s.mesh.polygons[s.mesh.triangles[tri].polygon].light ? 2 : (m == 2 ? 2 : 1);
                             if (wantShaded) {
                                 const Reconstruction& rec =
                                     opt.mode == RenderMode::Flat ? s.constant : s.linear;
@@ -270,15 +295,15 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     switch (opt.mode) {
         case RenderMode::Shaded:
         case RenderMode::Flat:
-            exposure = autoExposure(shaded, camera);
-            out = std::move(shaded);
+            exposure = exposureOf(shaded, receiverMask);
+            out = shaded;
             break;
         case RenderMode::Reference:
-            exposure = autoExposure(ref, camera);
-            out = std::move(ref);
+            exposure = exposureOf(ref, receiverMask);
+            out = ref;
             break;
         case RenderMode::Wire: {
-            exposure = opt.autoExposure ? autoExposure(shaded, camera) : opt.exposure;
+            exposure = opt.autoExposure ? exposureOf(shaded, receiverMask) : opt.exposure;
             out = exposeForDisplay(shaded, exposure);
             // Edges of the triangle seen through each pixel centre, within half the line width.
             for (int y = 0; y < H; ++y)
@@ -353,6 +378,8 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
             break;
         }
     }
+    if (shadedOut) *shadedOut = std::move(shaded);
+    if (referenceOut) *referenceOut = std::move(ref);
     if (stats) {
         stats->primaryRays = rays;
         stats->backprojections = bps;

@@ -60,8 +60,10 @@ public:
 
     /// Renders. Shaded, flat and reference give linear radiance (W sr^-1 m^-2); wire and error
     /// give display values in [0, 1] (write them with exposure 0). Background is black.
-    Image render(const Camera& camera, const RenderOptions& options,
-                 RenderStats* stats = nullptr) const;
+    /// `shadedOut` and `referenceOut` receive the linear images computed on the way (the error
+    /// mode computes both; the others leave the one they do not need black).
+    Image render(const Camera& camera, const RenderOptions& options, RenderStats* stats = nullptr,
+                 Image* shadedOut = nullptr, Image* referenceOut = nullptr) const;
 
     /// The mesh triangle seen through the centre of pixel (x, y), or -1.
     int triangleAt(const Camera& camera, int x, int y) const;
