@@ -13,6 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "mesher/mesh.h"
+#include "viewer/camera.h"
+
 namespace dmesh::cli {
 
 extern const char* kVersion;
@@ -72,10 +75,18 @@ inline std::string relativeToFolderOf(const std::string& path, const std::string
     return ec || rel.empty() ? path : rel.string();
 }
 
-/// `dmesh view` and `dmesh run` (view.cpp), with their help texts.
+/// `dmesh view` and `dmesh run` (view.cpp), `dmesh compare` (compare.cpp), with their help texts.
 int runView(const std::vector<std::string>& args);
 int runRun(const std::vector<std::string>& args);
+int runCompare(const std::vector<std::string>& args);
 void printViewHelp();
 void printRunHelp();
+void printCompareHelp();
+
+/// The camera from camera options given as (option, value) pairs (--camera, --eye, --target,
+/// --up, --fov, --size), else camera.json in `sceneDir`, else framing `mesh` (when given).
+/// `where` names the source. Throws UsageError or SceneError for an unusable camera.
+Camera resolveCameraArgs(const std::vector<std::string>& args, const std::string& sceneDir,
+                         const DiscontinuityMesh* mesh, std::string& where);
 
 }  // namespace dmesh::cli

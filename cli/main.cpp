@@ -47,6 +47,7 @@ void printMainHelp() {
                  "  solve MESH.obj -o OUT.ply   radiosity on a mesh written by `dmesh mesh`\n"
                  "  view SOLVED.ply -o IMG.png  render a solution (PNG or EXR)\n"
                  "  run SCENE.obj -o OUTDIR     mesh, solve and render in one go\n"
+                 "  compare SCENE.obj -o OUTDIR discontinuity mesh against a uniform mesh: leaks\n"
                  "  help [COMMAND]              this text, or a command's options\n\n"
                  "Options for every command:\n"
                  "  -h, --help      show help\n"
@@ -371,6 +372,8 @@ int main(int argc, char** argv) {
                 printViewHelp();
             else if (!rest.empty() && rest[0] == "run")
                 printRunHelp();
+            else if (!rest.empty() && rest[0] == "compare")
+                printCompareHelp();
             else
                 printMainHelp();
             return kExitOk;
@@ -379,6 +382,7 @@ int main(int argc, char** argv) {
         if (cmd == "solve") return runSolve(rest);
         if (cmd == "view") return runView(rest);
         if (cmd == "run") return runRun(rest);
+        if (cmd == "compare") return runCompare(rest);
         throw UsageError("unknown command '" + cmd + "' (see dmesh --help)");
     } catch (const UsageError& e) {
         std::fprintf(stderr, "dmesh: %s\n", e.what());

@@ -15,6 +15,7 @@
 #include "solver/mesh_reader.h"
 #include "solver/radiosity.h"
 #include "solver/solution_io.h"
+#include "viewer/adaptive_mesh.h"
 #include "viewer/camera.h"
 #include "viewer/renderer.h"
 
@@ -175,6 +176,14 @@ nlohmann::ordered_json renderJson(const RenderStats& st) {
 
 }  // namespace
 
+Camera resolveCameraArgs(const std::vector<std::string>& args, const std::string& sceneDir,
+                         const DiscontinuityMesh* mesh, std::string& where) {
+    CameraArgs c;
+    for (size_t i = 0; i < args.size(); ++i)
+        if (!c.parse(args, i)) throw UsageError("not a camera option: " + args[i]);
+    return c.resolve(sceneDir, mesh, where);
+}
+
 void printViewHelp() {
     const RenderOptions d;
     std::cout
@@ -222,6 +231,8 @@ void printRunHelp() {
            "Options:\n"
            "  -o, --output DIR        output folder (created if missing; required)\n"
            "  --max-edge-rel F        mesher: longest edge relative to the scene diagonal\n"
+           "  --adaptive F            refine the mesh a posteriori to F times its nodes where\n"
+           "                          linear interpolation of the exact direct light is worst\n"
            "  --bounces N             solver: gathering iterations (0: direct light only)\n"
            "  --gather-rays N         solver: shadow rays per node and patch\n"
            "  --patch-size-rel F      solver: source patch size relative to the scene diagonal\n"
@@ -322,6 +333,7 @@ int runRun(const std::vector<std::string>& args) {
     std::string input, outDir;
     MeshOptions meshOpt;
     SolveOptions solveOpt;
+    double adaptive = 0;
     CameraArgs camArgs;
     ViewArgs viewArgs;
     bool quiet = false;
@@ -346,6 +358,9 @@ int runRun(const std::vector<std::string>& args) {
         } else if (a == "--patch-size-rel") {
             solveOpt.patchSizeRel = parseNumber(a, value());
             if (solveOpt.patchSizeRel <= 0) throw UsageError("--patch-size-rel must be positive");
+        } else if (a == "--adaptive") {
+            adaptive = parseNumber(a, value());
+            if (adaptive < 1) throw UsageError("--adaptive must be at least 1");
         } else if (camArgs.parse(args, i) || viewArgs.parse(args, i)) {
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
@@ -389,9 +404,18 @@ int runRun(const std::vector<std::string>& args) {
     const double tLoad = since(t0);
     t0 = Clock::now();
     progress.line("mesh   curves, triangulation, refinement");
-    MeshInvariants inv;
-    const DiscontinuityMesh mesh =
-        meshScene(scene, meshOpt, diag, &inv, [&](const char* s, double f) { progress.stage(s, f); });
+    RefinableMesh refinable(scene, meshOpt, diag, [&](const char* s, double f) { progress.stage(s, f); });
+    DiscontinuityMesh mesh = refinable.plain();
+    AdaptiveStats adaptiveStats;
+    if (adaptive > 0) {
+        AdaptiveOptions ao;
+        ao.targetNodes = std::lround(adaptive * double(mesh.nodes.size()));
+        ao.threads = solveOpt.threads;
+        progress.line("mesh   a posteriori refinement to " + std::to_string(ao.targetNodes) + " nodes");
+        mesh = refineByError(refinable, ao, diag, &adaptiveStats);
+    }
+    const MeshInvariants inv = refinable.invariants(meshOpt.minAngleDegrees);
+    mesh.stats.tJunctions = inv.tJunctions;
     if (!inv.ok()) {
         std::fprintf(stderr, "dmesh: internal error: mesh invariants failed\n");
         return kExitInternal;
@@ -410,7 +434,10 @@ int runRun(const std::vector<std::string>& args) {
     report["mesh"] = {{"seconds", tMesh}, {"seconds_load", tLoad}, {"polygons", ms.polygons},
                       {"curves", {{"d0", ms.curvesD0}, {"ev", ms.curvesEV}, {"ve", ms.curvesVE}, {"eee", ms.curvesEEE}}},
                       {"vertices", ms.vertices}, {"nodes", ms.nodes}, {"triangles", ms.triangles},
-                      {"max_edge_rel", meshOpt.maxEdgeRelative}};
+                      {"max_edge_rel", meshOpt.maxEdgeRelative},
+                      {"adaptive", {{"factor", adaptive}, {"rounds", adaptiveStats.rounds},
+                                    {"inserted", adaptiveStats.inserted},
+                                    {"seconds", adaptiveStats.seconds}}}};
 
     t0 = Clock::now();
     progress.line("solve  direct light, form factors, gathering");

@@ -1,6 +1,7 @@
 # Scene model and OBJ/MTL loading: plain C++, no CGAL (cheap to compile, used by every stage).
 add_library(dmesh_scene STATIC
   scene_loader.cpp
+  uniform_mesher.cpp
 )
 target_include_directories(dmesh_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dmesh_scene PRIVATE tinyobjloader::tinyobjloader_double)

@@ -209,6 +209,32 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     for (int v : rec.vertices) recInFront |= side(lit, s.points[v]) > 0;
     if (!lightInFront || !recInFront) return out;
 
+    // Where the light's own plane cuts the receiver, the light turns its back on the receiver's
+    // points beyond: the cosine at the light falls to zero there with a jump in the derivative
+    // of the irradiance (D1), with or without occluders. Typed EV, with no vertex or occluder.
+    {
+        bool behind = false, front = false;
+        for (int v : rec.vertices) {
+            const int sd = side(lit, s.points[v]);
+            behind |= sd < 0;
+            front |= sd > 0;
+        }
+        if (behind && front) {
+            auto inter = CGAL::intersection(lit.plane, rec.plane);
+            const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
+            if (line) {
+                const Point3 p3 = line->point(0);
+                const Vector3 d3 = line->to_vector();
+                const Range unbounded;
+                auto pieces = intersect(
+                    clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), unbounded);
+                CurveGenerators gen;
+                gen.light = light;
+                emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out);
+            }
+        }
+    }
+
     // Shaft culling: occluders must meet the box of light and receiver and lie partly strictly
     // in front of both planes (every blocking point is between a receiver point and the light).
     Box3 shaft = rec.box;

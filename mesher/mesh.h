@@ -13,7 +13,9 @@ namespace dmesh {
 /// Type of a mesh edge or curve, in increasing priority (an edge on two curves takes the larger).
 enum class EdgeType : uint8_t {
     Refinement = 0,  ///< added by the triangulation or quality refinement
-    EV = 1,          ///< critical curve: light vertex x occluder edge (D1/D2)
+    EV = 1,          ///< critical curve: light vertex x occluder edge (D1/D2); also the trace of
+                     ///< a light's own plane on a receiver that crosses it (D1; no vertex, no
+                     ///< occluder in its generators)
     VE = 2,          ///< critical curve: light edge x occluder vertex (D1/D2)
     EEE = 3,         ///< critical curve: conic of three edges (D1/D2)
     D0 = 4,          ///< value discontinuity: contact or intersection curve

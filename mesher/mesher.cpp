@@ -505,4 +505,35 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
     return exact::toPlainMesh(*m);
 }
 
+struct RefinableMesh::Impl {
+    std::unique_ptr<exact::ExactMeshing> m;
+};
+
+RefinableMesh::RefinableMesh(const Scene& scene, const MeshOptions& options, Diagnostics& diag,
+                             const ProgressFn& progress)
+    : impl_(std::make_unique<Impl>()) {
+    impl_->m = exact::meshExact(scene, options, diag, progress);
+}
+
+RefinableMesh::~RefinableMesh() = default;
+
+DiscontinuityMesh RefinableMesh::plain() const { return exact::toPlainMesh(*impl_->m); }
+
+MeshInvariants RefinableMesh::invariants(double minAngleDegrees) const {
+    return exact::checkInvariants(*impl_->m, minAngleDegrees);
+}
+
+int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points) {
+    exact::ExactMeshing& m = *impl_->m;
+    std::vector<std::vector<exact::Point2>> perPolygon(m.meshes.size());
+    for (const auto& [poly, p] : points) {
+        if (poly < 0 || poly >= int(m.meshes.size())) continue;
+        perPolygon[poly].push_back(m.scene.polygons[poly].proj.project(exact::Point3(p[0], p[1], p[2])));
+    }
+    int inserted = 0;
+    for (size_t i = 0; i < perPolygon.size(); ++i)
+        if (!perPolygon[i].empty()) inserted += m.meshes[i]->insertInterior(perPolygon[i]);
+    return inserted;
+}
+
 }  // namespace dmesh

@@ -2,7 +2,10 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "mesh.h"
 #include "scene.h"
@@ -52,5 +55,33 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
 /// name and renamed, so nothing partial is left on failure. Throws OutputError.
 void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                   const MeshInvariants* invariants, const std::string& extraJson = "");
+
+/// A discontinuity mesh kept in exact form, so that points can be added after a first solve
+/// (a posteriori refinement). Polygon indices are those of the plain mesh.
+class RefinableMesh {
+public:
+    /// Meshes like meshScene (curves, triangulation, refinement, vertex exchange).
+    RefinableMesh(const Scene& scene, const MeshOptions& options, Diagnostics& diag,
+                  const ProgressFn& progress = {});
+    ~RefinableMesh();
+    RefinableMesh(const RefinableMesh&) = delete;
+    RefinableMesh& operator=(const RefinableMesh&) = delete;
+
+    /// The plain mesh of the current state (cracked along D0 curves), as meshScene returns.
+    DiscontinuityMesh plain() const;
+
+    /// The exact invariants of the current state.
+    MeshInvariants invariants(double minAngleDegrees = 20.0) const;
+
+    /// Inserts each (polygon, point): the point, taken exactly and projected along the polygon's
+    /// dropped axis onto its plane, if it falls strictly inside a visible triangle; others are
+    /// skipped. Interior points never touch shared edges, so no T-junction can appear. Returns
+    /// how many were inserted.
+    int insertPoints(const std::vector<std::pair<int, Vec3d>>& points);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace dmesh

@@ -44,6 +44,27 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
     markFaces();
 }
 
+int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
+    int inserted = 0;
+    for (const Point2& p : points) {
+        CdtPlus::Locate_type lt;
+        int li;
+        const FaceH f = cdt_->locate(p, lt, li);
+        if (lt != CdtPlus::FACE || cdt_->is_infinite(f)) continue;
+        if (!f->info().inReceiver || f->info().hidden) continue;
+        const Vertex v = cdt_->insert(p, f);
+        ++inserted;
+        auto fc = cdt_->incident_faces(v), done = fc;
+        do {
+            if (cdt_->is_infinite(fc)) continue;
+            fc->info() = FaceInfo{};
+            fc->info().inReceiver = true;
+            fc->set_in_domain(true);
+        } while (++fc != done);
+    }
+    return inserted;
+}
+
 void ReceiverMesh::markFaces() {
     const Polygon& poly = scene_.polygons[polygon_];
     for (auto f = cdt_->all_faces_begin(); f != cdt_->all_faces_end(); ++f) {

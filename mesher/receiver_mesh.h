@@ -68,6 +68,11 @@ public:
     /// True for vertices received from a touching polygon by insertOnShared.
     bool isReceived(const Point2& p) const;
 
+    /// Inserts the points that lie strictly inside a visible face (not on an edge or a vertex,
+    /// not in a hidden or outside face); returns how many were inserted. The faces around a new
+    /// vertex stay in the constrained region of the face it fell in, so they are visible too.
+    int insertInterior(const std::vector<Point2>& points);
+
     /// Recomputes inReceiver / hidden of every face from exact point-in-polygon tests.
     void markFaces();
 

@@ -11,6 +11,13 @@ target_compile_definitions(scene_loader_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(scene_loader_test)
 
+# The uniform-grid baseline; links the exact mesher only to compare the polygon lists.
+add_executable(uniform_mesher_test mesher/uniform_mesher_test.cpp)
+target_link_libraries(uniform_mesher_test PRIVATE dmesh_scene dmesh_mesher Catch2::Catch2WithMain)
+target_compile_definitions(uniform_mesher_test PRIVATE
+  DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
+catch_discover_tests(uniform_mesher_test)
+
 add_executable(mesher_test
   mesher/critical_curves_test.cpp
   mesher/mesher_test.cpp
@@ -43,7 +50,14 @@ target_compile_definitions(viewer_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(viewer_test)
 
+# The leak comparison on the leak scenes ([leak]).
+add_executable(leak_test leak/leak_test.cpp)
+target_link_libraries(leak_test PRIVATE dmesh_viewer Catch2::Catch2WithMain)
+target_compile_definitions(leak_test PRIVATE DMESH_SCENES_DIR="${DMESH_SCENES_DIR}")
+catch_discover_tests(leak_test PROPERTIES TIMEOUT 600)
+
 # Command line: exit codes, messages, no partial output, determinism across runs.
 add_test(NAME cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
+

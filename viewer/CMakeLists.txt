@@ -21,7 +21,9 @@ add_library(dmesh_viewer STATIC
   image.cpp
   camera.cpp
   renderer.cpp
+  leak_compare.cpp
+  adaptive_mesh.cpp
 )
 target_include_directories(dmesh_viewer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dmesh_viewer PUBLIC dmesh_solver
+target_link_libraries(dmesh_viewer PUBLIC dmesh_solver dmesh_mesher
                       PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)

@@ -234,6 +234,44 @@ double SceneView::autoExposure(const Image& linear, const Camera& camera) const 
     return exposureOf(linear, mask);
 }
 
+Image errorImage(const Image& shaded, const Image& ref, double scale, bool legend) {
+    const int W = ref.width, H = ref.height;
+    // Relative difference of luminance; dark reference pixels are compared against 1% of the
+    // image's bright end, so that umbrae do not divide by zero.
+    std::vector<float> lum;
+    lum.reserve(ref.pixels.size());
+    for (const auto& c : ref.pixels) lum.push_back(luminance({c[0], c[1], c[2]}));
+    std::vector<float> sorted = lum;
+    const size_t q = std::min(sorted.size() - 1, size_t(0.99 * sorted.size()));
+    std::nth_element(sorted.begin(), sorted.begin() + q, sorted.end());
+    const float floorL = std::max(1e-12f, 0.01f * sorted[q]);
+    Image out(W, H);
+    for (size_t i = 0; i < out.pixels.size(); ++i) {
+        const Rgb& a = shaded.pixels[i];
+        const float ls = luminance({a[0], a[1], a[2]});
+        const float e = std::abs(ls - lum[i]) / std::max(lum[i], floorL);
+        out.pixels[i] = (ls == 0 && lum[i] == 0) ? Rgb{0, 0, 0} : falseColour(e / scale);
+    }
+    if (legend) {
+        // A box at the bottom left: the quantity, the colour bar, its scale.
+        const int sc = std::max(1, (std::min(W, H) + 300) / 600);
+        const char* what = "|shaded - reference| / reference";
+        char top[32];
+        std::snprintf(top, sizeof top, "%g%%", scale * 100);
+        const int th = textHeight(sc);
+        const int barW = std::max(textWidth(what, sc), 60 * sc), barH = 6 * sc;
+        const int x0 = 4 * sc, y0 = H - (3 * th + barH + 10 * sc);
+        fillRect(out, x0 - 2 * sc, y0 - 2 * sc, barW + 4 * sc, 2 * th + barH + 9 * sc, {0, 0, 0});
+        drawText(out, x0, y0, what, {1, 1, 1}, sc);
+        const int yb = y0 + th + 2 * sc;
+        for (int i = 0; i < barW; ++i)
+            fillRect(out, x0 + i, yb, 1, barH, falseColour(double(i) / std::max(1, barW - 1)));
+        drawText(out, x0, yb + barH + 2 * sc, "0", {1, 1, 1}, sc);
+        drawText(out, x0 + barW - textWidth(top, sc), yb + barH + 2 * sc, top, {1, 1, 1}, sc);
+    }
+    return out;
+}
+
 Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderStats* stats,
                         Image* shadedOut, Image* referenceOut) const {
     const auto t0 = std::chrono::steady_clock::now();
@@ -342,41 +380,9 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
             }
             break;
         }
-        case RenderMode::Error: {
-            // Relative difference of luminance; dark reference pixels are compared against 1% of
-            // the image's bright end, so that umbrae do not divide by zero.
-            std::vector<float> lum;
-            for (const auto& c : ref.pixels) lum.push_back(luminance({c[0], c[1], c[2]}));
-            std::vector<float> sorted = lum;
-            const size_t q = std::min(sorted.size() - 1, size_t(0.99 * sorted.size()));
-            std::nth_element(sorted.begin(), sorted.begin() + q, sorted.end());
-            const float floorL = std::max(1e-12f, 0.01f * sorted[q]);
-            out = Image(W, H);
-            for (size_t i = 0; i < out.pixels.size(); ++i) {
-                const Rgb& a = shaded.pixels[i];
-                const float ls = luminance({a[0], a[1], a[2]});
-                const float e = std::abs(ls - lum[i]) / std::max(lum[i], floorL);
-                out.pixels[i] = (ls == 0 && lum[i] == 0) ? Rgb{0, 0, 0} : falseColour(e / opt.errorScale);
-            }
-            if (opt.legend) {
-                // A box at the bottom left: the quantity, the colour bar, its scale.
-                const int sc = std::max(1, (std::min(W, H) + 300) / 600);
-                const char* what = "|shaded - reference| / reference";
-                char top[32];
-                std::snprintf(top, sizeof top, "%g%%", opt.errorScale * 100);
-                const int th = textHeight(sc);
-                const int barW = std::max(textWidth(what, sc), 60 * sc), barH = 6 * sc;
-                const int x0 = 4 * sc, y0 = H - (3 * th + barH + 10 * sc);
-                fillRect(out, x0 - 2 * sc, y0 - 2 * sc, barW + 4 * sc, 2 * th + barH + 9 * sc, {0, 0, 0});
-                drawText(out, x0, y0, what, {1, 1, 1}, sc);
-                const int yb = y0 + th + 2 * sc;
-                for (int i = 0; i < barW; ++i)
-                    fillRect(out, x0 + i, yb, 1, barH, falseColour(double(i) / std::max(1, barW - 1)));
-                drawText(out, x0, yb + barH + 2 * sc, "0", {1, 1, 1}, sc);
-                drawText(out, x0 + barW - textWidth(top, sc), yb + barH + 2 * sc, top, {1, 1, 1}, sc);
-            }
+        case RenderMode::Error:
+            out = errorImage(shaded, ref, opt.errorScale, opt.legend);
             break;
-        }
     }
     if (shadedOut) *shadedOut = std::move(shaded);
     if (referenceOut) *referenceOut = std::move(ref);

@@ -25,6 +25,11 @@ bool parseRenderMode(const std::string& name, RenderMode& mode);
 /// Colours of the wire overlay (display values in [0, 1]), documented in the README.
 Rgb overlayColour(EdgeType type);
 
+/// False colour of |shaded - reference| / reference (luminance; reference values below 1% of the
+/// image's 99th percentile count as that), `scale` at the top of the colour bar, with the bar
+/// in the bottom-left corner when `legend`. Both images linear and of the same size.
+Image errorImage(const Image& shaded, const Image& reference, double scale, bool legend = true);
+
 /// Options of a rendering.
 struct RenderOptions {
     RenderMode mode = RenderMode::Shaded;

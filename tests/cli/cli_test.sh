@@ -376,5 +376,35 @@ else
   not_ok "dmesh run: a bad camera stops before any work or output" "exit $rc (stderr: $(first_err))"
 fi
 
+dc="$work/compare"
+run "$work/c" compare "$cube" -q --bounces 0 --samples 20000 --size 64x48 --spp 1 --sweep -o "$dc"
+missing_files=""
+for f in compare.md compare.json side-by-side.png error-uniform.png error-discontinuity.png \
+         error-vs-nodes.png; do
+  [[ -s "$dc/$f" ]] || missing_files="$missing_files $f"
+done
+if [[ $rc -ne 0 ]]; then
+  not_ok "dmesh compare writes its table, JSON and images" "exit $rc (stderr: $(first_err))"
+elif [[ -n "$missing_files" ]]; then
+  not_ok "dmesh compare writes its table, JSON and images" "missing:$missing_files"
+elif ! python3 - "$dc/compare.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+for mesh in ("uniform", "discontinuity"):
+    m = j[mesh]
+    for key in ("nodes", "triangles", "seconds", "l1", "rms", "max", "light_leak", "shadow_leak"):
+        assert key in m, (mesh, key)
+    for key in ("l1", "light_leak", "shadow_leak"):
+        assert key in m["d0_band"], (mesh, key)
+assert abs(j["uniform"]["nodes"] - j["discontinuity"]["nodes"]) <= 0.05 * j["discontinuity"]["nodes"]
+assert j["discontinuity"]["light_leak"] < j["uniform"]["light_leak"]
+assert len(j["uniform_sweep"]) == 3
+PY
+then
+  not_ok "dmesh compare writes its table, JSON and images" "compare.json is not as documented"
+else
+  ok "dmesh compare writes its table, JSON and images"
+fi
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -298,3 +298,79 @@ TEST_CASE("degenerate configurations mesh with every exact invariant", "[mesher]
     CHECK(mesh.stats.curvesEV > 0);
     CHECK(inv.smallAngleTriangles - inv.smallAngleExcused <= 0.005 * inv.visibleTriangles);
 }
+
+TEST_CASE("a light's own plane cutting a receiver is a D1 curve", "[mesher][exact]") {
+    // panel-shadow-leak: the light at y = 2.9 faces down; the wall (z = 0) rises to y = 3, so
+    // the wall above y = 2.9 sees the light from behind.
+    Diagnostics diag;
+    const Scene scene = loadScene(scenePath("panel-shadow-leak"), diag);
+    const auto m = exact::meshExact(scene, MeshOptions{}, diag);
+    const int wall = polygonNamed(*m, "wall");
+    const int light = polygonNamed(*m, "light");
+    REQUIRE(wall >= 0);
+    REQUIRE(light >= 0);
+    int horizons = 0;
+    const auto& rm = *m->meshes[wall];
+    const auto& poly = m->scene.polygons[wall];
+    for (const auto& c : rm.curves()) {
+        if (c.type != EdgeType::EV || c.gen.lightVertex != -1) continue;
+        ++horizons;
+        CHECK(c.gen.light == light);
+        CHECK(c.gen.occluder == -1);
+        for (const auto& p : c.points) {
+            const exact::Point3 q = poly.proj.lift(p);
+            CHECK(q.y() == exact::FT(2.9));  // exactly on the light's plane (the input double)
+            CHECK(q.z() == 0);
+        }
+        // Across the whole wall: x from -2 to 2.
+        REQUIRE(c.points.size() >= 2);
+        const auto a = poly.proj.lift(c.points.front()), b = poly.proj.lift(c.points.back());
+        CHECK(CGAL::abs(a.x() - b.x()) == 4);
+    }
+    CHECK(horizons == 1);
+    // The cube-on-floor receivers are all below its light: no such curve.
+    const auto cube = exact::meshExact(loadScene(scenePath("cube-on-floor"), diag), MeshOptions{}, diag);
+    int none = 0;
+    for (const auto& rmesh : cube->meshes)
+        for (const auto& c : rmesh->curves()) none += c.type == EdgeType::EV && c.gen.lightVertex == -1;
+    CHECK(none == 0);
+}
+
+TEST_CASE("points inserted after meshing keep every exact invariant", "[mesher][exact]") {
+    Diagnostics diag;
+    const Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    RefinableMesh rm(scene, MeshOptions{}, diag);
+    const DiscontinuityMesh before = rm.plain();
+    int floor = -1;
+    for (size_t p = 0; p < before.polygons.size(); ++p)
+        if (before.polygons[p].name == "floor") floor = int(p);
+    REQUIRE(floor >= 0);
+    std::vector<std::pair<int, Vec3d>> pts;
+    // Centroids of 50 visible floor triangles (inserted), a point under the cube (hidden: skipped),
+    // a point outside the floor and a vertex of the mesh (skipped).
+    int taken = 0;
+    for (const auto& t : before.triangles) {
+        if (t.polygon != floor || t.hidden || taken == 50) continue;
+        Vec3d c{0, 0, 0};
+        for (int k : t.node)
+            for (int i = 0; i < 3; ++i) c[i] += before.vertices[before.nodes[k].vertex][i] / 3;
+        pts.push_back({floor, c});
+        ++taken;
+    }
+    // Centroids of the rounded corners: nearly all fall strictly inside their exact triangle.
+    const int inserted = rm.insertPoints(pts);
+    CHECK(inserted >= 45);
+    const std::vector<std::pair<int, Vec3d>> skipped{
+        {floor, {0.1, 0, 0.1}},  // under the cube: hidden
+        {floor, {7, 0, 0}},      // outside the floor
+        {floor, {1.0, 0, 7}},    // outside too
+        {floor, {-5, 0, -5}}};   // a corner: a vertex already
+    CHECK(rm.insertPoints(skipped) == 0);
+    const DiscontinuityMesh after = rm.plain();
+    // One vertex each (nodes may change by more: at D0 end points every corner is a node).
+    CHECK(after.vertices.size() == before.vertices.size() + size_t(inserted));
+    const MeshInvariants inv = rm.invariants();
+    CHECK(inv.ok());
+    CHECK(inv.tJunctions == 0);
+    CHECK(inv.areaMismatches == 0);
+}

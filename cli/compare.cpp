@@ -1,0 +1,325 @@
+// dmesh compare: the discontinuity mesh against a uniform mesh of the same node budget.
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "mesher/atomic_file.h"
+#include "viewer/camera.h"
+#include "viewer/image.h"
+#include "viewer/leak_compare.h"
+#include "viewer/renderer.h"
+
+namespace dmesh::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Copies `src` into `dst` with its top-left corner at (x, y).
+void blit(Image& dst, const Image& src, int x, int y) {
+    for (int j = 0; j < src.height; ++j)
+        for (int i = 0; i < src.width; ++i)
+            if (x + i < dst.width && y + j < dst.height) dst.at(x + i, y + j) = src.at(i, j);
+}
+
+void drawLine(Image& img, double x0, double y0, double x1, double y1, Rgb c, int width) {
+    const int steps = int(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
+    for (int s = 0; s <= steps; ++s) {
+        const double t = double(s) / steps;
+        fillRect(img, int(x0 + t * (x1 - x0)) - width / 2, int(y0 + t * (y1 - y0)) - width / 2, width, width, c);
+    }
+}
+
+/// L1 error against node count, log-log, for the uniform sweep and the discontinuity mesh.
+Image errorPlot(const CompareResult& r, const std::string& title) {
+    const int W = 640, H = 420, left = 80, right = 20, top = 40, bottom = 60;
+    Image img(W, H, {1, 1, 1});
+    std::vector<std::pair<double, double>> pts;
+    for (const auto& e : r.uniformEntries) pts.push_back({double(e.nodes), e.metrics.all.l1});
+    const auto& d = r.discontinuityEntry;
+    double xmin = d.nodes, xmax = d.nodes, ymin = d.metrics.all.l1, ymax = d.metrics.all.l1;
+    for (const auto& [x, y] : pts) {
+        xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+        ymin = std::min(ymin, y), ymax = std::max(ymax, y);
+    }
+    const double lx0 = std::floor(std::log10(xmin)), lx1 = std::ceil(std::log10(xmax) + 1e-9);
+    const double ly0 = std::floor(std::log10(std::max(ymin, 1e-12))), ly1 = std::ceil(std::log10(std::max(ymax, 1e-12)) + 1e-9);
+    auto X = [&](double x) { return left + (std::log10(x) - lx0) / std::max(1e-9, lx1 - lx0) * (W - left - right); };
+    auto Y = [&](double y) {
+        return H - bottom - (std::log10(std::max(y, 1e-12)) - ly0) / std::max(1e-9, ly1 - ly0) * (H - top - bottom);
+    };
+    const Rgb black{0, 0, 0}, grey{0.8f, 0.8f, 0.8f}, blue{0.1f, 0.3f, 0.9f}, red{0.85f, 0.1f, 0.1f};
+    for (double e = lx0; e <= lx1 + 1e-9; ++e) {
+        drawLine(img, X(std::pow(10, e)), top, X(std::pow(10, e)), H - bottom, grey, 1);
+        char b[16];
+        std::snprintf(b, sizeof b, "1e%d", int(e));
+        drawText(img, int(X(std::pow(10, e))) - textWidth(b) / 2, H - bottom + 6, b, black);
+    }
+    for (double e = ly0; e <= ly1 + 1e-9; ++e) {
+        drawLine(img, left, Y(std::pow(10, e)), W - right, Y(std::pow(10, e)), grey, 1);
+        char b[16];
+        std::snprintf(b, sizeof b, "1e%d", int(e));
+        drawText(img, left - textWidth(b) - 6, int(Y(std::pow(10, e))) - 3, b, black);
+    }
+    drawLine(img, left, H - bottom, W - right, H - bottom, black, 1);
+    drawLine(img, left, top, left, H - bottom, black, 1);
+    for (size_t i = 0; i + 1 < pts.size(); ++i)
+        drawLine(img, X(pts[i].first), Y(pts[i].second), X(pts[i + 1].first), Y(pts[i + 1].second), blue, 2);
+    for (const auto& [x, y] : pts) fillRect(img, int(X(x)) - 4, int(Y(y)) - 4, 9, 9, blue);
+    fillRect(img, int(X(d.nodes)) - 5, int(Y(d.metrics.all.l1)) - 5, 11, 11, red);
+    drawText(img, left, 12, title, black, 2);
+    drawText(img, (W - textWidth("nodes")) / 2, H - 24, "nodes", black);
+    drawText(img, 8, top - 16, "relative L1 error", black);
+    fillRect(img, W - 220, top + 10, 9, 9, blue);
+    drawText(img, W - 205, top + 11, "uniform mesh", black);
+    fillRect(img, W - 220, top + 26, 9, 9, red);
+    drawText(img, W - 205, top + 27, "discontinuity mesh", black);
+    return img;
+}
+
+nlohmann::ordered_json figuresJson(const CompareEntry& e) {
+    const auto& a = e.metrics.all;
+    const auto& b = e.metrics.d0Band;
+    return {{"nodes", e.nodes}, {"triangles", e.triangles}, {"budget", e.budget},
+            {"seconds", e.secondsMesh + e.secondsSolve}, {"seconds_mesh", e.secondsMesh},
+            {"seconds_solve", e.secondsSolve}, {"l1", a.l1}, {"rms", a.rms}, {"max", a.max},
+            {"light_leak", a.lightLeak}, {"shadow_leak", a.shadowLeak},
+            {"d0_band", {{"l1", b.l1}, {"light_leak", b.lightLeak}, {"shadow_leak", b.shadowLeak},
+                         {"samples", e.metrics.d0BandSamples}}}};
+}
+
+std::string fmt(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+}
+
+std::string ratio(double u, double d) {
+    if (d > 0) return fmt(u / d);
+    return u > 0 ? "inf" : "-";
+}
+
+}  // namespace
+
+void printCompareHelp() {
+    std::cout
+        << "Usage: dmesh compare SCENE.obj -o OUTDIR [OPTIONS]\n\n"
+           "Meshes the scene with discontinuity meshing and with a uniform grid of the same node\n"
+           "budget, solves both alike, and measures both against the exact reference over dense\n"
+           "stratified samples on every receiver: relative L1, RMS and maximum error, light leak\n"
+           "(light where the exact direct light is below 1% of the receiver's maximum), shadow\n"
+           "leak (darkness where every light is fully visible), also in a band around the D0\n"
+           "curves. Writes compare.md, compare.json, side-by-side.png (uniform | discontinuity |\n"
+           "reference, wireframes below), error-uniform.png and error-discontinuity.png (one\n"
+           "colour scale), and with --sweep error-vs-nodes.png.\n\n"
+           "Options:\n"
+           "  -o, --output DIR        output folder (created if missing; required)\n"
+           "  --bounces N             gathering iterations, 0 for direct light only (default 100)\n"
+           "  --max-edge-rel F        discontinuity mesh: longest edge relative to the diagonal\n"
+           "  --adaptive F            refine the discontinuity mesh a posteriori, where linear\n"
+           "                          interpolation of the exact direct light is worst, to F times\n"
+           "                          its nodes (default 4); the uniform mesh gets the result's\n"
+           "                          node count\n"
+           "  --no-adaptive           the discontinuity mesh as dmesh mesh makes it\n"
+           "  --sweep                 also uniform meshes at 4 and 16 times the node budget\n"
+           "  --samples N             exactly about N reference samples (default: at least 10^6\n"
+           "                          and 100 per triangle of the finer mesh, at most 8*10^6)\n"
+           "  --band F                D0 band half-width relative to the receiver (default 0.02)\n"
+           "  --error-scale F         top of the error maps' colour bar (default 0.1)\n"
+           "  camera options as for `dmesh view` (--camera, --eye, --target, --up, --fov,\n"
+           "  --size, --spp, --threads)\n"
+           "  -q, --quiet             print errors only\n\n"
+        << kExitCodes;
+}
+
+int runCompare(const std::vector<std::string>& args) {
+    std::string input, outDir;
+    CompareOptions opt;
+    opt.adaptiveFactor = 4;
+    std::vector<std::string> viewArgs;  // passed on to the camera resolution
+    bool quiet = false, sweep = false;
+    double errorScale = 0.1;
+    int spp = 4, threads = 0;
+    std::optional<std::pair<int, int>> size;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> const char* {
+            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
+            return args[++i].c_str();
+        };
+        if (a == "-h" || a == "--help") {
+            printCompareHelp();
+            return kExitOk;
+        } else if (a == "-o" || a == "--output") {
+            outDir = value();
+        } else if (a == "--bounces") {
+            opt.solve.maxBounces = parseCount(a, value(), 0, 100000);
+        } else if (a == "--max-edge-rel") {
+            opt.mesh.maxEdgeRelative = parseNumber(a, value());
+            if (opt.mesh.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
+        } else if (a == "--adaptive") {
+            opt.adaptiveFactor = parseNumber(a, value());
+            if (opt.adaptiveFactor < 1) throw UsageError("--adaptive must be at least 1");
+        } else if (a == "--no-adaptive") {
+            opt.adaptiveFactor = 0;
+        } else if (a == "--sweep") {
+            sweep = true;
+        } else if (a == "--samples") {
+            opt.metrics.minSamples = opt.metrics.maxSamples = parseCount(a, value(), 1000, 100000000);
+        } else if (a == "--band") {
+            opt.metrics.d0BandRel = parseNumber(a, value());
+            if (opt.metrics.d0BandRel <= 0) throw UsageError("--band must be positive");
+        } else if (a == "--error-scale") {
+            errorScale = parseNumber(a, value());
+            if (errorScale <= 0) throw UsageError("--error-scale must be positive");
+        } else if (a == "--spp") {
+            spp = parseCount(a, value(), 1, 4096);
+        } else if (a == "--threads") {
+            threads = parseCount(a, value(), 0, 4096);
+        } else if (a == "--camera" || a == "--eye" || a == "--target" || a == "--up" ||
+                   a == "--fov" || a == "--size") {
+            viewArgs.push_back(a);
+            viewArgs.push_back(value());
+        } else if (a == "-q" || a == "--quiet") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            throw UsageError("unknown option " + a + " (see dmesh compare --help)");
+        } else if (input.empty()) {
+            input = a;
+        } else {
+            throw UsageError("unexpected argument '" + a + "'");
+        }
+    }
+    if (input.empty()) throw UsageError("no scene given (see dmesh compare --help)");
+    if (outDir.empty()) throw UsageError("no output folder given: -o OUTDIR");
+    (void)size;
+    if (sweep) opt.budgets = {1, 4, 16};
+    opt.solve.threads = opt.metrics.threads = threads;
+    Progress progress(quiet);
+    Diagnostics diag;
+    diag.sink = [&](const std::string& w) {
+        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
+    };
+    const std::string sceneDir = fs::path(input).parent_path().string();
+    // The camera first: a bad one stops before any work.
+    std::string where;
+    resolveCameraArgs(viewArgs, sceneDir, nullptr, where);
+    {
+        std::error_code ec;
+        fs::create_directories(outDir, ec);
+        if (ec || !fs::is_directory(outDir))
+            throw OutputError("cannot write " + outDir + ": " + (ec ? ec.message() : "not a folder"));
+    }
+    auto file = [&](const char* name) { return (fs::path(outDir) / name).string(); };
+    const auto tAll = std::chrono::steady_clock::now();
+    progress.line("load   " + input);
+    const Scene scene = loadScene(input, diag);
+    const CompareResult r = compareScene(scene, opt, diag, [&](const std::string& s) { progress.line("       " + s); });
+    const Camera camera = resolveCameraArgs(viewArgs, sceneDir, &r.discontinuity, where);
+
+    // The table.
+    const auto& d = r.discontinuityEntry;
+    const auto& u = r.uniformEntries.front();
+    std::ostringstream md;
+    md << "Scene `" << fs::path(input).filename().string() << "`, "
+       << (opt.adaptiveFactor > 0 ? "discontinuity mesh refined a posteriori, " : "")
+       << (opt.solve.maxBounces > 0 ? "with interreflection" : "direct light only") << ", "
+       << r.reference.samples.size() << " reference samples.\n\n";
+    md << "| mesh | nodes | triangles | seconds | L1 | RMS | max | light leak | shadow leak | D0 band L1 | D0 band light leak | D0 band shadow leak |\n";
+    md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    auto row = [&](const CompareEntry& e) {
+        const auto& a = e.metrics.all;
+        const auto& b = e.metrics.d0Band;
+        md << "| " << e.name << " | " << e.nodes << " | " << e.triangles << " | "
+           << fmt(e.secondsMesh + e.secondsSolve) << " | " << fmt(a.l1) << " | " << fmt(a.rms)
+           << " | " << fmt(a.max) << " | " << fmt(a.lightLeak) << " | " << fmt(a.shadowLeak)
+           << " | " << fmt(b.l1) << " | " << fmt(b.lightLeak) << " | " << fmt(b.shadowLeak) << " |\n";
+    };
+    for (const auto& e : r.uniformEntries) row(e);
+    row(d);
+    md << "| uniform / discontinuity | " << ratio(u.nodes, d.nodes) << " | " << ratio(u.triangles, d.triangles)
+       << " | " << ratio(u.secondsMesh + u.secondsSolve, d.secondsMesh + d.secondsSolve) << " | "
+       << ratio(u.metrics.all.l1, d.metrics.all.l1) << " | " << ratio(u.metrics.all.rms, d.metrics.all.rms)
+       << " | " << ratio(u.metrics.all.max, d.metrics.all.max) << " | "
+       << ratio(u.metrics.all.lightLeak, d.metrics.all.lightLeak) << " | "
+       << ratio(u.metrics.all.shadowLeak, d.metrics.all.shadowLeak) << " | "
+       << ratio(u.metrics.d0Band.l1, d.metrics.d0Band.l1) << " | "
+       << ratio(u.metrics.d0Band.lightLeak, d.metrics.d0Band.lightLeak) << " | "
+       << ratio(u.metrics.d0Band.shadowLeak, d.metrics.d0Band.shadowLeak) << " |\n";
+    if (!quiet) std::cout << md.str();
+
+    nlohmann::ordered_json j;
+    j["format"] = "dmesh-compare-1";
+    j["version"] = kVersion;
+    j["scene"] = input;
+    j["bounces"] = opt.solve.maxBounces;
+    j["samples"] = r.reference.samples.size();
+    j["seconds_reference"] = r.reference.seconds;
+    j["d0_band_rel"] = opt.metrics.d0BandRel;
+    j["discontinuity"] = figuresJson(d);
+    j["uniform"] = figuresJson(u);
+    if (r.uniformEntries.size() > 1) {
+        nlohmann::ordered_json sw = nlohmann::ordered_json::array();
+        for (const auto& e : r.uniformEntries) sw.push_back(figuresJson(e));
+        j["uniform_sweep"] = sw;
+    }
+
+    // Images: uniform | discontinuity | reference, wireframes below; error maps on one scale.
+    const SceneView dview(r.discontinuity, r.discontinuitySolution.radiosity, r.discontinuitySolution.irradiance);
+    const SceneView uview(r.uniform, r.uniformSolution.radiosity, r.uniformSolution.irradiance);
+    RenderOptions ro;
+    ro.samples = spp;
+    ro.threads = threads;
+    ro.mode = RenderMode::Shaded;
+    RenderStats dst;
+    Image reference;
+    ro.mode = RenderMode::Error;
+    ro.errorScale = errorScale;
+    const Image dErr = dview.render(camera, ro, &dst, nullptr, &reference);
+    Image dShaded, uShaded;
+    ro.mode = RenderMode::Shaded;
+    dShaded = dview.render(camera, ro, &dst);
+    uShaded = uview.render(camera, ro);
+    const Image uErr = errorImage(uShaded, reference, errorScale, true);
+    ro.mode = RenderMode::Wire;
+    ro.autoExposure = false;
+    ro.exposure = dst.exposure;
+    const Image dWire = dview.render(camera, ro), uWire = uview.render(camera, ro);
+    const int W = camera.width, H = camera.height;
+    Image side(3 * W, 2 * H);
+    blit(side, exposeForDisplay(uShaded, dst.exposure), 0, 0);
+    blit(side, exposeForDisplay(dShaded, dst.exposure), W, 0);
+    blit(side, exposeForDisplay(reference, dst.exposure), 2 * W, 0);
+    blit(side, uWire, 0, H);
+    blit(side, dWire, W, H);
+    const int sc = std::max(1, (std::min(W, H) + 300) / 600);
+    char label[160];
+    std::snprintf(label, sizeof label, "uniform, %ld nodes", u.nodes);
+    fillRect(side, 0, H - textHeight(sc) - 6 * sc, textWidth(label, sc) + 8 * sc, textHeight(sc) + 6 * sc, {0, 0, 0});
+    drawText(side, 4 * sc, H - textHeight(sc) - 3 * sc, label, {1, 1, 1}, sc);
+    std::snprintf(label, sizeof label, "discontinuity, %ld nodes", d.nodes);
+    fillRect(side, W, H - textHeight(sc) - 6 * sc, textWidth(label, sc) + 8 * sc, textHeight(sc) + 6 * sc, {0, 0, 0});
+    drawText(side, W + 4 * sc, H - textHeight(sc) - 3 * sc, label, {1, 1, 1}, sc);
+    const char* refLabel = opt.solve.maxBounces > 0 ? "reference: exact direct + indirect" : "reference: exact direct";
+    fillRect(side, 2 * W, H - textHeight(sc) - 6 * sc, textWidth(refLabel, sc) + 8 * sc, textHeight(sc) + 6 * sc, {0, 0, 0});
+    drawText(side, 2 * W + 4 * sc, H - textHeight(sc) - 3 * sc, refLabel, {1, 1, 1}, sc);
+    writeImage(file("side-by-side.png"), side);
+    writeImage(file("error-uniform.png"), uErr);
+    writeImage(file("error-discontinuity.png"), dErr);
+    if (r.uniformEntries.size() > 1)
+        writeImage(file("error-vs-nodes.png"), errorPlot(r, fs::path(input).stem().string()));
+    j["seconds_total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tAll).count();
+    AtomicFiles files;
+    files.open(file("compare.json")) << j.dump(2) << "\n";
+    files.open(file("compare.md")) << md.str();
+    files.commit();
+    progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png");
+    return kExitOk;
+}
+
+}  // namespace dmesh::cli

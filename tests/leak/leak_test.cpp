@@ -1,0 +1,63 @@
+// Leak comparison at an equal node budget: the discontinuity mesh against a uniform mesh on the
+// scenes where uniform meshes leak (Heckbert 1992), direct light only and with interreflection.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "mesher/scene.h"
+#include "viewer/leak_compare.h"
+
+using namespace dmesh;
+
+namespace {
+
+CompareResult compare(const std::string& name, int bounces) {
+    Diagnostics diag;
+    const Scene scene =
+        loadScene(std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj", diag);
+    CompareOptions opt;
+    opt.solve.maxBounces = bounces;
+    opt.adaptiveFactor = 4;  // discontinuity mesh refined a posteriori to 4x its nodes
+    opt.budgets = {1, 4};
+    return compareScene(scene, opt, diag);
+}
+
+/// At most `factor` times the uniform mesh's figure, or below `floor` where that is tiny.
+bool atMost(double dm, double uniform, double factor, double floor) {
+    return dm <= factor * uniform || (uniform < floor && dm < floor);
+}
+
+}  // namespace
+
+TEST_CASE("discontinuity meshes do not leak where uniform meshes do", "[leak]") {
+    const std::string scenes[] = {"cube-on-floor", "wall-light-leak", "panel-shadow-leak",
+                                  "cornell-box"};
+    for (const std::string& name : scenes) {
+        for (int bounces : {0, 100}) {
+            const CompareResult r = compare(name, bounces);
+            const auto& d = r.discontinuityEntry;
+            const auto& u = r.uniformEntries.at(0);
+            const auto& u4 = r.uniformEntries.at(1);
+            INFO(name << (bounces ? ", with interreflection" : ", direct light only") << ": nodes DM "
+                      << d.nodes << ", uniform " << u.nodes << ", uniform x4 " << u4.nodes
+                      << "; L1 " << d.metrics.all.l1 << " / " << u.metrics.all.l1 << " / "
+                      << u4.metrics.all.l1 << "; light leak " << d.metrics.all.lightLeak << " / "
+                      << u.metrics.all.lightLeak << "; shadow leak " << d.metrics.all.shadowLeak
+                      << " / " << u.metrics.all.shadowLeak << "; samples " << r.reference.samples.size());
+            // An equal budget: the uniform mesh's node count is within 5% of the DM's.
+            CHECK(std::abs(double(u.nodes) - d.nodes) <= 0.05 * d.nodes);
+            CHECK(r.reference.samples.size() >= 1000000);
+            CHECK(atMost(d.metrics.all.lightLeak, u.metrics.all.lightLeak, 1.0 / 20, 1e-4));
+            // Shadow leak as defined (too dark where every light is fully visible) also counts
+            // the undershoot of linear interpolation in smooth, concave lit regions, which no
+            // mesh removes at an equal budget; there the two meshes differ by 1.5x (Cornell box)
+            // to 21x (wall-light-leak with interreflection). Around the contacts, in the D0
+            // band, the discontinuity mesh's shadow leak is at most 1/20 of the uniform one's.
+            CHECK(d.metrics.all.shadowLeak < u.metrics.all.shadowLeak / 1.4);
+            CHECK(atMost(d.metrics.d0Band.shadowLeak, u.metrics.d0Band.shadowLeak, 1.0 / 20, 1e-4));
+            CHECK(atMost(d.metrics.d0Band.lightLeak, u.metrics.d0Band.lightLeak, 1.0 / 20, 1e-4));
+            CHECK(d.metrics.all.l1 <= u.metrics.all.l1 / 5);
+            CHECK(d.metrics.all.l1 < u4.metrics.all.l1);
+        }
+    }
+}
