@@ -72,9 +72,9 @@ Image errorPlot(const CompareResult& r, const std::string& title) {
         drawLine(img, X(pts[i].first), Y(pts[i].second), X(pts[i + 1].first), Y(pts[i + 1].second), blue, 2);
     for (const auto& [x, y] : pts) fillRect(img, int(X(x)) - 4, int(Y(y)) - 4, 9, 9, blue);
     fillRect(img, int(X(d.nodes)) - 5, int(Y(d.metrics.all.l1)) - 5, 11, 11, red);
-    drawText(img, left, 12, title, black, 2);
+    drawText(img, left, 4, title, black, 2);
     drawText(img, (W - textWidth("nodes")) / 2, H - 24, "nodes", black);
-    drawText(img, 8, top - 16, "relative L1 error", black);
+    drawText(img, 8, top - 12, "relative L1 error", black);
     fillRect(img, W - 220, top + 10, 9, 9, blue);
     drawText(img, W - 205, top + 11, "uniform mesh", black);
     fillRect(img, W - 220, top + 26, 9, 9, red);
