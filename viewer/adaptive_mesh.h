@@ -1,6 +1,6 @@
 // A posteriori refinement of a discontinuity mesh by the exact direct light: points go where
-// linear interpolation of the exact values is worst (Lischinski, Tampieri & Greenberg 1992
-// combine discontinuity meshing with error-driven refinement the same way).
+// linear interpolation of the exact values is worst. The discontinuities are already edges, so
+// the points only serve the smooth variation between them.
 #pragma once
 
 #include <vector>
