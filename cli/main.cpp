@@ -200,13 +200,14 @@ int runMesh(const std::vector<std::string>& args) {
                                        [&](const char* s, double f) { progress.stage(s, f); });
     const MeshStats& st = mesh.stats;
     {
-        char buf[400];
+        char buf[500];
         std::snprintf(buf, sizeof buf,
-                      "mesh   %d polygons (%d lights): curves d0 %d, ev %d, ve %d; %d vertices, "
-                      "%d nodes, %d triangles\n"
+                      "mesh   %d polygons (%d lights): curves d0 %d, ev %d, ve %d (hidden pieces "
+                      "removed: %.3g of %.3g in length); %d vertices, %d nodes, %d triangles\n"
                       "       seconds: exact scene %.2f, contacts %.2f, events %.2f, "
                       "triangulation %.2f, refinement %.2f",
-                      st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE, st.vertices,
+                      st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE,
+                      st.curveLengthRemoved, st.curveLengthTotal, st.vertices,
                       st.nodes, st.triangles, st.secondsExactScene, st.secondsContacts,
                       st.secondsEvents, st.secondsTriangulation, st.secondsRefinement);
         progress.line(buf);

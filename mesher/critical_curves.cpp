@@ -350,4 +350,120 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     return out;
 }
 
+namespace {
+
+/// True when the open segment (a, b) passes through the interior of polygon `poly`.
+bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
+    const CGAL::Oriented_side sa = poly.plane.oriented_side(a), sb = poly.plane.oriented_side(b);
+    if (sa == CGAL::ON_ORIENTED_BOUNDARY || sb == CGAL::ON_ORIENTED_BOUNDARY || sa == sb) return false;
+    auto inter = CGAL::intersection(poly.plane, Segment3(a, b));
+    if (!inter) return false;
+    const Point3* p = boost::get<Point3>(&*inter);
+    if (!p) return false;
+    return CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), poly.proj.project(*p), K()) ==
+           CGAL::ON_BOUNDED_SIDE;
+}
+
+bool blocked(const ExactScene& s, const Point3& a, const Point3& b, int receiver, int light,
+             const std::vector<int>& generators) {
+    Box3 box;
+    box.add(std::array<double, 3>{CGAL::to_double(a.x()), CGAL::to_double(a.y()), CGAL::to_double(a.z())});
+    box.add(std::array<double, 3>{CGAL::to_double(b.x()), CGAL::to_double(b.y()), CGAL::to_double(b.z())});
+    for (int c : s.tree.query(box.padded())) {
+        if (c == receiver || c == light) continue;
+        if (std::find(generators.begin(), generators.end(), c) != generators.end()) continue;
+        if (crossesPolygon(s.polygons[c], a, b)) return true;
+    }
+    return false;
+}
+
+double length3(const Point3& a, const Point3& b) {
+    return std::sqrt(CGAL::to_double(CGAL::squared_distance(a, b)));
+}
+
+}  // namespace
+
+std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vector<Curve> curves,
+                                    double& removedLength, double& totalLength) {
+    const Polygon& rec = s.polygons[receiver];
+    struct Seg {
+        Segment2 seg;
+        CGAL::Bbox_2 box;
+    };
+    std::vector<Seg> all;
+    for (const auto& c : curves)
+        for (size_t i = 0; i + 1 < c.points.size(); ++i) {
+            Segment2 sg(c.points[i], c.points[i + 1]);
+            all.push_back({sg, sg.bbox()});
+        }
+    std::vector<Curve> out;
+    for (auto& c : curves) {
+        const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
+        const bool ve = c.type == EdgeType::VE && c.gen.lightEdge >= 0 && c.gen.occluderVertex >= 0;
+        if (!ev && !ve) {
+            out.push_back(std::move(c));
+            continue;
+        }
+        // Polygons allowed on the critical line: those holding the occluder edge or vertex.
+        std::vector<int> generators;
+        if (ev) {
+            generators = s.edges[c.gen.occluderEdge].polygons;
+        } else {
+            for (int eid : s.vertexEdges[c.gen.occluderVertex])
+                for (int p : s.edges[eid].polygons) generators.push_back(p);
+        }
+        Curve current;
+        current.type = c.type;
+        current.gen = c.gen;
+        auto flush = [&] {
+            if (current.points.size() >= 2) out.push_back(current);
+            current.points.clear();
+        };
+        for (size_t i = 0; i + 1 < c.points.size(); ++i) {
+            const Point2& p = c.points[i];
+            const Point2& q = c.points[i + 1];
+            const Segment2 sg(p, q);
+            const CGAL::Bbox_2 bb = sg.bbox();
+            // Cut points: crossings with every other curve segment.
+            std::vector<Point2> cuts{p, q};
+            for (const auto& o : all) {
+                if (!CGAL::do_overlap(bb, o.box)) continue;
+                if (o.seg == sg || o.seg == sg.opposite()) continue;
+                auto inter = CGAL::intersection(sg, o.seg);
+                if (!inter) continue;
+                if (const Point2* x = boost::get<Point2>(&*inter)) cuts.push_back(*x);
+            }
+            std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
+                return CGAL::compare_distance_to_point(p, a, b) == CGAL::SMALLER;
+            });
+            cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+            for (size_t k = 0; k + 1 < cuts.size(); ++k) {
+                const Point2 mid = CGAL::midpoint(cuts[k], cuts[k + 1]);
+                const Point3 m = rec.proj.lift(mid);
+                bool hidden = false;
+                if (ev) {
+                    hidden = blocked(s, m, s.points[c.gen.lightVertex], receiver, c.gen.light, generators);
+                } else {
+                    const Edge& le = s.edges[c.gen.lightEdge];
+                    const Point3& w = s.points[c.gen.occluderVertex];
+                    auto inter = CGAL::intersection(Line3(m, w), Line3(s.points[le.a], s.points[le.b]));
+                    const Point3* lq = inter ? boost::get<Point3>(&*inter) : nullptr;
+                    hidden = lq && blocked(s, m, *lq, receiver, c.gen.light, generators);
+                }
+                const double len = length3(rec.proj.lift(cuts[k]), rec.proj.lift(cuts[k + 1]));
+                totalLength += len;
+                if (hidden) {
+                    removedLength += len;
+                    flush();
+                    continue;
+                }
+                if (current.points.empty()) current.points.push_back(cuts[k]);
+                current.points.push_back(cuts[k + 1]);
+            }
+        }
+        flush();
+    }
+    return out;
+}
+
 }  // namespace dmesh::exact

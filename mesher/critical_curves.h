@@ -38,6 +38,16 @@ struct EventCounters {
 std::vector<Curve> criticalCurves(const ExactScene& scene, int receiver, int light,
                                   EventCounters& counters);
 
+/// Visibility clipping of the EV and VE curves of `receiver` (D0 and light-plane curves are kept
+/// as they are): each is split where it crosses any other curve of the receiver (where the
+/// visibility of its generators can change), and a piece is kept when the critical line from its
+/// midpoint to the generating light element (the light vertex for EV; for VE, the point of the
+/// light edge on the line through the occluder vertex) crosses no polygon other than the
+/// generators', the light and the receiver. Exact. `removedLength` and `totalLength` (scene
+/// units, in double) add the length of the dropped pieces and of all EV/VE curves.
+std::vector<Curve> clipHiddenCurves(const ExactScene& scene, int receiver, std::vector<Curve> curves,
+                                    double& removedLength, double& totalLength);
+
 /// Parameter intervals [u0, u1] (u0 < u1) where the line p + u d lies in the closed polygon.
 std::vector<std::pair<FT, FT>> clipLineToPolygon(const std::vector<Point2>& outline,
                                                  const Point2& p, const Vector2& d);

@@ -80,6 +80,8 @@ struct MeshStats {
     int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
     int tJunctions = 0;           ///< must be 0
     int syncRounds = 0;           ///< rounds of the final vertex exchange along shared edges
+    double curveLengthTotal = 0;    ///< EV/VE curve length before visibility clipping
+    double curveLengthRemoved = 0;  ///< ... of which hidden (generators not visible), dropped
     double secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
     double secondsTriangulation = 0, secondsRefinement = 0, secondsNodes = 0;
 };

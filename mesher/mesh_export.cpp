@@ -140,7 +140,8 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                    {"occluder_candidates", st.occluderCandidates},
                    {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds}};
     j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
-                   {"eee", st.curvesEEE}};
+                   {"eee", st.curvesEEE}, {"ev_ve_length", st.curveLengthTotal},
+                   {"hidden_length_removed", st.curveLengthRemoved}};
     if (inv) {
         j["invariants"] = {{"ok", inv->ok()},
                            {"area_mismatches", inv->areaMismatches},

@@ -237,11 +237,17 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
         if (s.polygons[r].light) continue;
         for (int l : s.lights) {
             for (auto& c : criticalCurves(s, r, l, counters)) {
-                (c.type == EdgeType::EV ? st.curvesEV : st.curvesVE)++;
                 curves[r].push_back(std::move(c));
                 ++totalCurves;
             }
             checkCurves();
+        }
+        if (opt.clipHidden)
+            curves[r] = clipHiddenCurves(s, r, std::move(curves[r]), st.curveLengthRemoved,
+                                         st.curveLengthTotal);
+        for (const auto& c : curves[r]) {
+            if (c.type == EdgeType::EV) ++st.curvesEV;
+            if (c.type == EdgeType::VE) ++st.curvesVE;
         }
         if (progress) progress("events", double(r + 1) / n);
     }

@@ -22,6 +22,7 @@ struct MeshOptions {
     long maxCurves = 2000000;        ///< stop with an error past this many curves
     long maxVertices = 20000000;     ///< stop with an error past this many mesh vertices
     bool checkInvariants = true;     ///< verify the mesh invariants (exactly) before returning
+    bool clipHidden = true;          ///< drop EV/VE curve pieces whose generators are hidden
 };
 
 /// Exact invariants of a mesh, checked before export (all must be zero / true).

@@ -374,3 +374,36 @@ TEST_CASE("points inserted after meshing keep every exact invariant", "[mesher][
     CHECK(inv.tJunctions == 0);
     CHECK(inv.areaMismatches == 0);
 }
+
+TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the mesh", "[mesher][exact]") {
+    Diagnostics diag;
+    const Scene scene =
+        loadScene(std::string(DMESH_FIXTURES_DIR) + "/visibility/hidden-shadow.obj", diag);
+    auto curvesOf = [&](bool clip, double& removed) {
+        MeshOptions opt;
+        opt.clipHidden = clip;
+        const auto m = exact::meshExact(scene, opt, diag);
+        const int floor = polygonNamed(*m, "floor");
+        const int small = polygonNamed(*m, "small");
+        const int plate = polygonNamed(*m, "plate");
+        REQUIRE(floor >= 0);
+        REQUIRE(small >= 0);
+        REQUIRE(plate >= 0);
+        int fromSmall = 0, fromPlate = 0;
+        for (const auto& c : m->meshes[floor]->curves()) {
+            fromSmall += c.gen.occluder == small;
+            fromPlate += c.gen.occluder == plate;
+        }
+        removed = m->stats.curveLengthRemoved;
+        return std::make_pair(fromSmall, fromPlate);
+    };
+    double removedOff = 0, removedOn = 0;
+    const auto off = curvesOf(false, removedOff);
+    const auto on = curvesOf(true, removedOn);
+    CHECK(off.first > 0);       // without clipping the small square's curves are there
+    CHECK(on.first == 0);       // with it, none of them
+    CHECK(on.second == off.second);  // the plate's own shadow boundaries stay
+    CHECK(on.second > 0);
+    CHECK(removedOff == 0);
+    CHECK(removedOn > 0);
+}
