@@ -151,7 +151,9 @@ TEST_CASE("cube on floor: the mesh is cracked along D0 curves", "[mesher]") {
 TEST_CASE("every shipped scene: exact areas, curves on edges, no degenerate triangle, no "
           "T-junction, angle bound",
           "[mesher]") {
-    const std::string name = GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100");
+    const std::string name = GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100",
+                                      "wall-light-leak", "panel-shadow-leak", "eee-bars",
+                                      "overlapping-shadows", "table");
     INFO(name);
     Diagnostics diag;
     Scene scene = loadScene(scenePath(name), diag);
