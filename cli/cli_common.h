@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "mesher/error.h"
 #include "mesher/mesh.h"
 #include "viewer/camera.h"
 
@@ -34,11 +36,20 @@ inline double parseNumber(const std::string& opt, const char* text) {
     return v;
 }
 
-/// Terminal progress: a bar on standard error when it is a terminal, otherwise nothing.
+/// Terminal progress: a bar on standard error when it is a terminal, otherwise nothing. It also
+/// enforces --time-limit: every long stage reports progress here, and past the limit the run
+/// stops with a LimitError naming the stage.
 class Progress {
 public:
-    explicit Progress(bool quiet) : quiet_(quiet), tty_(!quiet && ::isatty(2)) {}
+    explicit Progress(bool quiet)
+        : quiet_(quiet), tty_(!quiet && ::isatty(2)), start_(std::chrono::steady_clock::now()) {}
+    /// Seconds after which stage() throws (0: no limit).
+    void setTimeLimit(double seconds) { limit_ = seconds; }
     void stage(const char* name, double fraction) {
+        if (limit_ > 0 &&
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() > limit_)
+            throw LimitError("time limit of " + std::to_string(int(limit_)) + " s reached during " +
+                             name + " (--time-limit)");
         if (!tty_) return;
         const int width = 30;
         const int filled = int(fraction * width + 0.5);
@@ -54,6 +65,8 @@ public:
 
 private:
     bool quiet_, tty_;
+    std::chrono::steady_clock::time_point start_;
+    double limit_ = 0;
 };
 
 inline int parseCount(const std::string& opt, const char* text, long lo, long hi) {

@@ -133,6 +133,7 @@ void printCompareHelp() {
            "  --error-scale F         top of the error maps' colour bar (default 0.1)\n"
            "  camera options as for `dmesh view` (--camera, --eye, --target, --up, --fov,\n"
            "  --size, --spp, --threads)\n"
+           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
            "  -q, --quiet             print errors only\n\n"
         << kExitCodes;
 }
@@ -143,6 +144,7 @@ int runCompare(const std::vector<std::string>& args) {
     opt.adaptiveFactor = 4;
     std::vector<std::string> viewArgs;  // passed on to the camera resolution
     bool quiet = false, sweep = false;
+    double timeLimit = 0;
     double errorScale = 0.1;
     int spp = 4, threads = 0;
     std::optional<std::pair<int, int>> size;
@@ -185,6 +187,9 @@ int runCompare(const std::vector<std::string>& args) {
                    a == "--fov" || a == "--size") {
             viewArgs.push_back(a);
             viewArgs.push_back(value());
+        } else if (a == "--time-limit") {
+            timeLimit = parseNumber(a, value());
+            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
         } else if (!a.empty() && a[0] == '-') {
@@ -201,6 +206,7 @@ int runCompare(const std::vector<std::string>& args) {
     if (sweep) opt.budgets = {1, 4, 16};
     opt.solve.threads = opt.metrics.threads = threads;
     Progress progress(quiet);
+    progress.setTimeLimit(timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -219,7 +225,10 @@ int runCompare(const std::vector<std::string>& args) {
     const auto tAll = std::chrono::steady_clock::now();
     progress.line("load   " + input);
     const Scene scene = loadScene(input, diag);
-    const CompareResult r = compareScene(scene, opt, diag, [&](const std::string& s) { progress.line("       " + s); });
+    const CompareResult r = compareScene(scene, opt, diag, [&](const std::string& s) {
+        progress.stage("compare", 0.0);  // enforces --time-limit between the steps
+        progress.line("       " + s);
+    });
     const Camera camera = resolveCameraArgs(viewArgs, sceneDir, &r.discontinuity, where);
 
     // The table.

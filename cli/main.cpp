@@ -29,7 +29,7 @@ const char* kExitCodes =
     "  2   bad input: unreadable or malformed scene, mesh, solution or camera file, or a\n"
     "      scene with no light\n"
     "  3   an output file could not be written (nothing partial is left behind)\n"
-    "  4   a resource bound was reached (--max-curves, --max-vertices)\n"
+    "  4   a resource bound was reached (--max-curves, --max-vertices, --time-limit)\n"
     "  70  internal error (a bug in dmesh: please report it with the scene)\n";
 }  // namespace dmesh::cli
 
@@ -82,6 +82,7 @@ void printMeshHelp() {
         << ")\n"
            "  --no-check               skip the exact invariant check (areas, curves on edges,\n"
            "                           degenerate triangles, T-junctions)\n"
+           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
            "  -q, --quiet              print errors only\n"
            "  -h, --help               this text\n\n"
         << kExitCodes;
@@ -127,6 +128,7 @@ void printSolveHelp() {
         << ")\n"
            "  --ray-benchmark N        also measure Embree's raw occlusion throughput with N rays\n"
            "                           (reported in OUT.json as raw_rays_per_second)\n"
+           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
            "  -q, --quiet              print errors only\n"
            "  -h, --help               this text\n\n"
         << kExitCodes;
@@ -136,6 +138,7 @@ int runMesh(const std::vector<std::string>& args) {
     MeshOptions opt;
     std::string input, output;
     bool quiet = false;
+    double timeLimit = 0;
     for (size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         auto value = [&]() -> const char* {
@@ -165,6 +168,9 @@ int runMesh(const std::vector<std::string>& args) {
             opt.maxVertices = long(parseNumber(a, value()));
         } else if (a == "--no-check") {
             opt.checkInvariants = false;
+        } else if (a == "--time-limit") {
+            timeLimit = parseNumber(a, value());
+            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
         } else if (!a.empty() && a[0] == '-') {
@@ -179,6 +185,7 @@ int runMesh(const std::vector<std::string>& args) {
     if (output.empty()) throw UsageError("no output given: -o OUT.obj");
 
     Progress progress(quiet);
+    progress.setTimeLimit(timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -238,6 +245,7 @@ int runSolve(const std::vector<std::string>& args) {
     SolveOptions opt;
     std::string input, output;
     bool quiet = false;
+    double timeLimit = 0;
     long rayBenchmark = 0;
     for (size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
@@ -279,6 +287,9 @@ int runSolve(const std::vector<std::string>& args) {
             opt.seed = uint64_t(parseCount(a, value(), 0, 2000000000));
         } else if (a == "--ray-benchmark") {
             rayBenchmark = parseCount(a, value(), 1, 2000000000);
+        } else if (a == "--time-limit") {
+            timeLimit = parseNumber(a, value());
+            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
         } else if (!a.empty() && a[0] == '-') {
@@ -293,6 +304,7 @@ int runSolve(const std::vector<std::string>& args) {
     if (output.empty()) throw UsageError("no output given: -o OUT.ply");
 
     Progress progress(quiet);
+    progress.setTimeLimit(timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());

@@ -159,6 +159,13 @@ RenderStats renderTo(const SceneView& view, const Camera& cam, RenderOptions opt
     return st;
 }
 
+void warnBackFaces(const RenderStats& st, const std::string& where, Diagnostics& diag) {
+    if (st.backFaceFraction > 0.5)
+        diag.warn({where, 0}, "the camera sees mostly back faces (" +
+                                  std::to_string(int(100 * st.backFaceFraction)) +
+                                  "% of the hits): is it inside an object or behind a wall?");
+}
+
 std::string statsLine(const char* what, const std::string& path, const RenderStats& st) {
     char buf[400];
     std::snprintf(buf, sizeof buf, "view   %-9s %s: %.2f s, %lld rays (%.3g rays/s)%s", what,
@@ -217,6 +224,7 @@ void printViewHelp() {
         << ")\n"
            "  --no-legend             no legend or colour bar\n"
            "  --threads N             0 for all cores (default); the image does not depend on it\n"
+           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
            "  -q, --quiet             print errors only\n\n"
         << kExitCodes;
 }
@@ -239,6 +247,7 @@ void printRunHelp() {
            "  camera and view options as for `dmesh view` (--camera, --eye, --target, --up,\n"
            "  --fov, --size, --spp, --exposure, --line-width, --error-scale, --no-legend,\n"
            "  --threads)\n"
+           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
            "  -q, --quiet             print errors only\n\n"
         << kExitCodes;
 }
@@ -248,6 +257,7 @@ int runView(const std::vector<std::string>& args) {
     CameraArgs camArgs;
     ViewArgs viewArgs;
     bool quiet = false;
+    double timeLimit = 0;
     for (size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         auto value = [&]() -> std::string {
@@ -266,6 +276,9 @@ int runView(const std::vector<std::string>& args) {
             if (!parseRenderMode(m, viewArgs.render.mode))
                 throw UsageError("--mode expects shaded, flat, wire, reference or error, got '" + m + "'");
         } else if (camArgs.parse(args, i) || viewArgs.parse(args, i)) {
+        } else if (a == "--time-limit") {
+            timeLimit = parseNumber(a, value().c_str());
+            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
         } else if (!a.empty() && a[0] == '-') {
@@ -280,6 +293,7 @@ int runView(const std::vector<std::string>& args) {
     if (output.empty()) throw UsageError("no output given: -o IMAGE.png");
     checkImagePath(output);
     Progress progress(quiet);
+    progress.setTimeLimit(timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -325,6 +339,7 @@ int runView(const std::vector<std::string>& args) {
     progress.line(buf);
     const SceneView view(mesh, sol.radiosity, sol.irradiance);
     const RenderStats st = renderTo(view, cam, viewArgs.render, viewArgs.exposure, output, progress);
+    warnBackFaces(st, where, diag);
     progress.line(statsLine(renderModeName(viewArgs.render.mode), output, st));
     return kExitOk;
 }
@@ -337,6 +352,7 @@ int runRun(const std::vector<std::string>& args) {
     CameraArgs camArgs;
     ViewArgs viewArgs;
     bool quiet = false;
+    double timeLimit = 0;
     for (size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         auto value = [&]() -> const char* {
@@ -362,6 +378,9 @@ int runRun(const std::vector<std::string>& args) {
             adaptive = parseNumber(a, value());
             if (adaptive < 1) throw UsageError("--adaptive must be at least 1");
         } else if (camArgs.parse(args, i) || viewArgs.parse(args, i)) {
+        } else if (a == "--time-limit") {
+            timeLimit = parseNumber(a, value());
+            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
         } else if (!a.empty() && a[0] == '-') {
@@ -377,6 +396,7 @@ int runRun(const std::vector<std::string>& args) {
     solveOpt.threads = viewArgs.render.threads;
     const auto tAll = Clock::now();
     Progress progress(quiet);
+    progress.setTimeLimit(timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -475,6 +495,7 @@ int runRun(const std::vector<std::string>& args) {
         writeImage(file("shaded.png"), img, tone);
         writeImage(file("shaded.exr"), img);
     }
+    warnBackFaces(shaded, where, diag);
     views["shaded"] = renderJson(shaded);
     progress.line(statsLine("shaded", file("shaded.png"), shaded));
     const std::optional<double> exposure = viewArgs.exposure ? viewArgs.exposure : std::optional<double>(shaded.exposure);

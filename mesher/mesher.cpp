@@ -208,6 +208,22 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     st.lights = int(s.lights.size());
     st.receivers = st.polygons - st.lights;
     if (s.lights.empty()) throw SceneError({scene.path, 0}, "no light: every emitting face was dropped");
+    // A light that faces away from every receiver lights nothing: say so (not an error).
+    for (int l : s.lights) {
+        const Polygon& lit = s.polygons[l];
+        bool lights = false;
+        for (size_t r = 0; r < s.polygons.size() && !lights; ++r) {
+            const Polygon& rec = s.polygons[r];
+            if (rec.light) continue;
+            bool recInFront = false, lightInFront = false;
+            for (int v : rec.vertices) recInFront |= side(lit, s.points[v]) > 0;
+            for (int v : lit.vertices) lightInFront |= side(rec, s.points[v]) > 0;
+            lights = recInFront && lightInFront;
+        }
+        if (!lights)
+            diag.warn(scene.faces[lit.face].where,
+                      "this light faces away from every receiver: it lights nothing");
+    }
 
     const int n = int(s.polygons.size());
     std::vector<std::vector<Curve>> curves(n);

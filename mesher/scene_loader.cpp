@@ -39,6 +39,12 @@ bool readWholeFile(const std::string& path, std::string& text, std::string& erro
         error = "is a directory, not a file";
         return false;
     }
+    // A device never ends (/dev/zero) or waits for a terminal: reading it would not return.
+    const fs::file_type type = fs::status(path, ec).type();
+    if (type == fs::file_type::character || type == fs::file_type::block) {
+        error = "is a device, not a file";
+        return false;
+    }
     std::FILE* file = std::fopen(path.c_str(), "rb");
     if (!file) {
         error = std::string("cannot open: ") + std::strerror(errno);
@@ -120,18 +126,37 @@ std::string formatNumber(double x) {
     return out.str();
 }
 
+/// Start of the lexicographically smallest rotation of `s`, in O(n) (the two-candidate scan of
+/// the minimum cyclic shift; trying every rotation took O(n^2): a face of 30,000 vertices took
+/// seconds).
+size_t smallestRotation(const std::vector<int>& s) {
+    const size_t n = s.size();
+    size_t i = 0, j = 1, k = 0;
+    while (i < n && j < n && k < n) {
+        const int a = s[(i + k) % n], b = s[(j + k) % n];
+        if (a == b) {
+            ++k;
+            continue;
+        }
+        (a > b ? i : j) += k + 1;
+        if (i == j) ++j;
+        k = 0;
+    }
+    return std::min(i, j);
+}
+
 /// The lexicographically smallest rotation of the cycle in either direction: two faces with
 /// the same vertex cycle (either orientation, any start) have the same key.
 std::vector<int> cycleKey(const std::vector<int>& cycle) {
     const size_t n = cycle.size();
-    std::vector<int> best = cycle, candidate(n);
-    for (int reversed = 0; reversed < 2; ++reversed)
-        for (size_t start = 0; start < n; ++start) {
-            for (size_t k = 0; k < n; ++k)
-                candidate[k] = reversed ? cycle[(start + n - k) % n] : cycle[(start + k) % n];
-            best = std::min(best, candidate);
-        }
-    return best;
+    std::vector<int> best(n), candidate(n);
+    const std::vector<int> reversed(cycle.rbegin(), cycle.rend());
+    const size_t a = smallestRotation(cycle), b = smallestRotation(reversed);
+    for (size_t k = 0; k < n; ++k) {
+        best[k] = cycle[(a + k) % n];
+        candidate[k] = reversed[(b + k) % n];
+    }
+    return std::min(best, candidate);
 }
 
 /// Lines of a material's statements in its MTL text (tinyobj keeps no line numbers).

@@ -31,6 +31,12 @@ bool readWholeFile(const std::string& path, std::string& text, std::string& erro
         error = "is a directory, not a file";
         return false;
     }
+    // A device never ends (/dev/zero) or waits for a terminal: reading it would not return.
+    const fs::file_type type = fs::status(path, ec).type();
+    if (type == fs::file_type::character || type == fs::file_type::block) {
+        error = "is a device, not a file";
+        return false;
+    }
     std::FILE* file = std::fopen(path.c_str(), "rb");
     if (!file) {
         error = std::string("cannot open: ") + std::strerror(errno);
@@ -285,8 +291,9 @@ private:
             fail("outline of polygon " + std::to_string(current_) + " has " + std::to_string(n) +
                  " corners; a polygon needs at least 3");
         if (tok_.size() - 3 != 3 * size_t(n))
-            fail("#@outline of " + std::to_string(n) + " corners needs " + std::to_string(3 * n) +
-                 " numbers, found " + std::to_string(tok_.size() - 3));
+            fail("#@outline of " + std::to_string(n) + " corners needs " +
+                 std::to_string(3 * size_t(n)) + " numbers, found " +
+                 std::to_string(tok_.size() - 3));
         auto& out = mesh_.polygons[current_].outline;
         out.resize(size_t(n));
         for (int i = 0; i < n; ++i)

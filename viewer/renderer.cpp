@@ -283,13 +283,13 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     const bool wantReference = opt.mode == RenderMode::Reference || opt.mode == RenderMode::Error;
     Image shaded(W, H), ref(W, H);
     std::vector<uint8_t> receiverMask(size_t(W) * H, 0);  // pixels showing a lit receiver
-    std::atomic<int64_t> rays{0}, bps{0};
+    std::atomic<int64_t> rays{0}, bps{0}, frontHits{0}, backHits{0};
     std::atomic<int> rowsDone{0};
     std::mutex progressMutex;
     tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
-            int64_t localRays = 0, localBps = 0;
+            int64_t localRays = 0, localBps = 0, localFront = 0, localBack = 0;
             for (int y = r.begin(); y < r.end(); ++y)
                 for (int x = 0; x < W; ++x) {
                     PixelRng rng(opt.seed, uint64_t(y) * W + x);
@@ -303,8 +303,10 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                             Vec3d p;
                             bool front;
                             ++localRays;
-                            if (!s.trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front) || !front)
+                            if (!s.trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front))
                                 continue;
+                            ++(front ? localFront : localBack);
+                            if (!front) continue;
                             // 1: receivers only so far; 2: a light is in the pixel
                             uint8_t& m = receiverMask[size_t(y) * W + x];
                             m = s.mesh.polygons[s.mesh.triangles[tri].polygon].light ? 2 : (m == 2 ? 2 : 1);
@@ -321,6 +323,8 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                 }
             rays += localRays;
             bps += localBps;
+            frontHits += localFront;
+            backHits += localBack;
             const int done = rowsDone.fetch_add(int(r.size())) + int(r.size());
             if (opt.progress) {
                 std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
@@ -389,6 +393,8 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     if (stats) {
         stats->primaryRays = rays;
         stats->backprojections = bps;
+        const int64_t hits = frontHits + backHits;
+        stats->backFaceFraction = hits > 0 ? double(backHits) / double(hits) : 0;
         stats->exposure = exposure;
         stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }

@@ -50,6 +50,8 @@ struct RenderStats {
     int64_t backprojections = 0;  ///< reference and error modes: exact direct-light evaluations
     double seconds = 0;
     double exposure = 0;          ///< stops used for the display (wire, and suggested for PNG)
+    double backFaceFraction = 0;  ///< of the samples that hit something, those on a back face
+                                  ///< (most of them: the camera is inside an object)
 };
 
 /// A solved mesh prepared for rendering (Embree scene of its visible triangles, reconstruction,

@@ -406,5 +406,25 @@ else
   ok "dmesh compare writes its table, JSON and images"
 fi
 
+# ---- resource bounds and warnings ---------------------------------------------------------
+expect_error "mesh: --time-limit stops a long run with exit 4 and no output" 4 "time limit" "$work/tl" \
+  mesh "$root/scenes/boxes-100/boxes-100.obj" -q --time-limit 1 -o "$work/tl/OUT.obj"
+expect_error "mesh: an output path under a file" 3 "cannot write" "$work/o" \
+  mesh "$cube" -q -o "$fx/empty.obj/OUT.obj"
+run "$work/lfa" mesh "$root/tests/fixtures/bad/light-facing-away.obj" -o "$work/lfa/m.obj"
+if [[ $rc -eq 0 ]] && grep -q "light-facing-away.obj:13: warning: this light faces away from every receiver" "$err"; then
+  ok "a light facing away from everything is a warning with its line"
+else
+  not_ok "a light facing away from everything is a warning with its line" "exit $rc (stderr: $(first_err))"
+fi
+if [[ -f "$ds/a/solved.ply" ]]; then
+  run "$work/inside" view "$ds/a/solved.ply" --eye 0,0.5,0 --target 1,0.5,0 --size 32x32 --spp 1 -o "$work/inside/in.png"
+  if [[ $rc -eq 0 ]] && grep -q "sees mostly back faces" "$err"; then
+    ok "a camera inside an object is a warning"
+  else
+    not_ok "a camera inside an object is a warning" "exit $rc (stderr: $(first_err))"
+  fi
+fi
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -286,8 +286,14 @@ TEST_CASE("degenerate configurations mesh with every exact invariant", "[mesher]
         const char* name;
         int d0;  // D0 curves over all polygons
     };
+    // coplanaroverlap: a second floor quad under a box, coplanar with the floor; planethroughlight:
+    // a wall whose plane cuts the light; vertexonly: a pyramid touching the floor at its apex and
+    // tiles sharing one corner; sliver: triangles with angles below 0.01 degrees; bigcoords: the
+    // scene 1e6 from the origin with a 1e-3 box (d0 -1: any count).
     const Case c = GENERATE(Case{"penetrate", 8}, Case{"facetoface", 7}, Case{"boxinbox", 12},
-                            Case{"lighttouch", 4}, Case{"collinear", 0}, Case{"vertexinlight", 0});
+                            Case{"lighttouch", 4}, Case{"collinear", 0}, Case{"vertexinlight", 0},
+                            Case{"coplanaroverlap", -1}, Case{"planethroughlight", -1},
+                            Case{"vertexonly", -1}, Case{"sliver", -1}, Case{"bigcoords", -1});
     INFO(c.name);
     Diagnostics diag;
     Scene scene =
@@ -296,9 +302,12 @@ TEST_CASE("degenerate configurations mesh with every exact invariant", "[mesher]
     DiscontinuityMesh mesh = meshScene(scene, MeshOptions{}, diag, &inv);
     CHECK(inv.ok());
     CHECK(inv.tJunctions == 0);
-    CHECK(mesh.stats.curvesD0 == c.d0);
+    if (c.d0 >= 0) CHECK(mesh.stats.curvesD0 == c.d0);
     CHECK(mesh.stats.curvesEV > 0);
-    CHECK(inv.smallAngleTriangles - inv.smallAngleExcused <= 0.005 * inv.visibleTriangles);
+    // Sliver input: curves meet at angles below 0.01 degrees, refinement stops at its step budget
+    // (with a warning) and the angle bound cannot hold; the exact invariants still do.
+    if (std::string(c.name) != "sliver")
+        CHECK(inv.smallAngleTriangles - inv.smallAngleExcused <= 0.005 * inv.visibleTriangles);
 }
 
 TEST_CASE("a light's own plane cutting a receiver is a D1 curve", "[mesher][exact]") {

@@ -240,3 +240,23 @@ TEST_CASE("the solution does not depend on the number of threads", "[solver]") {
     CHECK(a.stats.gatherRays == b.stats.gatherRays);
 }
 
+
+TEST_CASE("degenerate configurations solve to finite, non-negative values", "[solver]") {
+    for (const char* name : {"penetrate", "facetoface", "boxinbox", "lighttouch", "collinear",
+                             "vertexinlight", "coplanaroverlap", "planethroughlight", "vertexonly",
+                             "bigcoords"}) {
+        INFO(name);
+        const auto m = meshFile(std::string(DMESH_FIXTURES_DIR) + "/degenerate/" + name + ".obj");
+        Diagnostics diag;
+        SolveOptions opt;
+        opt.maxBounces = 5;
+        const Solution s = solveRadiosity(m, opt, diag);
+        int bad = 0;
+        for (const auto& b : s.radiosity)
+            for (double v : b) bad += !(std::isfinite(v) && v >= 0);
+        CHECK(bad == 0);
+        CHECK(s.stats.radiosityPower[0] > 0);
+        // Nothing reflects more than it receives: radiosity power <= emitted / (1 - rho), rho <= 0.5.
+        CHECK(s.stats.radiosityPower[0] <= 2 * s.stats.emittedPower[0] * 1.01);
+    }
+}
