@@ -22,7 +22,7 @@ enum class DirectMethod {
 struct SolveOptions {
     DirectMethod direct = DirectMethod::Exact;
     int directRays = 256;        ///< sampled direct light: shadow rays per node and light
-    int gatherRays = 4;          ///< shadow rays per (node, patch) pair (rounded up to a square)
+    int gatherRays = 16;         ///< shadow rays per (node, patch) pair (rounded up to a square)
     double patchSizeRel = 0.1;   ///< longest source-patch edge, relative to the scene diagonal
     double patchSize = 0;        ///< longest source-patch edge in scene units (> 0 overrides)
     int maxBounces = 100;        ///< gathering iterations at most; 0 gives direct light only
