@@ -61,3 +61,9 @@ add_test(NAME cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
 
+# Cross-check against Mitsuba 3 (pinned, pip-installed into a venv in the build tree;
+# fails, never skips, when pip cannot install it). See tests/mitsuba/README.md.
+add_test(NAME mitsuba_crosscheck
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mitsuba/run_crosscheck.sh
+                 $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(mitsuba_crosscheck PROPERTIES TIMEOUT 900 LABELS mitsuba)
