@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <set>
@@ -118,6 +119,60 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
         auto [it, fresh] = ids.emplace(key, int(merged.size()));
         if (fresh) merged.push_back(m.vertices[v]);  // the first exact point's rounding
         remap[v] = it->second;
+    }
+    // Grid rounding misses close points that straddle a cell boundary: where a triangle comes
+    // out inverted or flat in double, merge its two closest corners too (a few rounds).
+    {
+        std::vector<int> parent(merged.size());
+        for (size_t i = 0; i < parent.size(); ++i) parent[i] = int(i);
+        std::function<int(int)> find = [&](int x) {
+            while (parent[x] != x) x = parent[x] = parent[parent[x]];
+            return x;
+        };
+        bool unioned = false;
+        for (int round = 0; round < 8; ++round) {
+            bool changed = false;
+            for (const auto& t : m.triangles) {
+                int v[3];
+                for (int k = 0; k < 3; ++k) v[k] = find(remap[m.nodes[t.node[k]].vertex]);
+                if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0]) continue;
+                const Vec3d& a = merged[v[0]];
+                const Vec3d& b = merged[v[1]];
+                const Vec3d& c = merged[v[2]];
+                const Vec3d u{b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+                const Vec3d w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+                const Vec3d& n = m.polygons[t.polygon].normal;
+                const double orient = n[0] * (u[1] * w[2] - u[2] * w[1]) +
+                                      n[1] * (u[2] * w[0] - u[0] * w[2]) +
+                                      n[2] * (u[0] * w[1] - u[1] * w[0]);
+                if (orient > 0) continue;
+                auto d2 = [&](int i, int j) {
+                    double s = 0;
+                    for (int k = 0; k < 3; ++k) s += (merged[v[i]][k] - merged[v[j]][k]) * (merged[v[i]][k] - merged[v[j]][k]);
+                    return s;
+                };
+                int i = 0, j = 1;
+                if (d2(1, 2) < d2(i, j)) i = 1, j = 2;
+                if (d2(2, 0) < d2(i, j)) i = 2, j = 0;
+                const int keep = std::min(v[i], v[j]), drop = std::max(v[i], v[j]);
+                parent[drop] = keep;
+                changed = unioned = true;
+            }
+            if (!changed) break;
+        }
+        if (unioned) {
+            std::vector<int> compact(merged.size(), -1);
+            std::vector<Vec3d> kept;
+            for (size_t i = 0; i < merged.size(); ++i) {
+                const int r = find(int(i));
+                if (compact[r] < 0) {
+                    compact[r] = int(kept.size());
+                    kept.push_back(merged[r]);
+                }
+            }
+            for (auto& r : remap) r = compact[find(r)];
+            merged = std::move(kept);
+        }
     }
     if (merged.size() == m.vertices.size()) {
         m.vertices = std::move(merged);
