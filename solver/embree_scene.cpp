@@ -63,7 +63,20 @@ EmbreeScene::~EmbreeScene() = default;
 EmbreeScene::EmbreeScene(EmbreeScene&&) noexcept = default;
 EmbreeScene& EmbreeScene::operator=(EmbreeScene&&) noexcept = default;
 
+namespace {
+/// Embree asserts on rays with non-finite numbers: such a ray (from degenerate input) counts
+/// as blocked instead.
+bool finiteRay(const Vec3d& a, const Vec3d& b) {
+    for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(a[k]) || !std::isfinite(b[k]) || !std::isfinite(float(b[k] - a[k])) ||
+            !std::isfinite(float(a[k])))
+            return false;
+    return true;
+}
+}  // namespace
+
 bool EmbreeScene::occluded(const Vec3d& from, const Vec3d& to, double tnear, double tfar) const {
+    if (!finiteRay(from, to)) return true;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay ray;
@@ -88,10 +101,11 @@ void EmbreeScene::occluded16(int count, const Vec3d* from, const Vec3d* to, doub
     alignas(64) int valid[16];
     alignas(64) RTCRay16 rays;
     for (int i = 0; i < 16; ++i) {
-        const bool on = i < count;
+        const bool on = i < count && finiteRay(from[i], to[i]);
         valid[i] = on ? -1 : 0;
-        const Vec3d& f = from[on ? i : 0];
-        const Vec3d& t = to[on ? i : 0];
+        static const Vec3d zero{0, 0, 0}, one{0, 0, 1};
+        const Vec3d& f = on ? from[i] : zero;
+        const Vec3d& t = on ? to[i] : one;
         rays.org_x[i] = float(f[0]);
         rays.org_y[i] = float(f[1]);
         rays.org_z[i] = float(f[2]);
@@ -109,11 +123,12 @@ void EmbreeScene::occluded16(int count, const Vec3d* from, const Vec3d* to, doub
     rtcInitIntersectContext(&ctx);
     rtcOccluded16(valid, impl_->scene, &ctx, &rays);
     for (int i = 0; i < count; ++i)
-        result[i] = rays.tfar[i] == -std::numeric_limits<float>::infinity();
+        result[i] = valid[i] == 0 || rays.tfar[i] == -std::numeric_limits<float>::infinity();
 }
 
 RayHit EmbreeScene::intersect(const Vec3d& origin, const Vec3d& dir, double tnear,
                               double tfar) const {
+    if (!finiteRay(origin, {origin[0] + dir[0], origin[1] + dir[1], origin[2] + dir[2]})) return {};
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;

@@ -67,3 +67,16 @@ add_test(NAME mitsuba_crosscheck
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mitsuba/run_crosscheck.sh
                  $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(mitsuba_crosscheck PROPERTIES TIMEOUT 900 LABELS mitsuba)
+
+# Property tests on random scenes ([property]): DMESH_PROPERTY_SEEDS="first:count" picks the
+# seeds, failing seeds are written to DMESH_PROPERTY_DUMP. See tests/property/README.md.
+add_library(dmesh_property STATIC property/random_scene.cpp property/property_checks.cpp)
+target_link_libraries(dmesh_property PUBLIC dmesh_viewer)
+add_executable(property_test property/property_test.cpp)
+target_link_libraries(property_test PRIVATE dmesh_property Catch2::Catch2WithMain)
+target_compile_definitions(property_test PRIVATE
+  DMESH_PROPERTY_FIXTURES_DIR="${DMESH_FIXTURES_DIR}/property")
+catch_discover_tests(property_test PROPERTIES TIMEOUT 600)
+# Shrinks a failing scene to a few faces (not built by default: `make property_minimise`).
+add_executable(property_minimise EXCLUDE_FROM_ALL property/property_minimise.cpp)
+target_link_libraries(property_minimise PRIVATE dmesh_property)
