@@ -542,6 +542,10 @@ private:
                 n[2] += (ax - bx) * (ay + by);
             }
             const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            if (!std::isfinite(len))  // corners beyond ~1e76: inf area, NaN normal
+                throw SceneError({path_, outlineLines_[p]},
+                                 "outline of polygon " + std::to_string(p) +
+                                     " is too large: its normal and area overflow a double");
             if (!(len > 0))
                 throw SceneError({path_, outlineLines_[p]},
                                  "outline of polygon " + std::to_string(p) + " has zero area");
