@@ -4,6 +4,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 namespace dmesh {
@@ -56,18 +57,29 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-/// Collects warnings ("file:line: message"), each printed once through `sink` when set.
+/// Collects warnings ("file:line: message"), each printed once through `sink` when set. A
+/// scene with thousands of bad faces gives thousands of distinct warnings: duplicates are found
+/// with a hash set (not a scan of the list), and past kMaxPrinted warnings the sink gets one
+/// notice instead of the rest (all are kept in `warnings`).
 struct Diagnostics {
+    static constexpr size_t kMaxPrinted = 1000;
     std::vector<std::string> warnings;
     std::function<void(const std::string&)> sink;
 
     void warn(const SourceLocation& where, const std::string& message) {
         std::string text = where.str() + ": warning: " + message;
-        for (const auto& w : warnings)
-            if (w == text) return;
+        if (!seen_.insert(text).second) return;
         warnings.push_back(text);
-        if (sink) sink(text);
+        if (!sink) return;
+        if (warnings.size() <= kMaxPrinted)
+            sink(text);
+        else if (warnings.size() == kMaxPrinted + 1)
+            sink(where.str() + ": warning: more than " + std::to_string(kMaxPrinted) +
+                 " warnings; the rest are not printed");
     }
+
+private:
+    std::unordered_set<std::string> seen_;
 };
 
 }  // namespace dmesh

@@ -10,8 +10,11 @@
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 
+#include <CGAL/Polygon_2_algorithms.h>
+
 #include <array>
 #include <cmath>
+#include <vector>
 
 namespace dmesh::exact {
 
@@ -34,19 +37,50 @@ struct FaceInfo {
     bool hidden = false;      ///< covered by a coplanar polygon in contact (not refined)
 };
 
+/// The outline (chart, counter-clockwise or not) and its box of the polygon being refined on
+/// this thread (set by ReceiverMesh::refine; null outside refinement). See MeshTraits.
+struct RefinementChart {
+    const std::vector<Point2>* outline = nullptr;
+    CGAL::Bbox_2 box;
+};
+inline thread_local const RefinementChart* refinementChart = nullptr;
+
 /// The kernel seen by the receiver triangulations: Epeck, except that Delaunay refinement's
 /// circumcentres are rounded to the nearest double point. A Steiner point only has to lie near
 /// the circumcentre, and rounding keeps the bit size of refined coordinates bounded (without
 /// it, each circumcentre of circumcentres multiplies the size of the exact numbers). Points on
 /// constraints (midpoints, crossings, cluster splits) stay exact, so curves are kept exactly.
+///
+/// A nearly flat triangle next to an encroached segment that cluster refinement leaves alone
+/// (two curves meeting at a tiny angle) can have its circumcentre far outside the polygon, even
+/// beyond the range of a double. Inserting it there (as Delaunay refinement would) builds more
+/// flat triangles outside the domain whose circumcentres are further still and exact, and the
+/// exact coordinates then grow by half their size at every step, until one predicate takes
+/// hours. A circumcentre outside the polygon's chart box (padded by its size) is replaced by the
+/// triangle's centroid, which is inside the triangle and so in the domain.
 struct MeshTraits : public K {
     struct Construct_circumcenter_2 {
         using result_type = Point2;
         Point2 operator()(const Point2& p, const Point2& q, const Point2& r) const {
             const Point2 c = K().construct_circumcenter_2_object()(p, q, r);
             const double x = CGAL::to_double(c.x()), y = CGAL::to_double(c.y());
-            if (!std::isfinite(x) || !std::isfinite(y)) return c;
-            return Point2(x, y);
+            const RefinementChart* chart = refinementChart;
+            bool outside = !std::isfinite(x) || !std::isfinite(y);
+            if (!outside && chart) {
+                const CGAL::Bbox_2& b = chart->box;
+                outside = x <= b.xmin() || x >= b.xmax() || y <= b.ymin() || y >= b.ymax() ||
+                          CGAL::bounded_side_2(chart->outline->begin(), chart->outline->end(),
+                                               Point2(x, y), K()) != CGAL::ON_BOUNDED_SIDE;
+            }
+            if (!outside) return Point2(x, y);
+            const Point2 g = K().construct_centroid_2_object()(p, q, r);
+            const Point2 gd(CGAL::to_double(g.x()), CGAL::to_double(g.y()));
+            // The rounded centroid where it stays strictly inside the triangle, else the exact one.
+            const auto o = CGAL::orientation(p, q, r);
+            if (CGAL::orientation(p, q, gd) == o && CGAL::orientation(q, r, gd) == o &&
+                CGAL::orientation(r, p, gd) == o)
+                return gd;
+            return g;
         }
     };
     Construct_circumcenter_2 construct_circumcenter_2_object() const { return {}; }

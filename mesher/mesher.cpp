@@ -217,8 +217,12 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
         c.vertices = std::move(vs);
     }
     // A node whose triangles all collapsed has no area to carry a value: drop it (keeping the
-    // order of the others) where its polygon has another node at its vertex, so that curves
-    // still find a node at each of their vertices and every other node has a triangle.
+    // order of the others), unless a curve of its polygon passes through its vertex and the
+    // polygon has no other node there, so that curves still find a node at each of their
+    // vertices.
+    std::set<std::pair<int, int>> onCurve;  // (polygon, vertex) of curve vertices
+    for (const auto& c : m.curves)
+        for (int v : c.vertices) onCurve.emplace(c.receiver, v);
     std::vector<int> kept(nodes.size(), -1);
     std::set<std::pair<int, int>> covered;  // (polygon, vertex) of the nodes with triangles
     for (const auto& t : tris)
@@ -227,7 +231,9 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
             covered.emplace(nodes[c].polygon, nodes[c].vertex);
         }
     for (size_t i = 0; i < nodes.size(); ++i)
-        if (kept[i] < 0 && covered.emplace(nodes[i].polygon, nodes[i].vertex).second) kept[i] = 0;
+        if (kept[i] < 0 && onCurve.count({nodes[i].polygon, nodes[i].vertex}) &&
+            covered.emplace(nodes[i].polygon, nodes[i].vertex).second)
+            kept[i] = 0;
     std::vector<MeshNode> used;
     for (size_t i = 0; i < nodes.size(); ++i)
         if (kept[i] == 0) {
@@ -339,6 +345,8 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
     if (opt.refine)
         for (int r = 0; r < n; ++r) {
+            if (progress)
+                crit.onSteps = [&, r](double f) { progress("refinement", (r + std::min(f, 1.0)) / n); };
             m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
             if (!m->meshes[r]->refine(crit))
                 diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +

@@ -101,9 +101,17 @@ bool ReceiverMesh::refine(const RefineCriteria& criteria) {
     // where it cannot make progress.
     const long budget = 20L * long(cdt_->number_of_vertices()) + 20000;
     long steps = 0;
+    RefinementChart chart;
+    chart.outline = &scene_.polygons[polygon_].outline;
+    chart.box = CGAL::bbox_2(chart.outline->begin(), chart.outline->end());
+    struct ChartScope {
+        explicit ChartScope(const RefinementChart* c) { refinementChart = c; }
+        ~ChartScope() { refinementChart = nullptr; }
+    } scope(&chart);
     while (!mesher.is_refinement_done() && steps < budget) {
         mesher.step_by_step_refine_mesh();
         ++steps;
+        if (criteria.onSteps && steps % 256 == 0) criteria.onSteps(double(steps) / double(budget));
     }
     markFaces();
     return mesher.is_refinement_done();

@@ -2,6 +2,8 @@
 // Mesher-internal.
 #pragma once
 
+#include <functional>
+
 #include <map>
 #include <memory>
 #include <vector>
@@ -14,6 +16,9 @@ namespace dmesh::exact {
 struct RefineCriteria {
     double minAngleDegrees = 20.0;  ///< smallest angle (capped at 20.7, CGAL's termination bound)
     double maxEdge = 0;             ///< longest edge, scene units; 0: no size bound
+    /// Called every few hundred refinement steps with the fraction of the step budget used;
+    /// it may throw (a time limit) to stop the refinement.
+    std::function<void(double)> onSteps;
 };
 
 /// The triangulation of one polygon with its boundary and curves as constraints.

@@ -10,7 +10,8 @@
 // (e.g. the light is degenerate) or LimitError; anything else is a finding and aborts.
 //
 // DMESH_FUZZ_DUMP=PATH.obj writes the decoded scene as PATH.obj + PATH.mtl (receivers without
-// usemtl, so material 0; then `usemtl light`), which `dmesh mesh` reads back as the same Scene.
+// usemtl, so material 0; then `usemtl light`), which `dmesh mesh` reads back as the same Scene;
+// DMESH_FUZZ_DUMP_ONLY=1 then skips the meshing.
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -186,7 +187,10 @@ void finding(const std::string& what) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     dmesh::Scene scene;
     if (!decode(data, size, scene)) return -1;  // -1: not added to the corpus
-    if (const char* path = std::getenv("DMESH_FUZZ_DUMP")) dump(scene, path);
+    if (const char* path = std::getenv("DMESH_FUZZ_DUMP")) {
+        dump(scene, path);
+        if (std::getenv("DMESH_FUZZ_DUMP_ONLY")) return 0;
+    }
     dmesh::MeshOptions options;
     options.maxEdgeRelative = 0.2;
     options.maxVertices = 20000;

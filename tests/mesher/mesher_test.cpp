@@ -310,6 +310,39 @@ TEST_CASE("degenerate configurations mesh with every exact invariant", "[mesher]
         CHECK(inv.smallAngleTriangles - inv.smallAngleExcused <= 0.005 * inv.visibleTriangles);
 }
 
+TEST_CASE("fuzzer findings: tiny scenes whose refinement blew up or hung", "[mesher][fuzz]") {
+    // Found by tests/fuzz/fuzz_mesher (scenes decoded to OBJ in tests/fixtures/fuzz/), meshed
+    // with the fuzz target's options. hang: a circumcentre that Delaunay refinement placed just
+    // outside the receiver, next to a boundary vertex, started a cascade of exact points whose
+    // bit size grew by half at every step (one predicate then took hours); such circumcentres
+    // are now replaced by the triangle's centroid, and refinement stops at its step budget with
+    // a warning. blowup-*: two curves leave one point at a tiny angle (0.003 degrees); Ruppert
+    // refinement needs tens of thousands of triangles there, which the step budget and
+    // --max-vertices bound. Each mesh must keep every exact invariant; triangle counts are
+    // bounded to catch a regression towards the old behaviour (1,976 and 17,390 now).
+    struct Case {
+        const char* name;
+        size_t maxTriangles;
+    };
+    // (refine-blowup-near-coincident-curves, 34,755 triangles in ~10 s, is left to
+    // tests/fuzz/regress.sh to keep this test short.)
+    const Case c = GENERATE(Case{"refine-hang-exact-bit-growth", 4000},
+                            Case{"refine-blowup-minimize-crash", 25000});
+    INFO(c.name);
+    Diagnostics diag;
+    Scene scene = loadScene(std::string(DMESH_FIXTURES_DIR) + "/fuzz/" + c.name + ".obj", diag);
+    MeshOptions opt;
+    opt.maxEdgeRelative = 0.2;
+    opt.maxVertices = 20000;
+    opt.maxCurves = 2000;
+    MeshInvariants inv;
+    DiscontinuityMesh mesh = meshScene(scene, opt, diag, &inv);
+    CHECK(inv.ok());
+    CHECK(inv.tJunctions == 0);
+    CHECK(mesh.triangles.size() > 100);
+    CHECK(mesh.triangles.size() < c.maxTriangles);
+}
+
 TEST_CASE("a light's own plane cutting a receiver is a D1 curve", "[mesher][exact]") {
     // panel-shadow-leak: the light at y = 2.9 faces down; the wall (z = 0) rises to y = 3, so
     // the wall above y = 2.9 sees the light from behind.

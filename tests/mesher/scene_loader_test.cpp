@@ -345,3 +345,19 @@ TEST_CASE("shipped scenes load with the expected faces and lights", "[scene]") {
     CHECK(cornell.faceName(5) == "left_wall");
     CHECK(cornell.faceName(15) == "tall_block");
 }
+
+TEST_CASE("diagnostics keep every distinct warning once and stop printing past a bound",
+          "[scene]") {
+    Diagnostics diag;
+    std::vector<std::string> printed;
+    diag.sink = [&](const std::string& s) { printed.push_back(s); };
+    const size_t n = Diagnostics::kMaxPrinted + 500;
+    for (size_t i = 0; i < n; ++i) {
+        diag.warn({"scene.obj", int(i + 1)}, "face has fewer than three distinct vertices");
+        diag.warn({"scene.obj", int(i + 1)}, "face has fewer than three distinct vertices");
+    }
+    CHECK(diag.warnings.size() == n);
+    REQUIRE(printed.size() == Diagnostics::kMaxPrinted + 1);
+    CHECK(printed.front() == "scene.obj:1: warning: face has fewer than three distinct vertices");
+    CHECK(printed.back().find("the rest are not printed") != std::string::npos);
+}

@@ -134,7 +134,15 @@ void checkPlainMesh(const DiscontinuityMesh& mesh, std::vector<std::string>& fai
     {
         FailureList unused(failures, "nodes used by no triangle");
         for (int n = 0; n < nn; ++n)
-            if (!used[size_t(n)]) unused.add("node " + std::to_string(n));
+            if (!used[size_t(n)]) {
+                const MeshNode& node = mesh.nodes[size_t(n)];
+                const bool valid =
+                    node.vertex >= 0 && node.vertex < nv && node.polygon >= 0 && node.polygon < np;
+                unused.add("node " + std::to_string(n) +
+                           (valid ? " of " + mesh.polygons[size_t(node.polygon)].name + " at " +
+                                        vec(mesh.vertices[size_t(node.vertex)])
+                                  : ""));
+            }
     }
     {
         FailureList area(failures,
