@@ -26,7 +26,7 @@ fi
 limit=${DMESH_CLI_TIMEOUT:-60}
 
 work=$(mktemp -d)
-trap 'chmod -R u+w "$work" 2>/dev/null; rm -rf "$work"' EXIT
+trap 'chattr -i "$work/ro" 2>/dev/null; chmod -R u+w "$work" 2>/dev/null; rm -rf "$work"' EXIT
 
 passed=0
 failed=0
@@ -141,16 +141,23 @@ expect_error "scene with no light" 2 "no light" "$work/o" mesh "$fx/nolight.obj"
 expect_error "output in a missing directory" 3 "cannot write" "$work/o" \
   mesh "$cube" -q -o "$work/o/missing-dir/OUT.obj"
 
+# Read-only for everyone: mode 555, and for root (whom modes do not stop) the immutable
+# attribute where the file system has it.
+ro="$work/ro"
+mkdir -p "$ro"
+chmod 555 "$ro"
+readonly_ok=1
 if [[ $(id -u) -eq 0 ]]; then
-  skip "output in a read-only directory" "running as root: chmod does not stop root from writing"
-else
-  ro="$work/ro"
-  mkdir -p "$ro"
-  chmod 555 "$ro"
-  expect_error "output in a read-only directory" 3 "cannot write" "$ro" mesh "$cube" -q -o "$ro/OUT.obj"
-  chmod 755 "$ro" 2>/dev/null
-  rm -rf "$ro"
+  chattr +i "$ro" 2>/dev/null && ! touch "$ro/probe" 2>/dev/null || readonly_ok=0
 fi
+if [[ $readonly_ok -eq 1 ]]; then
+  expect_error "output in a read-only directory" 3 "cannot write" "$work/o" mesh "$cube" -q -o "$ro/OUT.obj"
+else
+  skip "output in a read-only directory" "running as root on a file system without chattr +i"
+fi
+chattr -i "$ro" 2>/dev/null || true
+chmod 755 "$ro" 2>/dev/null
+rm -rf "$ro"
 
 # ---- bad command line: exit 1 -----------------------------------------------------------
 expect_error "unknown option" 1 "unknown option --no-such-option" "$work/o" \
