@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every built fuzz target once over each input of tests/fuzz/regressions/TARGET/ (and, with
 # --corpus, also over tests/fuzz/corpus/TARGET/): tests/fuzz/regress.sh [--corpus] [BUILD].
-# Prints 'N passed, N failed' and exits non-zero if any input crashes, hangs (30 s) or fails.
+# Prints 'N passed, N failed' and exits non-zero if any input crashes, hangs (30 s; 150 s for the mesher) or fails.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 dirs=(regressions)
@@ -14,7 +14,11 @@ for target in fuzz_scene_loader fuzz_mesh_reader fuzz_mesher; do
     for d in "${dirs[@]}"; do
         for input in "$root/tests/fuzz/$d/$target"/*; do
             [[ -f "$input" ]] || continue
-            if out="$("$exe" -timeout=30 -rss_limit_mb=2048 "$input" 2>&1)"; then
+            # The mesher's slowest kept input (an accepted blow-up: 34,755 triangles) takes
+            # 30-70 s under ASan on a loaded machine; the hang it was kept beside took hours.
+            timeout=30
+            [[ $target == fuzz_mesher ]] && timeout=150
+            if out="$("$exe" -timeout=$timeout -rss_limit_mb=2048 "$input" 2>&1)"; then
                 passed=$((passed + 1))
             else
                 failed=$((failed + 1))
