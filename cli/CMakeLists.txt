@@ -1,3 +1,3 @@
-add_executable(dmesh main.cpp view.cpp compare.cpp)
+add_executable(dmesh main.cpp view.cpp compare.cpp check.cpp)
 target_link_libraries(dmesh PRIVATE dmesh_mesher dmesh_solver dmesh_viewer nlohmann_json::nlohmann_json)
 set_target_properties(dmesh PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

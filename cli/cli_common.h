@@ -95,6 +95,9 @@ int runCompare(const std::vector<std::string>& args);
 void printViewHelp();
 void printRunHelp();
 void printCompareHelp();
+/// `dmesh check` (check.cpp): the completeness oracle and the mesh invariants.
+int runCheck(const std::vector<std::string>& args);
+void printCheckHelp();
 
 /// The camera from camera options given as (option, value) pairs (--camera, --eye, --target,
 /// --up, --fov, --size), else camera.json in `sceneDir`, else framing `mesh` (when given).

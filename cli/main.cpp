@@ -48,6 +48,7 @@ void printMainHelp() {
                  "  view SOLVED.ply -o IMG.png  render a solution (PNG or EXR)\n"
                  "  run SCENE.obj -o OUTDIR     mesh, solve and render in one go\n"
                  "  compare SCENE.obj -o OUTDIR discontinuity mesh against a uniform mesh: leaks\n"
+                 "  check SCENE.obj             completeness oracle: recall, precision per type\n"
                  "  help [COMMAND]              this text, or a command's options\n\n"
                  "Options for every command:\n"
                  "  -h, --help      show help\n"
@@ -59,10 +60,10 @@ void printMeshHelp() {
     const MeshOptions d;
     std::cout
         << "Usage: dmesh mesh SCENE.obj -o OUT.obj [OPTIONS]\n\n"
-           "Computes, in exact arithmetic, the D0 contact curves and the EV/VE critical curves of\n"
-           "every light on every receiver, and a constrained Delaunay triangulation of each\n"
-           "polygon along them. Writes OUT.obj (the mesh, grouped by polygon; curves as `l`\n"
-           "lines in groups d0, ev, ve), OUT.mtl and OUT.json (counts, invariants, seconds).\n\n"
+           "Computes, in exact arithmetic, the D0 contact curves and the EV/VE/EEE critical\n"
+           "curves of every light on every receiver, and a constrained Delaunay triangulation of\n"
+           "each polygon along them. Writes OUT.obj (the mesh, grouped by polygon; curves as `l`\n"
+           "lines in groups d0, ev, ve, eee), OUT.mtl and OUT.json (counts, invariants, seconds).\n\n"
            "Options:\n"
            "  -o, --output PATH        output OBJ (required)\n"
            "  --max-edge L             longest mesh edge in scene units (default: --max-edge-rel\n"
@@ -79,6 +80,10 @@ void printMeshHelp() {
         << ")\n"
            "  --max-vertices N         stop past N mesh vertices (default "
         << d.maxVertices
+        << ")\n"
+           "  --eee-tolerance F        largest deviation of an EEE polyline from its conic,\n"
+           "                           relative to the receiver's diagonal (default "
+        << d.eeeTolerance
         << ")\n"
            "  --no-check               skip the exact invariant check (areas, curves on edges,\n"
            "                           degenerate triangles, T-junctions)\n"
@@ -166,6 +171,9 @@ int runMesh(const std::vector<std::string>& args) {
             opt.maxCurves = long(parseNumber(a, value()));
         } else if (a == "--max-vertices") {
             opt.maxVertices = long(parseNumber(a, value()));
+        } else if (a == "--eee-tolerance") {
+            opt.eeeTolerance = parseNumber(a, value());
+            if (!(opt.eeeTolerance > 0)) throw UsageError("--eee-tolerance must be positive");
         } else if (a == "--no-check") {
             opt.checkInvariants = false;
         } else if (a == "--time-limit") {
@@ -209,11 +217,12 @@ int runMesh(const std::vector<std::string>& args) {
     {
         char buf[500];
         std::snprintf(buf, sizeof buf,
-                      "mesh   %d polygons (%d lights): curves d0 %d, ev %d, ve %d (hidden pieces "
-                      "removed: %.3g of %.3g in length); %d vertices, %d nodes, %d triangles\n"
+                      "mesh   %d polygons (%d lights): curves d0 %d, ev %d, ve %d, eee %d (hidden "
+                      "pieces removed: %.3g of %.3g in length); %d vertices, %d nodes, %d "
+                      "triangles\n"
                       "       seconds: exact scene %.2f, contacts %.2f, events %.2f, "
                       "triangulation %.2f, refinement %.2f",
-                      st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE,
+                      st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE, st.curvesEEE,
                       st.curveLengthRemoved, st.curveLengthTotal, st.vertices,
                       st.nodes, st.triangles, st.secondsExactScene, st.secondsContacts,
                       st.secondsEvents, st.secondsTriangulation, st.secondsRefinement);
@@ -387,6 +396,8 @@ int main(int argc, char** argv) {
                 printRunHelp();
             else if (!rest.empty() && rest[0] == "compare")
                 printCompareHelp();
+            else if (!rest.empty() && rest[0] == "check")
+                printCheckHelp();
             else
                 printMainHelp();
             return kExitOk;
@@ -396,6 +407,7 @@ int main(int argc, char** argv) {
         if (cmd == "view") return runView(rest);
         if (cmd == "run") return runRun(rest);
         if (cmd == "compare") return runCompare(rest);
+        if (cmd == "check") return runCheck(rest);
         throw UsageError("unknown command '" + cmd + "' (see dmesh --help)");
     } catch (const UsageError& e) {
         std::fprintf(stderr, "dmesh: %s\n", e.what());

@@ -2,6 +2,8 @@
 
 #include <CGAL/Polygon_2_algorithms.h>
 
+#include "eee_curves.h"
+
 #include <algorithm>
 #include <optional>
 #include <set>
@@ -92,10 +94,273 @@ bool anyStrictlyInFront(const ExactScene& s, const Polygon& poly, const Polygon&
     return false;
 }
 
-/// Silhouette test of an edge as seen from the light point(s) `from` (one point: a vertex; two:
-/// an edge, decided conservatively: not a silhouette only if every face of the edge keeps one
-/// strict side for both end points and all faces agree).
-bool isSilhouette(const ExactScene& s, const Edge& e, std::initializer_list<const Point3*> from) {
+bool hasVertex(const Polygon& poly, int v) {
+    return std::find(poly.vertices.begin(), poly.vertices.end(), v) != poly.vertices.end();
+}
+
+bool contains(const Box3& b, const std::array<double, 3>& p) {
+    for (int k = 0; k < 3; ++k)
+        if (p[k] < b.lo[k] || p[k] > b.hi[k]) return false;
+    return true;
+}
+
+/// The light's chords in the plane of face `f`: the pieces of the line plane(f) ∩ plane(light)
+/// inside the light and in front of the receiver's plane (a receiver point sees nothing of the
+/// light behind it). Empty unless the face's plane strictly separates two light vertices.
+std::vector<std::pair<Point3, Point3>> facePlaneChords(const ExactScene& s, const Polygon& rec,
+                                                       const Polygon& lit, const Polygon& f) {
+    std::vector<std::pair<Point3, Point3>> chords;
+    bool pos = false, neg = false;
+    for (int v : lit.vertices) {
+        const int sd = side(f, s.points[v]);
+        pos |= sd > 0;
+        neg |= sd < 0;
+    }
+    if (!pos || !neg) return chords;
+    auto inter = CGAL::intersection(f.plane, lit.plane);
+    const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
+    if (!line) return chords;
+    const Point3 lp = line->point(0);
+    const Vector3 ld = line->to_vector();
+    Range front;
+    const Vector3 nr = rec.plane.orthogonal_vector();
+    front.require((lp - rec.plane.point()) * nr, ld * nr);
+    for (const auto& [u0, u1] :
+         intersect(clipLineToPolygon(lit.outline, lit.proj.project(lp), lit.proj.project(ld)), front))
+        chords.emplace_back(lp + u0 * ld, lp + u1 * ld);
+    return chords;
+}
+
+/// Signed area test helper: twice the signed area of (a, b, x).
+FT orient2(const Point2& a, const Point2& b, const Point2& x) {
+    return (b.x() - a.x()) * (x.y() - a.y()) - (b.y() - a.y()) * (x.x() - a.x());
+}
+
+/// The triangle (x, l1, l2) in f's chart, counter-clockwise; nothing when it is flat.
+std::optional<std::array<Point2, 3>> chartTriangle(const Polygon& f, const Point3& x,
+                                                   const Point3& l1, const Point3& l2) {
+    std::array<Point2, 3> tri{f.proj.project(x), f.proj.project(l1), f.proj.project(l2)};
+    const CGAL::Sign o = CGAL::sign(orient2(tri[0], tri[1], tri[2]));
+    if (o == CGAL::ZERO) return std::nullopt;
+    if (o == CGAL::NEGATIVE) std::swap(tri[1], tri[2]);
+    return tri;
+}
+
+/// The part of face `f` inside the triangle (x, l1, l2) of its plane, in f's chart: the face
+/// clipped by the triangle's three half-planes (Sutherland-Hodgman: the clipper is convex, so
+/// the result has the area of the overlap even for a non-convex face). Empty when the two do
+/// not overlap with positive area, i.e. when no segment from x to the chord l1 l2 passes
+/// through the inside of f. Exact.
+std::vector<Point2> faceOverlap(const Polygon& f, const Point3& x, const Point3& l1,
+                                const Point3& l2) {
+    const auto tri = chartTriangle(f, x, l1, l2);
+    if (!tri) return {};
+    std::vector<Point2> poly = f.outline;
+    for (int i = 0; i < 3 && !poly.empty(); ++i) {
+        const Point2& a = (*tri)[i];
+        const Point2& b = (*tri)[(i + 1) % 3];
+        std::vector<Point2> next;
+        for (size_t j = 0; j < poly.size(); ++j) {
+            const Point2& p = poly[j];
+            const Point2& q = poly[(j + 1) % poly.size()];
+            const FT op = orient2(a, b, p), oq = orient2(a, b, q);
+            if (CGAL::sign(op) != CGAL::NEGATIVE) next.push_back(p);
+            if (CGAL::sign(op) * CGAL::sign(oq) == CGAL::NEGATIVE)
+                next.push_back(p + (op / (op - oq)) * (q - p));
+        }
+        poly = std::move(next);
+    }
+    if (poly.size() < 3 ||
+        CGAL::sign(CGAL::polygon_area_2(poly.begin(), poly.end(), K())) == CGAL::ZERO)
+        return {};
+    return poly;
+}
+
+/// The parameter t of the point l1 + t (l2 - l1) of the chord's line that x sees through y
+/// (all in one chart of the plane; y not on the parallel to the chord through x).
+FT chordParameter(const Point2& x, const Point2& y, const Point2& l1, const Point2& l2) {
+    const Vector2 a = y - x, d = l2 - l1;
+    return -orient2(x, y, l1) / (a.x() * d.y() - a.y() * d.x());
+}
+
+/// The face-plane event at receiver point x (in plane(f)): a point of f through which x sees
+/// one of the chords, when x is not on f itself. See faceOverlap.
+std::optional<Point2> facePlanePoint(const Polygon& f, const Point3& x,
+                                     const std::vector<std::pair<Point3, Point3>>& chords) {
+    if (CGAL::bounded_side_2(f.outline.begin(), f.outline.end(), f.proj.project(x), K()) !=
+        CGAL::ON_UNBOUNDED_SIDE)
+        return std::nullopt;
+    for (const auto& [l1, l2] : chords) {
+        const auto poly = faceOverlap(f, x, l1, l2);
+        if (poly.empty()) continue;
+        // The vertex average of the overlap (convex for a convex face) is inside it.
+        FT sx = 0, sy = 0;
+        for (const Point2& p : poly) {
+            sx += p.x();
+            sy += p.y();
+        }
+        return Point2(sx / int(poly.size()), sy / int(poly.size()));
+    }
+    return std::nullopt;
+}
+
+/// Visibility of a face-plane event at receiver point m: the chord points that m sees through
+/// f form an interval of the chord (the projection of f's overlap with the triangle from m);
+/// the event is hidden when, for every chord, the sections of the other polygons with f's
+/// plane, projected from m the same way, cover that interval. Polygons in `skip` (the
+/// receiver, the light, f and the polygons of its edges) do not block. Exact.
+bool facePlaneHidden(const ExactScene& s, const Polygon& f, const Point3& m,
+                     const std::vector<std::pair<Point3, Point3>>& chords,
+                     const std::vector<int>& skip) {
+    const Vector3 nf = f.plane.orthogonal_vector();
+    for (const auto& [l1, l2] : chords) {
+        const auto poly = faceOverlap(f, m, l1, l2);
+        if (poly.empty()) continue;
+        const Point2 m2 = f.proj.project(m), a2 = f.proj.project(l1), b2 = f.proj.project(l2);
+        FT tlo = chordParameter(m2, poly[0], a2, b2), thi = tlo;
+        for (const Point2& p : poly) {
+            const FT t = chordParameter(m2, p, a2, b2);
+            tlo = CGAL::min(tlo, t);
+            thi = CGAL::max(thi, t);
+        }
+        const auto tri = *chartTriangle(f, m, l1, l2);
+        Box3 box;
+        for (const Point3* p : {&m, &l1, &l2})
+            box.add(std::array<double, 3>{CGAL::to_double(p->x()), CGAL::to_double(p->y()),
+                                          CGAL::to_double(p->z())});
+        std::vector<Interval> covers;
+        for (int c : s.tree.query(box.padded())) {
+            if (std::find(skip.begin(), skip.end(), c) != skip.end()) continue;
+            const Polygon& q = s.polygons[c];
+            if (CGAL::cross_product(q.plane.orthogonal_vector(), nf) == CGAL::NULL_VECTOR) continue;
+            auto inter = CGAL::intersection(q.plane, f.plane);
+            const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
+            if (!line) continue;
+            const Point3 p3 = line->point(0);
+            const Vector3 d3 = line->to_vector();
+            for (const auto& [u0, u1] : clipLineToPolygon(q.outline, q.proj.project(p3), q.proj.project(d3))) {
+                // The section [u0, u1], clipped to the triangle (m, l1, l2).
+                const Point2 s0 = f.proj.project(p3 + u0 * d3), s1 = f.proj.project(p3 + u1 * d3);
+                FT lo = 0, hi = 1;
+                bool empty = false;
+                for (int i = 0; i < 3 && !empty; ++i) {
+                    const FT o0 = orient2(tri[i], tri[(i + 1) % 3], s0);
+                    const FT o1 = orient2(tri[i], tri[(i + 1) % 3], s1);
+                    Range r;
+                    r.require(o0, o1 - o0);
+                    if (r.empty) empty = true;
+                    if (r.lo) lo = CGAL::max(lo, *r.lo);
+                    if (r.hi) hi = CGAL::min(hi, *r.hi);
+                }
+                if (empty || !(lo < hi)) continue;
+                const Point2 c0 = s0 + lo * (s1 - s0), c1 = s0 + hi * (s1 - s0);
+                if (c0 == m2 || c1 == m2) continue;  // through m: a segment seen edge-on
+                // Along the chord's line: in the light's plane (a ceiling around the light),
+                // not between m and the light.
+                if (CGAL::sign(orient2(a2, b2, c0)) == CGAL::ZERO &&
+                    CGAL::sign(orient2(a2, b2, c1)) == CGAL::ZERO)
+                    continue;
+                const FT t0 = chordParameter(m2, c0, a2, b2), t1 = chordParameter(m2, c1, a2, b2);
+                covers.emplace_back(CGAL::min(t0, t1), CGAL::max(t0, t1));
+            }
+        }
+        std::sort(covers.begin(), covers.end());
+        FT reach = tlo;
+        for (const auto& [lo, hi] : covers) {
+            if (reach < lo) break;
+            reach = CGAL::max(reach, hi);
+        }
+        if (reach < thi) return false;  // part of the chord is seen through f
+    }
+    return true;
+}
+
+}  // namespace
+
+void addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, Vector3 u1,
+             Vector3 u2) {
+    if (CGAL::sign(CGAL::cross_product(u1, u2) * n) == CGAL::NEGATIVE) std::swap(u1, u2);
+    hs.emplace_back(CGAL::cross_product(n, u1), apex);
+    hs.emplace_back(CGAL::cross_product(u2, n), apex);
+}
+
+void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, const Vector3& n,
+                const std::vector<HalfSpace>& halfspaces, EdgeType type,
+                const CurveGenerators& gen, EventCounters& counters, std::vector<Curve>& out) {
+    // The wedge lies in plane(apex, n); its trace on the receiver plane is a line.
+    if (CGAL::cross_product(n, rec.plane.orthogonal_vector()) == CGAL::NULL_VECTOR) return;
+    auto inter = CGAL::intersection(Plane3(apex, n), rec.plane);
+    if (!inter) return;
+    const Line3* line = boost::get<Line3>(&*inter);
+    if (!line) return;
+    ++counters.wedges;
+    const Point3 p3 = line->point(0);
+    const Vector3 d3 = line->to_vector();
+    Range r;
+    for (const auto& [c, o] : halfspaces) r.require((p3 - o) * c, d3 * c);
+    const Vector3 nl = lit.plane.orthogonal_vector();
+    r.require((p3 - lit.plane.point()) * nl, d3 * nl);  // in front of the light
+    if (r.empty) return;
+    auto pieces =
+        intersect(clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
+    emitPieces(rec, p3, d3, pieces, type, gen, out);
+}
+
+HullD HullD::of(const std::vector<std::array<double, 3>>& pts, double scale) {
+    HullD h;
+    const size_t n = pts.size();
+    auto sub = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
+        return std::array<double, 3>{a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    };
+    h.margin = 1e-9 * scale;
+    for (size_t i = 0; i < n; ++i)
+        for (size_t j = i + 1; j < n; ++j)
+            for (size_t k = j + 1; k < n; ++k) {
+                const auto u = sub(pts[j], pts[i]), v = sub(pts[k], pts[i]);
+                std::array<double, 3> nv{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                                         u[0] * v[1] - u[1] * v[0]};
+                const double len = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+                if (!(len > 1e-12 * scale * scale)) continue;
+                for (double& c : nv) c /= len;
+                const double d = -(nv[0] * pts[i][0] + nv[1] * pts[i][1] + nv[2] * pts[i][2]);
+                bool below = true, above = true;
+                for (const auto& p : pts) {
+                    const double f = nv[0] * p[0] + nv[1] * p[1] + nv[2] * p[2] + d;
+                    below &= f <= h.margin;
+                    above &= f >= -h.margin;
+                }
+                if (below) h.planes.push_back({nv[0], nv[1], nv[2], d});
+                if (above && !below) h.planes.push_back({-nv[0], -nv[1], -nv[2], -d});
+            }
+    return h;
+}
+
+bool HullD::meets(const std::array<double, 3>& a, const std::array<double, 3>& b) const {
+    double lo = 0, hi = 1;
+    for (const auto& pl : planes) {
+        const double fa = pl[0] * a[0] + pl[1] * a[1] + pl[2] * a[2] + pl[3] - 2 * margin;
+        const double fb = pl[0] * b[0] + pl[1] * b[1] + pl[2] * b[2] + pl[3] - 2 * margin;
+        if (fa > 0 && fb > 0) return false;
+        if (fa > 0) lo = std::max(lo, fa / (fa - fb));
+        else if (fb > 0) hi = std::min(hi, fa / (fa - fb));
+        if (hi < lo) return false;
+    }
+    return true;
+}
+
+std::vector<std::array<double, 3>> hullPoints(const ExactScene& s, const Polygon& poly) {
+    std::vector<std::array<double, 3>> pts;
+    if (poly.vertices.size() <= 12) {
+        for (int v : poly.vertices) pts.push_back(s.pointsD[v]);
+        return pts;
+    }
+    for (int c = 0; c < 8; ++c)
+        pts.push_back({(c & 1 ? poly.box.hi : poly.box.lo)[0], (c & 2 ? poly.box.hi : poly.box.lo)[1],
+                       (c & 4 ? poly.box.hi : poly.box.lo)[2]});
+    return pts;
+}
+
+bool isSilhouette(const ExactScene& s, const Edge& e, const std::vector<const Point3*>& from) {
     if (e.polygons.size() != 2) return true;  // free edge, or non-manifold: conservative
     int common = 0;
     for (int pid : e.polygons)
@@ -108,7 +373,42 @@ bool isSilhouette(const ExactScene& s, const Edge& e, std::initializer_list<cons
     return false;
 }
 
-}  // namespace
+Box3 shadowBox(const ExactScene& s, const Polygon& rec,
+               const std::vector<std::array<double, 3>>& from,
+               const std::vector<std::array<double, 3>>& through) {
+    // The receiver plane in double; a relative margin covers its rounding.
+    const Vector3 nv = rec.plane.orthogonal_vector();
+    const double n[3] = {CGAL::to_double(nv.x()), CGAL::to_double(nv.y()), CGAL::to_double(nv.z())};
+    const double d = CGAL::to_double(rec.plane.d());
+    auto dist = [&](const std::array<double, 3>& p) {
+        return n[0] * p[0] + n[1] * p[1] + n[2] * p[2] + d;
+    };
+    Box3 hull = rec.box;
+    for (const auto& p : through) hull.add(p);
+    Box3 box;
+    for (const auto& p : through) box.add(p);
+    for (const auto& q : from) {
+        const double dq = dist(q);
+        for (const auto& p : through) {
+            const double dp = dist(p);
+            // The ray from q through p reaches the plane beyond p only if it goes down to it
+            // (with a margin for rounding); otherwise the volume is unbounded that way.
+            if (!(dq - dp > 1e-9 * (std::abs(dq) + std::abs(dp)) && dp > -1e-9 * std::abs(dq)))
+                return hull.padded();
+            const double u = dq / (dq - dp);
+            std::array<double, 3> x;
+            for (int k = 0; k < 3; ++k) x[k] = q[k] + u * (p[k] - q[k]);
+            box.add(x);
+        }
+    }
+    // Grow by a relative margin: the traces are rounded.
+    const double m = 1e-9 * std::max(1.0, box.diagonal());
+    for (int k = 0; k < 3; ++k) {
+        box.lo[k] = std::max(box.lo[k] - m, hull.lo[k]);
+        box.hi[k] = std::min(box.hi[k] + m, hull.hi[k]);
+    }
+    return box.padded();
+}
 
 std::vector<Interval> clipLineToPolygon(const std::vector<Point2>& outline, const Point2& p,
                                         const Vector2& d) {
@@ -198,7 +498,7 @@ Contacts contactCurves(const ExactScene& s, int receiver) {
 }
 
 std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
-                                  EventCounters& counters) {
+                                  EventCounters& counters, const EventOptions& options) {
     std::vector<Curve> out;
     const Polygon& rec = s.polygons[receiver];
     const Polygon& lit = s.polygons[light];
@@ -272,27 +572,9 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
             }
     }
 
-    const Vector3 nl = lit.plane.orthogonal_vector();
-    const Point3 l0 = lit.plane.point();
-    auto addWedge = [&](const Point3& apex, const Vector3& n, const std::vector<std::pair<Vector3, Point3>>& halfspaces,
+    auto addWedge = [&](const Point3& apex, const Vector3& n, const std::vector<HalfSpace>& halfspaces,
                         EdgeType type, const CurveGenerators& gen) {
-        // The wedge lies in plane(apex, n); its trace on the receiver plane is a line.
-        const Plane3 wedgePlane(apex, n);
-        if (CGAL::cross_product(n, rec.plane.orthogonal_vector()) == CGAL::NULL_VECTOR) return;
-        auto inter = CGAL::intersection(wedgePlane, rec.plane);
-        if (!inter) return;
-        const Line3* line = boost::get<Line3>(&*inter);
-        if (!line) return;
-        ++counters.wedges;
-        const Point3 p3 = line->point(0);
-        const Vector3 d3 = line->to_vector();
-        Range r;
-        for (const auto& [c, o] : halfspaces) r.require((p3 - o) * c, d3 * c);
-        r.require((p3 - l0) * nl, d3 * nl);  // in front of the light
-        if (r.empty) return;
-        auto pieces =
-            intersect(clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
-        emitPieces(rec, p3, d3, pieces, type, gen, out);
+        traceWedge(rec, lit, apex, n, halfspaces, type, gen, counters, out);
     };
 
     // EV: light vertex v, occluder edge ab. Wedge {v + t (p - v) : p in ab, t >= 1}.
@@ -347,6 +629,199 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
                      EdgeType::VE, gen);
         }
     }
+
+    // Generators of occluder-occluder events: edges and vertices that are silhouettes from some
+    // point of the light (its vertices span it, and sides are linear, so the test is exact).
+    std::vector<const Point3*> lightPoints;
+    std::vector<std::array<double, 3>> lightD;
+    for (int v : lit.vertices) {
+        lightPoints.push_back(&s.points[v]);
+        lightD.push_back(s.pointsD[v]);
+    }
+    std::vector<std::pair<int, int>> silEdges;
+    for (const auto& [eid, oid] : edges)
+        if (isSilhouette(s, s.edges[eid], lightPoints)) silEdges.emplace_back(eid, oid);
+    std::vector<int> silVertices;
+    for (const auto& [wid, oid] : vertices)
+        for (int eid : s.vertexEdges[wid])
+            if (isSilhouette(s, s.edges[eid], lightPoints)) {
+                silVertices.push_back(wid);
+                break;
+            }
+
+    // Occluder-occluder EV: occluder vertex w and edge ab of another occluder. The critical
+    // lines pass through w and ab and meet the light in the segment [l1, l2] where the plane
+    // (w, a, b) cuts it. Either ab is nearer the light (the lines from the light through ab
+    // graze w: the trace is the cone at w opposite to ab's part in front of the light), or w is
+    // (the lines from the light through w graze ab: the trace lies beyond ab, in the cone at w
+    // spanned by ab). Pruned in double first: w must lie in ab's shadow box, or ab meet w's.
+    {
+        // Both generators lie on a line from the light to the receiver: in the hull of both.
+        std::vector<std::array<double, 3>> shaftPoints = hullPoints(s, rec);
+        shaftPoints.insert(shaftPoints.end(), lightD.begin(), lightD.end());
+        const HullD shaft = HullD::of(shaftPoints, s.bounds.diagonal());
+        std::vector<int> inShaft;
+        for (int wid : silVertices)
+            if (shaft.meets(s.pointsD[wid], s.pointsD[wid])) inShaft.push_back(wid);
+        silVertices = std::move(inShaft);
+        std::vector<Box3> vertexShadow;
+        for (int wid : silVertices) vertexShadow.push_back(shadowBox(s, rec, lightD, {s.pointsD[wid]}));
+        for (const auto& [eid, oid] : silEdges) {
+            const Edge& e = s.edges[eid];
+            if (!shaft.meets(s.pointsD[e.a], s.pointsD[e.b])) continue;
+            const Point3& a = s.points[e.a];
+            const Point3& b = s.points[e.b];
+            const Box3 edgeShadow = shadowBox(s, rec, lightD, {s.pointsD[e.a], s.pointsD[e.b]});
+            Box3 edgeBox;
+            edgeBox.add(s.pointsD[e.a]);
+            edgeBox.add(s.pointsD[e.b]);
+            for (size_t k = 0; k < silVertices.size(); ++k) {
+                const int wid = silVertices[k];
+                if (wid == e.a || wid == e.b) continue;
+                const bool nearEdge = contains(edgeShadow, s.pointsD[wid]);
+                const bool nearVertex = vertexShadow[k].overlaps(edgeBox.padded());
+                if (!nearEdge && !nearVertex) continue;
+                // Another occluder: w on a face of ab would make the plane that face's own.
+                bool sameFace = false;
+                for (int pid : e.polygons) sameFace |= hasVertex(s.polygons[pid], wid);
+                if (sameFace) continue;
+                const Point3& w = s.points[wid];
+                if (!isSilhouette(s, e, {&w})) continue;
+                bool vertexSil = false;
+                for (int we : s.vertexEdges[wid])
+                    if (isSilhouette(s, s.edges[we], {&a, &b})) {
+                        vertexSil = true;
+                        break;
+                    }
+                if (!vertexSil) continue;
+                ++counters.occluderPairs;
+                const Vector3 n = CGAL::cross_product(a - w, b - w);
+                if (n == CGAL::NULL_VECTOR) continue;
+                int above = 0, below = 0;
+                for (const Point3* q : lightPoints) {
+                    const CGAL::Sign sg = CGAL::sign((*q - w) * n);
+                    above += sg == CGAL::POSITIVE;
+                    below += sg == CGAL::NEGATIVE;
+                }
+                if (above == int(lightPoints.size()) || below == int(lightPoints.size())) continue;
+                auto inter = CGAL::intersection(Plane3(w, n), lit.plane);
+                const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
+                if (!line) continue;
+                const Point3 lp = line->point(0);
+                const Vector3 ld = line->to_vector();
+                CurveGenerators gen;
+                gen.light = light;
+                gen.occluder = oid;
+                gen.occluderVertex = wid;
+                gen.occluderEdge = eid;
+                for (const auto& [u0, u1] :
+                     clipLineToPolygon(lit.outline, lit.proj.project(lp), lit.proj.project(ld))) {
+                    const Point3 l1 = lp + u0 * ld, l2 = lp + u1 * ld;
+                    // ab nearer the light: its part strictly in front of the light's plane.
+                    const FT da = lit.plane.a() * a.x() + lit.plane.b() * a.y() +
+                                  lit.plane.c() * a.z() + lit.plane.d();
+                    const FT db = lit.plane.a() * b.x() + lit.plane.b() * b.y() +
+                                  lit.plane.c() * b.z() + lit.plane.d();
+                    if (CGAL::sign(da) > 0 || CGAL::sign(db) > 0) {
+                        const Point3 cut = a + (da / (da - db)) * (b - a);
+                        const Point3 a1 = CGAL::sign(da) > 0 ? a : cut;
+                        const Point3 b1 = CGAL::sign(db) > 0 ? b : cut;
+                        if (a1 != b1) {
+                            std::vector<HalfSpace> hs;
+                            addCone(hs, w, n, w - a1, w - b1);
+                            addCone(hs, w, n, w - l1, w - l2);
+                            addWedge(w, n, hs, EdgeType::EV, gen);
+                        }
+                    }
+                    // w nearer the light: beyond ab.
+                    std::vector<HalfSpace> hs;
+                    addCone(hs, w, n, a - w, b - w);
+                    addCone(hs, w, n, w - l1, w - l2);
+                    hs.emplace_back(CGAL::cross_product(b - a, n), a);
+                    addWedge(w, n, hs, EdgeType::EV, gen);
+                }
+            }
+        }
+    }
+
+    // Face plane: where the receiver crosses the plane P of an occluder face f that cuts the
+    // light, f is seen edge-on and the occluder's silhouette swaps f's near and far edges; the
+    // solid angle f hides grows with |distance to P|, so the irradiance has a kink (D1). In P
+    // this is 2D visibility: x on the line P ∩ plane(receiver) is on the event where some
+    // segment from x to the light's chord P ∩ light passes through f. That changes only where x
+    // crosses the line through a vertex of f and a chord end, or enters f (a contact, D0): test
+    // the midpoint of each piece between those parameters. Typed EV; see CurveGenerators.
+    for (int fid : occluders) {
+        const Polygon& f = s.polygons[fid];
+        if (CGAL::cross_product(f.plane.orthogonal_vector(), rec.plane.orthogonal_vector()) ==
+            CGAL::NULL_VECTOR)
+            continue;
+        // Cheap before exact: some light vertex strictly on each side of P, and the face's
+        // shadow volume reaching the receiver (the event's points are on lines from the light
+        // through f, beyond it).
+        bool pos = false, neg = false;
+        for (int v : lit.vertices) {
+            const int sd = side(f, s.points[v]);
+            pos |= sd > 0;
+            neg |= sd < 0;
+        }
+        if (!pos || !neg) continue;
+        if (!shadowBox(s, rec, lightD, hullPoints(s, f)).overlaps(rec.box.padded())) continue;
+        const auto chords = facePlaneChords(s, rec, lit, f);
+        if (chords.empty()) continue;
+        auto inter = CGAL::intersection(f.plane, rec.plane);
+        const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
+        if (!line) continue;
+        const Point3 p3 = line->point(0);
+        const Vector3 d3 = line->to_vector();
+        Range r;
+        const Vector3 nl = lit.plane.orthogonal_vector();
+        r.require((p3 - lit.plane.point()) * nl, d3 * nl);  // in front of the light
+        const auto allowed =
+            intersect(clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
+        if (allowed.empty()) continue;
+        ++counters.facePlanes;
+        std::vector<FT> us;
+        for (const auto& [u0, u1] : allowed) {
+            us.push_back(u0);
+            us.push_back(u1);
+        }
+        for (const auto& [u0, u1] :
+             clipLineToPolygon(f.outline, f.proj.project(p3), f.proj.project(d3))) {
+            us.push_back(u0);
+            us.push_back(u1);
+        }
+        // x = p3 + u d3 on the line through vertex w and chord end l: (w - l) x (x - l) . nf = 0.
+        const Vector3 nf = f.plane.orthogonal_vector();
+        for (const auto& chord : chords)
+            for (const Point3* l : {&chord.first, &chord.second})
+                for (int wid : f.vertices) {
+                    const Vector3 wl = s.points[wid] - *l;
+                    const FT b = CGAL::cross_product(wl, d3) * nf;
+                    if (CGAL::sign(b) == CGAL::ZERO) continue;
+                    us.push_back(-(CGAL::cross_product(wl, p3 - *l) * nf) / b);
+                }
+        std::sort(us.begin(), us.end());
+        us.erase(std::unique(us.begin(), us.end()), us.end());
+        std::vector<Interval> pieces;
+        for (size_t i = 0; i + 1 < us.size(); ++i) {
+            const FT mid = (us[i] + us[i + 1]) / 2;
+            bool in = false;
+            for (const auto& [u0, u1] : allowed) in |= u0 <= mid && mid <= u1;
+            if (!in || !facePlanePoint(f, p3 + mid * d3, chords)) continue;
+            if (!pieces.empty() && pieces.back().second == us[i])
+                pieces.back().second = us[i + 1];
+            else
+                pieces.emplace_back(us[i], us[i + 1]);
+        }
+        CurveGenerators gen;
+        gen.light = light;
+        gen.occluder = fid;
+        gen.occluderEdge = f.edges[0];
+        emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out);
+    }
+
+    eeeCurves(s, receiver, light, silEdges, options, counters, out);
     return out;
 }
 
@@ -383,6 +858,11 @@ double length3(const Point3& a, const Point3& b) {
 
 }  // namespace
 
+bool isFacePlane(const Curve& c) {
+    return c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.lightEdge < 0 &&
+           c.gen.occluderVertex < 0 && c.gen.occluder >= 0;
+}
+
 std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vector<Curve> curves,
                                     double& removedLength, double& totalLength) {
     const Polygon& rec = s.polygons[receiver];
@@ -400,18 +880,43 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
     for (auto& c : curves) {
         const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
         const bool ve = c.type == EdgeType::VE && c.gen.lightEdge >= 0 && c.gen.occluderVertex >= 0;
-        if (!ev && !ve) {
+        const bool oo = c.type == EdgeType::EV && c.gen.lightVertex < 0 &&
+                        c.gen.occluderVertex >= 0 && c.gen.occluderEdge >= 0;
+        const bool eee = c.type == EdgeType::EEE && c.gen.occluderEdge >= 0 &&
+                         c.gen.occluderEdge2 >= 0;
+        const bool fp = isFacePlane(c);
+        if (!ev && !ve && !oo && !eee && !fp) {
             out.push_back(std::move(c));
             continue;
         }
-        // Polygons allowed on the critical line: those holding the occluder edge or vertex.
+        // Polygons allowed on the critical line: those holding the occluder edges or vertex.
         std::vector<int> generators;
-        if (ev) {
-            generators = s.edges[c.gen.occluderEdge].polygons;
-        } else {
+        if (ev || oo || eee) generators = s.edges[c.gen.occluderEdge].polygons;
+        if (eee)
+            for (int p : s.edges[c.gen.occluderEdge2].polygons) generators.push_back(p);
+        if (ve || oo)
             for (int eid : s.vertexEdges[c.gen.occluderVertex])
                 for (int p : s.edges[eid].polygons) generators.push_back(p);
+        // Face plane: the critical lines lie in the face's plane, along the face and over its
+        // edges, so the face and its neighbours are allowed on them.
+        const Polygon* face = fp ? &s.polygons[c.gen.occluder] : nullptr;
+        std::vector<std::pair<Point3, Point3>> chords;
+        if (fp) {
+            generators.push_back(c.gen.occluder);
+            generators.push_back(receiver);
+            generators.push_back(c.gen.light);
+            for (int eid : face->edges)
+                for (int p : s.edges[eid].polygons) generators.push_back(p);
+            chords = facePlaneChords(s, rec, s.polygons[c.gen.light], *face);
         }
+        const Plane3& lightPlane = s.polygons[c.gen.light].plane;
+        // The point where a line from m to the light element crosses the light's plane.
+        auto toLight = [&](const Point3& m, const Line3& l) -> std::optional<Point3> {
+            auto inter = CGAL::intersection(l, lightPlane);
+            const Point3* q = inter ? boost::get<Point3>(&*inter) : nullptr;
+            if (!q || *q == m) return std::nullopt;
+            return *q;
+        };
         Curve current;
         current.type = c.type;
         current.gen = c.gen;
@@ -443,6 +948,27 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
                 bool hidden = false;
                 if (ev) {
                     hidden = blocked(s, m, s.points[c.gen.lightVertex], receiver, c.gen.light, generators);
+                } else if (oo) {
+                    const Point3& w = s.points[c.gen.occluderVertex];
+                    const auto q = m == w ? std::nullopt : toLight(m, Line3(m, w));
+                    hidden = q && blocked(s, m, *q, receiver, c.gen.light, generators);
+                } else if (fp) {
+                    hidden = facePlanePoint(*face, m, chords) &&
+                             facePlaneHidden(s, *face, m, chords, generators);
+                } else if (eee) {
+                    // The line through m meeting the lines of both occluder edges (m is on a chord
+                    // of the conic, so this is the critical line to within the EEE tolerance).
+                    const Edge& e1 = s.edges[c.gen.occluderEdge];
+                    const Edge& e2 = s.edges[c.gen.occluderEdge2];
+                    std::optional<Point3> q;
+                    if (!CGAL::collinear(m, s.points[e1.a], s.points[e1.b]) &&
+                        !CGAL::collinear(m, s.points[e2.a], s.points[e2.b])) {
+                        auto inter = CGAL::intersection(Plane3(m, s.points[e1.a], s.points[e1.b]),
+                                                        Plane3(m, s.points[e2.a], s.points[e2.b]));
+                        const Line3* l = inter ? boost::get<Line3>(&*inter) : nullptr;
+                        if (l) q = toLight(m, *l);
+                    }
+                    hidden = q && blocked(s, m, *q, receiver, c.gen.light, generators);
                 } else {
                     const Edge& le = s.edges[c.gen.lightEdge];
                     const Point3& w = s.points[c.gen.occluderVertex];

@@ -1,5 +1,5 @@
-// Discontinuity curves on one receiver, exactly: D0 contact curves and EV/VE critical curves.
-// Mesher-internal (exact types).
+// Discontinuity curves on one receiver, exactly: D0 contact curves, EV/VE critical curves
+// (light x occluder and occluder x occluder) and EEE conics. Mesher-internal (exact types).
 #pragma once
 
 #include <vector>
@@ -27,24 +27,106 @@ struct Contacts {
 /// not count. Pieces along the receiver's own boundary are left to the boundary.
 Contacts contactCurves(const ExactScene& scene, int receiver);
 
-/// Work counters of the event computation.
-struct EventCounters {
-    long occluders = 0;  ///< occluder polygons left after shaft culling, summed over lights
-    long wedges = 0;     ///< EV and VE wedges intersected with the receiver plane
+/// Options of the event computation.
+struct EventOptions {
+    double eeeTolerance = 1e-3;  ///< largest chordal deviation of an EEE polyline from its conic,
+                                 ///< relative to the receiver's bounding-box diagonal
 };
 
-/// EV and VE critical curves of `light` on `receiver`: wedges of silhouette generators, beyond
-/// the occluder and in front of the light, cut by the receiver plane and clipped to the receiver.
-std::vector<Curve> criticalCurves(const ExactScene& scene, int receiver, int light,
-                                  EventCounters& counters);
+/// Work counters of the event computation.
+struct EventCounters {
+    long occluders = 0;      ///< occluder polygons left after shaft culling, summed over lights
+    long wedges = 0;         ///< EV and VE wedges intersected with the receiver plane
+    long occluderPairs = 0;  ///< (occluder vertex, occluder edge) pairs tested exactly
+    long eeeConsidered = 0;  ///< (light edge, occluder edge, occluder edge) triples left after
+                             ///< silhouette and shadow-box pruning, computed exactly
+    long eeeKept = 0;        ///< ... of which gave at least one curve piece on the receiver
+    long facePlanes = 0;     ///< (occluder face, light) pairs whose face plane meets the receiver
+                             ///< in front of the light, computed exactly
+};
 
-/// Visibility clipping of the EV and VE curves of `receiver` (D0 and light-plane curves are kept
-/// as they are): each is split where it crosses any other curve of the receiver (where the
+/// Critical curves of `light` on `receiver`, from silhouette generators only, cut by the
+/// receiver plane and clipped to the receiver:
+/// - EV (light vertex x occluder edge) and VE (light edge x occluder vertex) wedges, beyond the
+///   occluder and in front of the light;
+/// - occluder-occluder EV: an occluder vertex w and an edge ab of another occluder, the lines
+///   through w and ab that meet the light (the boundaries of the overlap of two penumbrae).
+///   Typed EV with generators light, occluderVertex w, occluderEdge ab, occluder = the polygon
+///   of ab, and lightVertex = lightEdge = -1 (the light is met anywhere in the plane of w, ab);
+/// - face plane: where the receiver crosses the plane of an occluder face f that cuts the
+///   light, f is seen edge-on (the event of a vertex and an edge of f, in f's own plane): the
+///   pieces of plane(f) ∩ receiver from which some segment to the light's chord plane(f) ∩ light
+///   passes through f. Typed EV with generators light, occluder = f, occluderEdge = f's first
+///   edge, and lightVertex = lightEdge = occluderVertex = -1 (see isFacePlane);
+/// - EEE (light edge e0 x occluder edges e1, e2): the conic where the ruled quadric of the lines
+///   meeting e0, e1 and e2 cuts the receiver, as a polyline whose vertices lie exactly on the
+///   conic (see eee_curves.h); generators light, lightEdge e0, occluderEdge e1 (the nearer the
+///   light), occluderEdge2 e2, occluder = the polygon of e1.
+std::vector<Curve> criticalCurves(const ExactScene& scene, int receiver, int light,
+                                  EventCounters& counters, const EventOptions& options = {});
+
+/// A half-space {x : (x - o) . c >= 0} as (c, o).
+using HalfSpace = std::pair<Vector3, Point3>;
+
+/// Appends to `hs` the two half-spaces that bound apex + cone(u1, u2) inside the plane of normal
+/// n (u1, u2 orthogonal to n and not parallel; either order).
+void addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, Vector3 u1,
+             Vector3 u2);
+
+/// Appends the trace on the receiver of the planar region {x in plane(apex, n) : every
+/// half-space holds, x in front of the light's plane}, clipped to the receiver, as straight
+/// curves of `type`. Nothing when the plane is parallel to the receiver's. Exact.
+void traceWedge(const Polygon& receiver, const Polygon& light, const Point3& apex,
+                const Vector3& n, const std::vector<HalfSpace>& halfspaces, EdgeType type,
+                const CurveGenerators& gen, EventCounters& counters, std::vector<Curve>& out);
+
+/// The convex hull of a few points as outward face planes, in double with a margin: a
+/// conservative test of whether a segment can meet it (shaft culling of generators: a line from
+/// a light element to a receiver point stays in the hull of both).
+struct HullD {
+    std::vector<std::array<double, 4>> planes;  ///< n . x + d <= margin inside; none: everything
+    double margin = 0;
+
+    /// Hull of `pts` (brute force: meant for up to a dozen points); `scale` sets the margin.
+    static HullD of(const std::vector<std::array<double, 3>>& pts, double scale);
+    /// False only when no point of segment ab is in the hull.
+    bool meets(const std::array<double, 3>& a, const std::array<double, 3>& b) const;
+};
+
+/// The points whose hull bounds `poly`: its vertices, or its box corners past 12 vertices.
+std::vector<std::array<double, 3>> hullPoints(const ExactScene& scene, const Polygon& poly);
+
+/// Conservative silhouette test of edge `e` seen from the points `from`: false only when every
+/// face of the edge keeps one strict side for all the points and all the faces agree (then no
+/// line from those points through the edge is tangent to the surface there). Free and
+/// non-manifold edges are silhouettes. Exact.
+bool isSilhouette(const ExactScene& scene, const Edge& e, const std::vector<const Point3*>& from);
+
+/// Conservative double bounds of the points q + u (p - q), u >= 1, in front of the receiver's
+/// plane, for q among `from` (light points) and p among `through`: the box of `through` and of
+/// the traces on the receiver plane of the rays from `from` through `through` (the shadow
+/// volume of their hull, cut at the receiver), intersected with the box of `through` and the
+/// receiver. Unbounded rays give the box of `through` and the receiver.
+Box3 shadowBox(const ExactScene& scene, const Polygon& receiver,
+               const std::vector<std::array<double, 3>>& from,
+               const std::vector<std::array<double, 3>>& through);
+
+/// True for a face-plane curve (EV with an occluder face and no vertex generator).
+bool isFacePlane(const Curve& c);
+
+/// Visibility clipping of the EV, VE and EEE curves of `receiver` (D0 and light-plane curves are
+/// kept as they are): each is split where it crosses any other curve of the receiver (where the
 /// visibility of its generators can change), and a piece is kept when the critical line from its
-/// midpoint to the generating light element (the light vertex for EV; for VE, the point of the
-/// light edge on the line through the occluder vertex) crosses no polygon other than the
-/// generators', the light and the receiver. Exact. `removedLength` and `totalLength` (scene
-/// units, in double) add the length of the dropped pieces and of all EV/VE curves.
+/// midpoint to the generating light element crosses no polygon other than the generators', the
+/// light and the receiver. The critical line goes to the light vertex for EV; for VE, to the
+/// point of the light edge on the line through the occluder vertex; for occluder-occluder EV,
+/// through the occluder vertex to the light's plane; for EEE, along the line through the
+/// midpoint that meets the lines of both occluder edges, to the light's plane. A face-plane
+/// piece has a whole fan of critical lines (in the face's plane, from the midpoint through the
+/// face to the light's chord): it is kept unless the sections of the other polygons with that
+/// plane hide all of them (the face and the polygons of its edges are generators). Exact.
+/// `removedLength` and `totalLength` (scene units, in double) add the length of the dropped
+/// pieces and of all EV/VE/EEE curves.
 std::vector<Curve> clipHiddenCurves(const ExactScene& scene, int receiver, std::vector<Curve> curves,
                                     double& removedLength, double& totalLength);
 

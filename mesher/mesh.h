@@ -13,9 +13,11 @@ namespace dmesh {
 /// Type of a mesh edge or curve, in increasing priority (an edge on two curves takes the larger).
 enum class EdgeType : uint8_t {
     Refinement = 0,  ///< added by the triangulation or quality refinement
-    EV = 1,          ///< critical curve: light vertex x occluder edge (D1/D2); also the trace of
-                     ///< a light's own plane on a receiver that crosses it (D1; no vertex, no
-                     ///< occluder in its generators)
+    EV = 1,          ///< critical curve: light vertex x occluder edge, or occluder vertex x
+                     ///< another occluder's edge (D1/D2); also the trace of a light's own plane
+                     ///< on a receiver that crosses it (D1; no vertex, no occluder in its
+                     ///< generators), and the trace of an occluder face's plane where the face
+                     ///< is seen edge-on (D1; an occluder and one of its edges, no vertex)
     VE = 2,          ///< critical curve: light edge x occluder vertex (D1/D2)
     EEE = 3,         ///< critical curve: conic of three edges (D1/D2)
     D0 = 4,          ///< value discontinuity: contact or intersection curve
@@ -31,9 +33,13 @@ struct CurveGenerators {
     int light = -1;           ///< polygon id of the light
     int lightVertex = -1;     ///< EV: the light vertex
     int lightEdge = -1;       ///< VE/EEE: the light edge
-    int occluder = -1;        ///< polygon id of the occluder (D0: the touching polygon)
-    int occluderVertex = -1;  ///< VE: the occluder vertex
-    int occluderEdge = -1;    ///< EV: the occluder edge
+    int occluder = -1;        ///< polygon id of the occluder (D0: the touching polygon; EV, EEE:
+                              ///< a polygon of occluderEdge; face-plane EV: the face whose plane
+                              ///< it is, with occluderEdge its first edge and no vertex)
+    int occluderVertex = -1;  ///< VE: the occluder vertex; occluder-occluder EV (lightVertex -1):
+                              ///< the vertex of the other occluder
+    int occluderEdge = -1;    ///< EV: the occluder edge; EEE: the occluder edge nearer the light
+    int occluderEdge2 = -1;   ///< EEE: the second occluder edge (farther from the light)
 };
 
 /// A discontinuity curve on one receiver, as the polyline of mesh vertices along it.
@@ -77,10 +83,15 @@ struct MeshStats {
     int polygons = 0, receivers = 0, lights = 0;
     int curvesD0 = 0, curvesEV = 0, curvesVE = 0, curvesEEE = 0;
     int occluderCandidates = 0;   ///< (light, receiver, occluder) triples after shaft culling
+    int curvesEVOccluder = 0;     ///< of curvesEV, occluder vertex x occluder edge
+    int curvesFacePlane = 0;      ///< of curvesEV, traces of occluder face planes (face edge-on)
+    long eeeConsidered = 0;       ///< (light edge, edge, edge) triples computed exactly, after
+                                  ///< silhouette and shadow-box pruning, over receivers
+    long eeeKept = 0;             ///< ... of which gave an EEE curve (before visibility clipping)
     int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
     int tJunctions = 0;           ///< must be 0
     int syncRounds = 0;           ///< rounds of the final vertex exchange along shared edges
-    double curveLengthTotal = 0;    ///< EV/VE curve length before visibility clipping
+    double curveLengthTotal = 0;    ///< EV/VE/EEE curve length before visibility clipping
     double curveLengthRemoved = 0;  ///< ... of which hidden (generators not visible), dropped
     double secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
     double secondsTriangulation = 0, secondsRefinement = 0, secondsNodes = 0;

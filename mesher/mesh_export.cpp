@@ -122,8 +122,10 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
             const CurveGenerators& g = c.gen;
             obj << "#@curve polygon " << c.receiver << " light " << g.light << " light_vertex "
                 << g.lightVertex << " light_edge " << g.lightEdge << " occluder " << g.occluder
-                << " occluder_vertex " << g.occluderVertex << " occluder_edge " << g.occluderEdge
-                << "\n";
+                << " occluder_vertex " << g.occluderVertex << " occluder_edge " << g.occluderEdge;
+            // EEE curves name their second occluder edge; other lines keep the seven keys.
+            if (g.occluderEdge2 >= 0) obj << " occluder_edge2 " << g.occluderEdge2;
+            obj << "\n";
             obj << "l";
             for (int v : c.vertices) obj << ' ' << nodeOf.at({c.receiver, v}) + 1;
             obj << "\n";
@@ -138,9 +140,12 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                    {"nodes", st.nodes},               {"triangles", st.triangles},
                    {"hidden_triangles", st.hiddenTriangles},
                    {"occluder_candidates", st.occluderCandidates},
+                   {"eee_triples_considered", st.eeeConsidered},
+                   {"eee_triples_kept", st.eeeKept},
                    {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds}};
     j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
-                   {"eee", st.curvesEEE}, {"ev_ve_length", st.curveLengthTotal},
+                   {"eee", st.curvesEEE}, {"ev_occluder", st.curvesEVOccluder},
+                   {"ev_ve_length", st.curveLengthTotal},
                    {"hidden_length_removed", st.curveLengthRemoved}};
     if (inv) {
         j["invariants"] = {{"ok", inv->ok()},

@@ -310,10 +310,12 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
 
     t0 = Clock::now();
     EventCounters counters;
+    EventOptions eventOptions;
+    eventOptions.eeeTolerance = opt.eeeTolerance;
     for (int r = 0; r < n; ++r) {
         if (s.polygons[r].light) continue;
         for (int l : s.lights) {
-            for (auto& c : criticalCurves(s, r, l, counters)) {
+            for (auto& c : criticalCurves(s, r, l, counters, eventOptions)) {
                 curves[r].push_back(std::move(c));
                 ++totalCurves;
             }
@@ -324,11 +326,17 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
                                          st.curveLengthTotal);
         for (const auto& c : curves[r]) {
             if (c.type == EdgeType::EV) ++st.curvesEV;
+            if (c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.occluderVertex >= 0)
+                ++st.curvesEVOccluder;
+            if (isFacePlane(c)) ++st.curvesFacePlane;
             if (c.type == EdgeType::VE) ++st.curvesVE;
+            if (c.type == EdgeType::EEE) ++st.curvesEEE;
         }
         if (progress) progress("events", double(r + 1) / n);
     }
     st.occluderCandidates = int(counters.occluders);
+    st.eeeConsidered = counters.eeeConsidered;
+    st.eeeKept = counters.eeeKept;
     st.secondsEvents = secondsSince(t0);
 
     t0 = Clock::now();

@@ -22,7 +22,9 @@ struct MeshOptions {
     long maxCurves = 2000000;        ///< stop with an error past this many curves
     long maxVertices = 20000000;     ///< stop with an error past this many mesh vertices
     bool checkInvariants = true;     ///< verify the mesh invariants (exactly) before returning
-    bool clipHidden = true;          ///< drop EV/VE curve pieces whose generators are hidden
+    bool clipHidden = true;          ///< drop EV/VE/EEE curve pieces whose generators are hidden
+    double eeeTolerance = 1e-3;      ///< largest chordal deviation of an EEE polyline from its
+                                     ///< conic, relative to the receiver's bounding-box diagonal
 };
 
 /// Exact invariants of a mesh, checked before export (all must be zero / true).

@@ -196,7 +196,25 @@ void ReceiverMesh::presplitShared(double maxEdge) {
         const Point2& q = swap ? seg.source() : seg.target();
         for (long i = 1; i < k; ++i) points.push_back(p + (FT(i) / FT(k)) * (q - p));
     }
-    for (const auto& p : points) cdt_->insert(p);
+    // A point that lands next to an existing vertex (a curve that ends on the segment a few ulps
+    // from a fraction i/k: double(-0.2) against the rational -1/5) would leave two vertices
+    // closer than double precision, which refinement then splits around until its step budget.
+    // Such points are left out; the exchange of shared vertices after refinement still makes
+    // both sides of the segment agree.
+    const double minDistance2 = std::pow(1e-6 * maxEdge, 2);
+    for (const auto& p : points) {
+        CdtPlus::Locate_type lt;
+        int li;
+        const FaceH f = cdt_->locate(p, lt, li);
+        if (lt == CdtPlus::VERTEX) continue;
+        bool near = false;
+        if (lt != CdtPlus::OUTSIDE_AFFINE_HULL)
+            for (int k = 0; k < 3 && !near; ++k)
+                near = !cdt_->is_infinite(f->vertex(k)) &&
+                       CGAL::to_double(CGAL::squared_distance(f->vertex(k)->point(), p)) <
+                           minDistance2;
+        if (!near) cdt_->insert(p, f);
+    }
     markFaces();
 }
 

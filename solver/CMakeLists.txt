@@ -12,6 +12,8 @@ add_library(dmesh_solver STATIC
   mesh_reader.cpp
   solution_io.cpp
   leak_metrics.cpp
+  structure.cpp
+  completeness.cpp
 )
 target_include_directories(dmesh_solver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dmesh_solver PUBLIC dmesh_scene embree TBB::tbb

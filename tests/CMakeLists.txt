@@ -20,6 +20,7 @@ catch_discover_tests(uniform_mesher_test)
 
 add_executable(mesher_test
   mesher/critical_curves_test.cpp
+  mesher/eee_curves_test.cpp
   mesher/mesher_test.cpp
 )
 target_link_libraries(mesher_test PRIVATE dmesh_mesher CGAL::CGAL Catch2::Catch2WithMain)
@@ -35,6 +36,8 @@ add_executable(solver_test
   solver/mesh_reader_test.cpp
   solver/solution_io_test.cpp
   solver/reconstruction_test.cpp
+  solver/structure_test.cpp
+  solver/completeness_test.cpp
 )
 target_link_libraries(solver_test PRIVATE dmesh_solver dmesh_mesher Catch2::Catch2WithMain)
 target_compile_definitions(solver_test PRIVATE

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Benchmark of `dmesh mesh` on the shipped scenes.
 #
-# Meshes cube-on-floor, cornell-box and boxes-100 N times each and prints one
-# Markdown table with the medians over the runs of the step times (from the
+# Meshes cube-on-floor, cornell-box, table and boxes-100 N times each and prints
+# one Markdown table with the curve counts, the EEE triples considered (computed
+# exactly after pruning) and kept (giving a curve), the curve length removed by
+# visibility clipping, the medians over the runs of the step times (from the
 # output JSON's "seconds" object and "seconds_load"), of the process's wall
 # clock and of its peak resident memory (/usr/bin/time -f %M), then whether the
 # targets hold: cornell-box under 5 s, boxes-100 under 60 s, peak under 2 GB.
@@ -15,8 +17,9 @@ usage() {
   cat <<'EOF'
 Usage: tests/bench/bench_mesher.sh [--runs N] [--dmesh PATH]
 
-Meshes scenes/cube-on-floor, scenes/cornell-box and scenes/boxes-100 N times each
-and prints a Markdown table of medians (step times, wall clock, peak memory).
+Meshes scenes/cube-on-floor, scenes/cornell-box, scenes/table and scenes/boxes-100
+N times each and prints a Markdown table of counts (curves, EEE triples considered
+and kept, hidden length removed) and medians (step times, wall clock, peak memory).
 
 Options:
   --runs N       runs per scene (default 3)
@@ -63,6 +66,7 @@ command -v python3 >/dev/null || { echo "bench_mesher.sh: python3 is required" >
 scenes=(
   scenes/cube-on-floor/cube-on-floor.obj
   scenes/cornell-box/cornell-box.obj
+  scenes/table/table.obj
   scenes/boxes-100/boxes-100.obj
 )
 
@@ -110,7 +114,9 @@ scenes = sys.argv[5:]
 
 steps = ["contacts", "events", "triangulation", "refinement", "nodes"]
 count_keys = [("counts", "polygons"), ("curves", "d0"), ("curves", "ev"),
-              ("curves", "ve"), ("counts", "vertices"), ("counts", "triangles")]
+              ("curves", "ev_occluder"), ("curves", "ve"), ("curves", "eee"),
+              ("counts", "eee_triples_considered"), ("counts", "eee_triples_kept"),
+              ("counts", "vertices"), ("counts", "triangles")]
 
 def fail(msg):
     print("bench_mesher.sh: " + msg, file=sys.stderr)
@@ -130,7 +136,9 @@ for scene in scenes:
             series["load"].append(float(j["seconds_load"]))
             for s in steps:
                 series[s].append(float(sec[s]))
-            counts_seen.add(tuple(int(j[a][b]) for a, b in count_keys))
+            counts_seen.add(tuple(int(j[a][b]) for a, b in count_keys)
+                            + (round(float(j["curves"]["hidden_length_removed"]), 3),
+                               round(float(j["curves"]["ev_ve_length"]), 3)))
         except (OSError, ValueError, KeyError, TypeError) as e:
             fail("%s run %d: unreadable OUT.json: %r" % (name, i, e))
         with open(os.path.join(d, "wall")) as f:
@@ -148,11 +156,14 @@ for scene in scenes:
     counts = sorted(counts_seen)[0]
     med = {k: statistics.median(v) for k, v in series.items()}
     results[name] = (med, max(series["peak_kb"]))
-    rows.append([name] + [str(c) for c in counts]
+    rows.append([name] + [str(c) for c in counts[:-2]]
+                + ["%.4g of %.4g" % (counts[-2], counts[-1])]
                 + ["%.3f" % med["load"]] + ["%.3f" % med[s] for s in steps]
                 + ["%.2f" % med["total"], "%.1f" % (med["peak_kb"] / 1024.0)])
 
-header = ["scene", "polygons", "curves d0", "ev", "ve", "mesh vertices", "triangles",
+header = ["scene", "polygons", "curves d0", "ev", "of which occluder-occluder", "ve", "eee",
+          "EEE triples considered", "EEE triples kept", "mesh vertices", "triangles",
+          "hidden length removed",
           "load s", "contacts s", "events s", "triangulation s", "refinement s",
           "nodes s", "total s", "peak MB"]
 print("| " + " | ".join(header) + " |")

@@ -413,6 +413,46 @@ else
   ok "dmesh compare writes its table, JSON and images"
 fi
 
+# ---- dmesh check ------------------------------------------------------------------------
+# The completeness oracle: the documented JSON object, the text table, a mesh file as input,
+# usage and input errors.
+run "$work/chk" check "$cube" -q --json --segments 20 --samples 500
+if [[ $rc -ne 0 ]]; then
+  not_ok "dmesh check --json prints recall, precision and invariants" "exit $rc (stderr: $(first_err))"
+elif ! python3 - "$out" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+for part in ("recall", "precision"):
+    assert list(j[part]) == ["d0", "ev", "ve", "eee", "all"], (part, list(j[part]))
+    for v in j[part].values():
+        assert v is None or 0 <= v <= 1, (part, v)
+assert j["recall"]["d0"] is not None and j["recall"]["all"] is not None
+assert j["invariants"]["ok"] is True
+assert j["segments"] == 20 and j["samples"] == 20 * 500
+PY
+then
+  not_ok "dmesh check --json prints recall, precision and invariants" "the JSON is not as documented"
+else
+  ok "dmesh check --json prints recall, precision and invariants"
+fi
+run "$work/chk" check "$cube" -q --segments 5 --samples 200
+if [[ $rc -eq 0 ]] && grep -q "^type .*recall .*precision" "$out" && grep -q "^invariants: ok" "$out"; then
+  ok "dmesh check prints a table and the invariants"
+else
+  not_ok "dmesh check prints a table and the invariants" "exit $rc (stderr: $(first_err))"
+fi
+if [[ -s "$ds/mesh/mesh.obj" ]]; then
+  run "$work/chk" check "$ds/mesh/mesh.obj" -q --json --segments 5 --samples 200
+  if [[ $rc -eq 0 ]] && python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j["invariants"] is None and j["recall"]["all"] is not None else 1)' "$out"; then
+    ok "dmesh check reads a mesh written by dmesh mesh"
+  else
+    not_ok "dmesh check reads a mesh written by dmesh mesh" "exit $rc (stderr: $(first_err))"
+  fi
+fi
+expect_error "check: --segments 0 is a usage error" 1 "--segments expects a whole number" "$work/o" \
+  check "$cube" --segments 0
+expect_error "check: a missing scene" 2 "no-such-scene.obj" "$work/o" check "$work/no-such-scene.obj"
+
 # ---- resource bounds and warnings ---------------------------------------------------------
 expect_error "mesh: --time-limit stops a long run with exit 4 and no output" 4 "time limit" "$work/tl" \
   mesh "$root/scenes/boxes-100/boxes-100.obj" -q --time-limit 1 -o "$work/tl/OUT.obj"

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "mesher/critical_curves.h"
+#include "mesher/mesher_internal.h"
 
 using namespace dmesh;
 using namespace dmesh::exact;
@@ -57,6 +58,33 @@ struct SegLess {
         return CGAL::compare_xyz(s.second, t.second) == CGAL::SMALLER;
     }
 };
+
+std::string scenePath(const std::string& name) {
+    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
+}
+
+int polygonNamed(const ExactScene& s, const std::string& name) {
+    for (size_t i = 0; i < s.polygons.size(); ++i)
+        if (s.polygonName(int(i)) == name) return int(i);
+    return -1;
+}
+
+/// The polygon all of whose vertices have coordinate `axis` equal to `value`.
+int polygonOnPlane(const ExactScene& s, int axis, double value) {
+    for (size_t i = 0; i < s.polygons.size(); ++i) {
+        bool all = true;
+        for (int v : s.polygons[i].vertices) all &= s.pointsD[v][axis] == value;
+        if (all) return int(i);
+    }
+    return -1;
+}
+
+std::vector<Curve> facePlaneCurves(const std::vector<Curve>& curves) {
+    std::vector<Curve> out;
+    for (const auto& c : curves)
+        if (isFacePlane(c)) out.push_back(c);
+    return out;
+}
 
 }  // namespace
 
@@ -161,4 +189,81 @@ TEST_CASE("clipping a line to a non-convex polygon gives every inside interval",
     auto edge = clipLineToPolygon(u, Point2(0, 0), Vector2(1, 0));
     REQUIRE(edge.size() == 1);
     CHECK(edge[0] == std::make_pair(FT(0), FT(3)));
+}
+
+TEST_CASE("cube on floor: the plane of the cube's +z face gives the face-plane curve exactly",
+          "[mesher][exact]") {
+    // The light is [1,2] x [0,1] at y = 3: of the cube's faces ([-0.5,0.5]^2 x [0,1]) only the
+    // +z face's plane z = 0.5 cuts it, in the chord x in [1,2]. In that plane a floor point
+    // (x, 0) with x < -0.5 sees the face between the horizontal and the face's corner
+    // (-0.5, 1), i.e. the light's line y = 3 from x + 3 (-0.5 - x) = -1.5 - 2x on: it overlaps
+    // the chord while -1.5 - 2x < 2, x > -1.75. Beyond the face (x > 0.5) the face hides only
+    // x <= 1.5 - 2x < 1 of that line: nothing. Under the cube the point is on the face (D0).
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    ExactScene s = buildExactScene(scene, diag);
+    const int floor = polygonNamed(s, "floor"), light = polygonNamed(s, "light");
+    REQUIRE(floor >= 0);
+    REQUIRE(light >= 0);
+    const int face = polygonOnPlane(s, 2, 0.5);
+    REQUIRE(face >= 0);
+
+    EventCounters counters;
+    auto curves = criticalCurves(s, floor, light, counters);
+    auto fp = facePlaneCurves(curves);
+    REQUIRE(fp.size() == 1);
+    const Curve& c = fp[0];
+    CHECK(c.type == EdgeType::EV);
+    CHECK(c.gen.light == light);
+    CHECK(c.gen.occluder == face);
+    CHECK(c.gen.occluderEdge == s.polygons[face].edges[0]);
+    CHECK(c.gen.lightVertex == -1);
+    CHECK(c.gen.lightEdge == -1);
+    CHECK(c.gen.occluderVertex == -1);
+    REQUIRE(c.points.size() == 2);
+    const Polygon& fl = s.polygons[floor];
+    const Seg got = normalized(fl.proj.lift(c.points[0]), fl.proj.lift(c.points[1]));
+    CHECK(got.first == Point3(FT(-1.75), 0, FT(0.5)));
+    CHECK(got.second == Point3(FT(-0.5), 0, FT(0.5)));
+
+    // Nothing hides it: visibility clipping keeps it whole.
+    double removed = 0, total = 0;
+    auto kept = facePlaneCurves(clipHiddenCurves(s, floor, curves, removed, total));
+    REQUIRE(kept.size() == 1);
+    CHECK(normalized(fl.proj.lift(kept[0].points.front()), fl.proj.lift(kept[0].points.back())) ==
+          got);
+
+    // The cube's own faces are on the face's plane only along their boundary: no curve there.
+    for (size_t r = 0; r < s.polygons.size(); ++r) {
+        if (int(r) == floor || int(r) == light) continue;
+        EventCounters cr;
+        CHECK(facePlaneCurves(criticalCurves(s, int(r), light, cr)).empty());
+    }
+
+    // The whole mesher counts it.
+    auto m = meshExact(scene, MeshOptions{}, diag);
+    CHECK(m->stats.curvesFacePlane == 1);
+}
+
+TEST_CASE("a face-plane curve behind a plate hiding the light is clipped", "[mesher][exact]") {
+    // cube-on-floor with a plate at y = 2 over the whole light: the critical lines from the
+    // floor through the +z face to the light cross it.
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    Face plate;
+    for (const Vec3d& p : {Vec3d{-3, 2, -3}, Vec3d{-3, 2, 3}, Vec3d{3, 2, 3}, Vec3d{3, 2, -3}}) {
+        scene.positions.push_back(p);
+        plate.vertices.push_back(int(scene.positions.size()) - 1);
+    }
+    plate.group = "plate";
+    plate.where = {"test.obj", 1};
+    scene.faces.push_back(plate);
+    ExactScene s = buildExactScene(scene, diag);
+    const int floor = polygonNamed(s, "floor"), light = polygonNamed(s, "light");
+    EventCounters counters;
+    auto curves = criticalCurves(s, floor, light, counters);
+    REQUIRE(facePlaneCurves(curves).size() == 1);
+    double removed = 0, total = 0;
+    CHECK(facePlaneCurves(clipHiddenCurves(s, floor, curves, removed, total)).empty());
+    CHECK(removed > 0);
 }

@@ -1,0 +1,263 @@
+// dmesh check: the completeness oracle (recall and precision of the discontinuity curves, per
+// type) and the exact mesh invariants, on a scene meshed in-process or on a mesh file.
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include "mesher/mesher.h"
+#include "mesher/scene.h"
+#include "solver/completeness.h"
+#include "solver/mesh_reader.h"
+
+namespace dmesh::cli {
+
+namespace {
+
+/// A mesh written by `dmesh mesh` carries `#@polygon` lines; a scene does not.
+bool isMeshFile(const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line))
+        if (line.compare(0, 9, "#@polygon") == 0) return true;
+    return false;
+}
+
+std::string ratioText(double v) {
+    if (std::isnan(v)) return "    -";
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%.4f", v);
+    return buf;
+}
+
+}  // namespace
+
+void printCheckHelp() {
+    const MeshOptions m;
+    const CompletenessOptions c;
+    std::cout
+        << "Usage: dmesh check SCENE.obj|MESH.obj [OPTIONS]\n\n"
+           "Meshes the scene (as `dmesh mesh` would; a mesh written by `dmesh mesh` is read as\n"
+           "it is) and checks it against the completeness oracle. Recall: on random segments\n"
+           "across the receivers, wherever the combinatorial structure of some light's visible\n"
+           "part (which light edges, occluder edges and horizon bound it, and which meet at its\n"
+           "corners) changes between two consecutive samples, a D0, EV, VE or EEE curve must "
+           "cross\n"
+           "the segment there (within one sample spacing). Precision: every EV, VE and EEE mesh\n"
+           "edge must have different structures on its two sides (D0 edges are real by\n"
+           "definition). Prints recall and precision per curve type and the exact mesh\n"
+           "invariants (areas, curves on edges, degenerate triangles, T-junctions).\n\n"
+           "Options:\n"
+           "  --json                   print one JSON object: {\"recall\": {\"d0\", \"ev\", "
+           "\"ve\",\n"
+           "                           \"eee\", \"all\"}, \"precision\": {...}, \"counts\",\n"
+           "                           \"invariants\", \"misses\", \"spurious\", ...}; a ratio "
+           "with\n"
+           "                           nothing to count is null\n"
+           "  --segments N             random segments over all receivers, by area (default "
+        << c.segments
+        << ")\n"
+           "  --samples N              samples per segment (default "
+        << c.samples
+        << ")\n"
+           "  --seed S                 seed of the segments (default "
+        << c.seed
+        << ")\n"
+           "  --threads N              worker threads, 0 for all cores (default 0); the result\n"
+           "                           does not depend on it\n"
+           "  --list N                 list at most N missed changes and N spurious edges per\n"
+           "                           type, with coordinates (default "
+        << c.maxListed
+        << ")\n"
+           "  --max-edge L, --max-edge-rel F, --min-angle DEG, --no-refine, --max-curves N,\n"
+           "  --max-vertices N, --eee-tolerance F\n"
+           "                           meshing options, as for `dmesh mesh`; EEE edges count as\n"
+           "                           real when the structure changes within --eee-tolerance\n"
+           "                           (default "
+        << m.eeeTolerance
+        << ") of the receiver's diagonal: they are chords\n"
+           "                           of a conic\n"
+           "  --time-limit S           stop (exit code 4) when a stage is still running after S s\n"
+           "  -q, --quiet              no progress (the report is still printed)\n"
+           "  -h, --help               this text\n\n"
+        << kExitCodes;
+}
+
+int runCheck(const std::vector<std::string>& args) {
+    MeshOptions opt;
+    CompletenessOptions copt;
+    std::string input;
+    bool quiet = false, json = false;
+    double timeLimit = 0;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> const char* {
+            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
+            return args[++i].c_str();
+        };
+        if (a == "-h" || a == "--help") {
+            printCheckHelp();
+            return kExitOk;
+        } else if (a == "--json") {
+            json = true;
+        } else if (a == "--segments") {
+            copt.segments = parseCount(a, value(), 1, 10000000);
+        } else if (a == "--samples") {
+            copt.samples = parseCount(a, value(), 2, 100000000);
+        } else if (a == "--seed") {
+            copt.seed = uint64_t(parseCount(a, value(), 0, 2000000000));
+        } else if (a == "--threads") {
+            copt.threads = parseCount(a, value(), 0, 4096);
+        } else if (a == "--list") {
+            copt.maxListed = parseCount(a, value(), 0, 1000000);
+        } else if (a == "--max-edge") {
+            opt.maxEdge = parseNumber(a, value());
+            if (opt.maxEdge <= 0) throw UsageError("--max-edge must be positive");
+        } else if (a == "--max-edge-rel") {
+            opt.maxEdgeRelative = parseNumber(a, value());
+            if (opt.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
+        } else if (a == "--min-angle") {
+            opt.minAngleDegrees = parseNumber(a, value());
+            if (opt.minAngleDegrees < 0 || opt.minAngleDegrees > 20.7)
+                throw UsageError("--min-angle must be in [0, 20.7]");
+        } else if (a == "--no-refine") {
+            opt.refine = false;
+        } else if (a == "--max-curves") {
+            opt.maxCurves = long(parseNumber(a, value()));
+        } else if (a == "--max-vertices") {
+            opt.maxVertices = long(parseNumber(a, value()));
+        } else if (a == "--eee-tolerance") {
+            opt.eeeTolerance = parseNumber(a, value());
+            if (!(opt.eeeTolerance > 0)) throw UsageError("--eee-tolerance must be positive");
+        } else if (a == "--time-limit") {
+            timeLimit = parseNumber(a, value());
+            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
+        } else if (a == "-q" || a == "--quiet") {
+            quiet = true;
+        } else if (!a.empty() && a[0] == '-') {
+            throw UsageError("unknown option " + a + " (see dmesh check --help)");
+        } else if (input.empty()) {
+            input = a;
+        } else {
+            throw UsageError("unexpected argument '" + a + "'");
+        }
+    }
+    if (input.empty()) throw UsageError("no scene given (see dmesh check --help)");
+    copt.eeeSlackRel = opt.eeeTolerance;
+
+    Progress progress(quiet);
+    progress.setTimeLimit(timeLimit);
+    Diagnostics diag;
+    diag.sink = [&](const std::string& w) {
+        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
+    };
+    auto onProgress = [&](const char* s, double f) { progress.stage(s, f); };
+    using Clock = std::chrono::steady_clock;
+    auto t0 = Clock::now();
+    DiscontinuityMesh mesh;
+    MeshInvariants inv;
+    const bool fromMesh = isMeshFile(input);
+    if (fromMesh) {
+        progress.line("read   " + input);
+        mesh = readMeshObj(input, diag);
+    } else {
+        progress.line("load   " + input);
+        const Scene scene = loadScene(input, diag);
+        progress.line("mesh   curves, triangulation, refinement");
+        opt.checkInvariants = true;
+        mesh = meshScene(scene, opt, diag, &inv, onProgress);
+    }
+    const double tMesh = std::chrono::duration<double>(Clock::now() - t0).count();
+    {
+        char buf[300];
+        std::snprintf(buf, sizeof buf,
+                      "mesh   %zu polygons, %zu triangles; curves d0 %d, ev %d, ve %d, eee %d "
+                      "(%.2f s)",
+                      mesh.polygons.size(), mesh.triangles.size(), mesh.stats.curvesD0,
+                      mesh.stats.curvesEV, mesh.stats.curvesVE, mesh.stats.curvesEEE, tMesh);
+        progress.line(buf);
+    }
+    progress.line("check  " + std::to_string(copt.segments) + " segments x " +
+                  std::to_string(copt.samples) + " samples");
+    const CompletenessReport rep = checkCompleteness(mesh, copt, onProgress);
+
+    if (json) {
+        nlohmann::ordered_json j = nlohmann::ordered_json::parse(completenessJson(rep));
+        if (fromMesh) {
+            j["invariants"] = nullptr;  // exact invariants need the exact mesh: mesh the scene
+        } else {
+            j["invariants"] = {{"ok", inv.ok()},
+                               {"area_mismatches", inv.areaMismatches},
+                               {"curves_not_on_edges", inv.curvesNotOnEdges},
+                               {"degenerate_triangles", inv.degenerateTriangles},
+                               {"t_junctions", inv.tJunctions},
+                               {"small_angle_triangles", inv.smallAngleTriangles},
+                               {"small_angle_excused", inv.smallAngleExcused},
+                               {"visible_triangles", inv.visibleTriangles},
+                               {"min_angle_degrees", inv.minAngleDegrees}};
+        }
+        j["seconds"]["mesh"] = tMesh;
+        j["version"] = kVersion;
+        std::cout << j.dump(2) << "\n";
+    } else {
+        static const char* names[5] = {"d0", "ev", "ve", "eee", "all"};
+        std::printf("%-5s %9s %9s %8s %9s %9s %9s\n", "type", "changes", "found", "recall", "edges",
+                    "real", "precision");
+        for (int k = 0; k < 5; ++k) {
+            const CompletenessCounts& c = rep.counts[k];
+            std::printf("%-5s %9ld %9ld %8s %9ld %9ld %9s\n", names[k], c.changes, c.found,
+                        ratioText(c.recall()).c_str(), c.edges, c.real,
+                        ratioText(c.precision()).c_str());
+        }
+        std::printf(
+            "%ld segments, %ld samples; %ld edges skipped (side points off the receiver); "
+            "%.2f s recall, %.2f s precision\n",
+            rep.segments, rep.samples, rep.skippedEdges, rep.secondsRecall, rep.secondsPrecision);
+        std::printf("changes by kind (found/all):");
+        for (int k = 0; k < CompletenessReport::kKinds; ++k)
+            if (rep.changesByKind[k] > 0)
+                std::printf(" %s %ld/%ld", CompletenessReport::kindNames[k], rep.foundByKind[k],
+                            rep.changesByKind[k]);
+        std::printf(
+            "\nspurious edges in full shadow on both sides: ev %ld, ve %ld, eee %ld; EEE "
+            "edges real only beyond the first step (chords): %ld, at up to %.2g of the "
+            "receiver's diagonal\n",
+            rep.counts[1].spuriousDark, rep.counts[2].spuriousDark, rep.counts[3].spuriousDark,
+            rep.counts[3].real - rep.counts[3].realFirstStep, rep.eeeLargestStepRel);
+        if (fromMesh) {
+            std::printf("invariants: not checked (a mesh file; check the scene for them)\n");
+        } else {
+            std::printf(
+                "invariants: %s (area mismatches %d, curves not on edges %d, degenerate "
+                "triangles %d, T-junctions %d; smallest angle %.2f deg, %d below the "
+                "bound of which %d excused)\n",
+                inv.ok() ? "ok" : "FAILED", inv.areaMismatches, inv.curvesNotOnEdges,
+                inv.degenerateTriangles, inv.tJunctions, inv.minAngleDegrees,
+                inv.smallAngleTriangles, inv.smallAngleExcused);
+        }
+        for (const auto& m : rep.misses)
+            std::printf("missed %s (%s) on %s between (%.6g %.6g %.6g) and (%.6g %.6g %.6g): %s\n",
+                        names[CompletenessReport::index(m.type)],
+                        CompletenessReport::kindNames[m.kind],
+                        mesh.polygons[m.polygon].name.c_str(), m.from[0], m.from[1], m.from[2],
+                        m.to[0], m.to[1], m.to[2], m.change.c_str());
+        for (const auto& s : rep.spurious)
+            std::printf(
+                "spurious %s%s on %s from (%.6g %.6g %.6g) to (%.6g %.6g %.6g): light %d "
+                "light vertex %d light edge %d occluder %d occluder vertex %d occluder "
+                "edge %d\n",
+                names[CompletenessReport::index(s.type)], s.dark ? " (dark)" : "",
+                mesh.polygons[s.polygon].name.c_str(), s.from[0], s.from[1], s.from[2], s.to[0],
+                s.to[1], s.to[2], s.gen.light, s.gen.lightVertex, s.gen.lightEdge, s.gen.occluder,
+                s.gen.occluderVertex, s.gen.occluderEdge);
+    }
+    if (!fromMesh && !inv.ok()) {
+        std::fprintf(stderr, "dmesh: internal error: mesh invariants failed\n");
+        return kExitInternal;
+    }
+    return kExitOk;
+}
+
+}  // namespace dmesh::cli

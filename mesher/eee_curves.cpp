@@ -1,0 +1,506 @@
+#include "eee_curves.h"
+
+#include <CGAL/Polygon_2_algorithms.h>
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+namespace dmesh::exact {
+
+namespace {
+
+// Sampling runs in long double: it only decides where to put polyline vertices and where the
+// valid intervals end between exact bounds; every vertex is then computed exactly.
+using Real = long double;
+
+struct V3 {
+    Real x = 0, y = 0, z = 0;
+};
+V3 operator+(const V3& a, const V3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator-(const V3& a, const V3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator*(Real s, const V3& a) { return {s * a.x, s * a.y, s * a.z}; }
+Real dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 cross(const V3& a, const V3& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+Real norm(const V3& a) { return std::sqrt(dot(a, a)); }
+
+V3 toV3(const std::array<double, 3>& p) { return {p[0], p[1], p[2]}; }
+
+struct PlaneD {
+    V3 n;
+    Real d = 0;
+    Real eval(const V3& p) const { return dot(n, p) + d; }
+};
+PlaneD toPlaneD(const Plane3& p) {
+    return {{CGAL::to_double(p.a()), CGAL::to_double(p.b()), CGAL::to_double(p.c())},
+            CGAL::to_double(p.d())};
+}
+
+FT evalPlane(const Plane3& p, const Point3& q) {
+    return p.a() * q.x() + p.b() * q.y() + p.c() * q.z() + p.d();
+}
+
+/// One (light edge, edge, edge) triple in long double.
+struct Triple {
+    V3 q1, q2, a1, b1, a2, b2;
+    PlaneD rec, light;
+    std::vector<PlaneD> faces1, faces2;  ///< face planes of e1, e2 (not two: always silhouette)
+    V3 lo, hi;                           ///< the receiver's box, padded
+};
+
+struct Sample {
+    bool valid = false;
+    V3 r;             ///< R(t), on the receiver plane
+    Real s1 = 0, s2 = 0;  ///< line parameters of the crossings with e1, e2 (0 at the light)
+};
+
+bool silhouetteFrom(const std::vector<PlaneD>& faces, const V3& p) {
+    if (faces.size() != 2) return true;
+    const Real f0 = faces[0].eval(p), f1 = faces[1].eval(p);
+    return f0 == 0 || f1 == 0 || (f0 > 0) != (f1 > 0);
+}
+
+/// The critical line through L(t) and its validity (see eeeCurves), in long double.
+Sample evaluate(const Triple& g, Real t) {
+    Sample out;
+    if (!(t >= 0 && t <= 1)) return out;
+    const V3 L = g.q1 + t * (g.q2 - g.q1);
+    const V3 n1 = cross(g.a1 - L, g.b1 - L), n2 = cross(g.a2 - L, g.b2 - L);
+    V3 d = cross(n1, n2);
+    const Real dn = norm(d);
+    if (!(dn > 1e-14L * norm(n1) * norm(n2))) return out;
+    Real dl = dot(d, g.light.n);
+    if (dl < 0) {
+        d = Real(-1) * d;
+        dl = -dl;
+    }
+    if (!(dl > 1e-12L * dn * norm(g.light.n))) return out;  // must go to the light's front
+    const Real hL = g.rec.eval(L), hd = dot(g.rec.n, d);
+    if (!(hL > 0) || !(hd < 0)) return out;
+    const Real sR = -hL / hd;
+    auto crosses = [&](const V3& a, const V3& b, Real& s) {
+        const V3 e = b - a, w = a - L, dxe = cross(d, e);
+        const Real den = dot(dxe, dxe);
+        if (!(den > 0)) return false;
+        s = dot(cross(w, e), dxe) / den;
+        const Real u = dot(cross(w, d), dxe) / den;
+        return u >= 0 && u <= 1 && s > 0 && s < sR;
+    };
+    if (!crosses(g.a1, g.b1, out.s1) || !crosses(g.a2, g.b2, out.s2)) return out;
+    if (!silhouetteFrom(g.faces1, L) || !silhouetteFrom(g.faces2, L)) return out;
+    out.r = L + sR * d;
+    if (out.r.x < g.lo.x || out.r.y < g.lo.y || out.r.z < g.lo.z || out.r.x > g.hi.x ||
+        out.r.y > g.hi.y || out.r.z > g.hi.z)
+        return out;
+    out.valid = true;
+    return out;
+}
+
+Real distanceToSegment(const V3& p, const V3& a, const V3& b) {
+    const V3 ab = b - a;
+    const Real len2 = dot(ab, ab);
+    Real u = len2 > 0 ? dot(p - a, ab) / len2 : 0;
+    u = std::clamp(u, Real(0), Real(1));
+    return norm(p - (a + u * ab));
+}
+
+/// Parameter of the polyline: the t used for sampling, and the exact t of the vertex.
+struct Knot {
+    double t;  ///< where to evaluate in long double
+    FT exact;  ///< the vertex is R(exact)
+};
+
+/// Appends to `knots` the interior knots of [a, b] (a, b valid) that keep the chordal deviation
+/// of R below `tol`.
+/// The dyadic rational with the fewest bits in the middle half of (ta, tb): the bit size of
+/// R(t) grows with that of t, and exact predicates on the receiver's points with it.
+double shortDyadic(double ta, double tb) {
+    const double mid = 0.5 * (ta + tb);
+    for (int k = 1; k < 60; ++k) {
+        const double step = std::ldexp(1.0, -k);
+        const double t = std::round(mid / step) * step;
+        if (t > ta + 0.25 * (tb - ta) && t < tb - 0.25 * (tb - ta)) return t;
+    }
+    return mid;
+}
+
+void subdivide(const Triple& g, double ta, const V3& ra, double tb, const V3& rb, Real tol,
+               int depth, std::vector<Knot>& knots) {
+    const double tm = shortDyadic(ta, tb);
+    if (!(tm > ta && tm < tb) || depth > 40) return;
+    const Sample sm = evaluate(g, tm);
+    if (!sm.valid) return;  // an invalid island the sampling missed: keep the chord
+    Real dev = distanceToSegment(sm.r, ra, rb);
+    if (depth < 3)  // the first levels also look at the quarter points
+        for (double f : {0.25, 0.75}) {
+            const Sample sq = evaluate(g, ta + f * (tb - ta));
+            if (sq.valid) dev = std::max(dev, distanceToSegment(sq.r, ra, rb));
+        }
+    if (!(dev > tol)) return;
+    subdivide(g, ta, ra, tm, sm.r, tol, depth + 1, knots);
+    knots.push_back({tm, FT(tm)});
+    subdivide(g, tm, sm.r, tb, rb, tol, depth + 1, knots);
+}
+
+/// Bisection in double between a valid and an invalid t: the valid side of the boundary.
+double boundary(const Triple& g, double valid, double invalid) {
+    for (int i = 0; i < 80; ++i) {
+        const double m = 0.5 * (valid + invalid);
+        if (m == valid || m == invalid) break;
+        (evaluate(g, m).valid ? valid : invalid) = m;
+    }
+    // A nearby valid t with fewer bits (see shortDyadic): the bound is approximate anyway.
+    for (int k = 8; k < 53; ++k) {
+        const double step = std::ldexp(1.0, -k);
+        const double t = std::round(valid / step) * step;
+        if (std::abs(t - valid) < 1e-9 && evaluate(g, t).valid) return t;
+    }
+    return valid;
+}
+
+void addRoot(const FT& f0, const FT& f1, std::vector<FT>& ts) {
+    if (CGAL::sign(f1) == CGAL::ZERO) return;
+    const FT t = -f0 / f1;
+    if (CGAL::sign(t) == CGAL::POSITIVE && t < 1) ts.push_back(t);
+}
+
+void addRootD(Real f0, Real f1, std::vector<Real>& ts) {
+    if (f1 == 0) return;
+    const Real t = -f0 / f1;
+    if (t > 0 && t < 1) ts.push_back(t);
+}
+
+/// Splits the 2D polyline into its parts inside the receiver (chords clipped exactly) and
+/// appends them as curves.
+void emitClipped(const Polygon& rec, const std::vector<Point2>& pts, const CurveGenerators& gen,
+                 std::vector<Curve>& out) {
+    Curve cur;
+    cur.type = EdgeType::EEE;
+    cur.gen = gen;
+    auto flush = [&] {
+        if (cur.points.size() >= 2) out.push_back(cur);
+        cur.points.clear();
+    };
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+        const Point2& p = pts[i];
+        const Point2& q = pts[i + 1];
+        if (p == q) continue;
+        for (const auto& [u0, u1] : clipLineToPolygon(rec.outline, p, q - p)) {
+            const FT lo = CGAL::max(u0, FT(0)), hi = CGAL::min(u1, FT(1));
+            if (!(lo < hi)) continue;
+            const Point2 a = lo == 0 ? p : p + lo * (q - p);
+            const Point2 b = hi == 1 ? q : p + hi * (q - p);
+            if (cur.points.empty() || cur.points.back() != a) {
+                flush();
+                cur.points.push_back(a);
+            }
+            cur.points.push_back(b);
+        }
+    }
+    flush();
+}
+
+/// The lines from a light edge q1q2 through an edge ab, beyond ab, lie in four half-spaces: on
+/// b's side of plane(q1, q2, a), on a's side of plane(q1, q2, b), and away from q2 (q1) across
+/// plane(q1, a, b) (plane(q2, a, b)); and in front of the receiver. In double, with a margin.
+struct ShadowWedge {
+    std::vector<PlaneD> planes;  ///< X is inside when every eval(X) >= -margin
+    Real margin = 0;
+
+    ShadowWedge(const V3& q1, const V3& q2, const V3& a, const V3& b, const PlaneD& rec,
+                Real scale) {
+        margin = 1e-9L * scale;
+        auto add = [&](const V3& p0, const V3& p1, const V3& p2, const V3& inside, bool flip) {
+            V3 n = cross(p1 - p0, p2 - p0);
+            const Real len = norm(n);
+            if (!(len > 0)) return;  // degenerate: no constraint (conservative)
+            n = (1 / len) * n;
+            PlaneD pl{n, -dot(n, p0)};
+            const Real side = pl.eval(inside);
+            if (std::abs(side) <= margin) return;
+            if ((side < 0) != flip) pl = {Real(-1) * pl.n, -pl.d};
+            planes.push_back(pl);
+        };
+        add(q1, q2, a, b, false);
+        add(q1, q2, b, a, false);
+        add(q1, a, b, q2, true);
+        add(q2, a, b, q1, true);
+        const Real len = norm(rec.n);
+        if (len > 0) planes.push_back({(1 / len) * rec.n, rec.d / len});
+    }
+
+    /// False only when no point of segment cd is inside.
+    bool meets(const V3& c, const V3& d) const {
+        Real lo = 0, hi = 1;
+        for (const PlaneD& pl : planes) {
+            const Real f0 = pl.eval(c) + margin, f1 = pl.eval(d) + margin;
+            if (f0 < 0 && f1 < 0) return false;
+            if (f0 < 0) lo = std::max(lo, f0 / (f0 - f1));
+            else if (f1 < 0) hi = std::min(hi, f0 / (f0 - f1));
+            if (hi < lo) return false;
+        }
+        return true;
+    }
+};
+
+bool shareVertex(const Edge& e, const Edge& f) {
+    return e.a == f.a || e.a == f.b || e.b == f.a || e.b == f.b;
+}
+
+bool shareFace(const Edge& e, const Edge& f) {
+    for (int p : e.polygons)
+        if (std::find(f.polygons.begin(), f.polygons.end(), p) != f.polygons.end()) return true;
+    return false;
+}
+
+}  // namespace
+
+std::optional<Point3> eeePoint(const Point3& q1, const Point3& q2, const Point3& a1,
+                               const Point3& b1, const Point3& a2, const Point3& b2,
+                               const Plane3& plane, const FT& t) {
+    const Point3 L = q1 + t * (q2 - q1);
+    const Vector3 n1 = CGAL::cross_product(a1 - L, b1 - L);
+    const Vector3 n2 = CGAL::cross_product(a2 - L, b2 - L);
+    const Vector3 d = CGAL::cross_product(n1, n2);
+    const FT hd = plane.orthogonal_vector() * d;
+    if (CGAL::sign(hd) == CGAL::ZERO) return std::nullopt;
+    return L + (-evalPlane(plane, L) / hd) * d;
+}
+
+void eeeCurves(const ExactScene& s, int receiver, int light,
+               const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
+               EventCounters& counters, std::vector<Curve>& out) {
+    const Polygon& rec = s.polygons[receiver];
+    const Polygon& lit = s.polygons[light];
+    const Real tol = Real(options.eeeTolerance) * Real(rec.box.diagonal());
+    const Real scale = Real(s.bounds.diagonal());
+    Triple g;
+    g.rec = toPlaneD(rec.plane);
+    g.light = toPlaneD(lit.plane);
+    {
+        const double pad = 0.02 * rec.box.diagonal();
+        g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
+        g.hi = {rec.box.hi[0] + pad, rec.box.hi[1] + pad, rec.box.hi[2] + pad};
+    }
+    auto facePlanes = [&](const Edge& e) {
+        std::vector<PlaneD> f;
+        for (int p : e.polygons) f.push_back(toPlaneD(s.polygons[p].plane));
+        return f;
+    };
+
+    for (int leid : lit.edges) {
+        const Edge& le = s.edges[leid];
+        const Point3& q1 = s.points[le.a];
+        const Point3& q2 = s.points[le.b];
+        if (side(rec, q1) <= 0 && side(rec, q2) <= 0) continue;
+        const std::vector<std::array<double, 3>> from{s.pointsD[le.a], s.pointsD[le.b]};
+        // Every critical line runs from the light edge to the receiver: in the hull of both.
+        std::vector<std::array<double, 3>> shaftPoints = hullPoints(s, rec);
+        shaftPoints.insert(shaftPoints.end(), from.begin(), from.end());
+        const HullD shaft = HullD::of(shaftPoints, s.bounds.diagonal());
+        // Edges that can be tangent to a line through the light edge, with their shadow boxes.
+        struct Cand {
+            int eid, oid;
+            Box3 box, shadow;
+        };
+        std::vector<Cand> cands;
+        for (const auto& [eid, oid] : edges) {
+            const Edge& e = s.edges[eid];
+            if (!shaft.meets(s.pointsD[e.a], s.pointsD[e.b])) continue;
+            if (!isSilhouette(s, e, {&q1, &q2})) continue;
+            Cand c{eid, oid, {}, {}};
+            c.box.add(s.pointsD[e.a]);
+            c.box.add(s.pointsD[e.b]);
+            c.box = c.box.padded();
+            c.shadow = shadowBox(s, rec, from, {s.pointsD[e.a], s.pointsD[e.b]});
+            cands.push_back(c);
+        }
+        g.q1 = toV3(s.pointsD[le.a]);
+        g.q2 = toV3(s.pointsD[le.b]);
+        for (size_t i = 0; i < cands.size(); ++i)
+            for (size_t j = i + 1; j < cands.size(); ++j) {
+                const Edge& e1 = s.edges[cands[i].eid];
+                const Edge& e2 = s.edges[cands[j].eid];
+                if (shareVertex(e1, e2) || shareFace(e1, e2)) continue;
+                // A common line through the light edge, e1 and e2 puts one edge in the other's
+                // shadow (between it and the receiver).
+                if (!cands[i].shadow.overlaps(cands[j].box) &&
+                    !cands[j].shadow.overlaps(cands[i].box))
+                    continue;
+                g.a1 = toV3(s.pointsD[e1.a]);
+                g.b1 = toV3(s.pointsD[e1.b]);
+                g.a2 = toV3(s.pointsD[e2.a]);
+                g.b2 = toV3(s.pointsD[e2.b]);
+                if (!ShadowWedge(g.q1, g.q2, g.a1, g.b1, g.rec, scale).meets(g.a2, g.b2) &&
+                    !ShadowWedge(g.q1, g.q2, g.a2, g.b2, g.rec, scale).meets(g.a1, g.b1))
+                    continue;
+                ++counters.eeeConsidered;
+                const Point3 &a1 = s.points[e1.a], &b1 = s.points[e1.b];
+                const Point3 &a2 = s.points[e2.a], &b2 = s.points[e2.b];
+                const size_t before = out.size();
+                CurveGenerators gen;
+                gen.light = light;
+                gen.lightEdge = leid;
+
+                if (CGAL::coplanar(a1, b1, a2, b2)) {
+                    // Lines meeting both lie in their plane (or pass through their common point,
+                    // which is on neither segment here): the fan from where e0 crosses the plane.
+                    Vector3 n = CGAL::cross_product(b1 - a1, a2 - a1);
+                    if (n == CGAL::NULL_VECTOR) n = CGAL::cross_product(b1 - a1, b2 - a1);
+                    if (n == CGAL::NULL_VECTOR) continue;  // collinear edges
+                    const Plane3 pl(a1, n);
+                    const FT f1 = evalPlane(pl, q1), f2 = evalPlane(pl, q2);
+                    if (CGAL::sign(f1) == CGAL::ZERO || CGAL::sign(f2) == CGAL::ZERO ||
+                        CGAL::sign(f1) == CGAL::sign(f2))
+                        continue;
+                    const Point3 p = q1 + (f1 / (f1 - f2)) * (q2 - q1);
+                    if (CGAL::collinear(p, a1, b1) || CGAL::collinear(p, a2, b2)) continue;
+                    if (!isSilhouette(s, e1, {&p}) || !isSilhouette(s, e2, {&p})) continue;
+                    const bool firstNearer =
+                        CGAL::compare_distance_to_point(p, CGAL::midpoint(a1, b1),
+                                                        CGAL::midpoint(a2, b2)) != CGAL::LARGER;
+                    gen.occluder = firstNearer ? cands[i].oid : cands[j].oid;
+                    gen.occluderEdge = firstNearer ? cands[i].eid : cands[j].eid;
+                    gen.occluderEdge2 = firstNearer ? cands[j].eid : cands[i].eid;
+                    std::vector<HalfSpace> hs;
+                    addCone(hs, p, n, a1 - p, b1 - p);
+                    addCone(hs, p, n, a2 - p, b2 - p);
+                    // Beyond both edges, seen from p.
+                    for (const auto& [a, b] : {std::make_pair(a1, b1), std::make_pair(a2, b2)}) {
+                        Vector3 c = CGAL::cross_product(b - a, n);
+                        if (CGAL::sign((p - a) * c) == CGAL::POSITIVE) c = -c;
+                        hs.emplace_back(c, a);
+                    }
+                    traceWedge(rec, lit, p, n, hs, EdgeType::EEE, gen, counters, out);
+                    if (out.size() > before) ++counters.eeeKept;
+                    continue;
+                }
+
+                g.faces1 = facePlanes(e1);
+                g.faces2 = facePlanes(e2);
+
+                // Bounds of the t-intervals where the linear conditions keep one value: the line
+                // through L(t) and an end point of one edge meets the other's line; L(t) on a
+                // face plane of e1 or e2, or on the receiver's plane.
+                auto detD = [](const V3& x, const V3& y, const V3& z) { return dot(x, cross(y, z)); };
+                std::vector<Real> rootsD{0, 1};
+                for (const auto& [v, a, b] : {std::make_tuple(g.a1, g.a2, g.b2),
+                                              std::make_tuple(g.b1, g.a2, g.b2),
+                                              std::make_tuple(g.a2, g.a1, g.b1),
+                                              std::make_tuple(g.b2, g.a1, g.b1)})
+                    addRootD(detD(g.q1 - v, a - v, b - v), detD(g.q2 - g.q1, a - v, b - v), rootsD);
+                for (const auto& [a, b, c, d] : {std::make_tuple(g.a1, g.b1, g.a2, g.b2),
+                                                 std::make_tuple(g.a2, g.b2, g.a1, g.b1)}) {
+                    const Real ha = g.rec.eval(a), hb = g.rec.eval(b);
+                    if (!((ha < 0 && hb > 0) || (ha > 0 && hb < 0))) continue;
+                    const V3 x = a + (ha / (ha - hb)) * (b - a);
+                    addRootD(detD(g.q1 - x, c - x, d - x), detD(g.q2 - g.q1, c - x, d - x), rootsD);
+                }
+                std::vector<PlaneD> planes = g.faces1;
+                planes.insert(planes.end(), g.faces2.begin(), g.faces2.end());
+                planes.push_back(g.rec);
+                for (const auto& pl : planes)
+                    addRootD(pl.eval(g.q1), pl.eval(g.q2) - pl.eval(g.q1), rootsD);
+                std::sort(rootsD.begin(), rootsD.end());
+                // Cheap rejection in long double before any exact work.
+                constexpr int kSamples = 24;
+                bool any = false;
+                for (size_t k = 0; k + 1 < rootsD.size() && !any; ++k)
+                    for (int m = 0; m <= kSamples && !any; ++m) {
+                        const Real f = (m + Real(0.5)) / (kSamples + 1);
+                        any = evaluate(g, rootsD[k] + f * (rootsD[k + 1] - rootsD[k])).valid;
+                    }
+                if (!any) continue;
+
+                std::vector<FT> roots{FT(0), FT(1)};
+                for (const auto& [v, a, b] :
+                     {std::make_tuple(&a1, &a2, &b2), std::make_tuple(&b1, &a2, &b2),
+                      std::make_tuple(&a2, &a1, &b1), std::make_tuple(&b2, &a1, &b1)}) {
+                    const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
+                    addRoot((q1 - *v) * c, (q2 - q1) * c, roots);
+                }
+                // Where an edge crosses the receiver's plane, the line through the crossing
+                // point ends the valid part exactly there (on the D0 curve of that contact).
+                for (const auto& [a, b, c, d] : {std::make_tuple(&a1, &b1, &a2, &b2),
+                                                 std::make_tuple(&a2, &b2, &a1, &b1)}) {
+                    const FT ha = evalPlane(rec.plane, *a), hb = evalPlane(rec.plane, *b);
+                    if (CGAL::sign(ha) * CGAL::sign(hb) >= 0) continue;
+                    const Point3 x = *a + (ha / (ha - hb)) * (*b - *a);
+                    const Vector3 cr = CGAL::cross_product(*c - x, *d - x);
+                    addRoot((q1 - x) * cr, (q2 - q1) * cr, roots);
+                }
+                std::vector<const Plane3*> planesE;
+                for (const Edge* e : {&e1, &e2})
+                    for (int p : e->polygons) planesE.push_back(&s.polygons[p].plane);
+                planesE.push_back(&rec.plane);
+                for (const Plane3* pl : planesE) {
+                    const FT f0 = evalPlane(*pl, q1);
+                    addRoot(f0, evalPlane(*pl, q2) - f0, roots);
+                }
+                std::sort(roots.begin(), roots.end());
+                roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+
+                // Valid runs of t, each a list of knots.
+                std::vector<std::vector<Knot>> runs;
+                bool firstNearer = true;
+                for (size_t k = 0; k + 1 < roots.size(); ++k) {
+                    const double t0 = CGAL::to_double(roots[k]), t1 = CGAL::to_double(roots[k + 1]);
+                    if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
+                    // Samples; the end points stand for the exact bounds, evaluated just inside.
+                    std::vector<Knot> samples;
+                    samples.push_back({t0 + 1e-9 * (t1 - t0), roots[k]});
+                    for (int m = 1; m < kSamples; ++m) {
+                        const double t = t0 + (t1 - t0) * m / kSamples;
+                        samples.push_back({t, FT(t)});
+                    }
+                    samples.push_back({t1 - 1e-9 * (t1 - t0), roots[k + 1]});
+                    std::vector<Sample> ev;
+                    for (const Knot& kn : samples) ev.push_back(evaluate(g, kn.t));
+                    std::vector<Knot> run;
+                    for (size_t m = 0; m < samples.size(); ++m) {
+                        if (ev[m].valid) {
+                            firstNearer = ev[m].s1 <= ev[m].s2;
+                            if (run.empty() && m > 0) {
+                                const double tb = boundary(g, samples[m].t, samples[m - 1].t);
+                                run.push_back({tb, FT(tb)});
+                            }
+                            if (run.empty() || run.back().t != samples[m].t) run.push_back(samples[m]);
+                            continue;
+                        }
+                        if (!run.empty()) {
+                            const double tb = boundary(g, samples[m - 1].t, samples[m].t);
+                            if (tb != run.back().t) run.push_back({tb, FT(tb)});
+                            runs.push_back(std::move(run));
+                            run.clear();
+                        }
+                    }
+                    if (!run.empty()) runs.push_back(std::move(run));
+                }
+                gen.occluder = firstNearer ? cands[i].oid : cands[j].oid;
+                gen.occluderEdge = firstNearer ? cands[i].eid : cands[j].eid;
+                gen.occluderEdge2 = firstNearer ? cands[j].eid : cands[i].eid;
+
+                for (const auto& run : runs) {
+                    if (run.size() < 2) continue;
+                    // Polyline knots: the run's ends, refined until the chords follow the conic.
+                    std::vector<Knot> knots{run.front()};
+                    const Knot& last = run.back();
+                    subdivide(g, run.front().t, evaluate(g, run.front().t).r, last.t,
+                              evaluate(g, last.t).r, tol, 0, knots);
+                    knots.push_back(last);
+                    std::vector<Point2> pts;
+                    for (const Knot& kn : knots)
+                        if (auto r = eeePoint(q1, q2, a1, b1, a2, b2, rec.plane, kn.exact)) {
+                            const Point2 p = rec.proj.project(*r);
+                            if (pts.empty() || pts.back() != p) pts.push_back(p);
+                        }
+                    emitClipped(rec, pts, gen, out);
+                }
+                if (out.size() > before) ++counters.eeeKept;
+            }
+    }
+}
+
+}  // namespace dmesh::exact

@@ -1,0 +1,39 @@
+// EEE critical curves: where the ruled quadric of the lines meeting a light edge and two
+// occluder edges cuts a receiver (a conic arc), as polylines whose vertices lie exactly on the
+// conic. Mesher-internal (exact types).
+#pragma once
+
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "critical_curves.h"
+
+namespace dmesh::exact {
+
+/// EEE curves of `light` on `receiver`, appended to `out`. For each light edge e0 = q1q2 and
+/// each pair of occluder edges e1, e2 among `edges` ((edge id, polygon id), silhouettes from the
+/// light) that are silhouettes from e0, do not share a vertex or a face, and pass the
+/// shadow-box test (one lies in the other's shadow box from e0), the critical lines are the
+/// lines through L(t) = q1 + t (q2 - q1), t in [0, 1], that meet e1 and e2. A line is valid
+/// where it crosses both segments, between the light (going to its front) and the receiver,
+/// with both edges silhouettes from L(t); its trace R(t) on the receiver plane runs along the
+/// conic. The valid t-intervals are bounded exactly where a condition is linear in t (a line
+/// through an end point of e1 or e2, L(t) on a face plane of e1 or e2 or on the receiver plane)
+/// and by bisection in double elsewhere. Each interval is sampled adaptively in long double
+/// until the chordal deviation is below options.eeeTolerance times the receiver's diagonal,
+/// then every sample t (a double, or an exact bound) is mapped to R(t) in exact arithmetic, so
+/// every polyline vertex is exactly on the conic; chords are clipped to the receiver exactly.
+/// Coplanar e1, e2 (the quadric degenerates into their plane) give the straight trace of the
+/// lines in that plane through the point where e0 crosses it, typed EEE too.
+void eeeCurves(const ExactScene& scene, int receiver, int light,
+               const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
+               EventCounters& counters, std::vector<Curve>& out);
+
+/// R(t): the point of `plane` on the line through q1 + t (q2 - q1) that meets the lines a1b1 and
+/// a2b2, exactly; nullopt where that line is not unique or is parallel to the plane.
+std::optional<Point3> eeePoint(const Point3& q1, const Point3& q2, const Point3& a1,
+                               const Point3& b1, const Point3& a2, const Point3& b2,
+                               const Plane3& plane, const FT& t);
+
+}  // namespace dmesh::exact

@@ -1,0 +1,246 @@
+// EEE conics and occluder-occluder EV curves against closed-form geometry.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "mesher/eee_curves.h"
+#include "mesher/mesher_internal.h"
+
+using namespace dmesh;
+using namespace dmesh::exact;
+
+namespace {
+
+std::string scenePath(const std::string& name) {
+    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
+}
+
+int polygonNamed(const ExactMeshing& m, const std::string& name) {
+    for (size_t i = 0; i < m.scene.polygons.size(); ++i)
+        if (m.scene.polygonName(int(i)) == name) return int(i);
+    return -1;
+}
+
+/// The quadric of the lines meeting three lines, written independently of the mesher's
+/// parametrisation: a point X lies on it iff the three planes through X and each line share a
+/// line, i.e. their normals are linearly dependent: det[n0, n1, n2] = 0 with
+/// n_i = (a_i - X) x (b_i - X). (A cubic in X: the quadric times a factor that vanishes at
+/// infinity only.)
+FT quadric(const std::array<Segment3, 3>& lines, const Point3& x) {
+    std::array<Vector3, 3> n;
+    for (int i = 0; i < 3; ++i)
+        n[i] = CGAL::cross_product(lines[i].source() - x, lines[i].target() - x);
+    return CGAL::determinant(n[0], n[1], n[2]);
+}
+
+/// The same in double, with its gradient (central differences), for a distance estimate.
+double quadricDistance(const std::array<Segment3, 3>& lines, const std::array<double, 3>& p,
+                       int dropAxis) {
+    auto q = [&](const std::array<double, 3>& x) {
+        return CGAL::to_double(quadric(lines, Point3(x[0], x[1], x[2])));
+    };
+    const double h = 1e-6;
+    double g2 = 0;
+    for (int k = 0; k < 3; ++k) {
+        if (k == dropAxis) continue;  // the floor's normal: the distance within the floor
+        auto a = p, b = p;
+        a[k] -= h;
+        b[k] += h;
+        const double g = (q(b) - q(a)) / (2 * h);
+        g2 += g * g;
+    }
+    return std::abs(q(p)) / std::sqrt(g2);
+}
+
+std::array<Segment3, 3> generators(const ExactScene& s, const CurveGenerators& g) {
+    auto seg = [&](int eid) { return Segment3(s.points[s.edges[eid].a], s.points[s.edges[eid].b]); };
+    return {seg(g.lightEdge), seg(g.occluderEdge), seg(g.occluderEdge2)};
+}
+
+}  // namespace
+
+/// eee-bars with its light levelled (y = 4). The shipped light is tilted (y = 4 + x / 4);
+/// levelled, the bars, the light and the floor are all horizontal: the quadric of three
+/// horizontal lines is a hyperbolic paraboloid whose director plane is horizontal, so the floor
+/// cuts it in a line (the degenerate case). Tilted, the light's x edges give real conics (its z
+/// edges, parallel to bar_z, still give lines).
+Scene levelledEeeBars(Diagnostics& diag) {
+    Scene scene = loadScene(scenePath("eee-bars"), diag);
+    for (const Face& f : scene.faces) {
+        if (f.group != "light") continue;
+        for (int v : f.vertices) scene.positions[v][1] = 4;
+    }
+    return scene;
+}
+
+TEST_CASE("eee-bars: EEE polyline vertices lie exactly on the quadric of their three edges",
+          "[mesher][exact]") {
+    Diagnostics diag;
+    const bool turned = GENERATE(false, true);  // true: the shipped, tilted light
+    INFO((turned ? "shipped scene (light tilted)" : "light levelled"));
+    const Scene scene = turned ? loadScene(scenePath("eee-bars"), diag) : levelledEeeBars(diag);
+    CHECK(diag.warnings.empty());  // the tilted light is planar
+    MeshOptions opt;
+    const auto m = exact::meshExact(scene, opt, diag);
+    const ExactScene& s = m->scene;
+    const int floor = polygonNamed(*m, "floor");
+    const int light = polygonNamed(*m, "light");
+    REQUIRE(floor >= 0);
+    REQUIRE(light >= 0);
+    REQUIRE(m->stats.curvesEEE > 0);
+    CHECK(m->stats.eeeKept > 0);
+    CHECK(m->stats.eeeConsidered >= m->stats.eeeKept);
+
+    const Polygon& fp = s.polygons[floor];
+    const double tol = opt.eeeTolerance * fp.box.diagonal();
+    auto barOf = [&](int eid) {
+        for (int p : s.edges[eid].polygons) return scene.faces[s.polygons[p].face].group;
+        return std::string();
+    };
+
+    // The curves as computed, before visibility clipping: every vertex but a piece's two ends
+    // (which may be cut by the floor's boundary) is R(t) for some t, exactly on the conic.
+    auto raw = [&](double tolerance, size_t& vertices, int& curved) {
+        EventCounters counters;
+        EventOptions eo;
+        eo.eeeTolerance = tolerance;
+        int curves = 0;
+        vertices = 0;
+        curved = 0;
+        for (const auto& c : criticalCurves(s, floor, light, counters, eo)) {
+            if (c.type != EdgeType::EEE) continue;
+            ++curves;
+            vertices += c.points.size();
+            const auto lines = generators(s, c.gen);
+            for (size_t i = 1; i + 1 < c.points.size(); ++i) {
+                const Point3 x = fp.proj.lift(c.points[i]);
+                CHECK(x.y() == 0);
+                CHECK(quadric(lines, x) == 0);
+            }
+            for (size_t i = 1; i + 1 < c.points.size(); ++i)
+                if (!CGAL::collinear(c.points.front(), c.points[i], c.points.back())) {
+                    ++curved;
+                    break;
+                }
+            // A point off the conic is not on the quadric: the check can fail.
+            const Point3 off = fp.proj.lift(c.points[0]) + Vector3(FT(1) / 1024, 0, FT(1) / 1024);
+            CHECK(quadric(lines, off) != 0);
+        }
+        CHECK(counters.eeeKept > 0);
+        CHECK(counters.eeeConsidered >= counters.eeeKept);
+        return curves;
+    };
+    size_t coarseVertices = 0, fineVertices = 0;
+    int coarseCurved = 0, fineCurved = 0;
+    CHECK(raw(opt.eeeTolerance, coarseVertices, coarseCurved) > 0);
+    CHECK(raw(1e-5, fineVertices, fineCurved) > 0);
+    if (turned) {
+        CHECK(fineVertices > coarseVertices);  // real conics: more chords
+        CHECK(fineCurved > 0);
+    } else {
+        CHECK(fineVertices == coarseVertices);  // lines: one chord at any tolerance
+        CHECK(fineCurved == 0);
+    }
+
+    // In the mesh (clipped, split where other curves cross): every vertex and chord midpoint is
+    // within the tolerance of its conic (first-order distance in the floor's plane, in double).
+    int curves = 0;
+    double worst = 0;
+    for (const auto& c : m->meshes[floor]->curves()) {
+        if (c.type != EdgeType::EEE) continue;
+        ++curves;
+        REQUIRE(c.gen.light == light);
+        REQUIRE(c.gen.lightEdge >= 0);
+        REQUIRE(c.gen.occluderEdge >= 0);
+        REQUIRE(c.gen.occluderEdge2 >= 0);
+        // One edge of the light, one of each bar (a bar's own edges are never stabbed together).
+        CHECK(s.edges[c.gen.lightEdge].polygons == std::vector<int>{light});
+        CHECK(barOf(c.gen.occluderEdge) != barOf(c.gen.occluderEdge2));
+        const auto& ps = s.edges[c.gen.occluderEdge].polygons;
+        CHECK(std::find(ps.begin(), ps.end(), c.gen.occluder) != ps.end());
+        const auto lines = generators(s, c.gen);
+        REQUIRE(c.points.size() >= 2);
+        for (size_t i = 0; i < c.points.size(); ++i) {
+            worst = std::max(worst, quadricDistance(lines, toDouble(fp.proj.lift(c.points[i])),
+                                                    fp.proj.dropAxis));
+            if (i + 1 == c.points.size()) continue;
+            const Point3 mid = fp.proj.lift(CGAL::midpoint(c.points[i], c.points[i + 1]));
+            worst = std::max(worst, quadricDistance(lines, toDouble(mid), fp.proj.dropAxis));
+        }
+    }
+    CHECK(curves == m->stats.curvesEEE);  // all on the floor
+    CHECK(curves > 0);
+    CHECK(worst < tol);
+}
+
+TEST_CASE("eeePoint is on the line through the light edge point and both occluder edges",
+          "[mesher][exact]") {
+    // Light edge along x at y = 4, two skew edges below; the floor y = 0.
+    const Point3 q1(-1, 4, -1), q2(1, 4, -1);
+    const Point3 a1(-1.5, 2, 0.25), b1(1.5, 2, 0.25);   // along x
+    const Point3 a2(-0.25, 3, -1.5), b2(-0.25, 3, 1.5);  // along z
+    const Plane3 floor(Point3(0, 0, 0), Vector3(0, 1, 0));
+    const FT t = FT(3) / 8;
+    const auto r = eeePoint(q1, q2, a1, b1, a2, b2, floor, t);
+    REQUIRE(r.has_value());
+    const Point3 L = q1 + t * (q2 - q1);
+    CHECK(floor.has_on(*r));
+    // The line L-r meets both lines: coplanar with each.
+    CHECK(CGAL::coplanar(L, *r, a1, b1));
+    CHECK(CGAL::coplanar(L, *r, a2, b2));
+    CHECK(quadric({Segment3(q1, q2), Segment3(a1, b1), Segment3(a2, b2)}, *r) == 0);
+}
+
+TEST_CASE("overlapping-shadows: occluder-occluder EV curves bound the overlap of the penumbrae",
+          "[mesher][exact]") {
+    Diagnostics diag;
+    const Scene scene = loadScene(scenePath("overlapping-shadows"), diag);
+    const auto m = exact::meshExact(scene, MeshOptions{}, diag);
+    const ExactScene& s = m->scene;
+    const int floor = polygonNamed(*m, "floor");
+    const int light = polygonNamed(*m, "light");
+    REQUIRE(floor >= 0);
+    const Polygon& fp = s.polygons[floor];
+    const Polygon& lp = s.polygons[light];
+    int count = 0;
+    for (const auto& c : m->meshes[floor]->curves()) {
+        if (c.type != EdgeType::EV || c.gen.lightVertex >= 0 || c.gen.occluderVertex < 0) continue;
+        ++count;
+        CHECK(c.gen.light == light);
+        CHECK(c.gen.lightEdge == -1);
+        const Point3& w = s.points[c.gen.occluderVertex];
+        const Edge& e = s.edges[c.gen.occluderEdge];
+        const Point3& a = s.points[e.a];
+        const Point3& b = s.points[e.b];
+        // The vertex and the edge belong to different plates.
+        const int faceW = s.polygons[s.edges[s.vertexEdges[c.gen.occluderVertex][0]].polygons[0]].face;
+        CHECK(scene.faces[faceW].group != scene.faces[s.polygons[c.gen.occluder].face].group);
+        REQUIRE(c.points.size() >= 2);
+        // By hand, at the midpoint X of each piece: X is in the plane (w, a, b); the line X-w
+        // meets the segment ab and the light polygon, with w between X and the light.
+        for (size_t i = 0; i + 1 < c.points.size(); ++i) {
+        const Point3 x = fp.proj.lift(CGAL::midpoint(c.points[i], c.points[i + 1]));
+        CHECK(CGAL::coplanar(x, w, a, b));
+        const auto hitLight = CGAL::intersection(Line3(x, w), lp.plane);
+        REQUIRE(bool(hitLight));
+        const Point3* q = boost::get<Point3>(&*hitLight);
+        REQUIRE(q);
+        CHECK(CGAL::bounded_side_2(lp.outline.begin(), lp.outline.end(), lp.proj.project(*q), K()) !=
+              CGAL::ON_UNBOUNDED_SIDE);
+        const auto hitEdge = CGAL::intersection(Segment3(x, *q), Segment3(a, b));
+        CHECK(bool(hitEdge));
+        CHECK(Segment3(x, *q).has_on(w));
+        }
+    }
+    CHECK(count == m->stats.curvesEVOccluder);
+    CHECK(count == 8);
+}
+
+TEST_CASE("EEE pruning: no triple is computed without two occluders in one shadow",
+          "[mesher]") {
+    Diagnostics diag;
+    const auto cube = exact::meshExact(loadScene(scenePath("cube-on-floor"), diag), MeshOptions{}, diag);
+    CHECK(cube->stats.eeeConsidered == 0);  // one convex occluder: pruned before exact work
+    CHECK(cube->stats.curvesEEE == 0);
+    CHECK(cube->stats.curvesEVOccluder == 0);
+}
