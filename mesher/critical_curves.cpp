@@ -852,6 +852,27 @@ bool blocked(const ExactScene& s, const Point3& a, const Point3& b, int receiver
     return false;
 }
 
+/// Whether the critical line from receiver point m through occluder vertex w to light point q
+/// passes through the occluder's inside at w: m, or q, strictly behind every face at w. Then w
+/// is not a silhouette point of that line (it is seen from inside the solid, e.g. from under a
+/// box through its top corner), and the generator faces, which `blocked` ignores, hide it.
+/// Needs two faces or more at w (a single polygon has no inside).
+bool entersCorner(const ExactScene& s, int w, const Point3& m, const Point3& q, int receiver,
+                  int light) {
+    std::vector<int> faces;
+    for (int eid : s.vertexEdges[w])
+        for (int p : s.edges[eid].polygons)
+            if (p != receiver && p != light && std::find(faces.begin(), faces.end(), p) == faces.end())
+                faces.push_back(p);
+    if (faces.size() < 2) return false;
+    auto behindAll = [&](const Point3& x) {
+        for (int f : faces)
+            if (side(s.polygons[f], x) >= 0) return false;
+        return true;
+    };
+    return behindAll(m) || behindAll(q);
+}
+
 double length3(const Point3& a, const Point3& b) {
     return std::sqrt(CGAL::to_double(CGAL::squared_distance(a, b)));
 }
@@ -951,7 +972,9 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
                 } else if (oo) {
                     const Point3& w = s.points[c.gen.occluderVertex];
                     const auto q = m == w ? std::nullopt : toLight(m, Line3(m, w));
-                    hidden = q && blocked(s, m, *q, receiver, c.gen.light, generators);
+                    hidden = q && (entersCorner(s, c.gen.occluderVertex, m, *q, receiver,
+                                                c.gen.light) ||
+                                   blocked(s, m, *q, receiver, c.gen.light, generators));
                 } else if (fp) {
                     hidden = facePlanePoint(*face, m, chords) &&
                              facePlaneHidden(s, *face, m, chords, generators);
@@ -974,7 +997,9 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
                     const Point3& w = s.points[c.gen.occluderVertex];
                     auto inter = CGAL::intersection(Line3(m, w), Line3(s.points[le.a], s.points[le.b]));
                     const Point3* lq = inter ? boost::get<Point3>(&*inter) : nullptr;
-                    hidden = lq && blocked(s, m, *lq, receiver, c.gen.light, generators);
+                    hidden = lq && (entersCorner(s, c.gen.occluderVertex, m, *lq, receiver,
+                                                 c.gen.light) ||
+                                    blocked(s, m, *lq, receiver, c.gen.light, generators));
                 }
                 const double len = length3(rec.proj.lift(cuts[k]), rec.proj.lift(cuts[k + 1]));
                 totalLength += len;
