@@ -145,6 +145,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                    {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds}};
     j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
                    {"eee", st.curvesEEE}, {"ev_occluder", st.curvesEVOccluder},
+                   {"ev_face_plane", st.curvesFacePlane},
                    {"ev_ve_length", st.curveLengthTotal},
                    {"hidden_length_removed", st.curveLengthRemoved}};
     if (inv) {
