@@ -18,8 +18,8 @@
 // light is computed at each sample. Each pair of consecutive samples with different structures
 // is a change; it is found when a D0, EV, VE or EEE curve of the receiver crosses the segment
 // within one sample spacing of it (between samples i-1 and i+2; for a change of EEE kind, an
-// EEE curve within eeeSlackRel of the receiver's box diagonal, the mesher's chordal tolerance, also
-// explains it: EEE curves are chords of their conic). A found change takes the type
+// EEE edge within eeeSlackRel of the receiver's box diagonal of the change, the mesher's chordal
+// tolerance, also explains it: EEE curves are chords of their conic). A found change takes the type
 // of the curve that explains it (the one of the type its labels suggest if several cross there,
 // else the nearest); a missed one the type of its kind. The kind is read from the corners that
 // appear and disappear, in this order:
@@ -454,7 +454,6 @@ CompletenessReport checkCompleteness(const DiscontinuityMesh& mesh,
                 {job.a[0] + t * (job.b[0] - job.a[0]), job.a[1] + t * (job.b[1] - job.a[1])});
             st[i] = oracle.at(x[i], ch.n, job.polygon);
         }
-        const double segLength = std::max(norm(sub(x[samples - 1], x[0])), 1e-300);
         for (int i = 0; i + 1 < samples; ++i) {
             if (st[i] == st[i + 1]) continue;
             int kind = R::kOther;
@@ -490,14 +489,18 @@ CompletenessReport checkCompleteness(const DiscontinuityMesh& mesh,
             if (same) type = byLabels;
             if (type < 0 && byLabels == R::kEEE) {
                 // EEE curves are chords of their conic, within the mesher's chordal tolerance
-                // of it: an EEE edge that close explains the change.
+                // of it: an EEE edge that close to the change explains it (by distance, not
+                // along the segment, which may run nearly parallel to the curve).
                 BoxD box;  // the mesher's reference length for the EEE tolerance
                 for (const auto& c : mesh.polygons[job.polygon].outline) box.add(c);
-                const double ext = options.eeeSlackRel * norm(sub(box.hi, box.lo)) / segLength;
-                for (auto e = std::lower_bound(cross.begin(), cross.end(), lo - ext,
-                                               [](const Crossing& c, double t) { return c.t < t; });
-                     e != cross.end() && e->t <= hi + ext; ++e)
-                    if (e->index == R::kEEE) type = R::kEEE;
+                const double slack = options.eeeSlackRel * norm(sub(box.hi, box.lo));
+                const Vec2 at{job.a[0] + mid * (job.b[0] - job.a[0]),
+                              job.a[1] + mid * (job.b[1] - job.a[1])};
+                for (const auto& e : curveEdges[job.polygon])
+                    if (e.index == R::kEEE && pointSegmentDistance(at, e.p, e.q) <= slack) {
+                        type = R::kEEE;
+                        break;
+                    }
             }
             const bool found = type >= 0;
             if (!found) type = byLabels;

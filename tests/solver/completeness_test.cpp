@@ -2,12 +2,8 @@
 // backprojection's structure along random segments is crossed by a discontinuity curve) and
 // precision (every EV, VE and EEE edge separates two structures), per curve type.
 //
-// The issue's thresholds (recall >= 0.99 and precision >= 0.95 for every type that occurs) are
-// asserted on cube-on-floor, cornell-box, eee-bars and overlapping-shadows. On table one EEE
-// change of 70 is missed (near (0.485, 0, 0.390): a light edge, the tabletop's x = 0.6 edge and
-// a leg's vertical edge; found with neither a finer --eee-tolerance nor more segments), so its
-// EEE recall is asserted at 0.98; the hidden test "[complete]" (`solver_test "[complete]"`)
-// asserts the issue's thresholds on all five scenes.
+// The issue's thresholds, recall >= 0.99 and precision >= 0.95 for every type that occurs, are
+// asserted on cube-on-floor, cornell-box, eee-bars, overlapping-shadows and table.
 #include "solver/completeness.h"
 
 #include <catch2/catch.hpp>
@@ -72,8 +68,7 @@ TEST_CASE("completeness oracle: recall and precision on the shipped scenes", "[s
         for (int k : {R::kD0, R::kEV, R::kVE, R::kEEE}) {
             const CompletenessCounts& t = r.counts[k];
             INFO(kTypeNames[k]);
-            const double minRecall = std::string(name) == "table" && k == R::kEEE ? 0.98 : 0.99;
-            if (t.changes > 0) CHECK(t.recall() >= minRecall);
+            if (t.changes > 0) CHECK(t.recall() >= 0.99);
             if (t.edges > 0) CHECK(t.precision() >= 0.95);
         }
         if (r.counts[R::kD0].edges > 0)
@@ -81,21 +76,6 @@ TEST_CASE("completeness oracle: recall and precision on the shipped scenes", "[s
     }
     // Every kind of event occurs in some scene: D0 (cube, Cornell, table), EEE (eee-bars,
     // overlapping-shadows, table), occluder-occluder EV (overlapping-shadows).
-}
-
-TEST_CASE("completeness oracle: the issue's thresholds on every scene", "[.][complete]") {
-    for (const char* name :
-         {"cube-on-floor", "cornell-box", "eee-bars", "overlapping-shadows", "table"}) {
-        const Checked c = check(name, 200);
-        const R& r = c.report;
-        INFO(name << ": " << summary(r));
-        CHECK(c.invariants.ok());
-        for (int k : {R::kD0, R::kEV, R::kVE, R::kEEE}) {
-            INFO(kTypeNames[k]);
-            if (r.counts[k].changes > 0) CHECK(r.counts[k].recall() >= 0.99);
-            if (r.counts[k].edges > 0) CHECK(r.counts[k].precision() >= 0.95);
-        }
-    }
 }
 
 TEST_CASE("completeness oracle does not depend on the number of threads", "[solver][check]") {
