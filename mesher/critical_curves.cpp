@@ -822,6 +822,7 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     }
 
     eeeCurves(s, receiver, light, silEdges, options, counters, out);
+    eeeOccluderCurves(s, receiver, light, silEdges, options, counters, out);
     return out;
 }
 
@@ -915,6 +916,8 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
         if (ev || oo || eee) generators = s.edges[c.gen.occluderEdge].polygons;
         if (eee)
             for (int p : s.edges[c.gen.occluderEdge2].polygons) generators.push_back(p);
+        if (eee && c.gen.occluderEdge3 >= 0)
+            for (int p : s.edges[c.gen.occluderEdge3].polygons) generators.push_back(p);
         if (ve || oo)
             for (int eid : s.vertexEdges[c.gen.occluderVertex])
                 for (int p : s.edges[eid].polygons) generators.push_back(p);

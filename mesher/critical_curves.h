@@ -41,6 +41,8 @@ struct EventCounters {
     long eeeConsidered = 0;  ///< (light edge, occluder edge, occluder edge) triples left after
                              ///< silhouette and shadow-box pruning, computed exactly
     long eeeKept = 0;        ///< ... of which gave at least one curve piece on the receiver
+    long eeeOccluderConsidered = 0;  ///< (occluder edge x3) triples left after pruning, exact
+    long eeeOccluderKept = 0;        ///< ... of which gave at least one curve piece
     long facePlanes = 0;     ///< (occluder face, light) pairs whose face plane meets the receiver
                              ///< in front of the light, computed exactly
 };
@@ -61,7 +63,9 @@ struct EventCounters {
 /// - EEE (light edge e0 x occluder edges e1, e2): the conic where the ruled quadric of the lines
 ///   meeting e0, e1 and e2 cuts the receiver, as a polyline whose vertices lie exactly on the
 ///   conic (see eee_curves.h); generators light, lightEdge e0, occluderEdge e1 (the nearer the
-///   light), occluderEdge2 e2, occluder = the polygon of e1.
+///   light), occluderEdge2 e2, occluder = the polygon of e1;
+/// - EEE of three occluder edges whose lines pass through the light (eeeOccluderCurves):
+///   lightEdge -1, occluderEdge, occluderEdge2, occluderEdge3 in order from the light.
 std::vector<Curve> criticalCurves(const ExactScene& scene, int receiver, int light,
                                   EventCounters& counters, const EventOptions& options = {});
 
@@ -121,7 +125,9 @@ bool isFacePlane(const Curve& c);
 /// light and the receiver. The critical line goes to the light vertex for EV; for VE, to the
 /// point of the light edge on the line through the occluder vertex; for occluder-occluder EV,
 /// through the occluder vertex to the light's plane; for EEE, along the line through the
-/// midpoint that meets the lines of both occluder edges, to the light's plane. A face-plane
+/// midpoint that meets the lines of both occluder edges, to the light's plane (three-occluder
+/// EEE: the lines of occluderEdge and occluderEdge2, with occluderEdge3's polygons also counted
+/// as generators; the light polygon itself is not tested there). A face-plane
 /// piece has a whole fan of critical lines (in the face's plane, from the midpoint through the
 /// face to the light's chord): it is kept unless the sections of the other polygons with that
 /// plane hide all of them (the face and the polygons of its edges are generators). Exact.

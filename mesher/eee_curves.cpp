@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <set>
+#include <unordered_map>
 #include <tuple>
 
 namespace dmesh::exact {
@@ -48,12 +51,34 @@ struct Triple {
     PlaneD rec, light;
     std::vector<PlaneD> faces1, faces2;  ///< face planes of e1, e2 (not two: always silhouette)
     V3 lo, hi;                           ///< the receiver's box, padded
+    /// Three occluder edges: q1q2 is the occluder edge e0 (not on the light), the line through
+    /// L(t) must also cross e0 and reach the light polygon's interior (outline `light2` in the
+    /// chart dropping axis `drop`), and e0 must be a silhouette along it (faces0).
+    bool viaOccluder = false;
+    std::vector<PlaneD> faces0;
+    std::vector<std::array<Real, 2>> light2;
+    int drop = 0;
 };
+
+bool insideLight(const Triple& g, const V3& p) {
+    const int u = g.drop == 0 ? 1 : 0, v = g.drop == 2 ? 1 : 2;
+    const Real c[3] = {p.x, p.y, p.z};
+    const Real x = c[u], y = c[v];
+    bool in = false;
+    for (size_t i = 0, j = g.light2.size() - 1; i < g.light2.size(); j = i++) {
+        const auto& a = g.light2[i];
+        const auto& b = g.light2[j];
+        if ((a[1] > y) != (b[1] > y) && x < (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]) + a[0])
+            in = !in;
+    }
+    return in;
+}
 
 struct Sample {
     bool valid = false;
     V3 r;             ///< R(t), on the receiver plane
     Real s1 = 0, s2 = 0;  ///< line parameters of the crossings with e1, e2 (0 at the light)
+    Real s0 = 0;          ///< ... with e0 (three occluder edges; 0 on a light edge)
 };
 
 bool silhouetteFrom(const std::vector<PlaneD>& faces, const V3& p) {
@@ -66,11 +91,20 @@ bool silhouetteFrom(const std::vector<PlaneD>& faces, const V3& p) {
 Sample evaluate(const Triple& g, Real t) {
     Sample out;
     if (!(t >= 0 && t <= 1)) return out;
-    const V3 L = g.q1 + t * (g.q2 - g.q1);
-    const V3 n1 = cross(g.a1 - L, g.b1 - L), n2 = cross(g.a2 - L, g.b2 - L);
+    const V3 P = g.q1 + t * (g.q2 - g.q1);
+    const V3 n1 = cross(g.a1 - P, g.b1 - P), n2 = cross(g.a2 - P, g.b2 - P);
     V3 d = cross(n1, n2);
     const Real dn = norm(d);
     if (!(dn > 1e-14L * norm(n1) * norm(n2))) return out;
+    // The line's origin on the light: L(t) itself on a light edge, else where the line through
+    // P = L(t) on e0 meets the light's plane, inside the light.
+    V3 L = P;
+    if (g.viaOccluder) {
+        const Real hd = dot(g.light.n, d);
+        if (!(std::abs(hd) > 1e-12L * dn * norm(g.light.n))) return out;
+        L = P + (-g.light.eval(P) / hd) * d;
+        if (!insideLight(g, L)) return out;
+    }
     Real dl = dot(d, g.light.n);
     if (dl < 0) {
         d = Real(-1) * d;
@@ -90,6 +124,10 @@ Sample evaluate(const Triple& g, Real t) {
     };
     if (!crosses(g.a1, g.b1, out.s1) || !crosses(g.a2, g.b2, out.s2)) return out;
     if (!silhouetteFrom(g.faces1, L) || !silhouetteFrom(g.faces2, L)) return out;
+    if (g.viaOccluder) {
+        out.s0 = dot(P - L, d) / dot(d, d);
+        if (!(out.s0 > 0 && out.s0 < sR) || !silhouetteFrom(g.faces0, L)) return out;
+    }
     out.r = L + sR * d;
     if (out.r.x < g.lo.x || out.r.y < g.lo.y || out.r.z < g.lo.z || out.r.x > g.hi.x ||
         out.r.y > g.hi.y || out.r.z > g.hi.z)
@@ -245,6 +283,134 @@ struct ShadowWedge {
     }
 };
 
+/// Exact data of one triple: the parametrised edge q1q2 (L(t) = q1 + t (q2 - q1)), the two
+/// edges a1b1, a2b2 the lines meet, and the planes on which L(t) ends a valid range.
+struct TripleExact {
+    const Point3 *q1, *q2, *a1, *b1, *a2, *b2;
+    std::vector<const Plane3*> planes;
+};
+
+/// One triple (see eeeCurves): the valid t-ranges (exact bounds where a condition is linear in
+/// t: `x.planes` in exact arithmetic and `planesD` in long double, the lines through an end point
+/// of one edge, the crossings of the edges with the receiver plane; bisection elsewhere), sampled
+/// until the chordal deviation is below `tol`, every vertex R(t) exact; chords clipped to the
+/// receiver. `genOf` names the generators from the last valid sample (their order along the
+/// line). True when some curve piece was appended.
+bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
+                 const std::vector<PlaneD>& planesD, Real tol,
+                 const std::function<CurveGenerators(const Sample&)>& genOf,
+                 std::vector<Curve>& out) {
+    const Point3 &q1 = *x.q1, &q2 = *x.q2, &a1 = *x.a1, &b1 = *x.b1, &a2 = *x.a2, &b2 = *x.b2;
+    const size_t before = out.size();
+    // Bounds of the t-intervals where the linear conditions keep one value: the line through
+    // L(t) and an end point of one edge meets the other's line; L(t) on one of the planes.
+    auto detD = [](const V3& p, const V3& q, const V3& r) { return dot(p, cross(q, r)); };
+    std::vector<Real> rootsD{0, 1};
+    for (const auto& [v, a, b] :
+         {std::make_tuple(g.a1, g.a2, g.b2), std::make_tuple(g.b1, g.a2, g.b2),
+          std::make_tuple(g.a2, g.a1, g.b1), std::make_tuple(g.b2, g.a1, g.b1)})
+        addRootD(detD(g.q1 - v, a - v, b - v), detD(g.q2 - g.q1, a - v, b - v), rootsD);
+    for (const auto& [a, b, c, d] :
+         {std::make_tuple(g.a1, g.b1, g.a2, g.b2), std::make_tuple(g.a2, g.b2, g.a1, g.b1)}) {
+        const Real ha = g.rec.eval(a), hb = g.rec.eval(b);
+        if (!((ha < 0 && hb > 0) || (ha > 0 && hb < 0))) continue;
+        const V3 xp = a + (ha / (ha - hb)) * (b - a);
+        addRootD(detD(g.q1 - xp, c - xp, d - xp), detD(g.q2 - g.q1, c - xp, d - xp), rootsD);
+    }
+    for (const auto& pl : planesD) addRootD(pl.eval(g.q1), pl.eval(g.q2) - pl.eval(g.q1), rootsD);
+    std::sort(rootsD.begin(), rootsD.end());
+    // Cheap rejection in long double before any exact work.
+    constexpr int kSamples = 24;
+    bool any = false;
+    for (size_t k = 0; k + 1 < rootsD.size() && !any; ++k)
+        for (int m = 0; m <= kSamples && !any; ++m) {
+            const Real f = (m + Real(0.5)) / (kSamples + 1);
+            any = evaluate(g, rootsD[k] + f * (rootsD[k + 1] - rootsD[k])).valid;
+        }
+    if (!any) return false;
+
+    std::vector<FT> roots{FT(0), FT(1)};
+    for (const auto& [v, a, b] :
+         {std::make_tuple(&a1, &a2, &b2), std::make_tuple(&b1, &a2, &b2),
+          std::make_tuple(&a2, &a1, &b1), std::make_tuple(&b2, &a1, &b1)}) {
+        const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
+        addRoot((q1 - *v) * c, (q2 - q1) * c, roots);
+    }
+    // Where an edge crosses the receiver's plane, the line through the crossing point ends the
+    // valid part exactly there (on the D0 curve of that contact).
+    for (const auto& [a, b, c, d] :
+         {std::make_tuple(&a1, &b1, &a2, &b2), std::make_tuple(&a2, &b2, &a1, &b1)}) {
+        const FT ha = evalPlane(rec.plane, *a), hb = evalPlane(rec.plane, *b);
+        if (CGAL::sign(ha) * CGAL::sign(hb) >= 0) continue;
+        const Point3 xp = *a + (ha / (ha - hb)) * (*b - *a);
+        const Vector3 cr = CGAL::cross_product(*c - xp, *d - xp);
+        addRoot((q1 - xp) * cr, (q2 - q1) * cr, roots);
+    }
+    for (const Plane3* pl : x.planes) {
+        const FT f0 = evalPlane(*pl, q1);
+        addRoot(f0, evalPlane(*pl, q2) - f0, roots);
+    }
+    std::sort(roots.begin(), roots.end());
+    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+
+    // Valid runs of t, each a list of knots.
+    std::vector<std::vector<Knot>> runs;
+    Sample lastValid;
+    for (size_t k = 0; k + 1 < roots.size(); ++k) {
+        const double t0 = CGAL::to_double(roots[k]), t1 = CGAL::to_double(roots[k + 1]);
+        if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
+        // Samples; the end points stand for the exact bounds, evaluated just inside.
+        std::vector<Knot> samples;
+        samples.push_back({t0 + 1e-9 * (t1 - t0), roots[k]});
+        for (int m = 1; m < kSamples; ++m) {
+            const double t = t0 + (t1 - t0) * m / kSamples;
+            samples.push_back({t, FT(t)});
+        }
+        samples.push_back({t1 - 1e-9 * (t1 - t0), roots[k + 1]});
+        std::vector<Sample> ev;
+        for (const Knot& kn : samples) ev.push_back(evaluate(g, kn.t));
+        std::vector<Knot> run;
+        for (size_t m = 0; m < samples.size(); ++m) {
+            if (ev[m].valid) {
+                lastValid = ev[m];
+                if (run.empty() && m > 0) {
+                    const double tb = boundary(g, samples[m].t, samples[m - 1].t);
+                    run.push_back({tb, FT(tb)});
+                }
+                if (run.empty() || run.back().t != samples[m].t) run.push_back(samples[m]);
+                continue;
+            }
+            if (!run.empty()) {
+                const double tb = boundary(g, samples[m - 1].t, samples[m].t);
+                if (tb != run.back().t) run.push_back({tb, FT(tb)});
+                runs.push_back(std::move(run));
+                run.clear();
+            }
+        }
+        if (!run.empty()) runs.push_back(std::move(run));
+    }
+    if (!lastValid.valid) return false;
+    const CurveGenerators gen = genOf(lastValid);
+
+    for (const auto& run : runs) {
+        if (run.size() < 2) continue;
+        // Polyline knots: the run's ends, refined until the chords follow the conic.
+        std::vector<Knot> knots{run.front()};
+        const Knot& last = run.back();
+        subdivide(g, run.front().t, evaluate(g, run.front().t).r, last.t, evaluate(g, last.t).r,
+                  tol, 0, knots);
+        knots.push_back(last);
+        std::vector<Point2> pts;
+        for (const Knot& kn : knots)
+            if (auto r = eeePoint(q1, q2, a1, b1, a2, b2, rec.plane, kn.exact)) {
+                const Point2 p = rec.proj.project(*r);
+                if (pts.empty() || pts.back() != p) pts.push_back(p);
+            }
+        emitClipped(rec, pts, gen, out);
+    }
+    return out.size() > before;
+}
+
 bool shareVertex(const Edge& e, const Edge& f) {
     return e.a == f.a || e.a == f.b || e.b == f.a || e.b == f.b;
 }
@@ -380,126 +546,181 @@ void eeeCurves(const ExactScene& s, int receiver, int light,
 
                 g.faces1 = facePlanes(e1);
                 g.faces2 = facePlanes(e2);
-
-                // Bounds of the t-intervals where the linear conditions keep one value: the line
-                // through L(t) and an end point of one edge meets the other's line; L(t) on a
-                // face plane of e1 or e2, or on the receiver's plane.
-                auto detD = [](const V3& x, const V3& y, const V3& z) { return dot(x, cross(y, z)); };
-                std::vector<Real> rootsD{0, 1};
-                for (const auto& [v, a, b] : {std::make_tuple(g.a1, g.a2, g.b2),
-                                              std::make_tuple(g.b1, g.a2, g.b2),
-                                              std::make_tuple(g.a2, g.a1, g.b1),
-                                              std::make_tuple(g.b2, g.a1, g.b1)})
-                    addRootD(detD(g.q1 - v, a - v, b - v), detD(g.q2 - g.q1, a - v, b - v), rootsD);
-                for (const auto& [a, b, c, d] : {std::make_tuple(g.a1, g.b1, g.a2, g.b2),
-                                                 std::make_tuple(g.a2, g.b2, g.a1, g.b1)}) {
-                    const Real ha = g.rec.eval(a), hb = g.rec.eval(b);
-                    if (!((ha < 0 && hb > 0) || (ha > 0 && hb < 0))) continue;
-                    const V3 x = a + (ha / (ha - hb)) * (b - a);
-                    addRootD(detD(g.q1 - x, c - x, d - x), detD(g.q2 - g.q1, c - x, d - x), rootsD);
-                }
-                std::vector<PlaneD> planes = g.faces1;
-                planes.insert(planes.end(), g.faces2.begin(), g.faces2.end());
-                planes.push_back(g.rec);
-                for (const auto& pl : planes)
-                    addRootD(pl.eval(g.q1), pl.eval(g.q2) - pl.eval(g.q1), rootsD);
-                std::sort(rootsD.begin(), rootsD.end());
-                // Cheap rejection in long double before any exact work.
-                constexpr int kSamples = 24;
-                bool any = false;
-                for (size_t k = 0; k + 1 < rootsD.size() && !any; ++k)
-                    for (int m = 0; m <= kSamples && !any; ++m) {
-                        const Real f = (m + Real(0.5)) / (kSamples + 1);
-                        any = evaluate(g, rootsD[k] + f * (rootsD[k + 1] - rootsD[k])).valid;
-                    }
-                if (!any) continue;
-
-                std::vector<FT> roots{FT(0), FT(1)};
-                for (const auto& [v, a, b] :
-                     {std::make_tuple(&a1, &a2, &b2), std::make_tuple(&b1, &a2, &b2),
-                      std::make_tuple(&a2, &a1, &b1), std::make_tuple(&b2, &a1, &b1)}) {
-                    const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
-                    addRoot((q1 - *v) * c, (q2 - q1) * c, roots);
-                }
-                // Where an edge crosses the receiver's plane, the line through the crossing
-                // point ends the valid part exactly there (on the D0 curve of that contact).
-                for (const auto& [a, b, c, d] : {std::make_tuple(&a1, &b1, &a2, &b2),
-                                                 std::make_tuple(&a2, &b2, &a1, &b1)}) {
-                    const FT ha = evalPlane(rec.plane, *a), hb = evalPlane(rec.plane, *b);
-                    if (CGAL::sign(ha) * CGAL::sign(hb) >= 0) continue;
-                    const Point3 x = *a + (ha / (ha - hb)) * (*b - *a);
-                    const Vector3 cr = CGAL::cross_product(*c - x, *d - x);
-                    addRoot((q1 - x) * cr, (q2 - q1) * cr, roots);
-                }
-                std::vector<const Plane3*> planesE;
+                TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
                 for (const Edge* e : {&e1, &e2})
-                    for (int p : e->polygons) planesE.push_back(&s.polygons[p].plane);
-                planesE.push_back(&rec.plane);
-                for (const Plane3* pl : planesE) {
-                    const FT f0 = evalPlane(*pl, q1);
-                    addRoot(f0, evalPlane(*pl, q2) - f0, roots);
-                }
-                std::sort(roots.begin(), roots.end());
-                roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
-
-                // Valid runs of t, each a list of knots.
-                std::vector<std::vector<Knot>> runs;
-                bool firstNearer = true;
-                for (size_t k = 0; k + 1 < roots.size(); ++k) {
-                    const double t0 = CGAL::to_double(roots[k]), t1 = CGAL::to_double(roots[k + 1]);
-                    if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
-                    // Samples; the end points stand for the exact bounds, evaluated just inside.
-                    std::vector<Knot> samples;
-                    samples.push_back({t0 + 1e-9 * (t1 - t0), roots[k]});
-                    for (int m = 1; m < kSamples; ++m) {
-                        const double t = t0 + (t1 - t0) * m / kSamples;
-                        samples.push_back({t, FT(t)});
-                    }
-                    samples.push_back({t1 - 1e-9 * (t1 - t0), roots[k + 1]});
-                    std::vector<Sample> ev;
-                    for (const Knot& kn : samples) ev.push_back(evaluate(g, kn.t));
-                    std::vector<Knot> run;
-                    for (size_t m = 0; m < samples.size(); ++m) {
-                        if (ev[m].valid) {
-                            firstNearer = ev[m].s1 <= ev[m].s2;
-                            if (run.empty() && m > 0) {
-                                const double tb = boundary(g, samples[m].t, samples[m - 1].t);
-                                run.push_back({tb, FT(tb)});
-                            }
-                            if (run.empty() || run.back().t != samples[m].t) run.push_back(samples[m]);
-                            continue;
-                        }
-                        if (!run.empty()) {
-                            const double tb = boundary(g, samples[m - 1].t, samples[m].t);
-                            if (tb != run.back().t) run.push_back({tb, FT(tb)});
-                            runs.push_back(std::move(run));
-                            run.clear();
-                        }
-                    }
-                    if (!run.empty()) runs.push_back(std::move(run));
-                }
-                gen.occluder = firstNearer ? cands[i].oid : cands[j].oid;
-                gen.occluderEdge = firstNearer ? cands[i].eid : cands[j].eid;
-                gen.occluderEdge2 = firstNearer ? cands[j].eid : cands[i].eid;
-
-                for (const auto& run : runs) {
-                    if (run.size() < 2) continue;
-                    // Polyline knots: the run's ends, refined until the chords follow the conic.
-                    std::vector<Knot> knots{run.front()};
-                    const Knot& last = run.back();
-                    subdivide(g, run.front().t, evaluate(g, run.front().t).r, last.t,
-                              evaluate(g, last.t).r, tol, 0, knots);
-                    knots.push_back(last);
-                    std::vector<Point2> pts;
-                    for (const Knot& kn : knots)
-                        if (auto r = eeePoint(q1, q2, a1, b1, a2, b2, rec.plane, kn.exact)) {
-                            const Point2 p = rec.proj.project(*r);
-                            if (pts.empty() || pts.back() != p) pts.push_back(p);
-                        }
-                    emitClipped(rec, pts, gen, out);
-                }
+                    for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
+                x.planes.push_back(&rec.plane);
+                std::vector<PlaneD> planesD = g.faces1;
+                planesD.insert(planesD.end(), g.faces2.begin(), g.faces2.end());
+                planesD.push_back(g.rec);
+                const int ci = int(i), cj = int(j);
+                traceTriple(rec, g, x, planesD, tol,
+                            [&](const Sample& sm) {
+                                const bool firstNearer = sm.s1 <= sm.s2;
+                                CurveGenerators gn = gen;
+                                gn.occluder = firstNearer ? cands[ci].oid : cands[cj].oid;
+                                gn.occluderEdge = firstNearer ? cands[ci].eid : cands[cj].eid;
+                                gn.occluderEdge2 = firstNearer ? cands[cj].eid : cands[ci].eid;
+                                return gn;
+                            },
+                            out);
                 if (out.size() > before) ++counters.eeeKept;
             }
+    }
+}
+
+void eeeOccluderCurves(const ExactScene& s, int receiver, int light,
+                       const std::vector<std::pair<int, int>>& edges,
+                       const EventOptions& options, EventCounters& counters,
+                       std::vector<Curve>& out) {
+    const Polygon& rec = s.polygons[receiver];
+    const Polygon& lit = s.polygons[light];
+    const Real tol = Real(options.eeeTolerance) * Real(rec.box.diagonal());
+    Triple g;
+    g.viaOccluder = true;
+    g.rec = toPlaneD(rec.plane);
+    g.light = toPlaneD(lit.plane);
+    {
+        const double pad = 0.02 * rec.box.diagonal();
+        g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
+        g.hi = {rec.box.hi[0] + pad, rec.box.hi[1] + pad, rec.box.hi[2] + pad};
+        const V3 n = g.light.n;
+        const Real ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+        g.drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+        const int u = g.drop == 0 ? 1 : 0, v = g.drop == 2 ? 1 : 2;
+        for (int vid : lit.vertices) g.light2.push_back({s.pointsD[vid][u], s.pointsD[vid][v]});
+    }
+    auto facePlanes = [&](const Edge& e) {
+        std::vector<PlaneD> f;
+        for (int p : e.polygons) f.push_back(toPlaneD(s.polygons[p].plane));
+        return f;
+    };
+
+    // Every critical line runs from the light to the receiver, through the three edges in some
+    // order ea, eb, ec from the light: each edge lies in the shaft of light and receiver, eb and
+    // ec in ea's shadow box from the light and in the hull of ea and the receiver, ec in eb's.
+    const std::vector<std::array<double, 3>> lightD = hullPoints(s, lit);
+    const std::vector<std::array<double, 3>> recD = hullPoints(s, rec);
+    std::vector<std::array<double, 3>> shaftPoints = recD;
+    shaftPoints.insert(shaftPoints.end(), lightD.begin(), lightD.end());
+    const HullD shaft = HullD::of(shaftPoints, s.bounds.diagonal());
+    struct Cand {
+        int eid, oid;
+        Box3 box, shadow;
+        HullD toReceiver;
+    };
+    std::vector<Cand> cands;
+    std::unordered_map<int, int> candOf;  // edge id -> index in cands
+    for (const auto& [eid, oid] : edges) {
+        const Edge& e = s.edges[eid];
+        if (!shaft.meets(s.pointsD[e.a], s.pointsD[e.b])) continue;
+        Cand c{eid, oid, {}, {}, {}};
+        c.box.add(s.pointsD[e.a]);
+        c.box.add(s.pointsD[e.b]);
+        c.box = c.box.padded();
+        c.shadow = shadowBox(s, rec, lightD, {s.pointsD[e.a], s.pointsD[e.b]});
+        std::vector<std::array<double, 3>> pts = recD;
+        pts.push_back(s.pointsD[e.a]);
+        pts.push_back(s.pointsD[e.b]);
+        c.toReceiver = HullD::of(pts, s.bounds.diagonal());
+        candOf.emplace(eid, int(cands.size()));
+        cands.push_back(std::move(c));
+    }
+    if (cands.size() < 3) return;
+    auto mutuallySilhouette = [&](const Edge& e, const Edge& f) {
+        return isSilhouette(s, e, {&s.points[f.a], &s.points[f.b]}) &&
+               isSilhouette(s, f, {&s.points[e.a], &s.points[e.b]});
+    };
+    // Edges that can follow cands[i] on a line from the light (lazily, through the scene's tree).
+    std::vector<std::optional<std::vector<int>>> nextOf(cands.size());
+    std::vector<int> stamp(cands.size(), -1);
+    auto next = [&](int i) -> const std::vector<int>& {
+        if (nextOf[i]) return *nextOf[i];
+        std::vector<int> list;
+        const Cand& a = cands[i];
+        const Edge& ea = s.edges[a.eid];
+        for (int pid : s.tree.query(a.shadow))
+            for (int eid : s.polygons[pid].edges) {
+                const auto it = candOf.find(eid);
+                if (it == candOf.end() || it->second == i || stamp[it->second] == i) continue;
+                stamp[it->second] = i;
+                const Cand& b = cands[it->second];
+                const Edge& eb = s.edges[b.eid];
+                if (!a.shadow.overlaps(b.box)) continue;
+                if (!a.toReceiver.meets(s.pointsD[eb.a], s.pointsD[eb.b])) continue;
+                if (shareVertex(ea, eb) || shareFace(ea, eb)) continue;
+                if (!mutuallySilhouette(ea, eb)) continue;
+                list.push_back(it->second);
+            }
+        std::sort(list.begin(), list.end());
+        nextOf[i] = std::move(list);
+        return *nextOf[i];
+    };
+    std::set<std::array<int, 3>> done;  // a triple met in two orders is traced once
+    for (int i = 0; i < int(cands.size()); ++i) {
+        const std::vector<int> bs = next(i);
+        for (int j : bs) {
+            const std::vector<int>& cs = next(j);
+            for (int k : cs) {
+                if (k == i) continue;
+                const Cand &ca = cands[i], &cb = cands[j], &cc = cands[k];
+                const Edge &ea = s.edges[ca.eid], &eb = s.edges[cb.eid], &ec = s.edges[cc.eid];
+                if (!ca.shadow.overlaps(cc.box)) continue;
+                if (!ca.toReceiver.meets(s.pointsD[ec.a], s.pointsD[ec.b])) continue;
+                if (shareVertex(ea, ec) || shareFace(ea, ec)) continue;
+                std::array<int, 3> key{i, j, k};
+                std::sort(key.begin(), key.end());
+                if (!done.insert(key).second) continue;
+                if (!mutuallySilhouette(ea, ec)) continue;
+                const Point3 &q1 = s.points[ea.a], &q2 = s.points[ea.b];
+                const Point3 &a1 = s.points[eb.a], &b1 = s.points[eb.b];
+                const Point3 &a2 = s.points[ec.a], &b2 = s.points[ec.b];
+                // Two coplanar edges degenerate the quadric (into their plane and a pencil):
+                // those events coincide with edge-vertex ones and are left out.
+                if (CGAL::coplanar(q1, q2, a1, b1) || CGAL::coplanar(q1, q2, a2, b2) ||
+                    CGAL::coplanar(a1, b1, a2, b2))
+                    continue;
+                ++counters.eeeOccluderConsidered;
+                g.q1 = toV3(s.pointsD[ea.a]);
+                g.q2 = toV3(s.pointsD[ea.b]);
+                g.a1 = toV3(s.pointsD[eb.a]);
+                g.b1 = toV3(s.pointsD[eb.b]);
+                g.a2 = toV3(s.pointsD[ec.a]);
+                g.b2 = toV3(s.pointsD[ec.b]);
+                g.faces0 = facePlanes(ea);
+                g.faces1 = facePlanes(eb);
+                g.faces2 = facePlanes(ec);
+                TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
+                for (const Edge* e : {&eb, &ec})
+                    for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
+                x.planes.push_back(&rec.plane);
+                x.planes.push_back(&lit.plane);
+                std::vector<PlaneD> planesD = g.faces1;
+                planesD.insert(planesD.end(), g.faces2.begin(), g.faces2.end());
+                planesD.push_back(g.rec);
+                planesD.push_back(g.light);
+                const bool kept = traceTriple(
+                    rec, g, x, planesD, tol,
+                    [&](const Sample& sm) {
+                        // Order the edges by their crossing with the line, from the light.
+                        std::array<std::pair<Real, const Cand*>, 3> o{
+                            std::make_pair(sm.s0, &ca), std::make_pair(sm.s1, &cb),
+                            std::make_pair(sm.s2, &cc)};
+                        std::sort(o.begin(), o.end(), [](const auto& u, const auto& v) {
+                            return u.first < v.first;
+                        });
+                        CurveGenerators gn;
+                        gn.light = light;
+                        gn.occluder = o[0].second->oid;
+                        gn.occluderEdge = o[0].second->eid;
+                        gn.occluderEdge2 = o[1].second->eid;
+                        gn.occluderEdge3 = o[2].second->eid;
+                        return gn;
+                    },
+                    out);
+                if (kept) ++counters.eeeOccluderKept;
+            }
+        }
     }
 }
 

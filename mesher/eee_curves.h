@@ -30,6 +30,24 @@ void eeeCurves(const ExactScene& scene, int receiver, int light,
                const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
                EventCounters& counters, std::vector<Curve>& out);
 
+/// EEE curves of three occluder edges lit through `light`, on `receiver`, appended to `out`:
+/// the lines meeting three occluder edges e0, e1, e2 among `edges` (silhouettes from the light)
+/// that also pass through the light polygon's interior, grazing all three (the critical surface
+/// of the triple where it meets the light). Parametrised along e0 (L(t) on e0, the line through
+/// L(t) meeting the lines of e1 and e2, as in eeeCurves); valid where the line crosses the three
+/// segments, reaches the light's interior at its front, beyond all three edges, the edges are
+/// silhouettes seen along it and the receiver point is beyond them. The ends of a valid range
+/// on the light's boundary meet the light-edge EEE curves (eeeCurves). Pruned in double before
+/// any exact work: the edges in the shaft of light and receiver, each in the shadow box of the
+/// previous one from the light and in the hull of it and the receiver, silhouettes from each
+/// other; triples with two coplanar edges are left out. Generators: lightEdge -1, occluderEdge,
+/// occluderEdge2, occluderEdge3 in order from the light, occluder = a polygon of occluderEdge.
+/// Polyline vertices are R(t) exactly (on the quadric of the three edges).
+void eeeOccluderCurves(const ExactScene& scene, int receiver, int light,
+                       const std::vector<std::pair<int, int>>& edges,
+                       const EventOptions& options, EventCounters& counters,
+                       std::vector<Curve>& out);
+
 /// R(t): the point of `plane` on the line through q1 + t (q2 - q1) that meets the lines a1b1 and
 /// a2b2, exactly; nullopt where that line is not unique or is parallel to the plane.
 std::optional<Point3> eeePoint(const Point3& q1, const Point3& q2, const Point3& a1,

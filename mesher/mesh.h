@@ -40,6 +40,7 @@ struct CurveGenerators {
                               ///< the vertex of the other occluder
     int occluderEdge = -1;    ///< EV: the occluder edge; EEE: the occluder edge nearer the light
     int occluderEdge2 = -1;   ///< EEE: the second occluder edge (farther from the light)
+    int occluderEdge3 = -1;   ///< EEE of three occluder edges (lightEdge -1): the third, farthest
 };
 
 /// A discontinuity curve on one receiver, as the polyline of mesh vertices along it.
@@ -84,10 +85,13 @@ struct MeshStats {
     int curvesD0 = 0, curvesEV = 0, curvesVE = 0, curvesEEE = 0;
     int occluderCandidates = 0;   ///< (light, receiver, occluder) triples after shaft culling
     int curvesEVOccluder = 0;     ///< of curvesEV, occluder vertex x occluder edge
+    int curvesEEEOccluder = 0;    ///< of curvesEEE, three occluder edges (no light edge)
     int curvesFacePlane = 0;      ///< of curvesEV, traces of occluder face planes (face edge-on)
     long eeeConsidered = 0;       ///< (light edge, edge, edge) triples computed exactly, after
                                   ///< silhouette and shadow-box pruning, over receivers
     long eeeKept = 0;             ///< ... of which gave an EEE curve (before visibility clipping)
+    long eeeOccluderConsidered = 0;  ///< (occluder edge x3) triples computed exactly, after pruning
+    long eeeOccluderKept = 0;        ///< ... of which gave an EEE curve (before clipping)
     int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
     int tJunctions = 0;           ///< must be 0
     int syncRounds = 0;           ///< rounds of the final vertex exchange along shared edges

@@ -125,6 +125,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                 << " occluder_vertex " << g.occluderVertex << " occluder_edge " << g.occluderEdge;
             // EEE curves name their second occluder edge; other lines keep the seven keys.
             if (g.occluderEdge2 >= 0) obj << " occluder_edge2 " << g.occluderEdge2;
+            if (g.occluderEdge3 >= 0) obj << " occluder_edge3 " << g.occluderEdge3;
             obj << "\n";
             obj << "l";
             for (int v : c.vertices) obj << ' ' << nodeOf.at({c.receiver, v}) + 1;
@@ -142,10 +143,13 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                    {"occluder_candidates", st.occluderCandidates},
                    {"eee_triples_considered", st.eeeConsidered},
                    {"eee_triples_kept", st.eeeKept},
+                   {"eee_occluder_triples_considered", st.eeeOccluderConsidered},
+                   {"eee_occluder_triples_kept", st.eeeOccluderKept},
                    {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds}};
     j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
                    {"eee", st.curvesEEE}, {"ev_occluder", st.curvesEVOccluder},
                    {"ev_face_plane", st.curvesFacePlane},
+                   {"eee_occluder", st.curvesEEEOccluder},
                    {"ev_ve_length", st.curveLengthTotal},
                    {"hidden_length_removed", st.curveLengthRemoved}};
     if (inv) {

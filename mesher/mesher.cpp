@@ -331,12 +331,15 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
             if (isFacePlane(c)) ++st.curvesFacePlane;
             if (c.type == EdgeType::VE) ++st.curvesVE;
             if (c.type == EdgeType::EEE) ++st.curvesEEE;
+            if (c.type == EdgeType::EEE && c.gen.occluderEdge3 >= 0) ++st.curvesEEEOccluder;
         }
         if (progress) progress("events", double(r + 1) / n);
     }
     st.occluderCandidates = int(counters.occluders);
     st.eeeConsidered = counters.eeeConsidered;
     st.eeeKept = counters.eeeKept;
+    st.eeeOccluderConsidered = counters.eeeOccluderConsidered;
+    st.eeeOccluderKept = counters.eeeOccluderKept;
     st.secondsEvents = secondsSince(t0);
 
     t0 = Clock::now();

@@ -400,11 +400,15 @@ private:
         static const char* kKeys[7] = {"polygon",  "light",    "light_vertex",   "light_edge",
                                        "occluder", "occluder_vertex", "occluder_edge"};
         // EEE curves add "occluder_edge2 G" (their second occluder edge).
-        bool ok = tok_.size() == 15 || (tok_.size() == 17 && tok_[15] == "occluder_edge2");
+        // Three-occluder EEE curves add "occluder_edge3 H" after it.
+        bool ok = tok_.size() == 15 || (tok_.size() == 17 && tok_[15] == "occluder_edge2") ||
+                  (tok_.size() == 19 && tok_[15] == "occluder_edge2" &&
+                   tok_[17] == "occluder_edge3");
         for (int k = 0; ok && k < 7; ++k) ok = tok_[1 + 2 * k] == kKeys[k];
         if (!ok)
             fail("malformed #@curve line: expected '#@curve polygon P light L light_vertex V "
-                 "light_edge E occluder O occluder_vertex W occluder_edge F [occluder_edge2 G]'");
+                 "light_edge E occluder O occluder_vertex W occluder_edge F [occluder_edge2 G "
+                 "[occluder_edge3 H]]'");
         int v[7];
         for (int k = 0; k < 7; ++k) {
             v[k] = integer(tok_[2 + 2 * k], "#@curve");
@@ -423,10 +427,15 @@ private:
         c.type = curveType_;
         c.receiver = v[0];
         c.gen = {v[1], v[2], v[3], v[4], v[5], v[6]};
-        if (tok_.size() == 17) {
+        if (tok_.size() >= 17) {
             c.gen.occluderEdge2 = integer(tok_[16], "#@curve");
             if (c.gen.occluderEdge2 < -1)
                 fail("#@curve occluder_edge2 " + str(tok_[16]) + " is invalid (-1 or an index)");
+        }
+        if (tok_.size() == 19) {
+            c.gen.occluderEdge3 = integer(tok_[18], "#@curve");
+            if (c.gen.occluderEdge3 < -1)
+                fail("#@curve occluder_edge3 " + str(tok_[18]) + " is invalid (-1 or an index)");
         }
         mesh_.curves.push_back(std::move(c));
         pendingCurve_ = true;

@@ -244,3 +244,150 @@ TEST_CASE("EEE pruning: no triple is computed without two occluders in one shado
     CHECK(cube->stats.curvesEEE == 0);
     CHECK(cube->stats.curvesEVOccluder == 0);
 }
+
+namespace {
+
+/// Three thin bars at three heights, mutually skew (two of them tilted, so that the floor cuts
+/// the quadrics of their edges in real conics), under a large tilted light above a floor. y is
+/// up; faces are counter-clockwise seen from their front.
+Scene threeBars() {
+    Scene scene;
+    scene.path = "three-bars.obj";
+    scene.materials.push_back(Material{"default"});
+    Material light{"light"};
+    light.kd = {0, 0, 0};
+    light.ke = {1, 1, 1};
+    scene.materials.push_back(light);
+    auto vertex = [&](const Vec3d& p) {
+        for (size_t i = 0; i < scene.positions.size(); ++i)
+            if (scene.positions[i] == p) return int(i);
+        scene.positions.push_back(p);
+        return int(scene.positions.size() - 1);
+    };
+    auto face = [&](const std::vector<Vec3d>& ps, int material, const std::string& name) {
+        Face f;
+        for (const Vec3d& p : ps) f.vertices.push_back(vertex(p));
+        f.material = material;
+        f.group = name;
+        f.where = {"three-bars.obj", int(scene.faces.size()) + 1};
+        scene.faces.push_back(f);
+    };
+    auto add = [](const Vec3d& a, const Vec3d& b, double s) {
+        return Vec3d{a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]};
+    };
+    // The parallelepiped c + [-1, 1] u + [-1, 1] v + [-1, 1] w, (u x v) . w > 0.
+    auto bar = [&](const Vec3d& c, const Vec3d& u, Vec3d v, Vec3d w, const std::string& name) {
+        const double det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+                           u[2] * (v[0] * w[1] - v[1] * w[0]);
+        if (det < 0) std::swap(v, w);
+        // The face of normal direction a, spanned by b, c' with (b x c') . a > 0.
+        auto quad = [&](const Vec3d& a, double sa, const Vec3d& b, const Vec3d& cc) {
+            const Vec3d m = add(c, a, sa);
+            face({add(add(m, b, -1), cc, -1), add(add(m, b, 1), cc, -1), add(add(m, b, 1), cc, 1),
+                  add(add(m, b, -1), cc, 1)},
+                 0, name);
+        };
+        quad(u, 1, v, w);
+        quad(u, -1, w, v);
+        quad(v, 1, w, u);
+        quad(v, -1, u, w);
+        quad(w, 1, u, v);
+        quad(w, -1, v, u);
+    };
+    const double h = 1.0 / 16;
+    bar({0, 1, 0}, {2.5, 0, 0}, {0, h, 0}, {0, 0, h}, "bar_low");
+    bar({0, 1.75, 0.125}, {0, 0.25, 2.5}, {h, 0, 0}, {0, h, 0}, "bar_mid");
+    bar({0.25, 2.5, -0.25}, {2, 0.5, 2}, {0, h, 0}, {h, 0, -h}, "bar_high");
+    face({{-4, 0, -4}, {-4, 0, 4}, {4, 0, 4}, {4, 0, -4}}, 0, "floor");
+    // The light, y = 4 + x / 8, facing down.
+    face({{3, 4.375, -3}, {3, 4.375, 3}, {-3, 3.625, 3}, {-3, 3.625, -3}}, 1, "light");
+    return scene;
+}
+
+}  // namespace
+
+TEST_CASE("three bars: EEE curves of three occluder edges lie exactly on their quadric",
+          "[mesher][exact]") {
+    Diagnostics diag;
+    const Scene scene = threeBars();
+    MeshOptions opt;
+    const auto m = exact::meshExact(scene, opt, diag);
+    const ExactScene& s = m->scene;
+    const int floor = polygonNamed(*m, "floor");
+    const int light = polygonNamed(*m, "light");
+    REQUIRE(floor >= 0);
+    REQUIRE(light >= 0);
+    CHECK(m->stats.eeeOccluderKept > 0);
+    CHECK(m->stats.eeeOccluderConsidered >= m->stats.eeeOccluderKept);
+    const Polygon& fp = s.polygons[floor];
+    auto barOf = [&](int eid) {
+        for (int p : s.edges[eid].polygons) return scene.faces[s.polygons[p].face].group;
+        return std::string();
+    };
+    auto seg = [&](int eid) { return Segment3(s.points[s.edges[eid].a], s.points[s.edges[eid].b]); };
+    auto check = [&](const CurveGenerators& g) {
+        REQUIRE(g.light == light);
+        CHECK(g.lightEdge == -1);
+        REQUIRE(g.occluderEdge >= 0);
+        REQUIRE(g.occluderEdge2 >= 0);
+        REQUIRE(g.occluderEdge3 >= 0);
+        // One edge of each bar, in order from the light (the bars are stacked).
+        CHECK(barOf(g.occluderEdge) == "bar_high");
+        CHECK(barOf(g.occluderEdge2) == "bar_mid");
+        CHECK(barOf(g.occluderEdge3) == "bar_low");
+        const auto& ps = s.edges[g.occluderEdge].polygons;
+        CHECK(std::find(ps.begin(), ps.end(), g.occluder) != ps.end());
+    };
+
+    // As computed (before clipping): every vertex but a piece's ends is R(t), exactly on the
+    // quadric of the three occluder edges; some pieces are real conics.
+    EventCounters counters;
+    EventOptions fine;
+    fine.eeeTolerance = 1e-5;  // short pieces: a fine tolerance puts vertices inside them
+    int raw = 0, curved = 0;
+    size_t vertices = 0;
+    for (const auto& c : criticalCurves(s, floor, light, counters, fine)) {
+        if (c.type != EdgeType::EEE || c.gen.occluderEdge3 < 0) continue;
+        ++raw;
+        check(c.gen);
+        const std::array<Segment3, 3> lines{seg(c.gen.occluderEdge), seg(c.gen.occluderEdge2),
+                                            seg(c.gen.occluderEdge3)};
+        REQUIRE(c.points.size() >= 2);
+        vertices += c.points.size();
+        for (size_t i = 1; i + 1 < c.points.size(); ++i) {
+            const Point3 x = fp.proj.lift(c.points[i]);
+            CHECK(x.y() == 0);
+            CHECK(quadric(lines, x) == 0);
+        }
+        for (size_t i = 1; i + 1 < c.points.size(); ++i)
+            if (!CGAL::collinear(c.points.front(), c.points[i], c.points.back())) {
+                ++curved;
+                break;
+            }
+        const Point3 off = fp.proj.lift(c.points[0]) + Vector3(FT(1) / 1024, 0, FT(1) / 1024);
+        CHECK(quadric(lines, off) != 0);
+    }
+    INFO("raw three-occluder EEE pieces " << raw << ", vertices " << vertices);
+    CHECK(raw > 0);
+    CHECK(vertices > 2 * size_t(raw));  // vertices inside the pieces, checked on the quadric
+    CHECK(curved > 0);
+    CHECK(counters.eeeOccluderKept > 0);
+
+    // In the mesh: the same generators, every vertex within the tolerance of the quadric.
+    const double tol = opt.eeeTolerance * fp.box.diagonal();
+    int meshed = 0;
+    double worst = 0;
+    for (const auto& c : m->meshes[floor]->curves()) {
+        if (c.type != EdgeType::EEE || c.gen.lightEdge >= 0) continue;
+        ++meshed;
+        check(c.gen);
+        const std::array<Segment3, 3> lines{seg(c.gen.occluderEdge), seg(c.gen.occluderEdge2),
+                                            seg(c.gen.occluderEdge3)};
+        for (const auto& p : c.points)
+            worst = std::max(worst, quadricDistance(lines, toDouble(fp.proj.lift(p)),
+                                                    fp.proj.dropAxis));
+    }
+    CHECK(meshed > 0);
+    CHECK(meshed == m->stats.curvesEEEOccluder);
+    CHECK(worst < tol);
+}
