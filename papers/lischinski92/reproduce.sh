@@ -5,15 +5,15 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
-dmesh=${1:-$root/build/dmesh}
+dmesh=$(realpath "${1:-$root/build/dmesh}")  # absolute: compare runs from the root
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 for scene in cornell-box cube-on-floor; do
   out="$work/$scene"
-  "$dmesh" compare "$root/scenes/$scene/$scene.obj" -o "$out" --bounces 0 --sweep --size 256x256 -q
+  (cd "$root" && "$dmesh" compare "scenes/$scene/$scene.obj" -o "$out" --bounces 0 --sweep --size 256x256 -q)
   cp "$out/compare.md" "$here/$scene.md"
   cp "$out/compare.json" "$here/$scene.json"
-  oiiotool "$out/error-vs-nodes.png" --resize 480x315 -o "$here/$scene-error-vs-nodes.png"
-  oiiotool "$out/side-by-side.png" --resize 576x384 -o "$here/$scene-side-by-side.png"
+  oiiotool --nosoftwareattrib "$out/error-vs-nodes.png" --resize 480x315 -o "$here/$scene-error-vs-nodes.png"
+  oiiotool --nosoftwareattrib "$out/side-by-side.png" --resize 576x384 -o "$here/$scene-side-by-side.png"
 done
 echo "papers/lischinski92 regenerated"
