@@ -456,11 +456,6 @@ expect_error "check: a missing scene" 2 "no-such-scene.obj" "$work/o" check "$wo
 # ---- resource bounds and warnings ---------------------------------------------------------
 expect_error "mesh: --time-limit stops a long run with exit 4 and no output" 4 "time limit" "$work/tl" \
   mesh "$root/scenes/boxes-100/boxes-100.obj" -q --time-limit 1 -o "$work/tl/OUT.obj"
-# Three triangles whose refinement alone takes seconds (two curves at 0.003 degrees): the limit
-# is checked inside one polygon's refinement, not only between polygons.
-expect_error "mesh: --time-limit stops inside the refinement of one polygon" 4 "during refinement" \
-  "$work/tl" mesh "$root/tests/fixtures/fuzz/refine-blowup-near-coincident-curves.obj" -q \
-  --max-edge-rel 0.2 --time-limit 1 -o "$work/tl/OUT.obj"
 expect_error "mesh: an output path under a file" 3 "cannot write" "$work/o" \
   mesh "$cube" -q -o "$fx/empty.obj/OUT.obj"
 run "$work/lfa" mesh "$root/tests/fixtures/bad/light-facing-away.obj" -o "$work/lfa/m.obj"

@@ -336,11 +336,27 @@ TEST_CASE("fuzzer findings: tiny scenes whose refinement blew up or hung", "[mes
     opt.maxVertices = 20000;
     opt.maxCurves = 2000;
     MeshInvariants inv;
-    DiscontinuityMesh mesh = meshScene(scene, opt, diag, &inv);
+    // Progress (and so --time-limit) is reported inside each polygon's refinement, every 256
+    // steps, not only between polygons: count the reports.
+    int refinementReports = 0;
+    DiscontinuityMesh mesh =
+        meshScene(scene, opt, diag, &inv, [&](const char* stage, double) {
+            if (std::string(stage) == "refinement") ++refinementReports;
+        });
     CHECK(inv.ok());
     CHECK(inv.tJunctions == 0);
     CHECK(mesh.triangles.size() > 100);
     CHECK(mesh.triangles.size() < c.maxTriangles);
+    CHECK(refinementReports > int(mesh.polygons.size()) + 2);
+    // A callback that throws (the CLI's time limit) stops the refinement there.
+    int calls = 0;
+    CHECK_THROWS_AS(meshScene(scene, opt, diag, nullptr,
+                              [&](const char* stage, double) {
+                                  if (std::string(stage) == "refinement" && ++calls == 2)
+                                      throw LimitError("stop");
+                              }),
+                    LimitError);
+    CHECK(calls == 2);
 }
 
 TEST_CASE("a light's own plane cutting a receiver is a D1 curve", "[mesher][exact]") {
