@@ -16,6 +16,7 @@
 
 #include "mesher/error.h"
 #include "mesher/mesh.h"
+#include "mesher/mesher.h"
 #include "viewer/camera.h"
 
 namespace dmesh::cli {
@@ -34,6 +35,35 @@ inline double parseNumber(const std::string& opt, const char* text) {
     if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v))
         throw UsageError(opt + " expects a number, got '" + text + "'");
     return v;
+}
+
+/// The meshing options shared by `dmesh mesh` and `dmesh check`: applies option `a` to `opt`
+/// (taking its value from `value()`) and returns true, or returns false if `a` is not one.
+template <class Value>
+bool parseMeshOption(const std::string& a, Value&& value, MeshOptions& opt) {
+    if (a == "--max-edge") {
+        opt.maxEdge = parseNumber(a, value());
+        if (opt.maxEdge <= 0) throw UsageError("--max-edge must be positive");
+    } else if (a == "--max-edge-rel") {
+        opt.maxEdgeRelative = parseNumber(a, value());
+        if (opt.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
+    } else if (a == "--min-angle") {
+        opt.minAngleDegrees = parseNumber(a, value());
+        if (opt.minAngleDegrees < 0 || opt.minAngleDegrees > 20.7)
+            throw UsageError("--min-angle must be in [0, 20.7]");
+    } else if (a == "--no-refine") {
+        opt.refine = false;
+    } else if (a == "--max-curves") {
+        opt.maxCurves = long(parseNumber(a, value()));
+    } else if (a == "--max-vertices") {
+        opt.maxVertices = long(parseNumber(a, value()));
+    } else if (a == "--eee-tolerance") {
+        opt.eeeTolerance = parseNumber(a, value());
+        if (!(opt.eeeTolerance > 0)) throw UsageError("--eee-tolerance must be positive");
+    } else {
+        return false;
+    }
+    return true;
 }
 
 /// Terminal progress: a bar on standard error when it is a terminal, otherwise nothing. It also

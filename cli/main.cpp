@@ -155,25 +155,7 @@ int runMesh(const std::vector<std::string>& args) {
             return kExitOk;
         } else if (a == "-o" || a == "--output") {
             output = value();
-        } else if (a == "--max-edge") {
-            opt.maxEdge = parseNumber(a, value());
-            if (opt.maxEdge <= 0) throw UsageError("--max-edge must be positive");
-        } else if (a == "--max-edge-rel") {
-            opt.maxEdgeRelative = parseNumber(a, value());
-            if (opt.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
-        } else if (a == "--min-angle") {
-            opt.minAngleDegrees = parseNumber(a, value());
-            if (opt.minAngleDegrees < 0 || opt.minAngleDegrees > 20.7)
-                throw UsageError("--min-angle must be in [0, 20.7]");
-        } else if (a == "--no-refine") {
-            opt.refine = false;
-        } else if (a == "--max-curves") {
-            opt.maxCurves = long(parseNumber(a, value()));
-        } else if (a == "--max-vertices") {
-            opt.maxVertices = long(parseNumber(a, value()));
-        } else if (a == "--eee-tolerance") {
-            opt.eeeTolerance = parseNumber(a, value());
-            if (!(opt.eeeTolerance > 0)) throw UsageError("--eee-tolerance must be positive");
+        } else if (parseMeshOption(a, value, opt)) {
         } else if (a == "--no-check") {
             opt.checkInvariants = false;
         } else if (a == "--time-limit") {
