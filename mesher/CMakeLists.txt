@@ -1,7 +1,6 @@
 # Scene model and OBJ/MTL loading: plain C++, no CGAL (cheap to compile, used by every stage).
 add_library(dmesh_scene STATIC
   scene_loader.cpp
-  uniform_mesher.cpp
 )
 target_include_directories(dmesh_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dmesh_scene PRIVATE tinyobjloader::tinyobjloader_double)
@@ -14,6 +13,7 @@ add_library(dmesh_mesher STATIC
   receiver_mesh.cpp
   mesher.cpp
   mesh_export.cpp
+  uniform_mesher.cpp
 )
 target_include_directories(dmesh_mesher PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dmesh_mesher PUBLIC dmesh_scene PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)

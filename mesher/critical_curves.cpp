@@ -361,6 +361,7 @@ std::vector<std::array<double, 3>> hullPoints(const ExactScene& s, const Polygon
 }
 
 bool isSilhouette(const ExactScene& s, const Edge& e, const std::vector<const Point3*>& from) {
+    if (e.flat) return false;  // between two pieces of one plane: no fold, even seen edge-on
     if (e.polygons.size() != 2) return true;  // free edge, or non-manifold: conservative
     int common = 0;
     for (int pid : e.polygons)
@@ -445,6 +446,70 @@ std::vector<Interval> clipLineToPolygon(const std::vector<Point2>& outline, cons
     return out;
 }
 
+namespace {
+
+/// D0 pieces on one line that overlap without being equal (the edge of a merged face against
+/// the same edge split where a third polygon meets it) are cut at each other's end points and
+/// every part is kept once, with the generators and direction of the first piece covering it:
+/// the union of the pieces, as the unmerged faces gave it. Pieces that overlap no other stay
+/// as they are, where they are.
+std::vector<Curve> uniteCollinear(std::vector<Curve> pieces) {
+    std::vector<std::vector<Curve>> slots(pieces.size());  // what replaces each piece
+    std::vector<char> done(pieces.size(), 0);
+    for (size_t i = 0; i < pieces.size(); ++i) {
+        if (done[i]) continue;
+        const Point2 p = pieces[i].points.front(), q = pieces[i].points.back();
+        const Vector2 d = q - p;
+        auto at = [&](const Point2& x) { return (x - p) * d; };  // increasing along the line
+        std::vector<size_t> line;
+        std::vector<std::pair<FT, FT>> spans;
+        for (size_t j = i; j < pieces.size(); ++j)
+            if (!done[j] && CGAL::collinear(p, q, pieces[j].points.front()) &&
+                CGAL::collinear(p, q, pieces[j].points.back())) {
+                line.push_back(j);
+                done[j] = 1;
+                const FT a = at(pieces[j].points.front()), b = at(pieces[j].points.back());
+                spans.emplace_back(CGAL::min(a, b), CGAL::max(a, b));
+            }
+        std::sort(spans.begin(), spans.end());
+        bool overlap = false;
+        for (size_t k = 1; k < spans.size() && !overlap; ++k) overlap = spans[k].first < spans[k - 1].second;
+        if (!overlap) {
+            for (size_t j : line) slots[j].push_back(std::move(pieces[j]));
+            continue;
+        }
+        std::vector<std::pair<FT, Point2>> ends;
+        for (size_t j : line)
+            for (const Point2* x : {&pieces[j].points.front(), &pieces[j].points.back()})
+                ends.emplace_back(at(*x), *x);
+        std::sort(ends.begin(), ends.end(),
+                  [](const auto& a, const auto& b) { return a.first < b.first; });
+        ends.erase(std::unique(ends.begin(), ends.end(),
+                               [](const auto& a, const auto& b) { return a.first == b.first; }),
+                   ends.end());
+        for (size_t k = 0; k + 1 < ends.size(); ++k) {
+            const FT mid = (ends[k].first + ends[k + 1].first) / 2;
+            for (size_t j : line) {
+                const FT a = at(pieces[j].points.front()), b = at(pieces[j].points.back());
+                if (mid < CGAL::min(a, b) || CGAL::max(a, b) < mid) continue;
+                Curve c;
+                c.type = pieces[j].type;
+                c.gen = pieces[j].gen;
+                c.points = {ends[k].second, ends[k + 1].second};
+                if (b < a) std::swap(c.points[0], c.points[1]);
+                slots[i].push_back(std::move(c));
+                break;
+            }
+        }
+    }
+    std::vector<Curve> out;
+    for (auto& slot : slots)
+        for (auto& c : slot) out.push_back(std::move(c));
+    return out;
+}
+
+}  // namespace
+
 Contacts contactCurves(const ExactScene& s, int receiver) {
     const Polygon& rec = s.polygons[receiver];
     Contacts result;
@@ -494,6 +559,7 @@ Contacts contactCurves(const ExactScene& s, int receiver) {
         if (!seen.insert({key.first, key.second}).second) continue;
         result.curves.push_back(std::move(c));
     }
+    result.curves = uniteCollinear(std::move(result.curves));
     return result;
 }
 
@@ -566,7 +632,7 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
                 if (side(rec, a) <= 0 && side(rec, b) <= 0) continue;
                 if (seenE.insert(eid).second) edges.emplace_back(eid, oid);
                 for (int w : {e.a, e.b})
-                    if (side(lit, s.points[w]) > 0 && side(rec, s.points[w]) > 0 &&
+                    if (s.corner[w] && side(lit, s.points[w]) > 0 && side(rec, s.points[w]) > 0 &&
                         seenV.insert(w).second)
                         vertices.emplace_back(w, oid);
             }
@@ -581,7 +647,7 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     for (size_t i = 0; i < lit.vertices.size(); ++i) {
         const int vid = lit.vertices[i];
         const Point3& v = s.points[vid];
-        if (side(rec, v) <= 0) continue;
+        if (side(rec, v) <= 0 || !ringCorner(s, lit, i)) continue;  // no corner: no event
         for (const auto& [eid, oid] : edges) {
             const Edge& e = s.edges[eid];
             if (!isSilhouette(s, e, {&v})) continue;

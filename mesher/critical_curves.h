@@ -103,7 +103,7 @@ std::vector<std::array<double, 3>> hullPoints(const ExactScene& scene, const Pol
 /// Conservative silhouette test of edge `e` seen from the points `from`: false only when every
 /// face of the edge keeps one strict side for all the points and all the faces agree (then no
 /// line from those points through the edge is tangent to the surface there). Free and
-/// non-manifold edges are silhouettes. Exact.
+/// non-manifold edges are silhouettes; flat edges (Edge::flat) never are. Exact.
 bool isSilhouette(const ExactScene& scene, const Edge& e, const std::vector<const Point3*>& from);
 
 /// Conservative double bounds of the points q + u (p - q), u >= 1, in front of the receiver's

@@ -53,7 +53,8 @@ struct MeshCurve {
 
 /// One meshed polygon of the scene (a receiver, or a light: lights are meshed, not lit).
 struct MeshPolygon {
-    int face = -1;             ///< input face (Scene::faces)
+    int face = -1;             ///< input face (Scene::faces); the first one of a merged polygon
+    std::vector<int> faces;    ///< every input face merged into it, ascending (faces[0] == face)
     std::string name;          ///< group or object name of the face
     int material = 0;          ///< index into DiscontinuityMesh::materials
     bool light = false;

@@ -91,6 +91,12 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
         for (const Vec3d& c : p.outline)
             for (double x : c) writeDouble(obj << ' ', x);
         obj << "\n";
+        // A polygon merged from several coplanar faces lists them all (its name is the first's).
+        if (p.faces.size() > 1) {
+            obj << "#@faces " << pi << ' ' << p.faces.size();
+            for (int f : p.faces) obj << ' ' << f;
+            obj << "\n";
+        }
         for (int hidden = 0; hidden < 2; ++hidden) {
             bool any = false;
             for (int t = p.firstTriangle; t < p.firstTriangle + p.triangleCount; ++t) {

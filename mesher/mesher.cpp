@@ -249,6 +249,28 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
     m.triangles = std::move(tris);
 }
 
+/// Polygon p of the exact scene in doubles, without triangles.
+MeshPolygon plainPolygon(const ExactScene& s, int p) {
+    const Polygon& poly = s.polygons[p];
+    MeshPolygon mp;
+    mp.face = poly.face;
+    mp.faces = poly.faces;
+    mp.name = s.polygonName(p);
+    mp.material = poly.material;
+    mp.light = poly.light;
+    mp.outline.reserve(poly.vertices.size());
+    for (int v : poly.vertices) mp.outline.push_back(s.pointsD[v]);
+    const Vector3 nv = poly.plane.orthogonal_vector();
+    const double nx = CGAL::to_double(nv.x()), ny = CGAL::to_double(nv.y()),
+                 nz = CGAL::to_double(nv.z());
+    const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+    mp.normal = {nx / len, ny / len, nz / len};
+    const double nk = std::abs(mp.normal[poly.proj.dropAxis]);
+    mp.area = std::abs(CGAL::to_double(
+                  CGAL::polygon_area_2(poly.outline.begin(), poly.outline.end(), K()))) / nk;
+    return mp;
+}
+
 double angleAt(const Point2& a, const Point2& b, const Point2& c) {  // angle at a, degrees
     const double ux = CGAL::to_double(b.x() - a.x()), uy = CGAL::to_double(b.y() - a.y());
     const double vx = CGAL::to_double(c.x() - a.x()), vy = CGAL::to_double(c.y() - a.y());
@@ -473,21 +495,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
         const ReceiverMesh& rm = *m.meshes[r];
         const CdtPlus& cdt = rm.cdt();
         const Polygon& poly = s.polygons[r];
-        MeshPolygon mp;
-        mp.face = poly.face;
-        mp.name = s.polygonName(int(r));
-        mp.material = poly.material;
-        mp.light = poly.light;
-        mp.outline.reserve(poly.vertices.size());
-        for (int v : poly.vertices) mp.outline.push_back(s.pointsD[v]);
-        const Vector3 nv = poly.plane.orthogonal_vector();
-        const double nx = CGAL::to_double(nv.x()), ny = CGAL::to_double(nv.y()),
-                     nz = CGAL::to_double(nv.z());
-        const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-        mp.normal = {nx / len, ny / len, nz / len};
-        const double nk = std::abs(mp.normal[poly.proj.dropAxis]);
-        mp.area = std::abs(CGAL::to_double(
-                      CGAL::polygon_area_2(poly.outline.begin(), poly.outline.end(), K()))) / nk;
+        MeshPolygon mp = plainPolygon(s, int(r));
         mp.firstTriangle = int(out.triangles.size());
 
         // Global vertex ids and corner lists per vertex.
@@ -589,6 +597,13 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
 }
 
 }  // namespace exact
+
+std::vector<MeshPolygon> scenePolygons(const Scene& scene, Diagnostics& diag) {
+    const exact::ExactScene s = exact::buildExactScene(scene, diag);
+    std::vector<MeshPolygon> out;
+    for (size_t p = 0; p < s.polygons.size(); ++p) out.push_back(exact::plainPolygon(s, int(p)));
+    return out;
+}
 
 DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diagnostics& diag,
                             MeshInvariants* invariants, const ProgressFn& progress) {

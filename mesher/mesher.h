@@ -53,6 +53,11 @@ using ProgressFn = std::function<void(const char* stage, double fraction)>;
 DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diagnostics& diag,
                             MeshInvariants* invariants = nullptr, const ProgressFn& progress = {});
 
+/// The polygons meshScene meshes, in its order (exact_scene.h: planar faces, fans of the
+/// non-planar ones, coplanar pieces of one material merged), with face, faces, name, material,
+/// light, normal, area and outline, and no triangles. Warnings as meshScene gives them.
+std::vector<MeshPolygon> scenePolygons(const Scene& scene, Diagnostics& diag);
+
 /// Writes OUT.obj (groups per polygon, `l` curves in groups d0/ev/ve/eee), OUT.mtl beside it,
 /// and OUT.json (counts and timings; `extra` is merged in). Each file is written to a temporary
 /// name and renamed, so nothing partial is left on failure. Throws OutputError.

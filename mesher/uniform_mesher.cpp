@@ -1,6 +1,8 @@
-// The uniform-grid baseline: polygons as the exact mesher makes them, each cut by a square grid
-// in its own plane. Plain doubles throughout; the only tolerance is the welding distance.
+// The uniform-grid baseline: the exact mesher's polygons (scenePolygons), each cut by a square
+// grid in its own plane. Plain doubles from there on; the only tolerance is the welding distance.
 #include "mesher/uniform_mesher.h"
+
+#include "mesher/mesher.h"
 
 #include <algorithm>
 #include <chrono>
@@ -26,17 +28,6 @@ Vec3d cross(const Vec3d& a, const Vec3d& b) {
 double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 double norm(const Vec3d& a) { return std::sqrt(dot(a, a)); }
 
-/// Newell's normal, summed about the first corner (the same vector, fewer cancellations):
-/// twice the area times the unit front normal, for non-convex polygons too.
-Vec3d newellNormal(const std::vector<Vec3d>& pts) {
-    Vec3d n{0, 0, 0};
-    for (size_t i = 1; i + 1 < pts.size(); ++i) {
-        const Vec3d c = cross(sub(pts[i], pts[0]), sub(pts[i + 1], pts[0]));
-        for (int k = 0; k < 3; ++k) n[k] += c[k];
-    }
-    return n;
-}
-
 /// Diagonal of the bounding box: the size that the tolerances are relative to.
 double boxDiagonal(const std::vector<Vec3d>& pts) {
     Vec3d lo = pts[0], hi = pts[0];
@@ -48,11 +39,6 @@ double boxDiagonal(const std::vector<Vec3d>& pts) {
     return norm(sub(hi, lo));
 }
 
-/// Twice the area below which a face (or fan triangle) counts as zero-area, relative to its
-/// size squared: exactly collinear corners leave a Newell normal of rounding size only.
-constexpr double kZeroArea = 1e-13;
-/// Planarity tolerance relative to the face's size.
-constexpr double kPlanar = 1e-9;
 /// Welding distance relative to the grid spacing.
 constexpr double kWeld = 1e-9;
 
@@ -67,6 +53,7 @@ double cross2(const P2& a, const P2& b, const P2& c) {
 /// edge, v = n x u (so counter-clockwise in (u, v) is counter-clockwise from the front).
 struct GridPolygon {
     int face = -1;
+    std::vector<int> faces;
     bool light = false;
     int material = 0;
     std::vector<Vec3d> corners;  ///< input doubles
@@ -189,20 +176,20 @@ std::vector<std::vector<int>> convexPieces(const std::vector<P2>& q) {
     return out;
 }
 
-/// The polygons of the exact mesher (exact_scene.cpp), in doubles.
+/// The polygons of the exact mesher (scenePolygons: its exact planarity tests and merging of
+/// coplanar faces), each with its grid frame.
 std::vector<GridPolygon> buildPolygons(const Scene& scene, Diagnostics& diag) {
     std::vector<GridPolygon> polys;
-    auto add = [&](int face, std::vector<Vec3d> corners, const Vec3d& n2) {
+    for (const MeshPolygon& mp : scenePolygons(scene, diag)) {
         GridPolygon g;
-        g.face = face;
-        g.material = scene.faces[face].material;
-        g.light = scene.materials[g.material].emits();
-        g.corners = std::move(corners);
-        const double len = norm(n2);
-        g.area = 0.5 * len;
-        g.normal = {n2[0] / len, n2[1] / len, n2[2] / len};
-        // u: the first edge made orthogonal to n (it is already, up to rounding and the
-        // planarity tolerance); the next one if a face repeats its first corner.
+        g.face = mp.face;
+        g.faces = mp.faces;
+        g.material = mp.material;
+        g.light = mp.light;
+        g.corners = mp.outline;
+        g.area = mp.area;
+        g.normal = mp.normal;
+        // u: the first edge made orthogonal to n (it is already, up to rounding).
         Vec3d e{0, 0, 0};
         double el = 0;
         for (size_t i = 1; i < g.corners.size() && !(el > 0); ++i) {
@@ -221,39 +208,6 @@ std::vector<GridPolygon> buildPolygons(const Scene& scene, Diagnostics& diag) {
         g.q[0] = {0, 0};
         g.convex = convexPieces(g.q);
         polys.push_back(std::move(g));
-    };
-    for (size_t f = 0; f < scene.faces.size(); ++f) {
-        const Face& face = scene.faces[f];
-        std::vector<Vec3d> pts;
-        for (int v : face.vertices) pts.push_back(scene.positions[v]);
-        const double size = boxDiagonal(pts);
-        const Vec3d n = newellNormal(pts);
-        const double len = norm(n);
-        if (!(len > kZeroArea * size * size)) {
-            diag.warn(face.where, "face of zero area dropped");
-            continue;
-        }
-        Vec3d centroid{0, 0, 0};
-        for (const Vec3d& p : pts)
-            for (int k = 0; k < 3; ++k) centroid[k] += p[k] / double(pts.size());
-        const Vec3d unit{n[0] / len, n[1] / len, n[2] / len};
-        bool planar = true;
-        for (const Vec3d& p : pts)
-            if (std::abs(dot(sub(p, centroid), unit)) > kPlanar * size) planar = false;
-        if (planar) {
-            add(int(f), pts, n);
-            continue;
-        }
-        // Not planar: a fan of triangles from the first vertex, as the exact mesher does.
-        diag.warn(face.where, "face is not planar; split into " +
-                                  std::to_string(face.vertices.size() - 2) + " triangles");
-        for (size_t i = 1; i + 1 < pts.size(); ++i) {
-            std::vector<Vec3d> tri{pts[0], pts[i], pts[i + 1]};
-            const Vec3d tn = cross(sub(pts[i], pts[0]), sub(pts[i + 1], pts[0]));
-            const double ts = boxDiagonal(tri);
-            if (!(norm(tn) > kZeroArea * ts * ts)) continue;  // a collinear fan triangle
-            add(int(f), std::move(tri), tn);
-        }
     }
     return polys;
 }
@@ -504,6 +458,7 @@ DiscontinuityMesh assemble(const Scene& scene, const std::vector<GridPolygon>& p
         meshPolygon(g, h, budget, local);
         MeshPolygon mp;
         mp.face = g.face;
+        mp.faces = g.faces;
         mp.name = scene.faceName(size_t(g.face));
         mp.material = g.material;
         mp.light = g.light;

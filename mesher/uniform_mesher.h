@@ -1,5 +1,6 @@
 // The classic radiosity baseline: every polygon cut into a regular grid of square elements,
-// with no discontinuity curves. Plain doubles, no CGAL; the output is the same
+// with no discontinuity curves. Plain doubles (the polygons come from the exact mesher's scene
+// builder, so that both meshes have the same polygons); the output is the same
 // DiscontinuityMesh as the exact mesher's, so the solver, reconstruction and viewer run on it
 // unchanged and the two meshes compare polygon by polygon.
 #pragma once
@@ -21,10 +22,9 @@ constexpr long kUniformMaxNodes = 50000000;
 /// Each polygon cut into a regular grid of square elements of one size, clipped to the polygon,
 /// no discontinuity curves.
 ///
-/// Polygons are the exact mesher's: one per input face in face order, a face that is not planar
-/// (a vertex farther than 1e-9 of the face's size from the plane of its Newell normal through
-/// its centroid) split into a triangle fan from its first vertex, zero-area faces dropped; both
-/// with a warning. In each polygon's plane the grid has u along the polygon's first edge,
+/// Polygons are the exact mesher's (scenePolygons in mesher.h: faces that are not exactly planar
+/// split into triangle fans, zero-area faces dropped, both with a warning, and edge-adjacent
+/// coplanar pieces of one material merged), in its order. In each polygon's plane the grid has u along the polygon's first edge,
 /// v = n x u, and lines at multiples of the spacing h from the first vertex. Every cell is
 /// clipped to the polygon (non-convex polygons are first cut into convex pieces), a full cell
 /// gives two triangles, a clipped cell a fan; triangles are counter-clockwise from the front and

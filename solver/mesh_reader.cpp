@@ -211,6 +211,8 @@ private:
             polygon();
         } else if (key == "#@outline") {
             outline();
+        } else if (key == "#@faces") {
+            faces();
         } else if (key == "#@hidden") {
             hidden();
         } else if (key == "g") {
@@ -266,12 +268,14 @@ private:
         const int light = integer(tok_[5], "#@polygon");
         if (light != 0 && light != 1) fail("light must be 0 or 1, not " + str(tok_[5]));
         p.light = light == 1;
+        p.faces = {p.face};  // a merged polygon lists all its faces in a #@faces line
         p.firstTriangle = int(mesh_.triangles.size());
         mesh_.polygons.push_back(std::move(p));
         current_ = index;
         polygonLine_ = line_;
         outlineLines_.push_back(0);
         hasOutline_ = false;
+        hasFaces_ = false;
         hidden_ = false;
         materialLine_ = 0;
         inCurves_ = false;
@@ -300,6 +304,34 @@ private:
             for (int k = 0; k < 3; ++k) out[i][k] = number(tok_[3 + 3 * i + k], "#@outline");
         hasOutline_ = true;
         outlineLines_[current_] = line_;
+    }
+
+    /// `#@faces INDEX N f1 ... fN`: the input faces a merged polygon is made of, ascending,
+    /// the first one being the `face` of its #@polygon line.
+    void faces() {
+        if (current_ < 0) fail("#@faces outside a polygon block (no #@polygon line before it)");
+        if (tok_.size() < 3) fail("malformed #@faces line: expected '#@faces INDEX N f1 ... fN'");
+        const int index = integer(tok_[1], "#@faces");
+        if (index != current_)
+            fail("#@faces of polygon " + std::to_string(index) + " in the block of polygon " +
+                 std::to_string(current_));
+        if (hasFaces_) fail("second #@faces line for polygon " + std::to_string(current_));
+        const int n = integer(tok_[2], "#@faces");
+        if (n < 1 || tok_.size() - 3 != size_t(n))
+            fail("#@faces line announces " + str(tok_[2]) + " faces and lists " +
+                 std::to_string(tok_.size() - 3));
+        std::vector<int> list;
+        for (int i = 0; i < n; ++i) {
+            list.push_back(integer(tok_[3 + i], "#@faces"));
+            if (list.back() < 0 || (i > 0 && list[i] <= list[i - 1]))
+                fail("#@faces must list non-negative face indices in increasing order");
+        }
+        MeshPolygon& p = mesh_.polygons[current_];
+        if (list.front() != p.face)
+            fail("#@faces of polygon " + std::to_string(current_) + " starts with face " +
+                 std::to_string(list.front()) + ", not its face " + std::to_string(p.face));
+        p.faces = std::move(list);
+        hasFaces_ = true;
     }
 
     void hidden() {
@@ -659,6 +691,7 @@ private:
     int current_ = -1;               ///< polygon of the open block, -1 outside one
     int polygonLine_ = 0;            ///< its #@polygon line
     bool hasOutline_ = false;
+    bool hasFaces_ = false;          ///< the open block had its #@faces line
     bool hidden_ = false;
     bool groupAllowed_ = false;  ///< the previous statement was #@hidden
     int materialLine_ = 0;       ///< the open polygon's usemtl line, 0 before it

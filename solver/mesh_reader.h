@@ -12,7 +12,8 @@ namespace dmesh {
 /// Reads an OBJ written by `dmesh mesh` (and the MTL it names, relative to the OBJ's folder;
 /// materials in MTL order). Nodes are the OBJ's `v` lines (one per node, in file order);
 /// vertices are their distinct positions (exactly equal doubles), in order of first use.
-/// `#@polygon`, `#@outline`, `#@hidden` and `#@curve` lines give the structure; curves come in
+/// `#@polygon`, `#@outline`, `#@faces` (merged polygons), `#@hidden` and `#@curve` lines give
+/// the structure; curves come in
 /// file order (grouped by type: d0, ev, ve, eee). A triangle edge is Boundary if no other
 /// triangle of its polygon has the same two vertices (positions, so the two sides of a D0 crack
 /// count as one edge), else the largest type of that polygon's curves through it, else

@@ -22,6 +22,7 @@ add_executable(mesher_test
   mesher/critical_curves_test.cpp
   mesher/eee_curves_test.cpp
   mesher/mesher_test.cpp
+  mesher/merge_test.cpp
 )
 target_link_libraries(mesher_test PRIVATE dmesh_mesher CGAL::CGAL Catch2::Catch2WithMain)
 target_compile_definitions(mesher_test PRIVATE
