@@ -59,11 +59,13 @@ std::vector<MeshCurve> curvesInExportOrder(const std::vector<MeshCurve>& curves)
     return out;
 }
 
-/// Meshes a shipped scene, exports it, reads the export back and compares everything exactly.
-/// Mismatches are counted per kind (one assertion each) with the first one described.
+/// Meshes a scene (a shipped scene's name, or an OBJ path), exports it, reads the export back
+/// and compares everything exactly. Mismatches are counted per kind (one assertion each) with
+/// the first one described.
 void checkRoundTrip(const std::string& name) {
     Diagnostics diag;
-    const Scene scene = loadScene(scenePath(name), diag);
+    const Scene scene =
+        loadScene(name.find('/') == std::string::npos ? scenePath(name) : name, diag);
     const DiscontinuityMesh a = meshScene(scene, MeshOptions{}, diag);
     TempDir tmp;
     const std::string obj = (tmp.path / "mesh.obj").string();
@@ -71,7 +73,14 @@ void checkRoundTrip(const std::string& name) {
     Diagnostics readDiag;
     const DiscontinuityMesh b = readMeshObj(obj, readDiag);
     INFO(name);
-    CHECK(readDiag.warnings.empty());
+    // A scene read from a mesh export has the loader's default material and the export's own
+    // "default" too, so exporting it again names "default" twice: the reader warns, and that is
+    // all it may warn about.
+    std::vector<std::string> warnings;
+    for (const std::string& w : readDiag.warnings)
+        if (w.find("material 'default' defined again") == std::string::npos) warnings.push_back(w);
+    INFO("first warning: " << (warnings.empty() ? "" : warnings[0]));
+    CHECK(warnings.empty());
 
     // Materials: same order, exact doubles.
     REQUIRE(b.materials.size() == a.materials.size());
@@ -122,7 +131,7 @@ void checkRoundTrip(const std::string& name) {
     double worstNormal = 0, worstArea = 0;
     for (size_t p = 0; p < a.polygons.size(); ++p) {
         const MeshPolygon &pa = a.polygons[p], &pb = b.polygons[p];
-        polygonMismatches += pa.face != pb.face || pa.light != pb.light ||
+        polygonMismatches += pa.face != pb.face || pa.faces != pb.faces || pa.light != pb.light ||
                              pa.material != pb.material || pa.outline != pb.outline ||
                              pa.firstTriangle != pb.firstTriangle ||
                              pa.triangleCount != pb.triangleCount;
@@ -189,6 +198,28 @@ TEST_CASE("mesh export round trip: Cornell box", "[solver][mesh_reader]") {
     checkRoundTrip("cornell-box");
 }
 
+TEST_CASE("mesh export round trip: a mesh export meshed again, every polygon merged from faces",
+          "[solver][mesh_reader]") {
+    // dmesh's export of cube-on-floor as a scene: each polygon of the new mesh is the union of
+    // the exported triangles of one polygon, listed in its #@faces line.
+    Diagnostics diag;
+    const DiscontinuityMesh first = meshScene(loadScene(scenePath("cube-on-floor"), diag),
+                                              MeshOptions{}, diag);
+    TempDir tmp;
+    const std::string scene = (tmp.path / "scene.obj").string();
+    writeMeshObj(first, scene, nullptr);
+    const DiscontinuityMesh second = meshScene(loadScene(scene, diag), MeshOptions{}, diag);
+    REQUIRE(second.polygons.size() == 8);
+    size_t faces = 0;
+    for (const MeshPolygon& p : second.polygons) {
+        CHECK(p.faces.size() > 1);
+        CHECK(p.faces.front() == p.face);
+        faces += p.faces.size();
+    }
+    CHECK(faces == first.triangles.size());
+    checkRoundTrip(scene);
+}
+
 TEST_CASE("a hand-written mesh export: nodes, vertices, cracks and edge types",
           "[solver][mesh_reader]") {
     Diagnostics diag;
@@ -212,6 +243,7 @@ TEST_CASE("a hand-written mesh export: nodes, vertices, cracks and edge types",
     CHECK(floor.area == 1.0);
     CHECK(floor.firstTriangle == 0);
     CHECK(floor.triangleCount == 2);
+    CHECK(floor.faces == std::vector<int>{0});  // no #@faces line: its one face
     const MeshPolygon& light = m.polygons[1];
     CHECK(light.name == "light");
     CHECK(light.light);
@@ -263,6 +295,8 @@ TEST_CASE("bad mesh exports are rejected with file:line", "[solver][mesh_reader]
         {"missing-mtl.obj", "missing-mtl.obj:2:", "cannot open"},
         {"bad-kd.obj", "bad-kd.mtl:2:", "malformed number 'abc'"},
         {"curve-without-l.obj", "curve-without-l.obj:29:", "not followed by its `l` line"},
+        {"faces-first.obj", "faces-first.obj:14:", "starts with face 1, not its face 0"},
+        {"faces-count.obj", "faces-count.obj:14:", "announces 3 faces and lists 2"},
     };
     for (const Case& c : cases) {
         INFO(c.file);
