@@ -49,9 +49,9 @@ struct LoadOptions {
 /// missing or unreadable file, a malformed line, an index out of range or zero, a face with
 /// fewer than three vertices, a non-finite coordinate, or (with requireLight) no light.
 /// Vertices with exactly equal coordinates are welded into one index. Faces that repeat
-/// another face's vertex cycle are dropped with a warning, unless they run the other way round
-/// with another material (two surfaces in contact: both kept). Unknown materials get the
-/// default material with a warning.
+/// another face's vertex cycle are dropped with a warning, unless they have another material
+/// (two surfaces in contact: both kept). Unknown materials get the default material with a
+/// warning.
 Scene loadScene(const std::string& path, Diagnostics& diag, const LoadOptions& options = {});
 
 }  // namespace dmesh

@@ -159,14 +159,6 @@ std::vector<int> cycleKey(const std::vector<int>& cycle) {
     return std::min(best, candidate);
 }
 
-/// True when the two cycles (of the same vertices) run the same way round.
-bool sameOrientation(const std::vector<int>& a, const std::vector<int>& b) {
-    const size_t ra = smallestRotation(a), rb = smallestRotation(b), n = a.size();
-    for (size_t k = 0; k < n; ++k)
-        if (a[(ra + k) % n] != b[(rb + k) % n]) return false;
-    return true;
-}
-
 /// Lines of a material's statements in its MTL text (tinyobj keeps no line numbers).
 struct MtlLines {
     int newmtl = 0;  ///< 0: not found
@@ -331,17 +323,17 @@ private:
             diag.warn(where, "degenerate face (fewer than 3 distinct vertices) dropped");
             return;
         }
-        auto [it, isNew] = faceLines.try_emplace(cycleKey(face.vertices),
-                                                 std::make_pair(where.line, int(scene.faces.size())));
-        // The same vertices the other way round with another material are a second surface in
-        // contact with the first (a box's bottom on a floor, triangulated alike in a mesh
-        // export): both are kept, each covers the other.
-        const Face* first = isNew ? nullptr : &scene.faces[it->second.second];
-        if (first && (first->material == material || sameOrientation(first->vertices, face.vertices))) {
-            diag.warn(where, "duplicate face (same vertices as the face at line " +
-                                 std::to_string(it->second.first) + ") dropped");
-            return;
-        }
+        // The same vertices with another material are a second surface in contact with the
+        // first (a box's bottom on a floor, a light set into a ceiling, triangulated alike in a
+        // mesh export): both are kept, and the mesher decides which covers the other.
+        auto& same = facesByCycle[cycleKey(face.vertices)];
+        for (int kept : same)
+            if (scene.faces[kept].material == material) {
+                diag.warn(where, "duplicate face (same vertices as the face at line " +
+                                     std::to_string(scene.faces[kept].where.line) + ") dropped");
+                return;
+            }
+        same.push_back(int(scene.faces.size()));
         face.material = material;
         face.object = object;
         face.group = group;
@@ -401,8 +393,8 @@ private:
     Scene scene;
     std::map<Vec3d, int> weld;                  ///< coordinates -> welded index
     std::vector<int> objToWelded;               ///< OBJ vertex (0-based) -> welded index
-    /// cycleKey -> line and index of the first kept face with those vertices
-    std::map<std::vector<int>, std::pair<int, int>> faceLines;
+    /// cycleKey -> the kept faces with those vertices (one per material)
+    std::map<std::vector<int>, std::vector<int>> facesByCycle;
     std::map<std::string, int> materialByName;  ///< MTL materials only, not "default"
     std::set<std::string> loadedMtl;
     std::set<std::string> warnedKeywords;

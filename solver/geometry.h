@@ -60,13 +60,21 @@ inline bool isConvex(const std::vector<Vec3d>& p, const Vec3d& n) {
 }
 
 /// Triangulates a simple planar polygon (front normal n) by ear clipping; returns corner index
-/// triples, counter-clockwise from the front. Convex polygons get a fan.
+/// triples, counter-clockwise from the front. Convex polygons get a fan, without the flat
+/// triangles that corners on a straight side next to the first corner would give (a merged
+/// polygon keeps such corners where another polygon meets it).
 inline std::vector<std::array<int, 3>> triangulate(const std::vector<Vec3d>& p, const Vec3d& n) {
     std::vector<std::array<int, 3>> out;
     const int k = int(p.size());
     if (k < 3) return out;
     if (isConvex(p, n)) {
-        for (int i = 1; i + 1 < k; ++i) out.push_back({0, i, i + 1});
+        double scale = 0;
+        for (int i = 0; i < k; ++i) scale = std::max(scale, norm(sub(p[(i + 1) % k], p[i])));
+        const double nn = norm(n);
+        for (int i = 1; i + 1 < k; ++i)
+            if (dot(cross(sub(p[i], p[0]), sub(p[i + 1], p[0])), n) > 1e-12 * scale * scale * nn ||
+                k == 3)
+                out.push_back({0, i, i + 1});
         return out;
     }
     std::vector<int> idx(k);

@@ -3,7 +3,8 @@
 # `dmesh mesh first/OUT.obj -o second/OUT.obj` (every exported triangle is a face of the second
 # input; coplanar triangles of one material merge back into the scene's polygons).
 #
-# For each scene (default cube-on-floor and cornell-box) it runs both steps N times and prints a
+# For each scene (default cube-on-floor and table: axis-aligned, so that the exported triangles
+# are exactly coplanar again) it runs both steps N times and prints a
 # Markdown table: input faces, polygons, curves per type, triangles and the median wall clock of
 # each run, and the ratio second / first.
 #
@@ -15,7 +16,7 @@ usage() {
   cat <<'EOF'
 Usage: tests/bench/bench_remesh.sh [--runs N] [--dmesh PATH] [SCENE.obj ...]
 
-Meshes each scene (default scenes/cube-on-floor and scenes/cornell-box), meshes the exported
+Meshes each scene (default scenes/cube-on-floor and scenes/table), meshes the exported
 OUT.obj again, N times each, and prints counts and median seconds of both runs.
 
 Options:
@@ -58,7 +59,7 @@ if [[ ! -x "$dmesh" || -d "$dmesh" ]]; then
 fi
 command -v python3 >/dev/null || { echo "bench_remesh.sh: python3 is required" >&2; exit 1; }
 if [[ ${#scenes[@]} -eq 0 ]]; then
-  scenes=("$root/scenes/cube-on-floor/cube-on-floor.obj" "$root/scenes/cornell-box/cornell-box.obj")
+  scenes=("$root/scenes/cube-on-floor/cube-on-floor.obj" "$root/scenes/table/table.obj")
 fi
 
 tmp=$(mktemp -d)

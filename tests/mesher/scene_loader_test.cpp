@@ -298,6 +298,36 @@ TEST_CASE("loader drops duplicate and degenerate faces with a warning", "[scene]
                               "12) dropped") == 1);
 }
 
+TEST_CASE("loader keeps a repeated face of another material: two surfaces in contact",
+          "[scene]") {
+    // A box's bottom on a floor, or a light set into a ceiling, meshed alike in a mesh export:
+    // the same vertices, either way round, with another material.
+    TempDir dir;
+    dir.write("l.mtl", std::string(kLightMtl) + "newmtl white\nKd 0.5 0.5 0.5\n");
+    std::string path = dir.write("contact.obj",
+                                 "mtllib l.mtl\n"
+                                 "v 0 0 0\nv 1 0 0\nv 1 1 0\n"
+                                 "usemtl white\nf 1 2 3\n"    // line 6: kept
+                                 "usemtl light\nf 3 2 1\n"    // line 8: other material: kept
+                                 "f 2 3 1\n"                   // line 9: repeats line 8
+                                 "usemtl white\nf 3 1 2\n"    // line 11: repeats line 6
+                                 "v 0 0 1\nf 1 2 4\n"         // line 13: other vertices
+                                 "usemtl light\nf 2 4 1\n");  // line 15: other material: kept
+    Diagnostics diag;
+    Scene scene = loadScene(path, diag);
+    REQUIRE(scene.faces.size() == 4);
+    CHECK(scene.faces[0].where.line == 6);
+    CHECK(scene.faces[1].where.line == 8);
+    CHECK(scene.faces[2].where.line == 13);
+    CHECK(scene.faces[3].where.line == 15);
+    CHECK(scene.faces[0].material != scene.faces[1].material);
+    REQUIRE(diag.warnings.size() == 2);
+    CHECK(countWarnings(diag, ":9: warning: duplicate face (same vertices as the face at line 8) "
+                              "dropped") == 1);
+    CHECK(countWarnings(diag, ":11: warning: duplicate face (same vertices as the face at line "
+                              "6) dropped") == 1);
+}
+
 TEST_CASE("loader ignores known keywords and warns once per unknown one", "[scene]") {
     TempDir dir;
     dir.write("l.mtl", kLightMtl);
