@@ -246,8 +246,9 @@ bool mergeRound(const ExactScene& es, std::vector<Piece>& pieces) {
                         p.light != q.light || !(p.plane == q.plane))
                         continue;
                     int samePlane = 0;  // a third piece of this plane here: they overlap
-                    for (const auto& [r, dir] : list) samePlane += pieces[r].plane == p.plane;
-                    if (samePlane != 2) continue;
+                    if (list.size() > 2)
+                        for (const auto& [r, dir] : list) samePlane += pieces[r].plane == p.plane;
+                    if (list.size() > 2 && samePlane != 2) continue;
                     parent[findRoot(parent, list[i].first)] = findRoot(parent, list[j].first);
                     any = true;
                 }
