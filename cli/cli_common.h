@@ -51,6 +51,12 @@ bool parseMeshOption(const std::string& a, Value&& value, MeshOptions& opt) {
         opt.minAngleDegrees = parseNumber(a, value());
         if (opt.minAngleDegrees < 0 || opt.minAngleDegrees > 20.7)
             throw UsageError("--min-angle must be in [0, 20.7]");
+    } else if (a == "--min-feature") {
+        opt.minFeatureRelative = parseNumber(a, value());
+        if (!(opt.minFeatureRelative > 0) || opt.minFeatureRelative > 1)
+            throw UsageError("--min-feature must be in (0, 1]");
+    } else if (a == "--no-curves") {
+        opt.curves = false;
     } else if (a == "--no-refine") {
         opt.refine = false;
     } else if (a == "--max-curves") {

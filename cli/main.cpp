@@ -74,7 +74,14 @@ void printMeshHelp() {
            "  --min-angle DEG          smallest triangle angle, at most 20.7 (default "
         << d.minAngleDegrees
         << ")\n"
+           "  --min-feature F          size floor of the angle refinement, relative to the longest\n"
+           "                           edge: shorter triangles are not split for their angle\n"
+           "                           (default "
+        << d.minFeatureRelative
+        << ")\n"
            "  --no-refine              no quality refinement: the bare constrained triangulation\n"
+           "  --no-curves              outlines only, no curves (the size of the same receivers\n"
+           "                           refined with nothing to follow)\n"
            "  --max-curves N           stop past N curves (default "
         << d.maxCurves
         << ")\n"

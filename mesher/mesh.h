@@ -93,6 +93,8 @@ struct MeshStats {
     long eeeOccluderConsidered = 0;  ///< (occluder edge x3) triples computed exactly, after pruning
     long eeeOccluderKept = 0;        ///< ... of which gave an EEE curve (before clipping)
     int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
+    long curveSegments = 0;       ///< polyline segments of the curves as computed (after
+                                  ///< visibility clipping, before the triangulation splits them)
     int tJunctions = 0;           ///< must be 0
     int syncRounds = 0;           ///< rounds of the final vertex exchange along shared edges
     double curveLengthTotal = 0;    ///< EV/VE/EEE curve length before visibility clipping

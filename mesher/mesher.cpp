@@ -249,6 +249,14 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
     m.triangles = std::move(tris);
 }
 
+/// Shortest edge of a chart triangle, in scene units along the chart (double).
+double shortestEdge(const Point2& a, const Point2& b, const Point2& c) {
+    const double ab = CGAL::to_double(CGAL::squared_distance(a, b));
+    const double bc = CGAL::to_double(CGAL::squared_distance(b, c));
+    const double ca = CGAL::to_double(CGAL::squared_distance(c, a));
+    return std::sqrt(std::min({ab, bc, ca}));
+}
+
 double angleAt(const Point2& a, const Point2& b, const Point2& c) {  // angle at a, degrees
     const double ux = CGAL::to_double(b.x() - a.x()), uy = CGAL::to_double(b.y() - a.y());
     const double vx = CGAL::to_double(c.x() - a.x()), vy = CGAL::to_double(c.y() - a.y());
@@ -297,7 +305,7 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     };
 
     t0 = Clock::now();
-    for (int r = 0; r < n; ++r) {
+    for (int r = 0; r < n && opt.curves; ++r) {
         Contacts c = contactCurves(s, r);
         st.curvesD0 += int(c.curves.size());
         totalCurves += long(c.curves.size());
@@ -312,7 +320,7 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     EventCounters counters;
     EventOptions eventOptions;
     eventOptions.eeeTolerance = opt.eeeTolerance;
-    for (int r = 0; r < n; ++r) {
+    for (int r = 0; r < n && opt.curves; ++r) {
         if (s.polygons[r].light) continue;
         for (int l : s.lights) {
             for (auto& c : criticalCurves(s, r, l, counters, eventOptions)) {
@@ -342,6 +350,9 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     st.eeeOccluderKept = counters.eeeOccluderKept;
     st.secondsEvents = secondsSince(t0);
 
+    for (const auto& cs : curves)
+        for (const auto& c : cs) st.curveSegments += long(c.points.size()) - 1;
+
     t0 = Clock::now();
     for (int r = 0; r < n; ++r) {
         m->meshes.push_back(
@@ -354,6 +365,8 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     RefineCriteria crit;
     crit.minAngleDegrees = opt.minAngleDegrees;
     crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
+    crit.minFeature = std::max(opt.minFeatureRelative, 1e-6) * crit.maxEdge;
+    if (opt.refine) m->minFeature = crit.minFeature;
     if (opt.refine)
         for (int r = 0; r < n; ++r) {
             if (progress)
@@ -399,9 +412,11 @@ MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
             inv.minAngleDegrees = std::min(inv.minAngleDegrees, angle);
             if (angle < bound) {
                 ++inv.smallAngleTriangles;
-                // Excused: a corner at an input vertex (outline vertex or curve end point or
-                // crossing) where the input itself forms a small angle, as Ruppert/Shewchuk allow.
-                bool excused = false;
+                // Excused: a triangle below the refinement's size floor (its shortest edge is
+                // too short to be split for its angle), or a corner at an input vertex (outline
+                // vertex or curve end point or crossing) where the input itself forms a small
+                // angle, as Ruppert/Shewchuk allow.
+                bool excused = shortestEdge(a, b, c) <= m.minFeature * (1 + 1e-9);
                 for (int k = 0; k < 3 && !excused; ++k) {
                     auto v = f->vertex(k);
                     if (rm.isReceived(v->point())) {  // forced by a touching polygon's mesh

@@ -18,10 +18,15 @@ struct MeshOptions {
     double maxEdgeRelative = 0.05;   ///< longest edge as a fraction of the scene's diagonal
     double minAngleDegrees = 20.0;   ///< smallest triangle angle (Delaunay refinement, <= 20.7)
     bool refine = true;              ///< quality refinement; off: the bare constrained mesh
+    /// Size floor of the angle refinement, as a fraction of the longest edge: triangles whose
+    /// shortest edge is shorter are not split for their angle (see RefineCriteria::minFeature)
+    double minFeatureRelative = 0.0625;
     int maxSyncRounds = 3;           ///< rounds of vertex exchange along shared edges
     long maxCurves = 2000000;        ///< stop with an error past this many curves
     long maxVertices = 20000000;     ///< stop with an error past this many mesh vertices
     bool checkInvariants = true;     ///< verify the mesh invariants (exactly) before returning
+    bool curves = true;              ///< compute curves; off: outlines only (for size
+                                     ///< comparisons: the same receivers with no curves)
     bool clipHidden = true;          ///< drop EV/VE/EEE curve pieces whose generators are hidden
     double eeeTolerance = 1e-3;      ///< largest chordal deviation of an EEE polyline from its
                                      ///< conic, relative to the receiver's bounding-box diagonal

@@ -14,6 +14,7 @@ struct ExactMeshing {
     ExactScene scene;
     std::vector<std::unique_ptr<ReceiverMesh>> meshes;  ///< one per polygon, same index
     MeshStats stats;
+    double minFeature = 0;  ///< the refinement's size floor (scene units; 0: not refined)
 };
 
 /// Runs the exact mesher (curves, triangulation, refinement, vertex exchange).

@@ -1,11 +1,10 @@
 #include "receiver_mesh.h"
 
-#include <CGAL/Delaunay_mesh_size_criteria_2.h>
-#include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Polygon_2_algorithms.h>
 
 #include <algorithm>
 #include <cmath>
+#include <queue>
 #include <set>
 
 namespace dmesh::exact {
@@ -88,33 +87,274 @@ void ReceiverMesh::markFaces() {
     }
 }
 
-bool ReceiverMesh::refine(const RefineCriteria& criteria) {
-    const double deg = std::min(criteria.minAngleDegrees, 20.7);
-    const double s = std::sin(deg * M_PI / 180.0);
-    const double b = std::min(0.125, s * s);
-    using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CdtPlus>;
-    Criteria crit(b, criteria.maxEdge);
-    CGAL::Delaunay_mesher_2<CdtPlus, Criteria> mesher(*cdt_, crit);
-    mesher.init(true);
-    // Each step inserts at most one point; Ruppert-Shewchuk refinement needs a number of points
-    // proportional to the output, so a generous multiple of the current size only stops it
-    // where it cannot make progress.
-    const long budget = 20L * long(cdt_->number_of_vertices()) + 20000;
-    long steps = 0;
-    RefinementChart chart;
-    chart.outline = &scene_.polygons[polygon_].outline;
-    chart.box = CGAL::bbox_2(chart.outline->begin(), chart.outline->end());
-    struct ChartScope {
-        explicit ChartScope(const RefinementChart* c) { refinementChart = c; }
-        ~ChartScope() { refinementChart = nullptr; }
-    } scope(&chart);
-    while (!mesher.is_refinement_done() && steps < budget) {
-        mesher.step_by_step_refine_mesh();
-        ++steps;
-        if (criteria.onSteps && steps % 256 == 0) criteria.onSteps(double(steps) / double(budget));
+namespace {
+
+/// Double image of an exact chart point (the refinement's measures need no more).
+struct P2 {
+    double x, y;
+};
+P2 approx(const Point2& p) { return {CGAL::to_double(p.x()), CGAL::to_double(p.y())}; }
+double dist2(P2 a, P2 b) { return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y); }
+
+/// Shape and size of a triangle, in double.
+struct TriangleMeasure {
+    double shortest2 = 0, longest2 = 0;  ///< squared edge lengths
+    double sinMin2 = 0;                  ///< squared sine of the smallest angle
+};
+
+TriangleMeasure measure(const Point2& pa, const Point2& pb, const Point2& pc) {
+    const P2 a = approx(pa), b = approx(pb), c = approx(pc);
+    double e[3] = {dist2(b, c), dist2(c, a), dist2(a, b)};
+    std::sort(e, e + 3);
+    const double cross = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    TriangleMeasure m;
+    m.shortest2 = e[0];
+    m.longest2 = e[2];
+    // The smallest angle is opposite the shortest edge: sin = 2 area / (product of the others).
+    m.sinMin2 = e[1] > 0 && e[2] > 0 ? cross * cross / (e[1] * e[2]) : 0;
+    return m;
+}
+
+}  // namespace
+
+/// Delaunay refinement with a size floor ("terminator", after Shewchuk 2002, "Delaunay
+/// refinement algorithms for triangular mesh generation"): a triangle is split for its angle
+/// only while its shortest edge is longer than the floor, and a constrained segment is split
+/// only where a Steiner point would encroach it, never to make the constraints conforming
+/// (Gabriel) up front. CGAL's Delaunay_mesher_2 splits every encroached segment, so two curves
+/// a short distance apart are split along their whole length at that distance: tens of
+/// thousands of triangles around a few curves that nearly coincide. Here the work around such
+/// features is bounded by the floor, and the size bound is kept everywhere.
+class Refiner {
+public:
+    Refiner(CdtPlus& cdt, const RefineCriteria& c, long budget)
+        : cdt_(cdt), criteria_(c), budget_(budget) {
+        const double deg = std::clamp(c.minAngleDegrees, 0.0, 30.0);
+        sinBound2_ = std::pow(std::sin(deg * M_PI / 180.0), 2);
+        maxEdge2_ = c.maxEdge > 0 ? c.maxEdge * c.maxEdge : HUGE_VAL;
+        floor2_ = c.minFeature * c.minFeature;
     }
+
+    /// Runs to completion or to the step budget; returns true when no bad triangle is left.
+    bool run() {
+        for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) push(f);
+        while (!queue_.empty()) {
+            if (steps_ >= budget_) return false;
+            const Item item = queue_.top();
+            queue_.pop();
+            FaceH f;
+            if (!cdt_.is_face(item.v[0], item.v[1], item.v[2], f)) continue;  // already split
+            ++steps_;
+            if (criteria_.onSteps && steps_ % 256 == 0)
+                criteria_.onSteps(double(steps_) / double(budget_));
+            refineFace(f, item.sizeBad);
+        }
+        return true;
+    }
+
+    long steps() const { return steps_; }
+
+private:
+    using Vertex = CdtPlus::Vertex_handle;
+    using FaceH = CdtPlus::Face_handle;
+    struct Item {
+        bool sizeBad;
+        double key;  ///< longest squared edge: large triangles first
+        long seq;    ///< insertion order breaks ties, so the result is deterministic
+        std::array<Vertex, 3> v;
+        bool operator<(const Item& o) const {
+            if (sizeBad != o.sizeBad) return !sizeBad;
+            if (key != o.key) return key < o.key;
+            return seq > o.seq;
+        }
+    };
+
+    bool inDomain(FaceH f) const { return !cdt_.is_infinite(f) && f->is_in_domain(); }
+
+    void push(FaceH f) {
+        if (!inDomain(f)) return;
+        const TriangleMeasure m =
+            measure(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
+        const bool sizeBad = m.longest2 > maxEdge2_;
+        const bool angleBad = m.sinMin2 < sinBound2_ * (1 - 1e-9) && m.shortest2 > floor2_;
+        if (!sizeBad && !angleBad) return;
+        queue_.push({sizeBad, m.longest2, seq_++, {f->vertex(0), f->vertex(1), f->vertex(2)}});
+    }
+
+    void pushStar(Vertex v) {
+        auto fc = cdt_.incident_faces(v), done = fc;
+        do push(fc);
+        while (++fc != done);
+    }
+
+    /// The circumcentre of f rounded to double (exact where double cancels), or false.
+    bool circumcentre(FaceH f, Point2& out) const {
+        const P2 a = approx(f->vertex(0)->point()), b = approx(f->vertex(1)->point()),
+                 c = approx(f->vertex(2)->point());
+        const double bx = b.x - a.x, by = b.y - a.y, cx = c.x - a.x, cy = c.y - a.y;
+        const double d = 2 * (bx * cy - by * cx);
+        const double b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
+        double x, y;
+        if (std::abs(d) > 1e-9 * std::sqrt(b2 * c2)) {
+            x = a.x + (cy * b2 - by * c2) / d;
+            y = a.y + (bx * c2 - cx * b2) / d;
+        } else {
+            const Point2 e = CGAL::circumcenter(f->vertex(0)->point(), f->vertex(1)->point(),
+                                                f->vertex(2)->point());
+            x = CGAL::to_double(e.x());
+            y = CGAL::to_double(e.y());
+        }
+        if (!std::isfinite(x) || !std::isfinite(y)) return false;
+        out = Point2(x, y);
+        return true;
+    }
+
+    /// Faces whose circumcircle contains p, reached from f without crossing a constraint, and
+    /// the constrained edges bounding them.
+    void conflictZone(FaceH f, const Point2& p, std::vector<FaceH>& faces,
+                      std::vector<std::pair<FaceH, int>>& constrained) const {
+        faces.assign(1, f);
+        constrained.clear();
+        std::set<FaceH> seen{f};
+        for (size_t k = 0; k < faces.size(); ++k) {
+            const FaceH g = faces[k];
+            for (int i = 0; i < 3; ++i) {
+                if (g->is_constrained(i)) {
+                    constrained.emplace_back(g, i);
+                    continue;
+                }
+                const FaceH n = g->neighbor(i);
+                if (seen.count(n) || cdt_.is_infinite(n)) continue;
+                if (cdt_.side_of_oriented_circle(n, p, true) != CGAL::ON_POSITIVE_SIDE) continue;
+                seen.insert(n);
+                faces.push_back(n);
+            }
+        }
+    }
+
+    /// Splits the constrained edge (g, i) at its midpoint; the new faces take the marks of the
+    /// old face on their side.
+    void splitSegment(FaceH g, int i) {
+        // Face g lies left of a -> b (its vertices i+1, i+2 run counter-clockwise).
+        const Vertex a = g->vertex(CdtPlus::ccw(i)), b = g->vertex(CdtPlus::cw(i));
+        const FaceH h = g->neighbor(i);
+        const FaceInfo left = g->info(), right = h->info();
+        const bool leftIn = g->is_in_domain(), rightIn = !cdt_.is_infinite(h) && h->is_in_domain();
+        const Point2 m = CGAL::midpoint(a->point(), b->point());
+        const Vertex v = cdt_.insert(m, g);
+        auto fc = cdt_.incident_faces(v), done = fc;
+        do {
+            if (cdt_.is_infinite(fc)) continue;
+            // Each new face lies on one side of the split segment's line: its centroid says which.
+            const Point2 g0 = CGAL::centroid(fc->vertex(0)->point(), fc->vertex(1)->point(),
+                                             fc->vertex(2)->point());
+            const bool isLeft = CGAL::orientation(a->point(), b->point(), g0) == CGAL::LEFT_TURN;
+            fc->info() = isLeft ? left : right;
+            fc->set_in_domain(isLeft ? leftIn : rightIn);
+        } while (++fc != done);
+        pushStar(v);
+    }
+
+    void insertInterior(const Point2& p, FaceH hint) {
+        const Vertex v = cdt_.insert(p, hint);
+        auto fc = cdt_.incident_faces(v), done = fc;
+        do {
+            if (cdt_.is_infinite(fc)) continue;
+            fc->info() = FaceInfo{};
+            fc->info().inReceiver = true;
+            fc->set_in_domain(true);
+        } while (++fc != done);
+        pushStar(v);
+    }
+
+    void refineFace(FaceH f, bool sizeBad) {
+        Point2 c;
+        std::vector<FaceH> zone;
+        std::vector<std::pair<FaceH, int>> constrained;
+        bool inside = false;
+        FaceH where;
+        if (circumcentre(f, c)) {
+            conflictZone(f, c, zone, constrained);
+            for (const FaceH g : zone) {
+                const auto& p0 = g->vertex(0)->point();
+                const auto& p1 = g->vertex(1)->point();
+                const auto& p2 = g->vertex(2)->point();
+                if (CGAL::orientation(p0, p1, c) != CGAL::RIGHT_TURN &&
+                    CGAL::orientation(p1, p2, c) != CGAL::RIGHT_TURN &&
+                    CGAL::orientation(p2, p0, c) != CGAL::RIGHT_TURN) {
+                    inside = true;
+                    where = g;
+                    break;
+                }
+            }
+            // Constrained edges that c encroaches (inside their diametral circle, or on the
+            // far side of one from the zone when c is not in it): split the long ones instead.
+            std::pair<FaceH, int> best{FaceH(), -1};
+            double bestLength2 = 0;
+            for (const auto& [g, i] : constrained) {
+                const Point2& a = g->vertex(CdtPlus::ccw(i))->point();  // g on the left
+                const Point2& b = g->vertex(CdtPlus::cw(i))->point();
+                const bool encroached =
+                    CGAL::angle(a, c, b) != CGAL::ACUTE ||
+                    (!inside && CGAL::orientation(a, b, c) != CGAL::LEFT_TURN);
+                if (!encroached) continue;
+                const double l2 = dist2(approx(a), approx(b));
+                if (l2 > floor2_ && l2 > bestLength2) {
+                    best = {g, i};
+                    bestLength2 = l2;
+                }
+            }
+            if (best.second >= 0) {
+                splitSegment(best.first, best.second);
+                push(f);  // f may survive the split; it is looked at again
+                return;
+            }
+            if (inside) {
+                // On a vertex already: nothing to add here.
+                if (c == where->vertex(0)->point() || c == where->vertex(1)->point() ||
+                    c == where->vertex(2)->point())
+                    return;
+                insertInterior(c, where);
+                return;
+            }
+        }
+        // c lies beyond a short constraint (or was not computable): a triangle that is only
+        // badly shaped is left (it is below the size floor there); one that is too large is
+        // halved along its longest edge.
+        if (!sizeBad) return;
+        int longest = 0;
+        double best = -1;
+        for (int i = 0; i < 3; ++i) {
+            const double l2 = dist2(approx(f->vertex(CdtPlus::cw(i))->point()),
+                                    approx(f->vertex(CdtPlus::ccw(i))->point()));
+            if (l2 > best) best = l2, longest = i;
+        }
+        if (f->is_constrained(longest)) {
+            splitSegment(f, longest);
+        } else {
+            const Point2 m = CGAL::midpoint(f->vertex(CdtPlus::cw(longest))->point(),
+                                            f->vertex(CdtPlus::ccw(longest))->point());
+            insertInterior(m, f);
+        }
+    }
+
+    CdtPlus& cdt_;
+    const RefineCriteria& criteria_;
+    long budget_;
+    long steps_ = 0;
+    long seq_ = 0;
+    double sinBound2_, maxEdge2_, floor2_;
+    std::priority_queue<Item> queue_;
+};
+
+bool ReceiverMesh::refine(const RefineCriteria& criteria) {
+    // Each step inserts at most one point, and the floor bounds how many points fit; the
+    // budget only guards against a configuration that makes no progress.
+    const long budget = 20L * long(cdt_->number_of_vertices()) + 20000;
+    Refiner refiner(*cdt_, criteria, budget);
+    const bool done = refiner.run();
     markFaces();
-    return mesher.is_refinement_done();
+    return done;
 }
 
 EdgeType ReceiverMesh::edgeType(FaceH f, int i) const {

@@ -16,6 +16,11 @@ namespace dmesh::exact {
 struct RefineCriteria {
     double minAngleDegrees = 20.0;  ///< smallest angle (capped at 20.7, CGAL's termination bound)
     double maxEdge = 0;             ///< longest edge, scene units; 0: no size bound
+    /// Size floor, scene units: a triangle whose shortest edge is this short is not split for
+    /// its angle, and a constrained segment shorter than this is not split to make room
+    /// for a Steiner point. It bounds the triangles spent around curves that meet at tiny
+    /// angles or nearly coincide.
+    double minFeature = 0;
     /// Called every few hundred refinement steps with the fraction of the step budget used;
     /// it may throw (a time limit) to stop the refinement.
     std::function<void(double)> onSteps;

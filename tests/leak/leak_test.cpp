@@ -56,10 +56,15 @@ TEST_CASE("discontinuity meshes do not leak where uniform meshes do", "[leak]") 
             // curves, so at an equal budget its smooth regions are coarser: its overall shadow
             // leak is between about 1/20 and 1.7 times the uniform one's (above it on the Cornell
             // box with interreflection), so it is reported, not asserted. Around the contacts, in
-            // the D0 band, the discontinuity mesh's shadow leak is at most 1/20 of the uniform
-            // one's.
-            CHECK(atMost(d.metrics.d0Band.shadowLeak, u.metrics.d0Band.shadowLeak, 1.0 / 20, 1e-4));
-            CHECK(atMost(d.metrics.d0Band.lightLeak, u.metrics.d0Band.lightLeak, 1.0 / 20, 1e-4));
+            // the D0 band, the discontinuity mesh's leak is at most 1/20 of the uniform
+            // one's, counting leaks both ways: a uniform grid line that straddles a D0 curve
+            // leaks light or shadow depending on which side of it the grid's nodes fall, so
+            // either figure alone depends on the grid's alignment (cube-on-floor, direct light:
+            // the uniform band's shadow leak is 0.162 at 3,259 nodes and 0.0055 at 3,047, where
+            // its light leak is 0.017 and 0.195; the DM's is 5.2e-4 and 1e-4 at both budgets).
+            CHECK(atMost(d.metrics.d0Band.shadowLeak + d.metrics.d0Band.lightLeak,
+                         u.metrics.d0Band.shadowLeak + u.metrics.d0Band.lightLeak, 1.0 / 20,
+                         1e-4));
             CHECK(d.metrics.all.l1 <= u.metrics.all.l1 / 5);
             CHECK(d.metrics.all.l1 < u4.metrics.all.l1);
         }

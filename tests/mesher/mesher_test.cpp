@@ -314,20 +314,18 @@ TEST_CASE("fuzzer findings: tiny scenes whose refinement blew up or hung", "[mes
     // Found by tests/fuzz/fuzz_mesher (scenes decoded to OBJ in tests/fixtures/fuzz/), meshed
     // with the fuzz target's options. hang: a circumcentre that Delaunay refinement placed just
     // outside the receiver, next to a boundary vertex, started a cascade of exact points whose
-    // bit size grew by half at every step (one predicate then took hours); such circumcentres
-    // are now replaced by the triangle's centroid, and refinement stops at its step budget with
-    // a warning. blowup-*: two curves leave one point at a tiny angle (0.003 degrees); Ruppert
-    // refinement needs tens of thousands of triangles there, which the step budget and
-    // --max-vertices bound. Each mesh must keep every exact invariant; triangle counts are
-    // bounded to catch a regression towards the old behaviour (1,976 and 17,390 now).
+    // bit size grew by half at every step (one predicate then took hours). blowup-*: two curves
+    // leave one point at a tiny angle (0.003 degrees), or run a tiny distance apart; CGAL's
+    // Delaunay_mesher_2 made them conforming first and needed 17,390 and 34,755 triangles. The
+    // refinement with a size floor gives 176, 349 and 210. Each mesh must keep every exact
+    // invariant; triangle counts are bounded to catch a regression towards the old behaviour.
     struct Case {
         const char* name;
         size_t maxTriangles;
     };
-    // (refine-blowup-near-coincident-curves, 34,755 triangles in ~10 s, is left to
-    // tests/fuzz/regress.sh to keep this test short.)
-    const Case c = GENERATE(Case{"refine-hang-exact-bit-growth", 4000},
-                            Case{"refine-blowup-minimize-crash", 25000});
+    const Case c = GENERATE(Case{"refine-hang-exact-bit-growth", 500},
+                            Case{"refine-blowup-minimize-crash", 1000},
+                            Case{"refine-blowup-near-coincident-curves", 1000});
     INFO(c.name);
     Diagnostics diag;
     Scene scene = loadScene(std::string(DMESH_FIXTURES_DIR) + "/fuzz/" + c.name + ".obj", diag);
@@ -336,17 +334,28 @@ TEST_CASE("fuzzer findings: tiny scenes whose refinement blew up or hung", "[mes
     opt.maxVertices = 20000;
     opt.maxCurves = 2000;
     MeshInvariants inv;
-    // Progress (and so --time-limit) is reported inside each polygon's refinement, every 256
-    // steps, not only between polygons: count the reports.
-    int refinementReports = 0;
-    DiscontinuityMesh mesh =
-        meshScene(scene, opt, diag, &inv, [&](const char* stage, double) {
-            if (std::string(stage) == "refinement") ++refinementReports;
-        });
+    DiscontinuityMesh mesh = meshScene(scene, opt, diag, &inv);
     CHECK(inv.ok());
     CHECK(inv.tJunctions == 0);
+    CHECK(inv.smallAngleTriangles == inv.smallAngleExcused);
     CHECK(mesh.triangles.size() > 100);
     CHECK(mesh.triangles.size() < c.maxTriangles);
+}
+
+TEST_CASE("refinement reports progress inside a polygon, and a throwing callback stops it",
+          "[mesher][fuzz]") {
+    // Progress (and so --time-limit) is reported inside each polygon's refinement, every 256
+    // steps, not only between polygons: a fine size bound makes each polygon take thousands.
+    Diagnostics diag;
+    Scene scene = loadScene(
+        std::string(DMESH_FIXTURES_DIR) + "/fuzz/refine-hang-exact-bit-growth.obj", diag);
+    MeshOptions opt;
+    opt.maxEdgeRelative = 0.01;
+    int refinementReports = 0;
+    DiscontinuityMesh mesh =
+        meshScene(scene, opt, diag, nullptr, [&](const char* stage, double) {
+            if (std::string(stage) == "refinement") ++refinementReports;
+        });
     CHECK(refinementReports > int(mesh.polygons.size()) + 2);
     // A callback that throws (the CLI's time limit) stops the refinement there.
     int calls = 0;
@@ -466,4 +475,33 @@ TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the 
     CHECK(on.second > 0);
     CHECK(removedOff == 0);
     CHECK(removedOn > 0);
+}
+
+TEST_CASE("mesh size follows the curves: no refinement cascade", "[mesher][size]") {
+    // The bound of the size criterion: at most twice the triangles of the same receivers
+    // refined to the same longest edge with no curves, plus 30 per curve polyline segment as
+    // computed. Delaunay refinement that makes every constrained segment conforming first
+    // (CGAL's Delaunay_mesher_2) went far past it where curves nearly coincide: boxes-100 had
+    // 122,284 vertices.
+    const std::string name = GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100",
+                                      "wall-light-leak", "panel-shadow-leak", "eee-bars",
+                                      "overlapping-shadows", "table");
+    INFO(name);
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath(name), diag);
+    MeshOptions bare;
+    bare.curves = false;
+    bare.checkInvariants = false;
+    const DiscontinuityMesh plain = meshScene(scene, bare, diag);
+    CHECK(plain.stats.curveSegments == 0);
+    MeshInvariants inv;
+    const DiscontinuityMesh mesh = meshScene(scene, MeshOptions{}, diag, &inv);
+    const long bound = 2L * long(plain.triangles.size()) + 30L * mesh.stats.curveSegments;
+    INFO("triangles " << mesh.triangles.size() << ", no curves " << plain.triangles.size()
+                      << ", curve segments " << mesh.stats.curveSegments << ", bound " << bound);
+    CHECK(mesh.stats.curveSegments > 0);
+    CHECK(long(mesh.triangles.size()) <= bound);
+    CHECK(inv.ok());
+    // The angle bound holds except below the size floor and at small input angles.
+    CHECK(inv.smallAngleTriangles - inv.smallAngleExcused <= 0.005 * inv.visibleTriangles);
 }

@@ -32,6 +32,9 @@ const Solved& cubeDirect() {
             loadScene(std::string(DMESH_SCENES_DIR) + "/cube-on-floor/cube-on-floor.obj", diag);
         Solved r;
         MeshOptions mo;
+        // Fine enough that linear interpolation at the peak under the light is within 0.5%
+        // (at the default 5% of the diagonal it undershoots by 1.3%).
+        mo.maxEdgeRelative = 0.025;
         r.mesh = meshScene(scene, mo, diag);
         SolveOptions so;
         so.maxBounces = 0;
