@@ -133,11 +133,13 @@ else
   echo "$me: dmesh mesh does not list --time-limit; the limit is enforced by timeout only" >&2
 fi
 thread_args=()
+thread_note=""
 if [[ -n "$threads" ]]; then
   if has_option --threads; then
     thread_args=(--threads "$threads")
   else
-    echo "$me: dmesh mesh does not list --threads; --threads $threads not forwarded" >&2
+    thread_note="dmesh mesh does not list --threads: --threads $threads not forwarded"
+    echo "$me: $thread_note" >&2
   fi
 fi
 # timeout stops a run that outlives its own --time-limit by this much: dmesh checks its limit
@@ -218,8 +220,14 @@ while IFS=$'\t' read -r name obj faces; do
     else
       if [[ $status -eq 4 ]] && grep -q 'time limit' "$dir/stderr.$i"; then
         echo "bench: $name stopped at the time limit of $time_limit s" >&2
-      elif [[ $status -eq 124 || $status -eq 137 ]] && [[ ${#limit_args[@]} -eq 0 ]]; then
-        echo "bench: $name stopped by timeout at $time_limit s" >&2
+      elif [[ $status -eq 124 || $status -eq 137 ]]; then
+        if [[ ${#limit_args[@]} -eq 0 ]]; then
+          echo "bench: $name stopped by timeout at $time_limit s" >&2
+        else
+          echo "$me: $name hangs: still running $grace s after its --time-limit of" \
+            "$time_limit s, killed by timeout" >&2
+          failed=1
+        fi
       else
         echo "$me: dmesh failed on $name (run $i, exit $status):" >&2
         tail -n 5 "$dir/stderr.$i" | tr '\r' '\n' | grep -v '^ *$' >&2 || true
@@ -235,12 +243,13 @@ cpu=$(grep -m1 '^model name' /proc/cpuinfo 2>/dev/null | sed 's/^[^:]*:[[:space:
 version=$("$dmesh" --version 2>/dev/null | head -n 1 || true)
 
 python3 - "$out" "$runs" "$time_limit" "$hard_limit" "${#limit_args[@]}" \
-  "${thread_args[*]:-}" "$extra_text" "$(nproc)" "$cpu" "$dmesh" "$version" "$plan" <<'PY'
+  "${thread_args[*]:-}" "$extra_text" "$(nproc)" "$cpu" "$dmesh" "$version" "$thread_note" \
+  "$plan" <<'PY'
 import json, math, os, re, statistics, sys
 
 (out, runs, limit, hard, has_limit, thread_args, extra, nproc, cpu, dmesh,
- version) = sys.argv[1:12]
-plan = [l.split("\t") for l in sys.argv[12].splitlines() if l.strip()]
+ version, thread_note) = sys.argv[1:13]
+plan = [l.split("\t") for l in sys.argv[13].splitlines() if l.strip()]
 runs, limit, hard, has_limit = int(runs), int(limit), int(hard), int(has_limit) > 0
 
 
@@ -419,6 +428,8 @@ if slope is not None:
              "completed models: **%.2f**." % (len(pts), slope))
 else:
     foot += " Log-log slope: - (fewer than two completed models)."
+if thread_note:
+    foot += " Threads: " + thread_note + "."
 foot += " dmesh: %s%s%s. Machine: nproc %s, CPU %s." % (
     os.path.basename(dmesh), " (%s)" % version if version else "",
     ", extra arguments `%s`" % extra if extra else "", nproc, cpu)
@@ -483,8 +494,9 @@ if stopped:
               color="C3", markerfacecolor="none", label="stopped at %d s (%s)" % (
                   s["time_limit"], ", ".join(sorted({m["status"] for m in stopped}))))
     for m in stopped:
-        ax.annotate(m["name"], (m["faces"], s["time_limit"]), textcoords="offset points",
-                    xytext=(4, -10), fontsize=8, color="C3")
+        ax.annotate("%s (%s)" % (m["name"], m["status"]), (m["faces"], s["time_limit"]),
+                    textcoords="offset points", xytext=(0, -10), fontsize=7, color="C3",
+                    rotation=90, ha="center", va="top")
 if s["slope"] is not None:
     xs = [m["faces"] for m in done]
     lo, hi = min(xs), max(xs)
@@ -493,6 +505,15 @@ if s["slope"] is not None:
               label="least squares: slope %.2f" % s["slope"])
     ax.text(0.03, 0.95, "log-log slope %.2f" % s["slope"], transform=ax.transAxes,
             fontsize=11, va="top")
+else:
+    ax.text(0.03, 0.95, "log-log slope: - (fewer than two completed models)",
+            transform=ax.transAxes, fontsize=10, va="top")
+ys = [m["wall"] for m in done] + ([s["time_limit"]] if stopped else [])
+if ys:
+    ax.set_ylim(min(ys) / 30, max(ys) * 3)
+xs = [m["faces"] for m in done + stopped]
+if xs:
+    ax.set_xlim(min(xs) / 2, max(xs) * 2)
 ax.set_xlabel("input faces")
 ax.set_ylabel("dmesh mesh wall seconds")
 title = "dmesh mesh: seconds against input faces"
