@@ -110,6 +110,7 @@ int runCheck(const std::vector<std::string>& args) {
             copt.seed = uint64_t(parseCount(a, value(), 0, 2000000000));
         } else if (a == "--threads") {
             copt.threads = parseCount(a, value(), 0, 4096);
+            opt.threads = copt.threads;
         } else if (a == "--list") {
             copt.maxListed = parseCount(a, value(), 0, 1000000);
         } else if (parseMeshOption(a, value, opt)) {

@@ -204,7 +204,7 @@ int runCompare(const std::vector<std::string>& args) {
     if (outDir.empty()) throw UsageError("no output folder given: -o OUTDIR");
     (void)size;
     if (sweep) opt.budgets = {1, 4, 16};
-    opt.solve.threads = opt.metrics.threads = threads;
+    opt.solve.threads = opt.metrics.threads = opt.mesh.threads = threads;
     Progress progress(quiet);
     progress.setTimeLimit(timeLimit);
     Diagnostics diag;

@@ -94,6 +94,8 @@ void printMeshHelp() {
         << ")\n"
            "  --no-check               skip the exact invariant check (areas, curves on edges,\n"
            "                           degenerate triangles, T-junctions)\n"
+           "  --threads N              threads for the receivers, 0 for all cores (default); the\n"
+           "                           mesh does not depend on it\n"
            "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
            "  -q, --quiet              print errors only\n"
            "  -h, --help               this text\n\n"
@@ -163,6 +165,8 @@ int runMesh(const std::vector<std::string>& args) {
         } else if (a == "-o" || a == "--output") {
             output = value();
         } else if (parseMeshOption(a, value, opt)) {
+        } else if (a == "--threads") {
+            opt.threads = parseCount(a, value(), 0, 4096);
         } else if (a == "--no-check") {
             opt.checkInvariants = false;
         } else if (a == "--time-limit") {

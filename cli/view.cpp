@@ -394,6 +394,7 @@ int runRun(const std::vector<std::string>& args) {
     if (input.empty()) throw UsageError("no scene given (see dmesh run --help)");
     if (outDir.empty()) throw UsageError("no output folder given: -o OUTDIR");
     solveOpt.threads = viewArgs.render.threads;
+    meshOpt.threads = viewArgs.render.threads;
     const auto tAll = Clock::now();
     Progress progress(quiet);
     progress.setTimeLimit(timeLimit);

@@ -16,4 +16,5 @@ add_library(dmesh_mesher STATIC
   mesh_export.cpp
 )
 target_include_directories(dmesh_mesher PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dmesh_mesher PUBLIC dmesh_scene PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
+find_package(TBB REQUIRED)
+target_link_libraries(dmesh_mesher PUBLIC dmesh_scene PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json TBB::tbb)

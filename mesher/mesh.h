@@ -93,6 +93,7 @@ struct MeshStats {
     long eeeOccluderConsidered = 0;  ///< (occluder edge x3) triples computed exactly, after pruning
     long eeeOccluderKept = 0;        ///< ... of which gave an EEE curve (before clipping)
     int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
+    int threads = 1;              ///< threads the mesher ran on
     long curveSegments = 0;       ///< polyline segments of the curves as computed (after
                                   ///< visibility clipping, before the triangulation splits them)
     int tJunctions = 0;           ///< must be 0

@@ -146,7 +146,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                    {"eee_occluder_triples_considered", st.eeeOccluderConsidered},
                    {"eee_occluder_triples_kept", st.eeeOccluderKept},
                    {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds},
-                   {"curve_segments", st.curveSegments}};
+                   {"curve_segments", st.curveSegments}, {"threads", st.threads}};
     j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
                    {"eee", st.curvesEEE}, {"ev_occluder", st.curvesEVOccluder},
                    {"ev_face_plane", st.curvesFacePlane},

@@ -1,10 +1,15 @@
 #include <CGAL/Polygon_2_algorithms.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <set>
 
@@ -33,6 +38,47 @@ double secondsSince(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+/// Runs body(i) for i in [0, n), one item per task: receivers differ in cost by orders of
+/// magnitude, so none is batched with another. Results must go to per-item slots; the order in
+/// which items run does not change them. An exception (a time limit, a resource bound) stops the
+/// loop and reaches the caller.
+template <class Body>
+void forEachItem(int n, Body&& body) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1),
+                      [&](const tbb::blocked_range<int>& range) {
+                          for (int i = range.begin(); i != range.end(); ++i) body(i);
+                      },
+                      tbb::simple_partitioner());
+}
+
+/// Progress of a stage whose items run in parallel: the callback (which may throw to stop the
+/// run) is called under a lock, with the fraction of items finished.
+class StageProgress {
+public:
+    StageProgress(const ProgressFn& fn, const char* stage, int items)
+        : fn_(fn), stage_(stage), items_(std::max(items, 1)) {}
+    /// One more item finished.
+    void done() {
+        if (!fn_) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++done_;
+        fn_(stage_, double(done_) / items_);
+    }
+    /// Still working (inside a long item): reports the fraction so far.
+    void tick() {
+        if (!fn_) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        fn_(stage_, double(done_) / items_);
+    }
+
+private:
+    const ProgressFn& fn_;
+    const char* stage_;
+    int items_;
+    int done_ = 0;
+    std::mutex mutex_;
+};
+
 struct Point3Less {
     bool operator()(const Point3& a, const Point3& b) const {
         return CGAL::compare_xyz(a, b) == CGAL::SMALLER;
@@ -49,8 +95,9 @@ std::vector<Point3> liftedSharedVertices(const ExactScene& s, const ReceiverMesh
 
 /// The shared vertices of every polygon, lifted to 3D.
 std::vector<std::vector<Point3>> liftedSharedVertices(const ExactMeshing& m) {
-    std::vector<std::vector<Point3>> lifted;
-    for (const auto& mesh : m.meshes) lifted.push_back(liftedSharedVertices(m.scene, *mesh));
+    std::vector<std::vector<Point3>> lifted(m.meshes.size());
+    forEachItem(int(m.meshes.size()),
+                [&](int i) { lifted[i] = liftedSharedVertices(m.scene, *m.meshes[i]); });
     return lifted;
 }
 
@@ -71,11 +118,12 @@ std::vector<Point2> incomingShared(const ExactMeshing& m, int b,
 /// lie on its own boundary or D0 segments. Returns the number of vertices inserted.
 long exchangeOnce(ExactMeshing& m) {
     const auto lifted = liftedSharedVertices(m);
-    long inserted = 0;
-    for (int b = 0; b < int(m.meshes.size()); ++b) {
+    std::atomic<long> inserted{0};
+    // Each polygon only receives (into its own mesh) from the vertices lifted before.
+    forEachItem(int(m.meshes.size()), [&](int b) {
         const auto incoming = incomingShared(m, b, lifted);
         if (!incoming.empty()) inserted += m.meshes[b]->insertOnShared(incoming);
-    }
+    });
     return inserted;
 }
 
@@ -265,8 +313,10 @@ double angleAt(const Point2& a, const Point2& b, const Point2& c) {  // angle at
 
 }  // namespace
 
-std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& opt,
-                                        Diagnostics& diag, const ProgressFn& progress) {
+namespace {
+
+std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOptions& opt,
+                                            Diagnostics& diag, const ProgressFn& progress) {
     auto m = std::make_unique<ExactMeshing>();
     MeshStats& st = m->stats;
     auto t0 = Clock::now();
@@ -305,13 +355,18 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     };
 
     t0 = Clock::now();
-    for (int r = 0; r < n && opt.curves; ++r) {
-        Contacts c = contactCurves(s, r);
-        st.curvesD0 += int(c.curves.size());
-        totalCurves += long(c.curves.size());
-        curves[r] = std::move(c.curves);
-        covered[r] = std::move(c.coveredBy);
-        if (progress) progress("contacts", double(r + 1) / n);
+    if (opt.curves) {
+        StageProgress stage(progress, "contacts", n);
+        forEachItem(n, [&](int r) {
+            Contacts c = contactCurves(s, r);
+            curves[r] = std::move(c.curves);
+            covered[r] = std::move(c.coveredBy);
+            stage.done();
+        });
+    }
+    for (int r = 0; r < n; ++r) {
+        st.curvesD0 += int(curves[r].size());
+        totalCurves += long(curves[r].size());
     }
     checkCurves();
     st.secondsContacts = secondsSince(t0);
@@ -354,10 +409,14 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
         for (const auto& c : cs) st.curveSegments += long(c.points.size()) - 1;
 
     t0 = Clock::now();
-    for (int r = 0; r < n; ++r) {
-        m->meshes.push_back(
-            std::make_unique<ReceiverMesh>(s, r, std::move(curves[r]), std::move(covered[r])));
-        if (progress) progress("triangulation", double(r + 1) / n);
+    m->meshes.resize(n);
+    {
+        StageProgress stage(progress, "triangulation", n);
+        forEachItem(n, [&](int r) {
+            m->meshes[r] =
+                std::make_unique<ReceiverMesh>(s, r, std::move(curves[r]), std::move(covered[r]));
+            stage.done();
+        });
     }
     st.secondsTriangulation = secondsSince(t0);
 
@@ -367,18 +426,26 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
     crit.minFeature = std::max(opt.minFeatureRelative, 1e-6) * crit.maxEdge;
     if (opt.refine) m->minFeature = crit.minFeature;
-    if (opt.refine)
-        for (int r = 0; r < n; ++r) {
-            if (progress)
-                crit.onSteps = [&, r](double f) { progress("refinement", (r + std::min(f, 1.0)) / n); };
+    if (opt.refine) {
+        StageProgress stage(progress, "refinement", n);
+        if (progress) crit.onSteps = [&](double) { stage.tick(); };
+        std::vector<char> stopped(n, 0);
+        std::atomic<long> vertices{0};
+        forEachItem(n, [&](int r) {
             m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
-            if (!m->meshes[r]->refine(crit))
+            stopped[r] = !m->meshes[r]->refine(crit);
+            vertices += long(m->meshes[r]->cdt().number_of_vertices());
+            if (vertices > opt.maxVertices)
+                throw LimitError("more than " + std::to_string(opt.maxVertices) +
+                                 " mesh vertices (--max-vertices); raise it, or raise --max-edge");
+            stage.done();
+        });
+        for (int r = 0; r < n; ++r)
+            if (stopped[r])
                 diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +
                                                " stopped at its step budget (features below "
                                                "double precision); its mesh is valid but coarser");
-            totalVertices(*m, opt.maxVertices);
-            if (progress) progress("refinement", double(r + 1) / n);
-        }
+    }
     st.syncRounds = exchangeSharedVertices(*m, opt);
     if (st.syncRounds < 0)
         diag.warn({scene.path, 0}, "vertex exchange along shared edges did not settle in " +
@@ -388,11 +455,28 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     return m;
 }
 
-MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
-    MeshInvariants inv;
+}  // namespace
+
+std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& opt,
+                                        Diagnostics& diag, const ProgressFn& progress) {
+    // Receivers are meshed in parallel, each into its own slot, so the mesh does not depend on
+    // the number of threads.
+    tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
+    std::unique_ptr<ExactMeshing> m;
+    arena.execute([&] { m = meshExactHere(scene, opt, diag, progress); });
+    m->threads = arena.max_concurrency();
+    m->stats.threads = m->threads;
+    return m;
+}
+
+namespace {
+
+MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees) {
     const ExactScene& s = m.scene;
     const double bound = std::min(minAngleDegrees, 20.7) - 1e-6;
-    for (size_t r = 0; r < m.meshes.size(); ++r) {
+    std::vector<MeshInvariants> parts(m.meshes.size());
+    forEachItem(int(m.meshes.size()), [&](int r) {
+        MeshInvariants& inv = parts[r];
         const ReceiverMesh& rm = *m.meshes[r];
         const CdtPlus& cdt = rm.cdt();
         const Polygon& poly = s.polygons[r];
@@ -463,12 +547,34 @@ MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
         };
         checkConstraint(rm.boundaryConstraint());
         for (size_t k = 0; k < rm.curves().size(); ++k) checkConstraint(rm.curveConstraint(k));
+        // T-junctions: a shared vertex of another polygon lying on a boundary or D0 segment of
+        // this one must be a vertex here too (done below, once every polygon is lifted).
+    });
+    MeshInvariants inv;
+    for (const MeshInvariants& p : parts) {
+        inv.areaMismatches += p.areaMismatches;
+        inv.curvesNotOnEdges += p.curvesNotOnEdges;
+        inv.degenerateTriangles += p.degenerateTriangles;
+        inv.smallAngleTriangles += p.smallAngleTriangles;
+        inv.smallAngleExcused += p.smallAngleExcused;
+        inv.visibleTriangles += p.visibleTriangles;
+        inv.minAngleDegrees = std::min(inv.minAngleDegrees, p.minAngleDegrees);
     }
-    // T-junctions: a shared vertex of one polygon lying on a boundary or D0 segment of another
-    // polygon must be a vertex there too.
     const auto lifted = liftedSharedVertices(m);
-    for (int b = 0; b < int(m.meshes.size()); ++b)
-        inv.tJunctions += int(m.meshes[b]->missingOnShared(incomingShared(m, b, lifted)).size());
+    std::atomic<int> tJunctions{0};
+    forEachItem(int(m.meshes.size()), [&](int b) {
+        tJunctions += int(m.meshes[b]->missingOnShared(incomingShared(m, b, lifted)).size());
+    });
+    inv.tJunctions = tJunctions;
+    return inv;
+}
+
+}  // namespace
+
+MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
+    tbb::task_arena arena(m.threads);
+    MeshInvariants inv;
+    arena.execute([&] { inv = checkInvariantsHere(m, minAngleDegrees); });
     return inv;
 }
 

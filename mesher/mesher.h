@@ -25,6 +25,7 @@ struct MeshOptions {
     long maxCurves = 2000000;        ///< stop with an error past this many curves
     long maxVertices = 20000000;     ///< stop with an error past this many mesh vertices
     bool checkInvariants = true;     ///< verify the mesh invariants (exactly) before returning
+    int threads = 0;                 ///< threads for the receivers; 0: every core
     bool curves = true;              ///< compute curves; off: outlines only (for size
                                      ///< comparisons: the same receivers with no curves)
     bool clipHidden = true;          ///< drop EV/VE/EEE curve pieces whose generators are hidden

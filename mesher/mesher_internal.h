@@ -15,6 +15,7 @@ struct ExactMeshing {
     std::vector<std::unique_ptr<ReceiverMesh>> meshes;  ///< one per polygon, same index
     MeshStats stats;
     double minFeature = 0;  ///< the refinement's size floor (scene units; 0: not refined)
+    int threads = 1;        ///< threads the mesher ran on
 };
 
 /// Runs the exact mesher (curves, triangulation, refinement, vertex exchange).

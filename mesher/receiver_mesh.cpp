@@ -9,6 +9,21 @@
 
 namespace dmesh::exact {
 
+namespace {
+
+/// A conservative double box of the chart points a and b (z = 0), from their intervals.
+Box3 chartBox(const Point2& a, const Point2& b) {
+    Box3 box;
+    for (const Point2* p : {&a, &b}) {
+        const auto x = CGAL::to_interval(p->x()), y = CGAL::to_interval(p->y());
+        box.add(std::array<double, 3>{x.first, y.first, 0.0});
+        box.add(std::array<double, 3>{x.second, y.second, 0.0});
+    }
+    return box;
+}
+
+}  // namespace
+
 ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
                            std::vector<int> coveredBy)
     : scene_(scene), polygon_(polygon), cdt_(std::make_unique<CdtPlus>()),
@@ -30,6 +45,11 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
             d0Endpoints_.push_back(c.points.front());
             d0Endpoints_.push_back(c.points.back());
         }
+    }
+    {
+        std::vector<Box3> boxes;
+        for (const auto& seg : shared_) boxes.push_back(chartBox(seg.source(), seg.target()));
+        sharedTree_ = BoxTree(std::move(boxes));
     }
     std::sort(d0Endpoints_.begin(), d0Endpoints_.end());
     d0Endpoints_.erase(std::unique(d0Endpoints_.begin(), d0Endpoints_.end()), d0Endpoints_.end());
@@ -388,9 +408,11 @@ std::vector<ReceiverMesh::Vertex> ReceiverMesh::sharedVertices() const {
 std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& points) const {
     std::vector<Point2> out;
     for (const auto& p : points) {
+        // Only the segments whose boxes hold p can hold it: testing every segment made the
+        // exchange quadratic (minutes on a floor with a few thousand shared vertices).
         bool on = false;
-        for (const auto& s : shared_)
-            if (s.has_on(p)) {
+        for (int k : sharedTree_.query(chartBox(p, p)))
+            if (shared_[k].has_on(p)) {
                 on = true;
                 break;
             }

@@ -96,6 +96,7 @@ private:
     std::map<const void*, EdgeType> constraintType_;
     std::vector<std::vector<Point2>> covers_;  ///< projected outlines of covering polygons
     std::vector<Segment2> shared_;
+    BoxTree sharedTree_;  ///< over the shared segments' boxes (z = 0)
     std::vector<Point2> d0Endpoints_;  ///< sorted
     std::vector<Point2> received_;     ///< sorted
 };

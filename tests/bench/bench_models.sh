@@ -236,6 +236,26 @@ while IFS=$'\t' read -r name obj faces; do
       break  # the other runs would end the same way
     fi
   done
+  # The size bound's T_nocurves: the same receivers meshed with no curves, once, folded into
+  # each run's JSON as counts.triangles_no_curves.
+  if [[ -s "$dir/run-1.json" ]] && has_option --no-curves; then
+    mkdir -p "$dir/nocurves"
+    if timeout -k 10 "$hard_limit" "$dmesh" mesh "$obj" -o "$dir/nocurves/mesh.obj" --no-curves \
+        --no-check -q "${thread_args[@]}" >/dev/null 2>"$dir/nocurves/stderr"; then
+      python3 - "$dir" <<'PY'
+import glob, json, os, sys
+d = sys.argv[1]
+with open(os.path.join(d, "nocurves", "mesh.json")) as f:
+    t = json.load(f)["counts"]["triangles"]
+for path in glob.glob(os.path.join(d, "run-*.json")):
+    with open(path) as f:
+        j = json.load(f)
+    j.setdefault("counts", {})["triangles_no_curves"] = t
+    with open(path, "w") as f:
+        json.dump(j, f, indent=2)
+PY
+    fi
+  fi
 done <<<"$plan"
 
 cpu=$(grep -m1 '^model name' /proc/cpuinfo 2>/dev/null | sed 's/^[^:]*:[[:space:]]*//' || true)

@@ -505,3 +505,26 @@ TEST_CASE("mesh size follows the curves: no refinement cascade", "[mesher][size]
     // The angle bound holds except below the size floor and at small input angles.
     CHECK(inv.smallAngleTriangles - inv.smallAngleExcused <= 0.005 * inv.visibleTriangles);
 }
+
+TEST_CASE("the mesh does not depend on the number of threads", "[mesher][threads]") {
+    const std::string name = GENERATE(as<std::string>{}, "table", "eee-bars", "cornell-box");
+    INFO(name);
+    TempDir dir;
+    std::string objs[2];
+    for (int threads : {1, 2}) {
+        Diagnostics diag;
+        Scene scene = loadScene(scenePath(name), diag);
+        MeshOptions opt;
+        opt.threads = threads;
+        MeshInvariants inv;
+        const DiscontinuityMesh mesh = meshScene(scene, opt, diag, &inv);
+        CHECK(mesh.stats.threads == threads);
+        CHECK(inv.ok());
+        fs::create_directories(dir.path / std::to_string(threads));
+        const fs::path out = dir.path / std::to_string(threads) / "mesh.obj";  // same mtllib
+        writeMeshObj(mesh, out.string(), &inv);
+        objs[threads - 1] = readFile(out);
+    }
+    REQUIRE(objs[0].size() > 1000);
+    CHECK(objs[0] == objs[1]);
+}
