@@ -12,7 +12,6 @@ option(DMESH_BUILD_TESTS "Build the Catch2 test suite" ON)
 
 # CGAL is header-only on Debian 12; GMP/MPFR back its exact number types.
 find_package(CGAL REQUIRED)
-find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)

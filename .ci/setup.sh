@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake make g++ python3 python3-venv time
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
-  libtinyobjloader-dev nlohmann-json3-dev catch2
+  nlohmann-json3-dev catch2
   libembree-dev libtbb-dev libopenimageio-dev libglm-dev python3-imath openimageio-tools
 )
 missing=()

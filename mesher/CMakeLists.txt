@@ -4,7 +4,6 @@ add_library(dmesh_scene STATIC
   uniform_mesher.cpp
 )
 target_include_directories(dmesh_scene PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dmesh_scene PRIVATE tinyobjloader::tinyobjloader_double)
 
 # The exact discontinuity mesher. CGAL stays inside these translation units.
 add_library(dmesh_mesher STATIC

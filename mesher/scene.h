@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,7 @@ using Vec3d = std::array<double, 3>;
 /// A material from an MTL file (or the default one).
 struct Material {
     std::string name;
-    Vec3d kd{0.5, 0.5, 0.5};  ///< diffuse reflectance rho per RGB channel, in [0,1)
+    Vec3d kd{0.5, 0.5, 0.5};  ///< diffuse reflectance rho per RGB channel, in [0, 1]
     Vec3d ke{0.0, 0.0, 0.0};  ///< emitted radiance L_e (W sr^-1 m^-2) per RGB channel
     /// A material with any Ke > 0 makes its faces lights (DESIGN.md).
     bool emits() const { return ke[0] > 0 || ke[1] > 0 || ke[2] > 0; }
@@ -43,14 +44,18 @@ struct Scene {
 /// Options of the OBJ/MTL loader.
 struct LoadOptions {
     bool requireLight = true;  ///< a scene without any emitting face is an error
+    /// Called now and then with the fraction of the OBJ's lines read (for --time-limit and a
+    /// progress bar on files of millions of lines); may throw to stop the load.
+    std::function<void(double)> progress;
 };
 
 /// Reads an OBJ file and the MTL files it names. Throws SceneError ("file:line: ...") on a
-/// missing or unreadable file, a malformed line, an index out of range or zero, a face with
-/// fewer than three vertices, a non-finite coordinate, or (with requireLight) no light.
-/// Vertices with exactly equal coordinates are welded into one index. Faces that repeat
-/// another face's vertex set are dropped with a warning. Unknown materials get the default
-/// material with a warning.
+/// missing or unreadable file, binary or UTF-16 data, a malformed line, an index out of range
+/// or zero, a face with fewer than three vertices, a non-finite coordinate, a negative or
+/// non-finite Kd or Ke, or (with requireLight) no light. Kd above 1 is clamped to 1 with a
+/// warning. Vertices with exactly equal coordinates are welded into one index. Faces that
+/// repeat another face's vertex set are dropped with a warning. Unknown materials get the
+/// default material with a warning; MTL statements other than newmtl, Kd and Ke are ignored.
 Scene loadScene(const std::string& path, Diagnostics& diag, const LoadOptions& options = {});
 
 }  // namespace dmesh

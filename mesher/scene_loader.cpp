@@ -1,8 +1,6 @@
 // OBJ/MTL loading into a Scene: strict parsing, welding, duplicate and degenerate faces.
 #include "mesher/scene.h"
 
-#include <tiny_obj_loader.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -63,21 +61,6 @@ bool readWholeFile(const std::string& path, std::string& text, std::string& erro
     return true;
 }
 
-/// The lines of a text, without their "\n" or "\r\n" ends (and without a UTF-8 BOM).
-std::vector<std::string_view> splitLines(std::string_view text) {
-    if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-    std::vector<std::string_view> lines;
-    while (!text.empty()) {
-        size_t end = text.find('\n');
-        std::string_view line = text.substr(0, end);
-        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-        lines.push_back(line);
-        if (end == std::string_view::npos) break;
-        text.remove_prefix(end + 1);
-    }
-    return lines;
-}
-
 /// True for NUL and control bytes that never occur in a text file (UTF-8 bytes are fine).
 bool isBinaryLine(std::string_view line) {
     return std::any_of(line.begin(), line.end(), [](char ch) {
@@ -86,9 +69,80 @@ bool isBinaryLine(std::string_view line) {
     });
 }
 
+/// The part of a line before its comment: `#` starts a comment at the start of the line or
+/// after white space, so that names such as "usemtl wood#2" (Blender allows them) stay whole.
+std::string_view withoutComment(std::string_view line) {
+    for (size_t i = 0; i < line.size(); ++i)
+        if (line[i] == '#' && (i == 0 || std::strchr(kSpace, line[i - 1])))
+            return line.substr(0, i);
+    return line;
+}
+
+/// A logical line of an OBJ or MTL file: physical lines ending in `\` are joined with the next
+/// one (the OBJ continuation rule), and the statement keeps the number of its first line.
+struct TextLine {
+    std::string_view text;
+    int line = 0;
+};
+
+/// The logical lines of a text, without their "\n" or "\r\n" ends and without a UTF-8 BOM.
+/// Throws SceneError for binary data or UTF-16 text (which is mostly NUL bytes to a byte
+/// reader), naming the first offending line. `joined` keeps the storage of continued lines.
+std::vector<TextLine> splitLines(const std::string& file, std::string_view text,
+                                 const char* what, std::vector<std::string>& joined) {
+    if (text.substr(0, 2) == "\xFE\xFF" || text.substr(0, 2) == "\xFF\xFE")
+        throw SceneError({file, 1}, std::string("UTF-16 text; dmesh reads ASCII or UTF-8 ") +
+                                        what + " files: save it as UTF-8");
+    if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+    std::vector<std::string_view> physical;
+    while (!text.empty()) {
+        size_t end = text.find('\n');
+        std::string_view line = text.substr(0, end);
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        physical.push_back(line);
+        if (end == std::string_view::npos) break;
+        text.remove_prefix(end + 1);
+    }
+    for (size_t i = 0; i < physical.size(); ++i)
+        if (isBinaryLine(physical[i]))
+            throw SceneError({file, int(i + 1)}, std::string("binary data, not an ") + what +
+                                                     " file");
+    // A line continues when its last character before white space and comment is `\`.
+    auto continues = [](std::string_view line, std::string_view& body) {
+        body = withoutComment(line);
+        const size_t last = body.find_last_not_of(kSpace);
+        if (last == std::string_view::npos || body[last] != '\\') return false;
+        body = body.substr(0, last);
+        return true;
+    };
+    joined.reserve(physical.size());  // string_views into `joined` must not move
+    std::vector<TextLine> lines;
+    lines.reserve(physical.size());
+    for (size_t i = 0; i < physical.size(); ++i) {
+        const int first = int(i + 1);
+        std::string_view body;
+        if (!continues(physical[i], body)) {
+            lines.push_back({physical[i], first});
+            continue;
+        }
+        std::string text(body);
+        text += ' ';
+        while (++i < physical.size()) {  // a `\` on the very last line continues nothing
+            if (!continues(physical[i], body)) {
+                text += physical[i];
+                break;
+            }
+            (text += body) += ' ';
+        }
+        joined.push_back(std::move(text));
+        lines.push_back({joined.back(), first});
+    }
+    return lines;
+}
+
 /// Whitespace-separated tokens of a line, a trailing `#` comment removed.
 std::vector<std::string_view> tokenize(std::string_view line) {
-    line = line.substr(0, line.find('#'));
+    line = withoutComment(line);
     std::vector<std::string_view> tokens;
     for (size_t i = line.find_first_not_of(kSpace); i != std::string_view::npos;
          i = line.find_first_not_of(kSpace, i)) {
@@ -99,7 +153,8 @@ std::vector<std::string_view> tokenize(std::string_view line) {
     return tokens;
 }
 
-/// tokens[1..] joined with single spaces: the name of an `o`, `g`, `usemtl` or `newmtl`.
+/// tokens[1..] joined with single spaces: the name of an `o`, `g`, `usemtl` or `newmtl`
+/// (exporters differ in the spaces they write around and inside names).
 std::string joinArguments(const std::vector<std::string_view>& tokens) {
     std::string name;
     for (size_t i = 1; i < tokens.size(); ++i) (name += i > 1 ? " " : "") += tokens[i];
@@ -118,12 +173,6 @@ bool parseDouble(std::string_view token, double& value) {
 bool parseInt(std::string_view token, int& value) {
     auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
     return !token.empty() && ec == std::errc() && end == token.data() + token.size();
-}
-
-std::string formatNumber(double x) {
-    std::ostringstream out;
-    out << x;
-    return out.str();
 }
 
 /// Start of the lexicographically smallest rotation of `s`, in O(n) (the two-candidate scan of
@@ -159,59 +208,89 @@ std::vector<int> cycleKey(const std::vector<int>& cycle) {
     return std::min(best, candidate);
 }
 
-/// Lines of a material's statements in its MTL text (tinyobj keeps no line numbers).
-struct MtlLines {
-    int newmtl = 0;  ///< 0: not found
-    int kd = 0;      ///< the last `Kd` of the material (the one tinyobj keeps)
-    int ke = 0;
-    size_t kdCount = 3;  ///< numbers on that line: 1 means grey (g = b = r)
-    size_t keCount = 3;
-};
+/// MTL statements that dmesh reads: `newmtl`, `Kd` (diffuse reflectance) and `Ke` (emitted
+/// radiance). Every other statement (Ka, Ks, Ns, Ni, d, Tr, illum, map_*, bump, PBR
+/// extensions, ...) describes appearance that a diffuse radiosity solution has no use for and
+/// is skipped without a word: real exporters write a dozen of them per material.
+class MtlReader {
+public:
+    MtlReader(Diagnostics& diag, std::map<std::string, int>& byName,
+              std::vector<Material>& materials)
+        : diag_(diag), byName_(byName), materials_(materials) {}
 
-/// Finds each material's `newmtl`, `Kd` and `Ke` lines and checks the Kd/Ke numbers strictly,
-/// because tinyobj silently reads "nan", "abc" or a missing component as 0.
-std::map<std::string, MtlLines> scanMtl(const std::string& file, std::string_view text) {
-    std::map<std::string, MtlLines> found;
-    MtlLines* current = nullptr;
-    std::string currentName;
-    std::vector<std::string_view> lines = splitLines(text);
-    for (size_t i = 0; i < lines.size(); ++i) {
-        SourceLocation where{file, static_cast<int>(i + 1)};
-        if (isBinaryLine(lines[i])) throw SceneError(where, "binary data, not an MTL file");
-        std::vector<std::string_view> tokens = tokenize(lines[i]);
-        if (tokens.empty()) continue;
-        if (tokens[0] == "newmtl") {
-            currentName = joinArguments(tokens);
-            auto [it, isNew] = found.try_emplace(currentName);
-            current = isNew ? &it->second : nullptr;  // tinyobj keeps the first definition
-            if (current) current->newmtl = where.line;
-        } else if (tokens[0] == "Kd" || tokens[0] == "Ke") {
-            std::string what = "material '" + currentName + "': " + std::string(tokens[0]);
-            if (tokens.size() != 2 && tokens.size() != 4)
-                throw SceneError(where, what + " needs 1 or 3 numbers");
-            for (size_t k = 1; k < tokens.size(); ++k) {
-                double value;
-                if (!parseDouble(tokens[k], value))
-                    throw SceneError(where, what + ": '" + std::string(tokens[k]) +
-                                                "' is not a number");
-                if (!std::isfinite(value))
-                    throw SceneError(where, what + " " + std::string(tokens[k]) +
-                                                " is not finite");
+    /// Reads one MTL file; materials already defined (by an earlier file too) keep their
+    /// first definition.
+    void read(const std::string& path, std::string_view text) {
+        std::vector<std::string> joined;
+        Material* current = nullptr;
+        std::string currentName;
+        bool sawNewmtl = false;
+        for (const TextLine& l : splitLines(path, text, "MTL", joined)) {
+            const SourceLocation where{path, l.line};
+            const std::vector<std::string_view> tokens = tokenize(l.text);
+            if (tokens.empty()) continue;
+            if (tokens[0] == "newmtl") {
+                currentName = joinArguments(tokens);
+                sawNewmtl = true;
+                auto [it, isNew] = byName_.try_emplace(currentName, int(materials_.size()));
+                current = nullptr;
+                if (!isNew) continue;  // the first definition wins
+                materials_.push_back(Material{currentName, {0.5, 0.5, 0.5}, {0, 0, 0}});
+                current = &materials_.back();
+            } else if (tokens[0] == "Kd" || tokens[0] == "Ke") {
+                const bool kd = tokens[0] == "Kd";
+                const std::string what =
+                    (sawNewmtl ? "material '" + currentName + "': " : "before any newmtl: ") +
+                    std::string(tokens[0]);
+                if (tokens.size() >= 2 && (tokens[1] == "spectral" || tokens[1] == "xyz")) {
+                    diag_.warn(where, what + " " + std::string(tokens[1]) +
+                                          " is not supported; the statement is ignored");
+                    continue;
+                }
+                if (tokens.size() != 2 && tokens.size() != 4)
+                    throw SceneError(where, what + " needs 1 or 3 numbers");
+                Vec3d value;
+                bool clamped = false;
+                for (size_t k = 1; k < tokens.size(); ++k) {
+                    double& v = value[k - 1];
+                    if (!parseDouble(tokens[k], v))
+                        throw SceneError(where, what + ": '" + std::string(tokens[k]) +
+                                                    "' is not a number");
+                    if (!std::isfinite(v))
+                        throw SceneError(where, what + " " + std::string(tokens[k]) +
+                                                    " is not finite");
+                    if (v < 0)
+                        throw SceneError(where, what + " " + std::string(tokens[k]) +
+                                                    " is negative");
+                    v += 0.0;  // no -0
+                    // Exporters write Kd 1.2 for "very bright"; a surface cannot reflect more
+                    // than it receives, and the interreflection would not converge.
+                    if (kd && v > 1) clamped = true, v = 1;
+                }
+                if (clamped) {
+                    std::string numbers;
+                    for (size_t k = 1; k < tokens.size(); ++k) (numbers += ' ') += tokens[k];
+                    diag_.warn(where, what + numbers + " is above 1: clamped to 1");
+                }
+                if (tokens.size() == 2) value[1] = value[2] = value[0];  // one number: grey
+                if (current) (kd ? current->kd : current->ke) = value;
             }
-            if (!current) continue;
-            (tokens[0] == "Kd" ? current->kd : current->ke) = where.line;
-            (tokens[0] == "Kd" ? current->kdCount : current->keCount) = tokens.size() - 1;
         }
     }
-    return found;
-}
 
-/// OBJ geometry is read by this line-based reader rather than tinyobj::LoadObj, because every
+private:
+    Diagnostics& diag_;
+    std::map<std::string, int>& byName_;
+    std::vector<Material>& materials_;
+};
+
+/// OBJ geometry is read by this line-based reader (rather than tinyobj::LoadObj) because every
 /// error and warning must name `file:line`, and tinyobj reports no line for most problems
-/// (it reads "v 1 abc 2" as a vertex and skips bad indices). MTL files go through tinyobj.
+/// (it reads "v 1 abc 2" as a vertex and skips bad indices).
 class ObjReader {
 public:
-    ObjReader(const std::string& path, Diagnostics& diag) : diag(diag) {
+    ObjReader(const std::string& path, Diagnostics& diag, const LoadOptions& options)
+        : diag(diag), options(options) {
         scene.path = path;
         scene.materials.push_back(Material{"default", {0.5, 0.5, 0.5}, {0, 0, 0}});
     }
@@ -219,23 +298,38 @@ public:
     Scene read() {
         std::string text, error;
         if (!readWholeFile(scene.path, text, error)) throw SceneError({scene.path, 0}, error);
-        std::vector<std::string_view> lines = splitLines(text);
+        std::vector<std::string> joined;
+        const std::vector<TextLine> lines = splitLines(scene.path, text, "OBJ", joined);
         for (size_t i = 0; i < lines.size(); ++i) {
-            SourceLocation where{scene.path, static_cast<int>(i + 1)};
-            if (isBinaryLine(lines[i])) throw SceneError(where, "binary data, not an OBJ file");
-            std::vector<std::string_view> tokens = tokenize(lines[i]);
-            if (!tokens.empty()) readStatement(tokens, where);
+            const std::vector<std::string_view> tokens = tokenize(lines[i].text);
+            if (!tokens.empty()) readStatement(tokens, lines[i].text, {scene.path, lines[i].line});
+            if (options.progress && (i & 0xffff) == 0xffff)
+                options.progress(double(i + 1) / double(lines.size()));
         }
-        if (scene.faces.empty()) throw SceneError({scene.path, 0}, "no faces");
+        if (scene.faces.empty())
+            throw SceneError({scene.path, 0},
+                             droppedFaces > 0
+                                 ? "no faces left (" + std::to_string(droppedFaces) +
+                                       " dropped: see the warnings)"
+                             : sawLinesOrPoints ? "no faces (its `l` lines and `p` points have no "
+                                                  "area to mesh)"
+                                                : "no faces");
+        resolveMaterials();
         return std::move(scene);
     }
 
 private:
-    void readStatement(const std::vector<std::string_view>& tokens, const SourceLocation& where) {
+    void readStatement(const std::vector<std::string_view>& tokens, std::string_view line,
+                       const SourceLocation& where) {
+        static const std::set<std::string_view> kIgnored = {
+            // Texture coordinates, normals, parameter-space vertices, smoothing and merging
+            // groups, and rendering attributes: nothing a diffuse solution uses.
+            "vt", "vn", "vp", "s", "mg", "usemap", "maplib", "lod", "bevel", "c_interp",
+            "d_interp", "shadow_obj", "trace_obj", "ctech", "stech"};
         const std::string_view keyword = tokens[0];
         if (keyword == "v") {
             readVertex(tokens, where);
-        } else if (keyword == "f") {
+        } else if (keyword == "f" || keyword == "fo") {  // `fo`: the old name of `f`
             readFace(tokens, where);
         } else if (keyword == "o") {
             object = joinArguments(tokens);
@@ -243,26 +337,26 @@ private:
         } else if (keyword == "g") {
             group = joinArguments(tokens);
         } else if (keyword == "usemtl") {
-            std::string name = joinArguments(tokens);
-            auto it = materialByName.find(name);
-            material = it == materialByName.end() ? 0 : it->second;
-            if (it == materialByName.end())
-                diag.warn(where, "unknown material '" + name + "', default material used");
+            const std::string name = joinArguments(tokens);
+            auto [it, isNew] = materialNames.try_emplace(name, int(usedMaterials.size()));
+            if (isNew) usedMaterials.push_back({name, where});
+            material = it->second;
         } else if (keyword == "mtllib") {
-            if (tokens.size() < 2) diag.warn(where, "mtllib without a file name");
-            for (size_t i = 1; i < tokens.size(); ++i) loadMtl(std::string(tokens[i]), where);
-        } else if (keyword == "vt" || keyword == "vn" || keyword == "vp" || keyword == "s" ||
-                   keyword == "l" || keyword == "p") {
-            // Texture coordinates, normals, smoothing groups, lines and points: not needed.
+            readMtllib(tokens, line, where);
+        } else if (keyword == "l" || keyword == "p") {
+            sawLinesOrPoints = true;  // lines and points have no area: nothing to mesh
+        } else if (kIgnored.count(keyword)) {
         } else if (warnedKeywords.insert(std::string(keyword)).second) {
             diag.warn(where, "unknown keyword '" + std::string(keyword) + "' ignored");
         }
     }
 
     void readVertex(const std::vector<std::string_view>& tokens, const SourceLocation& where) {
-        if (tokens.size() != 4 && tokens.size() != 5)
-            throw SceneError(where, "malformed vertex: expected 3 or 4 numbers, found " +
-                                        std::to_string(tokens.size() - 1));
+        // x y z, optionally w (rational curves) or a colour r g b (MeshLab, ZBrush, assimp).
+        const size_t numbers = tokens.size() - 1;
+        if (numbers != 3 && numbers != 4 && numbers != 6 && numbers != 7)
+            throw SceneError(where, "malformed vertex: expected x y z [w] [r g b], found " +
+                                        std::to_string(numbers) + " numbers");
         Vec3d p;
         for (size_t k = 1; k < tokens.size(); ++k) {
             double value;
@@ -312,94 +406,146 @@ private:
         if (tokens.size() < 4)
             throw SceneError(where, "face with fewer than 3 vertices (" +
                                         std::to_string(tokens.size() - 1) + ")");
-        Face face;
+        std::vector<int> cycle;
         for (size_t k = 1; k < tokens.size(); ++k) {
             int v = faceVertex(tokens[k], where);
-            if (face.vertices.empty() || face.vertices.back() != v) face.vertices.push_back(v);
+            if (cycle.empty() || cycle.back() != v) cycle.push_back(v);
         }
-        while (face.vertices.size() > 1 && face.vertices.back() == face.vertices.front())
-            face.vertices.pop_back();
-        if (std::set<int>(face.vertices.begin(), face.vertices.end()).size() < 3) {
+        while (cycle.size() > 1 && cycle.back() == cycle.front()) cycle.pop_back();
+        if (std::set<int>(cycle.begin(), cycle.end()).size() < 3) {
             diag.warn(where, "degenerate face (fewer than 3 distinct vertices) dropped");
+            ++droppedFaces;
             return;
         }
-        auto [it, isNew] = faceLines.try_emplace(cycleKey(face.vertices), where.line);
+        if (std::set<int>(cycle.begin(), cycle.end()).size() < cycle.size()) {
+            // A face written around several times (assimp's box_longline.obj goes around its
+            // square 117 times) is the face once; any other repeated vertex (a polygon with a
+            // hole joined by a bridge edge, a figure eight) has no orientation dmesh could keep.
+            const size_t period = cyclePeriod(cycle);
+            if (period == cycle.size()) {
+                ++droppedFaces;
+                diag.warn(where, "face is not a simple polygon (it passes through a vertex more "
+                                 "than once, as a polygon with a hole or a figure eight does): "
+                                 "dropped; split it into simple faces");
+                return;
+            }
+            diag.warn(where, "face goes around its vertices " +
+                                 std::to_string(cycle.size() / period) + " times: kept once");
+            cycle.resize(period);
+        }
+        addFace(std::move(cycle), where);
+    }
+
+    /// The length of the shortest prefix of `cycle` that repeats to make all of it.
+    static size_t cyclePeriod(const std::vector<int>& cycle) {
+        for (size_t p = 3; p < cycle.size(); ++p) {
+            if (cycle.size() % p != 0) continue;
+            bool repeats = true;
+            for (size_t i = p; i < cycle.size() && repeats; ++i) repeats = cycle[i] == cycle[i - p];
+            if (repeats) return p;
+        }
+        return cycle.size();
+    }
+
+    void addFace(std::vector<int> vertices, const SourceLocation& where) {
+        auto [it, isNew] = faceLines.try_emplace(cycleKey(vertices), where.line);
         if (!isNew) {
             diag.warn(where, "duplicate face (same vertices as the face at line " +
                                  std::to_string(it->second) + ") dropped");
+            ++droppedFaces;
             return;
         }
-        face.material = material;
+        Face face;
+        face.vertices = std::move(vertices);
+        face.material = material;  // a usemtl name for now: resolveMaterials() maps it
         face.object = object;
         face.group = group;
         face.where = where;
         scene.faces.push_back(std::move(face));
     }
 
+    /// `mtllib a.mtl b.mtl` names several files, but exporters also write a single name that
+    /// contains spaces ("mtllib my scene.mtl"): the whole rest of the line is tried first.
+    void readMtllib(const std::vector<std::string_view>& tokens, std::string_view line,
+                    const SourceLocation& where) {
+        if (tokens.size() < 2) {
+            diag.warn(where, "mtllib without a file name");
+            return;
+        }
+        std::string_view rest = withoutComment(line);
+        rest.remove_prefix(rest.find("mtllib") + 6);
+        rest.remove_prefix(std::min(rest.size(), rest.find_first_not_of(kSpace)));
+        rest = rest.substr(0, rest.find_last_not_of(kSpace) + 1);
+        std::error_code ec;
+        if (tokens.size() > 2 && fs::is_regular_file(mtlPath(std::string(rest)), ec)) {
+            loadMtl(std::string(rest), where);
+            return;
+        }
+        for (size_t i = 1; i < tokens.size(); ++i) loadMtl(std::string(tokens[i]), where);
+    }
+
+    /// An MTL file name relative to the OBJ's folder. Windows exporters write `.\name.mtl`:
+    /// where the name as written does not exist, backslashes are read as slashes.
+    std::string mtlPath(std::string name) const {
+        const fs::path folder = fs::path(scene.path).parent_path();
+        std::string path = (folder / name).string();
+        std::error_code ec;
+        if (name.find('\\') != std::string::npos && !fs::exists(path, ec)) {
+            std::replace(name.begin(), name.end(), '\\', '/');
+            path = (folder / name).string();
+        }
+        return path;
+    }
+
     void loadMtl(const std::string& name, const SourceLocation& where) {
-        const std::string path = (fs::path(scene.path).parent_path() / name).string();
+        const std::string path = mtlPath(name);
         if (!loadedMtl.insert(path).second) return;
         std::string text, error;
         if (!readWholeFile(path, text, error)) {
             diag.warn(where, "MTL file '" + path + "': " + error + "; default material used");
             return;
         }
-        std::map<std::string, MtlLines> lines = scanMtl(path, text);
+        MtlReader(diag, materialByName, scene.materials).read(path, text);
+    }
 
-        std::map<std::string, int> tinyMap;
-        std::vector<tinyobj::material_t> tinyMaterials;
-        std::string tinyWarn, tinyErr;
-        std::istringstream stream(text);
-        tinyobj::LoadMtl(&tinyMap, &tinyMaterials, &stream, &tinyWarn, &tinyErr);
-        std::istringstream messages(tinyWarn + tinyErr);
-        for (std::string message; std::getline(messages, message);)
-            if (!message.empty()) diag.warn({path, 0}, message);
-
-        // tinyobjloader::tinyobjloader is tinyobj's float build (real_t = float), so Kd/Ke carry
-        // float rounding and a huge Ke becomes inf (checked below); the double build is
-        // tinyobjloader::tinyobjloader_double.
-        for (const tinyobj::material_t& m : tinyMaterials) {
-            if (materialByName.count(m.name)) continue;  // first definition wins, as in tinyobj
-            const MtlLines& at = lines[m.name];
-            Material mat{m.name, {}, {}};
-            for (int c = 0; c < 3; ++c) {
-                mat.kd[c] = m.diffuse[at.kdCount == 1 ? 0 : c];
-                mat.ke[c] = m.emission[at.keCount == 1 ? 0 : c];
-            }
-            const std::string what = "material '" + m.name + "': ";
-            for (int c = 0; c < 3; ++c) {
-                if (!(mat.kd[c] >= 0 && mat.kd[c] < 1))  // Kd = 1 would keep energy forever
-                    throw SceneError({path, at.kd ? at.kd : at.newmtl},
-                                     what + "Kd " + formatNumber(mat.kd[c]) +
-                                         " is outside [0, 1)");
-                if (!std::isfinite(mat.ke[c]))
-                    throw SceneError({path, at.ke ? at.ke : at.newmtl},
-                                     what + "Ke " + formatNumber(mat.ke[c]) + " is not finite");
-                if (mat.ke[c] < 0)
-                    throw SceneError({path, at.ke ? at.ke : at.newmtl},
-                                     what + "Ke " + formatNumber(mat.ke[c]) + " is negative");
-            }
-            materialByName[m.name] = static_cast<int>(scene.materials.size());
-            scene.materials.push_back(mat);
+    /// Maps each face's usemtl name to its material, once every MTL file is read (some
+    /// exporters write `mtllib` after the first `usemtl`). An unknown name gets the default
+    /// material and one warning, at its first `usemtl`.
+    void resolveMaterials() {
+        std::vector<int> index(usedMaterials.size(), 0);
+        for (size_t i = 0; i < usedMaterials.size(); ++i) {
+            auto it = materialByName.find(usedMaterials[i].first);
+            if (it != materialByName.end())
+                index[i] = it->second;
+            else
+                diag.warn(usedMaterials[i].second, "unknown material '" +
+                                                       usedMaterials[i].first +
+                                                       "', default material used");
         }
+        for (Face& f : scene.faces) f.material = f.material < 0 ? 0 : index[f.material];
     }
 
     Diagnostics& diag;
+    const LoadOptions& options;
     Scene scene;
     std::map<Vec3d, int> weld;                  ///< coordinates -> welded index
     std::vector<int> objToWelded;               ///< OBJ vertex (0-based) -> welded index
     std::map<std::vector<int>, int> faceLines;  ///< cycleKey -> line of the kept face
     std::map<std::string, int> materialByName;  ///< MTL materials only, not "default"
+    std::map<std::string, int> materialNames;   ///< usemtl name -> index in usedMaterials
+    std::vector<std::pair<std::string, SourceLocation>> usedMaterials;  ///< name, first usemtl
     std::set<std::string> loadedMtl;
     std::set<std::string> warnedKeywords;
     std::string object, group;
-    int material = 0;
+    int material = -1;  ///< index into usedMaterials; -1: before any usemtl (default material)
+    bool sawLinesOrPoints = false;
+    long droppedFaces = 0;  ///< degenerate, duplicate or not simple
 };
 
 }  // namespace
 
 Scene loadScene(const std::string& path, Diagnostics& diag, const LoadOptions& options) {
-    Scene scene = ObjReader(path, diag).read();
+    Scene scene = ObjReader(path, diag, options).read();
     if (options.requireLight &&
         std::none_of(scene.faces.begin(), scene.faces.end(),
                      [&](const Face& f) { return scene.materials[f.material].emits(); }))

@@ -498,8 +498,8 @@ private:
                     if (!parseDouble(t, value[c]))
                         fail(what + ": malformed number '" + str(t) + "'");
                     if (!std::isfinite(value[c])) fail(what + " " + str(t) + " is not finite");
-                    if (kd && !(value[c] >= 0 && value[c] < 1))
-                        fail(what + " " + str(t) + " is outside [0, 1)");
+                    if (kd && !(value[c] >= 0 && value[c] <= 1))
+                        fail(what + " " + str(t) + " is outside [0, 1]");
                     if (!kd && value[c] < 0) fail(what + " " + str(t) + " is negative");
                     value[c] += 0.0;
                 }

@@ -15,14 +15,14 @@ command -v "$CXX" >/dev/null || { echo "build.sh: $CXX not found (apt-get instal
 
 san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 common=(-std=c++17 -O1 -g $san -I"$root" -I"$root/tests/fuzz"
-        -DTINYOBJLOADER_USE_DOUBLE -DBOOST_ALL_NO_LIB -DCGAL_USE_GMPXX=1 -frounding-math
+        -DBOOST_ALL_NO_LIB -DCGAL_USE_GMPXX=1 -frounding-math
         -Wall -Wextra -Wno-unused-parameter)
 
 # source -> object (project code and the harnesses: -fsanitize=fuzzer-no-link adds coverage)
 declare -A objOf
 sources=(mesher/scene_loader.cpp mesher/exact_scene.cpp mesher/critical_curves.cpp
          mesher/receiver_mesh.cpp mesher/mesher.cpp mesher/mesh_export.cpp solver/mesh_reader.cpp
-         tests/fuzz/tinyobj_impl.cpp tests/fuzz/fuzz_scene_loader.cpp
+         tests/fuzz/fuzz_scene_loader.cpp
          tests/fuzz/fuzz_mesh_reader.cpp tests/fuzz/fuzz_mesher.cpp)
 headers=("$root"/mesher/*.h "$root"/solver/mesh_reader.h "$root"/tests/fuzz/*.h)
 pids=()
@@ -51,7 +51,7 @@ link() {  # target objects... (libs); relinked only when an object is newer
     echo "linking $target"
     nice -n 10 "$CXX" $san -fsanitize=fuzzer "$@" -o "$out/$target"
 }
-loader=("${objOf[mesher/scene_loader.cpp]}" "${objOf[tests/fuzz/tinyobj_impl.cpp]}")
+loader=("${objOf[mesher/scene_loader.cpp]}")
 link fuzz_scene_loader "${objOf[tests/fuzz/fuzz_scene_loader.cpp]}" "${loader[@]}"
 link fuzz_mesh_reader "${objOf[tests/fuzz/fuzz_mesh_reader.cpp]}" "${objOf[solver/mesh_reader.cpp]}" "${loader[@]}"
 link fuzz_mesher "${objOf[tests/fuzz/fuzz_mesher.cpp]}" "${objOf[mesher/exact_scene.cpp]}" \

@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         }
         for (const auto& m : scene.materials)
             for (int c = 0; c < 3; ++c)
-                if (!(m.kd[c] >= 0 && m.kd[c] < 1) || !(m.ke[c] >= 0) || !std::isfinite(m.ke[c]))
+                if (!(m.kd[c] >= 0 && m.kd[c] <= 1) || !(m.ke[c] >= 0) || !std::isfinite(m.ke[c]))
                     std::abort();
     } catch (const dmesh::SceneError&) {
     } catch (const std::exception& e) {
