@@ -8,7 +8,7 @@ packages=(
   cmake make g++ python3 python3-venv time
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   nlohmann-json3-dev catch2
-  libembree-dev libtbb-dev libopenimageio-dev libglm-dev python3-imath openimageio-tools
+  libembree-dev libtbb-dev zlib1g-dev libopenimageio-dev libglm-dev python3-imath openimageio-tools
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,4 +1,8 @@
-# Rendering of solved meshes: camera, Embree primary rays, overlays, images through OpenImageIO.
+# Rendering of solved meshes: camera, Embree primary rays, overlays, PNG and EXR files (written
+# with zlib: OpenImageIO would load some 250 shared libraries into every dmesh process).
+find_package(ZLIB REQUIRED)
+# OpenImageIO only reads images back in the tests (dmesh_image_read), with a reader that is not
+# dmesh's own.
 find_package(OpenImageIO CONFIG REQUIRED)
 # Debian's OpenImageIO target lists include directories of optional packages (OpenCV) that may
 # not be installed; CMake refuses missing include directories, so keep only those that exist.
@@ -26,4 +30,8 @@ add_library(dmesh_viewer STATIC
 )
 target_include_directories(dmesh_viewer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dmesh_viewer PUBLIC dmesh_solver dmesh_mesher
-                      PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+                      PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
+
+add_library(dmesh_image_read STATIC image_read.cpp)
+target_include_directories(dmesh_image_read PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dmesh_image_read PUBLIC dmesh_viewer PRIVATE OpenImageIO::OpenImageIO)

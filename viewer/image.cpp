@@ -1,9 +1,9 @@
-// Images of the viewer: OpenImageIO input and output, the sRGB transfer function, and the 2D
-// drawing of the overlays (a built-in 5x7 bitmap font, filled boxes, a false-colour map).
+// Images of the viewer: PNG and EXR output, the sRGB transfer function, and the 2D drawing of
+// the overlays (a built-in 5x7 bitmap font, filled boxes, a false-colour map).
 #include "viewer/image.h"
 
-#include <OpenImageIO/imageio.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cctype>
@@ -178,11 +178,6 @@ const std::array<Glyph, kGlyphCount>& font() {
 
 float clamp01(float v) { return v > 0 ? (v < 1 ? v : 1) : 0; }  // NaN -> 0
 
-float srgbDecode(float encoded) {
-    return encoded <= 0.04045f ? encoded / 12.92f
-                               : float(std::pow((encoded + 0.055) / 1.055, 2.4));
-}
-
 std::string lowerExtension(const std::filesystem::path& path) {
     std::string ext = path.extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -207,15 +202,175 @@ struct TempFile {
     }
 };
 
-std::string oiioError(const std::string& own, const char* fallback) {
-    std::string global = OIIO::geterror();
-    std::string message = !own.empty() ? own : global;
-    while (!message.empty() && std::isspace(static_cast<unsigned char>(message.back())))
-        message.pop_back();
-    return message.empty() ? fallback : message;
+// ---------------------------------------------------------------------------------------------
+// PNG and EXR encoders. dmesh writes these two formats itself (with zlib) rather than through
+// OpenImageIO: linking OpenImageIO loads some 250 shared libraries (OpenCV, FFmpeg, GDAL, ...)
+// into every dmesh process, which cost 0.25 s and 130 MB before any work, in every command.
+
+void putBigEndian32(std::string& out, std::uint32_t v) {
+    for (int s = 24; s >= 0; s -= 8) out += char((v >> s) & 0xff);
+}
+
+template <class T>
+void putLittleEndian(std::string& out, T v) {
+    static_assert(sizeof(T) <= 8, "integers and floats only");
+    unsigned char bytes[sizeof(T)];
+    std::memcpy(bytes, &v, sizeof(T));  // x86 and ARM are little-endian; checked below
+    out.append(reinterpret_cast<const char*>(bytes), sizeof(T));
+}
+
+bool littleEndianHost() {
+    const std::uint32_t one = 1;
+    unsigned char first;
+    std::memcpy(&first, &one, 1);
+    return first == 1;
+}
+
+/// zlib's deflate of `data` at level 6 (the same bytes for the same input: no time stamps).
+std::string zlibCompress(const std::string& data) {
+    uLongf size = compressBound(uLong(data.size()));
+    std::string out(size, '\0');
+    if (compress2(reinterpret_cast<Bytef*>(&out[0]), &size,
+                  reinterpret_cast<const Bytef*>(data.data()), uLong(data.size()), 6) != Z_OK)
+        throw std::runtime_error("zlib compress2 failed");
+    out.resize(size);
+    return out;
+}
+
+void pngChunk(std::string& out, const char* type, const std::string& data) {
+    putBigEndian32(out, std::uint32_t(data.size()));
+    const size_t start = out.size();
+    out.append(type, 4);
+    out += data;
+    const uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(out.data() + start),
+                            uInt(out.size() - start));
+    putBigEndian32(out, std::uint32_t(crc));
+}
+
+/// An 8-bit RGB PNG of `rgb` (3 bytes a pixel, rows from the top). Each row gets the filter
+/// (none, sub, up, average, Paeth) whose output has the smallest sum of absolute values, the
+/// usual heuristic (PNG specification, 12.8).
+std::string encodePng(int width, int height, const std::vector<std::uint8_t>& rgb) {
+    const size_t stride = size_t(width) * 3;
+    std::string filtered;
+    filtered.reserve((stride + 1) * height);
+    std::vector<std::uint8_t> zero(stride, 0), candidate(stride), best(stride);
+    for (int y = 0; y < height; ++y) {
+        const std::uint8_t* row = &rgb[y * stride];
+        const std::uint8_t* up = y > 0 ? &rgb[(y - 1) * stride] : zero.data();
+        long bestCost = -1;
+        int bestFilter = 0;
+        for (int filter = 0; filter < 5; ++filter) {
+            long cost = 0;
+            for (size_t i = 0; i < stride; ++i) {
+                const int a = i >= 3 ? row[i - 3] : 0, b = up[i], c = i >= 3 ? up[i - 3] : 0;
+                int predicted = 0;
+                if (filter == 1) predicted = a;
+                if (filter == 2) predicted = b;
+                if (filter == 3) predicted = (a + b) / 2;
+                if (filter == 4) {
+                    const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b),
+                              pc = std::abs(p - c);
+                    predicted = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+                }
+                candidate[i] = std::uint8_t(row[i] - predicted);
+                cost += std::abs(int(std::int8_t(candidate[i])));
+            }
+            if (bestCost < 0 || cost < bestCost) {
+                bestCost = cost;
+                bestFilter = filter;
+                best.swap(candidate);
+            }
+        }
+        filtered += char(bestFilter);
+        filtered.append(reinterpret_cast<const char*>(best.data()), stride);
+    }
+    std::string out = "\x89PNG\r\n\x1a\n";
+    std::string header;
+    putBigEndian32(header, std::uint32_t(width));
+    putBigEndian32(header, std::uint32_t(height));
+    header += std::string("\x08\x02\x00\x00\x00", 5);  // 8 bits, RGB, deflate, no interlace
+    pngChunk(out, "IHDR", header);
+    pngChunk(out, "IDAT", zlibCompress(filtered));
+    pngChunk(out, "IEND", "");
+    return out;
+}
+
+void exrAttribute(std::string& out, const char* name, const char* type, const std::string& value) {
+    out += name;
+    out += '\0';
+    out += type;
+    out += '\0';
+    putLittleEndian(out, std::int32_t(value.size()));
+    out += value;
+}
+
+/// A scanline OpenEXR file of 32-bit float channels B, G, R (OpenEXR 2 file layout), ZIP
+/// compressed in blocks of 16 lines as OpenEXR does it: bytes split into even and odd halves,
+/// differenced, deflated; a block that does not shrink is stored as it is.
+std::string encodeExr(const Image& image) {
+    if (!littleEndianHost()) throw std::runtime_error("EXR writer: big-endian host");
+    const int w = image.width, h = image.height;
+    std::string out("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);  // magic, version 2
+    std::string channels;
+    for (const char* name : {"B", "G", "R"}) {  // in alphabetical order, as EXR requires
+        channels += name;
+        channels += '\0';
+        putLittleEndian(channels, std::int32_t(2));  // FLOAT
+        channels += std::string(4, '\0');            // pLinear, reserved
+        putLittleEndian(channels, std::int32_t(1));  // x sampling
+        putLittleEndian(channels, std::int32_t(1));  // y sampling
+    }
+    channels += '\0';
+    std::string window;
+    for (int v : {0, 0, w - 1, h - 1}) putLittleEndian(window, std::int32_t(v));
+    std::string one, centre;
+    putLittleEndian(one, 1.0f);
+    putLittleEndian(centre, 0.0f);
+    putLittleEndian(centre, 0.0f);
+    exrAttribute(out, "channels", "chlist", channels);
+    exrAttribute(out, "compression", "compression", std::string(1, '\x03'));  // ZIP, 16 lines
+    exrAttribute(out, "dataWindow", "box2i", window);
+    exrAttribute(out, "displayWindow", "box2i", window);
+    exrAttribute(out, "lineOrder", "lineOrder", std::string(1, '\0'));  // increasing y
+    exrAttribute(out, "pixelAspectRatio", "float", one);
+    exrAttribute(out, "screenWindowCenter", "v2f", centre);
+    exrAttribute(out, "screenWindowWidth", "float", one);
+    out += '\0';
+
+    const int linesPerBlock = 16;
+    const int blocks = (h + linesPerBlock - 1) / linesPerBlock;
+    const size_t tableAt = out.size();
+    out.append(size_t(blocks) * 8, '\0');
+    std::string raw, split;
+    for (int b = 0; b < blocks; ++b) {
+        const std::uint64_t offset = out.size();
+        std::memcpy(&out[tableAt + size_t(b) * 8], &offset, 8);
+        raw.clear();
+        const int y0 = b * linesPerBlock, y1 = std::min(h, y0 + linesPerBlock);
+        for (int y = y0; y < y1; ++y)
+            for (int c = 2; c >= 0; --c)  // B, G, R
+                for (int x = 0; x < w; ++x) putLittleEndian(raw, image.at(x, y)[c]);
+        split.assign(raw.size(), '\0');
+        const size_t half = (raw.size() + 1) / 2;
+        for (size_t i = 0; i < raw.size(); ++i) split[i % 2 ? half + i / 2 : i / 2] = raw[i];
+        for (size_t i = split.size() - 1; i > 0; --i)
+            split[i] = char(std::uint8_t(split[i]) - std::uint8_t(split[i - 1]) + 128);
+        std::string data = zlibCompress(split);
+        if (data.size() >= raw.size()) data = raw;
+        putLittleEndian(out, std::int32_t(y0));
+        putLittleEndian(out, std::int32_t(data.size()));
+        out += data;
+    }
+    return out;
 }
 
 }  // namespace
+
+float srgbDecode(float encoded) {
+    return encoded <= 0.04045f ? encoded / 12.92f
+                               : float(std::pow((encoded + 0.055) / 1.055, 2.4));
+}
 
 float srgbEncode(float linear) {
     const float v = clamp01(linear);
@@ -235,77 +390,31 @@ void writeImage(const std::string& path, const Image& image, const ToneMap& tone
         image.pixels.size() != size_t(image.width) * image.height)
         throw OutputError("cannot write " + path + ": empty or inconsistent image");
 
-    // The temporary name keeps the real extension last: OpenImageIO picks the format from it.
+    std::string bytes;
+    if (ext == ".exr") {
+        bytes = encodeExr(image);
+    } else {
+        const float gain = float(std::exp2(tone.exposure));
+        std::vector<std::uint8_t> rgb(image.pixels.size() * 3);
+        for (size_t i = 0; i < image.pixels.size(); ++i)
+            for (int c = 0; c < 3; ++c)
+                rgb[3 * i + c] = std::uint8_t(
+                    std::lround(255.0f * srgbEncode(clamp01(image.pixels[i][c] * gain))));
+        bytes = encodePng(image.width, image.height, rgb);
+    }
     TempFile temp;
     temp.path = (target.parent_path() / ("." + target.filename().string() + ".tmp" +
                                          std::to_string(::getpid()) + ext))
                     .string();
-    // OpenImageIO's messages name the temporary file; name the file the caller asked for.
-    auto fail = [&](std::string reason) {
-        for (size_t at; (at = reason.find(temp.path)) != std::string::npos;)
-            reason.replace(at, temp.path.size(), path);
-        return OutputError("cannot write " + path + ": " + reason);
-    };
-
-    static_assert(sizeof(Rgb) == 3 * sizeof(float), "pixels are written as packed floats");
-    auto out = OIIO::ImageOutput::create(temp.path);
-    if (!out) throw fail(oiioError("", "no OpenImageIO writer"));
-    // The same image must give the same bytes. OpenImageIO's PNG writer adds nothing that varies
-    // when the spec has no attributes; its EXR writer stamps the time (capDate) unless the spec
-    // gives a DateTime, so give an empty one.
-    bool ok;
-    if (ext == ".exr") {
-        OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::FLOAT);
-        spec.attribute("DateTime", "");
-        if (!out->open(temp.path, spec)) throw fail(oiioError(out->geterror(), "open failed"));
-        ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
-    } else {
-        const float gain = float(std::exp2(tone.exposure));
-        std::vector<std::uint8_t> bytes(image.pixels.size() * 3);
-        for (size_t i = 0; i < image.pixels.size(); ++i)
-            for (int c = 0; c < 3; ++c)
-                bytes[3 * i + c] = std::uint8_t(
-                    std::lround(255.0f * srgbEncode(clamp01(image.pixels[i][c] * gain))));
-        OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-        if (!out->open(temp.path, spec)) throw fail(oiioError(out->geterror(), "open failed"));
-        ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
-    }
-    if (!ok) {
-        const std::string reason = oiioError(out->geterror(), "write failed");
-        out->close();
-        throw fail(reason);
-    }
-    if (!out->close()) throw fail(oiioError(out->geterror(), "close failed"));
-    out.reset();
+    auto fail = [&](const char* reason) { return OutputError("cannot write " + path + ": " + reason); };
+    std::FILE* file = std::fopen(temp.path.c_str(), "wb");
+    if (!file) throw fail(std::strerror(errno));
+    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
+    const int writeErrno = errno;
+    if (std::fclose(file) != 0 || !written)
+        throw fail(std::strerror(written ? errno : writeErrno));
     if (std::rename(temp.path.c_str(), path.c_str()) != 0) throw fail(std::strerror(errno));
     temp.keep = true;
-}
-
-Image readImage(const std::string& path) {
-    auto fail = [&](const std::string& reason) {
-        return SceneError(SourceLocation{path, 0}, "cannot read image: " + reason);
-    };
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw fail(oiioError("", "no OpenImageIO reader"));
-    const OIIO::ImageSpec& spec = in->spec();
-    const int w = spec.width, h = spec.height, n = spec.nchannels;
-    if (w <= 0 || h <= 0 || n <= 0) throw fail("empty image");
-    std::vector<float> data(size_t(w) * h * n);
-    if (!in->read_image(0, 0, 0, n, OIIO::TypeDesc::FLOAT, data.data()))
-        throw fail(oiioError(in->geterror(), "read failed"));
-    // Integer pixels (PNG) hold display codes: sRGB-decode them. Float pixels (EXR) are linear.
-    const bool encoded = !spec.format.is_floating_point();
-    in->close();
-
-    Image image(w, h);
-    for (size_t i = 0; i < image.pixels.size(); ++i) {
-        const float* p = &data[i * n];
-        Rgb rgb = n >= 3 ? Rgb{p[0], p[1], p[2]} : Rgb{p[0], p[0], p[0]};  // grey: 1 or 2 ch.
-        if (encoded)
-            for (float& v : rgb) v = srgbDecode(v);
-        image.pixels[i] = rgb;
-    }
-    return image;
 }
 
 Image exposeForDisplay(const Image& linear, double exposure) {

@@ -1,6 +1,5 @@
-// Images of the viewer: linear float RGB, written as EXR (linear) or PNG (sRGB) through
-// OpenImageIO, and the 2D drawing the overlays need (text in a built-in bitmap font, boxes,
-// colour bars).
+// Images of the viewer: linear float RGB, written as EXR (linear) or PNG (sRGB), and the 2D
+// drawing the overlays need (text in a built-in bitmap font, boxes, colour bars).
 #pragma once
 
 #include <array>
@@ -29,17 +28,16 @@ struct ToneMap {
 
 /// The sRGB transfer function of a linear value in [0, 1] (IEC 61966-2-1).
 float srgbEncode(float linear);
+/// Its inverse: the linear value of an encoded value in [0, 1].
+float srgbDecode(float encoded);
 
-/// Writes the image; the format follows the extension: ".exr" (32-bit float RGB, the linear
-/// values as they are; `tone` is ignored) or ".png" (8-bit RGB: each value times 2^exposure,
+/// Writes the image; the format follows the extension: ".exr" (32-bit float RGB, ZIP
+/// compressed, the linear values as they are; `tone` is ignored) or ".png" (8-bit RGB: each
+/// value times 2^exposure,
 /// clamped to [0, 1], sRGB-encoded, rounded to nearest). Any other extension, or a
 /// failed write, throws OutputError naming the path. The file appears whole or not at all
 /// (written under a temporary name in the same folder, then renamed).
 void writeImage(const std::string& path, const Image& image, const ToneMap& tone = {});
-
-/// Reads an image written by writeImage (EXR: the linear values; PNG: decoded to linear).
-/// Throws SceneError naming the path when it cannot be read.
-Image readImage(const std::string& path);
 
 /// The image times 2^exposure, clamped to [0, 1] (display-linear; write it with exposure 0).
 Image exposeForDisplay(const Image& linear, double exposure);

@@ -1,6 +1,7 @@
-// Images of the viewer: EXR and PNG files through OpenImageIO, the sRGB curve, the bitmap font,
-// boxes and the false-colour map.
+// Images of the viewer: EXR and PNG files (read back through OpenImageIO, a reader that is not
+// dmesh's own), the sRGB curve, the bitmap font, boxes and the false-colour map.
 #include "viewer/image.h"
+#include "viewer/image_read.h"
 
 #include <unistd.h>
 
