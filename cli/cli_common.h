@@ -2,6 +2,7 @@
 // commands implemented outside main.cpp.
 #pragma once
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -117,6 +119,109 @@ inline std::string relativeToFolderOf(const std::string& path, const std::string
     const fs::path rel = fs::relative(fs::absolute(fs::path(path), ec), base, ec);
     return ec || rel.empty() ? path : rel.string();
 }
+
+/// Throws OutputError unless a file can be created in `folder`: it must exist, be a folder,
+/// and take a probe file (created and removed at once; access() would say yes to root on a
+/// read-only mount or an immutable folder). `target` is the path named in the message.
+inline void checkWritableFolder(const std::filesystem::path& folder, const std::string& target) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path shown = folder.empty() ? fs::path(".") : folder;
+    const fs::file_status st = fs::status(shown, ec);
+    if (!fs::exists(st))
+        throw OutputError("cannot write " + target + ": folder " + shown.string() +
+                          " does not exist");
+    if (!fs::is_directory(st))
+        throw OutputError("cannot write " + target + ": " + shown.string() + " is not a folder");
+    const std::string probe =
+        (shown / (".dmesh-probe-" + std::to_string(::getpid()))).string();
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    if (fd < 0)
+        throw OutputError("cannot write " + target + ": folder " + shown.string() +
+                          " is not writable (" + std::strerror(errno) + ")");
+    ::close(fd);
+    ::unlink(probe.c_str());
+}
+
+/// Checks, before any work starts, that every file in `files` can be written: its folder is a
+/// writable folder and the file is not a folder itself. Throws OutputError naming the path.
+inline void checkOutputFiles(const std::vector<std::string>& files) {
+    namespace fs = std::filesystem;
+    for (const std::string& f : files) {
+        std::error_code ec;
+        if (fs::is_directory(f, ec))
+            throw OutputError("cannot write " + f + ": it is a folder");
+        checkWritableFolder(fs::path(f).parent_path(), f);
+    }
+}
+
+/// `path` with its extension replaced (or added): OUT.obj -> OUT.json.
+inline std::string withExtension(const std::string& path, const char* ext) {
+    return std::filesystem::path(path).replace_extension(ext).string();
+}
+
+/// The output folder of `dmesh run` and `dmesh compare`. Checked when constructed, before any
+/// work: the folder, or the nearest existing folder above it, must be a writable folder.
+/// Created (with its missing parents) when the first file is written. A run that fails leaves
+/// nothing behind: unless commit() was called, the destructor removes the files that this run
+/// created (those named through file() that did not exist before) and the folders it created.
+class OutputFolder {
+public:
+    explicit OutputFolder(const std::string& dir) : dir_(dir) {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        fs::path existing = fs::absolute(fs::path(dir), ec);
+        if (ec) throw OutputError("cannot write " + dir + ": " + ec.message());
+        while (!fs::exists(fs::symlink_status(existing, ec)) && existing.has_relative_path())
+            existing = existing.parent_path();
+        if (fs::exists(existing, ec) && !fs::is_directory(existing, ec))
+            throw OutputError("cannot write " + dir + ": " + existing.string() +
+                              " is not a folder");
+        checkWritableFolder(existing, dir);
+    }
+    OutputFolder(const OutputFolder&) = delete;
+    OutputFolder& operator=(const OutputFolder&) = delete;
+    ~OutputFolder() {
+        if (committed_) return;
+        std::error_code ec;
+        for (const std::string& f : fresh_) std::filesystem::remove(f, ec);
+        for (auto it = created_.rbegin(); it != created_.rend(); ++it)
+            std::filesystem::remove(*it, ec);  // only if empty: nothing of anyone else's
+    }
+
+    /// The path of `name` in the folder, creating the folder first if it is missing.
+    std::string file(const std::string& name) {
+        namespace fs = std::filesystem;
+        if (!made_) {
+            std::vector<fs::path> missing;
+            std::error_code ec;
+            for (fs::path p = fs::absolute(fs::path(dir_), ec);
+                 !fs::exists(fs::symlink_status(p, ec)) && p.has_relative_path();
+                 p = p.parent_path())
+                missing.push_back(p);
+            for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+                if (!fs::create_directory(*it, ec) && ec)
+                    throw OutputError("cannot write " + dir_ + ": cannot create " +
+                                      it->string() + ": " + ec.message());
+                created_.push_back(*it);
+            }
+            made_ = true;
+        }
+        const std::string path = (fs::path(dir_) / name).string();
+        std::error_code ec;
+        if (!fs::exists(fs::symlink_status(path, ec))) fresh_.push_back(path);
+        return path;
+    }
+    /// The run succeeded: keep everything.
+    void commit() { committed_ = true; }
+    const std::string& path() const { return dir_; }
+
+private:
+    std::string dir_;
+    std::vector<std::filesystem::path> created_;
+    std::vector<std::string> fresh_;  ///< files that did not exist before this run
+    bool made_ = false, committed_ = false;
+};
 
 /// `dmesh view` and `dmesh run` (view.cpp), `dmesh compare` (compare.cpp), with their help texts.
 int runView(const std::vector<std::string>& args);

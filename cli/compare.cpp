@@ -215,13 +215,8 @@ int runCompare(const std::vector<std::string>& args) {
     // The camera first: a bad one stops before any work.
     std::string where;
     resolveCameraArgs(viewArgs, sceneDir, nullptr, where);
-    {
-        std::error_code ec;
-        fs::create_directories(outDir, ec);
-        if (ec || !fs::is_directory(outDir))
-            throw OutputError("cannot write " + outDir + ": " + (ec ? ec.message() : "not a folder"));
-    }
-    auto file = [&](const char* name) { return (fs::path(outDir) / name).string(); };
+    OutputFolder out(outDir);  // created when the first file is written
+    auto file = [&](const char* name) { return out.file(name); };
     const auto tAll = std::chrono::steady_clock::now();
     progress.line("load   " + input);
     const Scene scene = loadScene(input, diag);
@@ -327,6 +322,7 @@ int runCompare(const std::vector<std::string>& args) {
     files.open(file("compare.json")) << j.dump(2) << "\n";
     files.open(file("compare.md")) << md.str();
     files.commit();
+    out.commit();
     progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png");
     return kExitOk;
 }

@@ -173,6 +173,8 @@ int runMesh(const std::vector<std::string>& args) {
     }
     if (input.empty()) throw UsageError("no scene given (see dmesh mesh --help)");
     if (output.empty()) throw UsageError("no output given: -o OUT.obj");
+    // Before any work: a run of minutes must not end at an unwritable output.
+    checkOutputFiles({output, withExtension(output, ".mtl"), withExtension(output, ".json")});
 
     Progress progress(quiet);
     progress.setTimeLimit(timeLimit);
@@ -293,6 +295,13 @@ int runSolve(const std::vector<std::string>& args) {
     }
     if (input.empty()) throw UsageError("no mesh given (see dmesh solve --help)");
     if (output.empty()) throw UsageError("no output given: -o OUT.ply");
+    {
+        const std::string obj = withExtension(output, ".obj"), json = withExtension(output, ".json");
+        if (obj == output || json == output)
+            throw OutputError("cannot write " + output +
+                              ": the solution's OBJ and JSON would overwrite it (use a .ply name)");
+        checkOutputFiles({output, obj, json});
+    }
 
     Progress progress(quiet);
     progress.setTimeLimit(timeLimit);

@@ -292,6 +292,7 @@ int runView(const std::vector<std::string>& args) {
     if (input.empty()) throw UsageError("no solution given (see dmesh view --help)");
     if (output.empty()) throw UsageError("no output given: -o IMAGE.png");
     checkImagePath(output);
+    checkOutputFiles({output});
     Progress progress(quiet);
     progress.setTimeLimit(timeLimit);
     Diagnostics diag;
@@ -406,13 +407,8 @@ int runRun(const std::vector<std::string>& args) {
     std::string camWhere;
     const Camera early = camArgs.resolve(sceneDir, nullptr, camWhere);
     (void)early;
-    {
-        std::error_code ec;
-        fs::create_directories(outDir, ec);
-        if (ec || !fs::is_directory(outDir))
-            throw OutputError("cannot write " + outDir + ": " + (ec ? ec.message() : "not a folder"));
-    }
-    auto file = [&](const char* name) { return (fs::path(outDir) / name).string(); };
+    OutputFolder out(outDir);  // created when the first file is written
+    auto file = [&](const char* name) { return out.file(name); };
     nlohmann::ordered_json report;
     report["format"] = "dmesh-run-1";
     report["version"] = kVersion;
@@ -444,6 +440,8 @@ int runRun(const std::vector<std::string>& args) {
     {
         nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, file("mesh.obj"))},
                                         {"version", kVersion}};
+        file("mesh.mtl");  // written beside mesh.obj, with mesh.json
+        file("mesh.json");
         writeMeshObj(mesh, file("mesh.obj"), &inv, extra.dump());
     }
     const MeshStats& ms = mesh.stats;
@@ -464,6 +462,8 @@ int runRun(const std::vector<std::string>& args) {
     const Solution sol =
         solveRadiosity(mesh, solveOpt, diag, [&](const char* s, double f) { progress.stage(s, f); });
     const SolveStats& ss = sol.stats;
+    file("solved.obj");  // written beside solved.ply, with solved.json
+    file("solved.json");
     writeSolution(mesh, sol, solveOpt, file("solved.ply"), "mesh.obj");
     const double tSolve = since(t0);
     std::snprintf(buf, sizeof buf, "solve  %d nodes, %d patches, %lld rays, %d iterations%s (%.2f s)",
@@ -532,6 +532,7 @@ int runRun(const std::vector<std::string>& args) {
     AtomicFiles files;
     files.open(file("report.json")) << report.dump(2) << "\n";
     files.commit();
+    out.commit();
     std::snprintf(buf, sizeof buf, "done   %s (%.2f s in all): look at shaded.png and wire.png",
                   outDir.c_str(), since(tAll));
     progress.line(buf);

@@ -155,9 +155,71 @@ if [[ $readonly_ok -eq 1 ]]; then
 else
   skip "output in a read-only directory" "running as root on a file system without chattr +i"
 fi
+
+# Output paths are checked before any work: boxes-100 takes many seconds to mesh, a bad output
+# path must stop it at once, name the path, and leave nothing (not even a folder) behind.
+boxes="$root/scenes/boxes-100/boxes-100.obj"
+# expect_fast_error NAME SUBSTRING PATH_THAT_MUST_NOT_EXIST ARGS...: exit 3 within 2 s.
+expect_fast_error() {
+  local name=$1 sub=$2 absent=$3
+  shift 3
+  local t0=$(date +%s%N)
+  run "$work/o" "$@"
+  local ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  if [[ $rc -ne 3 ]]; then
+    not_ok "$name" "exit $rc, expected 3 (stderr: $(first_err))"
+  elif ! grep -qF -- "$sub" "$err"; then
+    not_ok "$name" "stderr does not contain '$sub' (stderr: $(first_err))"
+  elif (( ms > 2000 )); then
+    not_ok "$name" "took $ms ms: the output was not checked before the work"
+  elif [[ -n "$absent" && -e "$absent" ]]; then
+    not_ok "$name" "$absent was created"
+  elif [[ -n "$(leftovers "$work")" ]]; then
+    not_ok "$name" "output files left behind"
+  else
+    ok "$name"
+  fi
+  rm -rf "$work/o"
+}
+expect_fast_error "mesh: a missing output folder fails before meshing" \
+  "cannot write $work/nowhere/deeper/OUT.obj: folder $work/nowhere/deeper does not exist" \
+  "$work/nowhere" mesh "$boxes" -q -o "$work/nowhere/deeper/OUT.obj"
+mkdir -p "$work/isdir/taken.obj"
+expect_fast_error "mesh: an output that is a folder fails before meshing" \
+  "cannot write $work/isdir/taken.obj: it is a folder" "" mesh "$boxes" -q -o "$work/isdir/taken.obj"
+rm -rf "$work/isdir"
+expect_fast_error "run: an output folder under a file fails before any work" \
+  "cannot write $fx/empty.obj/out: $fx/empty.obj is not a folder" "" \
+  run "$boxes" -q -o "$fx/empty.obj/out"
+expect_fast_error "compare: an output folder under a file fails before any work" \
+  "cannot write $fx/empty.obj/a/b: $fx/empty.obj is not a folder" "" \
+  compare "$boxes" -q -o "$fx/empty.obj/a/b"
+if [[ $readonly_ok -eq 1 ]]; then
+  expect_fast_error "mesh: a read-only output folder fails before meshing" \
+    "cannot write $ro/OUT.obj: folder $ro is not writable" "" mesh "$boxes" -q -o "$ro/OUT.obj"
+  expect_fast_error "run: a new folder in a read-only folder fails before any work" \
+    "cannot write $ro/new/out: folder $ro is not writable" "$ro/new" run "$boxes" -q -o "$ro/new/out"
+  expect_fast_error "compare: a read-only output folder fails before any work" \
+    "cannot write $ro: folder $ro is not writable" "" compare "$boxes" -q -o "$ro"
+else
+  skip "a read-only output folder fails before any work" "running as root without chattr +i"
+fi
+if [[ -n "$(ls -A "$ro" 2>/dev/null)" ]]; then
+  not_ok "output checks leave no probe file" "left in $ro: $(ls -A "$ro")"
+else
+  ok "output checks leave no probe file"
+fi
 chattr -i "$ro" 2>/dev/null || true
 chmod 755 "$ro" 2>/dev/null
 rm -rf "$ro"
+# A run that fails on its input leaves no output folder behind.
+run "$work/rb" run "$fx/bad.obj" -q -o "$work/rb/new/out"
+if [[ $rc -eq 2 && ! -e "$work/rb/new" ]]; then
+  ok "run: bad input leaves no output folder"
+else
+  not_ok "run: bad input leaves no output folder" "exit $rc (stderr: $(first_err)); $(ls "$work/rb" | tr '\n' ' ')"
+fi
+rm -rf "$work/rb"
 
 # ---- bad command line: exit 1 -----------------------------------------------------------
 expect_error "unknown option" 1 "unknown option --no-such-option" "$work/o" \
@@ -305,7 +367,8 @@ if [[ -f "$d1/OUT.obj" ]]; then
     solve "$cube" -o "$ds/c/OUT.ply"
   expect_error "solve: missing mesh file" 2 "cannot open" "$ds/c" \
     solve "$missing" -o "$ds/c/OUT.ply"
-  expect_error "solve: output in a missing directory" 3 "cannot write" "$ds/c" \
+  expect_error "solve: output in a missing directory" 3 \
+    "cannot write $work/no-such-dir/OUT.ply: folder $work/no-such-dir does not exist" "$ds/c" \
     solve "$mesh" -q -o "$work/no-such-dir/OUT.ply"
   expect_error "solve: --bounces must be a whole number" 1 "--bounces" "$ds/c" \
     solve "$mesh" --bounces 1.5 -o "$ds/c/OUT.ply"
@@ -344,7 +407,8 @@ if [[ -f "$ds/a/solved.ply" ]]; then
   printf '{"eye": [0, 1, 2], "target": [0, 1, 2]}\n' >"$fx/badcam.json"
   expect_error "view: a camera file with eye equal to target" 2 "badcam.json" "$dv/e" \
     view "$ds/a/solved.ply" --camera "$fx/badcam.json" -o "$dv/e/OUT.png"
-  expect_error "view: unwritable image path" 3 "cannot write" "$dv/e" \
+  expect_error "view: unwritable image path" 3 \
+    "cannot write $work/no-such-dir/OUT.png: folder $work/no-such-dir does not exist" "$dv/e" \
     view "$ds/a/solved.ply" -q --size 40x30 -o "$work/no-such-dir/OUT.png"
   expect_error "view: unsupported image format" 1 ".png or .exr" "$dv/e" \
     view "$ds/a/solved.ply" -o "$dv/e/OUT.jpg"
