@@ -143,10 +143,12 @@ int runCheck(const std::vector<std::string>& args) {
     const bool fromMesh = isMeshFile(input);
     if (fromMesh) {
         progress.line("read   " + input);
-        mesh = readMeshObj(input, diag);
+        mesh = readMeshObj(input, diag, [&](double f) { progress.stage("read", f); });
     } else {
         progress.line("load   " + input);
-        const Scene scene = loadScene(input, diag);
+        LoadOptions loadOptions;
+        loadOptions.progress = [&](double f) { progress.stage("load", f); };
+        const Scene scene = loadScene(input, diag, loadOptions);
         progress.line("mesh   curves, triangulation, refinement");
         opt.checkInvariants = true;
         mesh = meshScene(scene, opt, diag, &inv, onProgress);
@@ -164,6 +166,7 @@ int runCheck(const std::vector<std::string>& args) {
     progress.line("check  " + std::to_string(copt.segments) + " segments x " +
                   std::to_string(copt.samples) + " samples");
     const CompletenessReport rep = checkCompleteness(mesh, copt, onProgress);
+    progress.disarm();  // the work is done: printing the report is not limited
 
     if (json) {
         nlohmann::ordered_json j = nlohmann::ordered_json::parse(completenessJson(rep));

@@ -11,11 +11,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <condition_variable>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "mesher/atomic_file.h"
 #include "mesher/error.h"
 #include "mesher/mesh.h"
 #include "mesher/mesher.h"
@@ -68,21 +72,87 @@ bool parseMeshOption(const std::string& a, Value&& value, MeshOptions& opt) {
     return true;
 }
 
+/// Files and folders that a command has created and must remove if it stops (guarded by
+/// outputMutex(); see OutputFolder).
+inline std::vector<std::string>& createdOutputs() {
+    static std::vector<std::string> v;
+    return v;
+}
+
+/// Stops the process at once with exit code 4 after removing every file being written
+/// (pendingOutputs()) and every file and folder the command created (createdOutputs(), newest
+/// first). Holding outputMutex() until the end, so that no group of files is half renamed.
+[[noreturn]] inline void stopNow(const std::string& message) {
+    outputMutex().lock();  // never unlocked: the process ends here
+    for (const std::string& f : pendingOutputs()) std::remove(f.c_str());
+    for (auto it = createdOutputs().rbegin(); it != createdOutputs().rend(); ++it)
+        std::remove(it->c_str());  // a folder only goes if empty
+    std::fprintf(stderr, "dmesh: %s\n", message.c_str());
+    std::fflush(stderr);
+    std::_Exit(kExitLimit);
+}
+
 /// Terminal progress: a bar on standard error when it is a terminal, otherwise nothing. It also
-/// enforces --time-limit: every long stage reports progress here, and past the limit the run
-/// stops with a LimitError naming the stage.
+/// enforces --time-limit. Every long stage reports progress here often, and past the limit
+/// stage() throws a LimitError naming the stage, which unwinds cleanly. A stage that cannot
+/// report (one call into a library that runs for seconds) is stopped by a watchdog thread
+/// shortly after the limit, which removes the partial output and ends the process with the same
+/// message and exit code.
 class Progress {
 public:
     explicit Progress(bool quiet)
         : quiet_(quiet), tty_(!quiet && ::isatty(2)), start_(std::chrono::steady_clock::now()) {}
-    /// Seconds after which stage() throws (0: no limit).
-    void setTimeLimit(double seconds) { limit_ = seconds; }
+    Progress(const Progress&) = delete;
+    Progress& operator=(const Progress&) = delete;
+    ~Progress() { disarm(); }
+
+    /// Seconds after which stage() throws (0: no limit), and the watchdog a little later.
+    void setTimeLimit(double seconds) {
+        limit_ = seconds;
+        if (seconds <= 0 || watchdog_.joinable()) return;
+        // The cooperative stop comes first; the watchdog is the backstop, within 10% of the
+        // limit and at most half a second after it.
+        const double grace = std::min(0.1 * seconds, 0.5);
+        const auto deadline =
+            start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(seconds + grace));
+        watchdog_ = std::thread([this, deadline] {
+            std::unique_lock<std::mutex> lock(watch_);
+            if (disarmed_.wait_until(lock, deadline, [this] { return done_; })) return;
+            stopNow(limitMessage(currentStage()));
+        });
+    }
+    /// Ends the watchdog: the command's work and output are complete.
+    void disarm() {
+        {
+            std::lock_guard<std::mutex> lock(watch_);
+            done_ = true;
+        }
+        disarmed_.notify_all();
+        if (watchdog_.joinable()) watchdog_.join();
+    }
+    /// Seconds since the command started (the Progress was made right after parsing options).
+    double elapsed() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    }
+    /// Reports `fraction` of stage `name` done (from any thread); throws LimitError past the
+    /// time limit.
     void stage(const char* name, double fraction) {
-        if (limit_ > 0 &&
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() > limit_)
-            throw LimitError("time limit of " + std::to_string(int(limit_)) + " s reached during " +
-                             name + " (--time-limit)");
+        const double now = elapsed();
+        {
+            std::lock_guard<std::mutex> lock(stageMutex_);
+            if (stage_ != name) stage_ = name;
+        }
+        if (limit_ > 0 && now > limit_) throw LimitError(limitMessage(name));
+        // Stages report often, some from worker threads: one thread draws, at most 20 times a
+        // second; the others go on.
         if (!tty_) return;
+        std::unique_lock<std::mutex> lock(drawing_, std::try_to_lock);
+        if (!lock.owns_lock()) return;
+        if (now - drawn_ < 0.05 && fraction < 1.0 && name == drawnName_) return;
+        drawn_ = now;
+        drawnName_ = name;
+        fraction = std::min(std::max(fraction, 0.0), 1.0);
         const int width = 30;
         const int filled = int(fraction * width + 0.5);
         std::fprintf(stderr, "\r  %-14s [%.*s%*s] %3d%%", name, filled,
@@ -96,9 +166,29 @@ public:
     bool quiet() const { return quiet_; }
 
 private:
+    std::string limitMessage(const std::string& stage) const {
+        char limit[32];
+        std::snprintf(limit, sizeof limit, "%g", limit_);
+        return std::string("time limit of ") + limit + " s reached during " + stage +
+               " (--time-limit)";
+    }
+    std::string currentStage() {
+        std::lock_guard<std::mutex> lock(stageMutex_);
+        return stage_;
+    }
+
     bool quiet_, tty_;
     std::chrono::steady_clock::time_point start_;
     double limit_ = 0;
+    std::mutex stageMutex_;
+    std::string stage_ = "start-up";  ///< the last stage reported
+    std::mutex drawing_;
+    double drawn_ = -1;               ///< when the bar was last drawn
+    const char* drawnName_ = nullptr;  ///< the stage it showed
+    std::mutex watch_;
+    std::condition_variable disarmed_;
+    bool done_ = false;
+    std::thread watchdog_;
 };
 
 inline int parseCount(const std::string& opt, const char* text, long lo, long hi) {
@@ -182,6 +272,8 @@ public:
     OutputFolder(const OutputFolder&) = delete;
     OutputFolder& operator=(const OutputFolder&) = delete;
     ~OutputFolder() {
+        std::lock_guard<std::mutex> lock(outputMutex());
+        createdOutputs().clear();
         if (committed_) return;
         std::error_code ec;
         for (const std::string& f : fresh_) std::filesystem::remove(f, ec);
@@ -204,16 +296,26 @@ public:
                     throw OutputError("cannot write " + dir_ + ": cannot create " +
                                       it->string() + ": " + ec.message());
                 created_.push_back(*it);
+                std::lock_guard<std::mutex> lock(outputMutex());
+                createdOutputs().push_back(it->string());
             }
             made_ = true;
         }
         const std::string path = (fs::path(dir_) / name).string();
         std::error_code ec;
-        if (!fs::exists(fs::symlink_status(path, ec))) fresh_.push_back(path);
+        if (!fs::exists(fs::symlink_status(path, ec))) {
+            fresh_.push_back(path);
+            std::lock_guard<std::mutex> lock(outputMutex());
+            createdOutputs().push_back(path);
+        }
         return path;
     }
     /// The run succeeded: keep everything.
-    void commit() { committed_ = true; }
+    void commit() {
+        std::lock_guard<std::mutex> lock(outputMutex());
+        createdOutputs().clear();
+        committed_ = true;
+    }
     const std::string& path() const { return dir_; }
 
 private:

@@ -219,11 +219,13 @@ int runCompare(const std::vector<std::string>& args) {
     auto file = [&](const char* name) { return out.file(name); };
     const auto tAll = std::chrono::steady_clock::now();
     progress.line("load   " + input);
-    const Scene scene = loadScene(input, diag);
-    const CompareResult r = compareScene(scene, opt, diag, [&](const std::string& s) {
-        progress.stage("compare", 0.0);  // enforces --time-limit between the steps
-        progress.line("       " + s);
-    });
+    LoadOptions loadOptions;
+    loadOptions.progress = [&](double f) { progress.stage("load", f); };
+    const Scene scene = loadScene(input, diag, loadOptions);
+    opt.metrics.progress = [&](const char* s, double f) { progress.stage(s, f); };
+    const CompareResult r = compareScene(
+        scene, opt, diag, [&](const std::string& s) { progress.line("       " + s); },
+        [&](const char* s, double f) { progress.stage(s, f); });
     const Camera camera = resolveCameraArgs(viewArgs, sceneDir, &r.discontinuity, where);
 
     // The table.
@@ -279,6 +281,7 @@ int runCompare(const std::vector<std::string>& args) {
     RenderOptions ro;
     ro.samples = spp;
     ro.threads = threads;
+    ro.progress = [&](double f) { progress.stage("render", f); };
     ro.mode = RenderMode::Shaded;
     RenderStats dst;
     Image reference;
@@ -323,6 +326,7 @@ int runCompare(const std::vector<std::string>& args) {
     files.open(file("compare.md")) << md.str();
     files.commit();
     out.commit();
+    progress.disarm();  // the output is complete: no time limit from here on
     progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png");
     return kExitOk;
 }

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "mesher/mesher.h"
 #include "mesher/scene.h"
 #include "solver/mesh_reader.h"
@@ -185,7 +187,9 @@ int runMesh(const std::vector<std::string>& args) {
     using Clock = std::chrono::steady_clock;
     auto t0 = Clock::now();
     progress.line("load   " + input);
-    Scene scene = loadScene(input, diag);
+    LoadOptions loadOptions;
+    loadOptions.progress = [&](double f) { progress.stage("load", f); };
+    Scene scene = loadScene(input, diag, loadOptions);
     const double tLoad = std::chrono::duration<double>(Clock::now() - t0).count();
     {
         char buf[160];
@@ -197,19 +201,22 @@ int runMesh(const std::vector<std::string>& args) {
     MeshInvariants inv;
     DiscontinuityMesh mesh = meshScene(scene, opt, diag, opt.checkInvariants ? &inv : nullptr,
                                        [&](const char* s, double f) { progress.stage(s, f); });
+    mesh.stats.secondsLoad = tLoad;
     const MeshStats& st = mesh.stats;
     {
-        char buf[500];
+        char buf[600];
         std::snprintf(buf, sizeof buf,
                       "mesh   %d polygons (%d lights): curves d0 %d, ev %d, ve %d, eee %d (hidden "
                       "pieces removed: %.3g of %.3g in length); %d vertices, %d nodes, %d "
                       "triangles\n"
                       "       seconds: exact scene %.2f, contacts %.2f, events %.2f, "
-                      "triangulation %.2f, refinement %.2f",
+                      "triangulation %.2f, refinement %.2f, exchange %.2f, invariants %.2f, "
+                      "nodes %.2f",
                       st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE, st.curvesEEE,
                       st.curveLengthRemoved, st.curveLengthTotal, st.vertices,
                       st.nodes, st.triangles, st.secondsExactScene, st.secondsContacts,
-                      st.secondsEvents, st.secondsTriangulation, st.secondsRefinement);
+                      st.secondsEvents, st.secondsTriangulation, st.secondsRefinement,
+                      st.secondsExchange, st.secondsInvariants, st.secondsNodes);
         progress.line(buf);
     }
     if (opt.checkInvariants && !inv.ok()) {
@@ -221,15 +228,18 @@ int runMesh(const std::vector<std::string>& args) {
                      inv.tJunctions, inv.smallAngleTriangles, inv.smallAngleExcused);
         return kExitInternal;
     }
-    std::ostringstream extra;
-    extra << "{\"scene\": \"" << relativeToFolderOf(input, output) << "\", \"version\": \"" << kVersion
-          << "\", \"seconds_load\": " << tLoad << ", \"warnings\": " << diag.warnings.size()
-          << "}";
+    nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, output)},
+                                    {"version", kVersion},
+                                    {"seconds_load", tLoad},
+                                    {"warnings", diag.warnings.size()}};
     t0 = Clock::now();
-    writeMeshObj(mesh, output, opt.checkInvariants ? &inv : nullptr, extra.str());
+    mesh.stats.secondsTotal = progress.elapsed();
+    writeMeshObj(mesh, output, opt.checkInvariants ? &inv : nullptr, extra.dump(),
+                 [&](const char* s, double f) { progress.stage(s, f); });
+    progress.disarm();  // the output is complete: no time limit from here on
     char buf[200];
-    std::snprintf(buf, sizeof buf, "write  %s (%.2f s)", output.c_str(),
-                  std::chrono::duration<double>(Clock::now() - t0).count());
+    std::snprintf(buf, sizeof buf, "write  %s (%.2f s)\ndone   %.2f s in all", output.c_str(),
+                  std::chrono::duration<double>(Clock::now() - t0).count(), progress.elapsed());
     progress.line(buf);
     return kExitOk;
 }
@@ -312,28 +322,32 @@ int runSolve(const std::vector<std::string>& args) {
     using Clock = std::chrono::steady_clock;
     auto t0 = Clock::now();
     progress.line("read   " + input);
-    const DiscontinuityMesh mesh = readMeshObj(input, diag);
+    const DiscontinuityMesh mesh =
+        readMeshObj(input, diag, [&](double f) { progress.stage("read", f); });
     const double tRead = std::chrono::duration<double>(Clock::now() - t0).count();
     char buf[600];
     std::snprintf(buf, sizeof buf, "read   %zu polygons, %zu nodes, %zu triangles, %.2f s",
                   mesh.polygons.size(), mesh.nodes.size(), mesh.triangles.size(), tRead);
     progress.line(buf);
-    const Solution sol =
+    Solution sol =
         solveRadiosity(mesh, opt, diag, [&](const char* s, double f) { progress.stage(s, f); });
+    sol.stats.secondsRead = tRead;
     const SolveStats& st = sol.stats;
     const double gatherRate = st.secondsFormFactors > 0 ? st.gatherRays / st.secondsFormFactors : 0;
     std::snprintf(buf, sizeof buf,
                   "solve  %d nodes, %d patches, %lld pairs; direct %s %.2f s (%.0f nodes/s); "
                   "form factors %.2f s (%lld rays, %.3g rays/s)\n"
                   "       %d iterations, last change %.2g%s; emitted %.4g W, radiosity %.4g W "
-                  "(green channel)",
+                  "(green channel)\n"
+                  "       seconds: setup %.2f, direct %.2f, form factors %.2f, iterations %.2f",
                   st.nodes, st.patches, (long long)st.pairs,
                   opt.direct == DirectMethod::Exact ? "exact" : "sampled", st.secondsDirect,
                   st.secondsDirect > 0 ? st.nodes / st.secondsDirect : 0.0, st.secondsFormFactors,
                   (long long)st.gatherRays, gatherRate, st.iterations,
                   st.residuals.empty() ? 0.0 : st.residuals.back(),
                   st.converged ? " (converged)" : " (NOT converged)", st.emittedPower[1],
-                  st.radiosityPower[1]);
+                  st.radiosityPower[1], st.secondsSetup, st.secondsDirect, st.secondsFormFactors,
+                  st.secondsIterations);
     progress.line(buf);
     for (size_t k = 0; k < st.residuals.size(); ++k) {
         std::snprintf(buf, sizeof buf, "gather iteration %3zu: largest relative change %.3e", k + 1,
@@ -345,7 +359,10 @@ int runSolve(const std::vector<std::string>& args) {
     extra << "{\"version\": \"" << kVersion << "\", \"seconds_read\": " << tRead
           << ", \"warnings\": " << diag.warnings.size();
     if (rayBenchmark > 0) {
+        const auto tBench = Clock::now();
         const double raw = rawOcclusionRaysPerSecond(mesh, rayBenchmark, opt.threads, opt.seed);
+        extra << ", \"seconds_ray_benchmark\": "
+              << std::chrono::duration<double>(Clock::now() - tBench).count();
         extra << ", \"raw_rays_per_second\": " << raw << ", \"gather_to_raw_ratio\": "
               << (raw > 0 ? gatherRate / raw : 0);
         std::snprintf(buf, sizeof buf, "bench  raw Embree occlusion %.3g rays/s; gather at %.2f of it",
@@ -354,9 +371,11 @@ int runSolve(const std::vector<std::string>& args) {
     }
     extra << "}";
     t0 = Clock::now();
+    sol.stats.secondsCommand = progress.elapsed();
     writeSolution(mesh, sol, opt, output, relativeToFolderOf(input, output), extra.str());
-    std::snprintf(buf, sizeof buf, "write  %s (%.2f s)", output.c_str(),
-                  std::chrono::duration<double>(Clock::now() - t0).count());
+    progress.disarm();  // the output is complete: no time limit from here on
+    std::snprintf(buf, sizeof buf, "write  %s (%.2f s)\ndone   %.2f s in all", output.c_str(),
+                  std::chrono::duration<double>(Clock::now() - t0).count(), progress.elapsed());
     progress.line(buf);
     return kExitOk;
 }

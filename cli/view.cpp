@@ -143,7 +143,7 @@ void checkImagePath(const std::string& path) {
 /// Renders one mode and writes it; returns the stats.
 RenderStats renderTo(const SceneView& view, const Camera& cam, RenderOptions opt,
                      const std::optional<double>& exposure, const std::string& path,
-                     Progress& progress) {
+                     Progress& progress, double* secondsWrite = nullptr) {
     const std::string label = std::string("render ") + renderModeName(opt.mode);
     opt.progress = [&](double f) { progress.stage(label.c_str(), f); };
     if (opt.mode == RenderMode::Wire && exposure) {
@@ -152,9 +152,11 @@ RenderStats renderTo(const SceneView& view, const Camera& cam, RenderOptions opt
     }
     RenderStats st;
     const Image img = view.render(cam, opt, &st);
+    const auto t0 = Clock::now();
     ToneMap tone;
     tone.exposure = displayMode(opt.mode) ? 0 : (exposure ? *exposure : st.exposure);
     writeImage(path, img, tone);
+    if (secondsWrite) *secondsWrite = since(t0);
     if (!displayMode(opt.mode)) st.exposure = tone.exposure;
     return st;
 }
@@ -307,7 +309,8 @@ int runView(const std::vector<std::string>& args) {
         const fs::path m(sol.mesh);
         meshPath = m.is_absolute() ? m.string() : (fs::path(input).parent_path() / m).string();
     }
-    const DiscontinuityMesh mesh = readMeshObj(meshPath, diag);
+    const DiscontinuityMesh mesh =
+        readMeshObj(meshPath, diag, [&](double f) { progress.stage("read", f); });
     if (mesh.nodes.size() != sol.radiosity.size() || mesh.triangles.size() != sol.triangles.size())
         throw SceneError({input, 0}, "the solution has " + std::to_string(sol.radiosity.size()) +
                                          " nodes and " + std::to_string(sol.triangles.size()) +
@@ -338,10 +341,18 @@ int runView(const std::vector<std::string>& args) {
     std::snprintf(buf, sizeof buf, "read   %s and %s (%.2f s); camera from %s", input.c_str(),
                   meshPath.c_str(), since(t0), where.c_str());
     progress.line(buf);
+    t0 = Clock::now();
     const SceneView view(mesh, sol.radiosity, sol.irradiance);
-    const RenderStats st = renderTo(view, cam, viewArgs.render, viewArgs.exposure, output, progress);
+    const double tSetup = since(t0);
+    double tWrite = 0;
+    const RenderStats st =
+        renderTo(view, cam, viewArgs.render, viewArgs.exposure, output, progress, &tWrite);
+    progress.disarm();  // the output is complete: no time limit from here on
     warnBackFaces(st, where, diag);
     progress.line(statsLine(renderModeName(viewArgs.render.mode), output, st));
+    std::snprintf(buf, sizeof buf, "       seconds: setup %.2f, render %.2f, write %.2f\ndone   %.2f s in all",
+                  tSetup, st.seconds, tWrite, progress.elapsed());
+    progress.line(buf);
     return kExitOk;
 }
 
@@ -414,42 +425,60 @@ int runRun(const std::vector<std::string>& args) {
     report["version"] = kVersion;
     report["scene"] = input;
 
+    auto stage = [&](const char* s, double f) { progress.stage(s, f); };
     auto t0 = Clock::now();
     progress.line("load   " + input);
-    const Scene scene = loadScene(input, diag);
+    LoadOptions loadOptions;
+    loadOptions.progress = [&](double f) { progress.stage("load", f); };
+    const Scene scene = loadScene(input, diag, loadOptions);
     const double tLoad = since(t0);
     t0 = Clock::now();
     progress.line("mesh   curves, triangulation, refinement");
-    RefinableMesh refinable(scene, meshOpt, diag, [&](const char* s, double f) { progress.stage(s, f); });
-    DiscontinuityMesh mesh = refinable.plain();
+    RefinableMesh refinable(scene, meshOpt, diag, stage);
+    DiscontinuityMesh mesh = refinable.plain(stage);
+    const MeshStats first = mesh.stats;  // the stages before any a posteriori refinement
     AdaptiveStats adaptiveStats;
     if (adaptive > 0) {
         AdaptiveOptions ao;
         ao.targetNodes = std::lround(adaptive * double(mesh.nodes.size()));
         ao.threads = solveOpt.threads;
         progress.line("mesh   a posteriori refinement to " + std::to_string(ao.targetNodes) + " nodes");
-        mesh = refineByError(refinable, ao, diag, &adaptiveStats);
+        mesh = refineByError(refinable, ao, diag, &adaptiveStats, stage);
     }
-    const MeshInvariants inv = refinable.invariants(meshOpt.minAngleDegrees);
+    auto tStep = Clock::now();
+    const MeshInvariants inv = refinable.invariants(meshOpt.minAngleDegrees, stage);
+    const double tInvariants = since(tStep);
     mesh.stats.tJunctions = inv.tJunctions;
     if (!inv.ok()) {
         std::fprintf(stderr, "dmesh: internal error: mesh invariants failed\n");
         return kExitInternal;
     }
-    const double tMesh = since(t0);
+    tStep = Clock::now();
     {
         nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, file("mesh.obj"))},
                                         {"version", kVersion}};
         file("mesh.mtl");  // written beside mesh.obj, with mesh.json
         file("mesh.json");
-        writeMeshObj(mesh, file("mesh.obj"), &inv, extra.dump());
+        mesh.stats.secondsLoad = tLoad;
+        mesh.stats.secondsInvariants = tInvariants;
+        writeMeshObj(mesh, file("mesh.obj"), &inv, extra.dump(), stage);
     }
+    const double tMeshWrite = since(tStep);
+    const double tMesh = since(t0);
     const MeshStats& ms = mesh.stats;
     char buf[400];
     std::snprintf(buf, sizeof buf, "mesh   %d polygons, curves d0 %d ev %d ve %d, %d nodes, %d triangles (%.2f s)",
                   ms.polygons, ms.curvesD0, ms.curvesEV, ms.curvesVE, ms.nodes, ms.triangles, tMesh);
     progress.line(buf);
-    report["mesh"] = {{"seconds", tMesh}, {"seconds_load", tLoad}, {"polygons", ms.polygons},
+    // Every second of the mesh stage is in one of its steps.
+    const nlohmann::ordered_json meshSteps = {
+        {"exact_scene", first.secondsExactScene}, {"contacts", first.secondsContacts},
+        {"events", first.secondsEvents},          {"triangulation", first.secondsTriangulation},
+        {"refinement", first.secondsRefinement},  {"exchange", first.secondsExchange},
+        {"nodes", first.secondsNodes},            {"adaptive", adaptiveStats.seconds},
+        {"invariants", tInvariants},              {"write", tMeshWrite}};
+    report["mesh"] = {{"seconds", tMesh}, {"seconds_load", tLoad}, {"steps", meshSteps},
+                      {"polygons", ms.polygons},
                       {"curves", {{"d0", ms.curvesD0}, {"ev", ms.curvesEV}, {"ve", ms.curvesVE}, {"eee", ms.curvesEEE}}},
                       {"vertices", ms.vertices}, {"nodes", ms.nodes}, {"triangles", ms.triangles},
                       {"max_edge_rel", meshOpt.maxEdgeRelative},
@@ -459,18 +488,24 @@ int runRun(const std::vector<std::string>& args) {
 
     t0 = Clock::now();
     progress.line("solve  direct light, form factors, gathering");
-    const Solution sol =
-        solveRadiosity(mesh, solveOpt, diag, [&](const char* s, double f) { progress.stage(s, f); });
+    const Solution sol = solveRadiosity(mesh, solveOpt, diag, stage);
     const SolveStats& ss = sol.stats;
+    tStep = Clock::now();
     file("solved.obj");  // written beside solved.ply, with solved.json
     file("solved.json");
     writeSolution(mesh, sol, solveOpt, file("solved.ply"), "mesh.obj");
+    const double tSolveWrite = since(tStep);
     const double tSolve = since(t0);
     std::snprintf(buf, sizeof buf, "solve  %d nodes, %d patches, %lld rays, %d iterations%s (%.2f s)",
                   ss.nodes, ss.patches, (long long)(ss.gatherRays + ss.directRays), ss.iterations,
                   ss.converged ? "" : " (not converged)", tSolve);
     progress.line(buf);
-    report["solve"] = {{"seconds", tSolve}, {"seconds_direct", ss.secondsDirect},
+    const nlohmann::ordered_json solveSteps = {
+        {"setup", ss.secondsSetup},           {"direct", ss.secondsDirect},
+        {"form_factors", ss.secondsFormFactors}, {"iterations", ss.secondsIterations},
+        {"write", tSolveWrite}};
+    report["solve"] = {{"seconds", tSolve}, {"steps", solveSteps},
+                       {"seconds_direct", ss.secondsDirect},
                        {"seconds_form_factors", ss.secondsFormFactors},
                        {"seconds_iterations", ss.secondsIterations}, {"nodes", ss.nodes},
                        {"patches", ss.patches}, {"pairs", ss.pairs}, {"rays", ss.gatherRays + ss.directRays},
@@ -482,18 +517,23 @@ int runRun(const std::vector<std::string>& args) {
     std::string where;
     const Camera cam = camArgs.resolve(sceneDir, &mesh, where);
     const SceneView view(mesh, sol.radiosity, sol.irradiance);
+    const double tViewSetup = since(t0);
     nlohmann::ordered_json views;
+    double tRender = 0, tImageWrite = 0;
     RenderOptions ro = viewArgs.render;
     ro.mode = RenderMode::Shaded;
     RenderStats shaded;
     {
         ro.progress = [&](double f) { progress.stage("render shaded", f); };
         const Image img = view.render(cam, ro, &shaded);
+        tRender += shaded.seconds;
+        tStep = Clock::now();
         ToneMap tone;
         tone.exposure = viewArgs.exposure ? *viewArgs.exposure : shaded.exposure;
         shaded.exposure = tone.exposure;
         writeImage(file("shaded.png"), img, tone);
         writeImage(file("shaded.exr"), img);
+        tImageWrite += since(tStep);
     }
     warnBackFaces(shaded, where, diag);
     views["shaded"] = renderJson(shaded);
@@ -501,7 +541,10 @@ int runRun(const std::vector<std::string>& args) {
     const std::optional<double> exposure = viewArgs.exposure ? viewArgs.exposure : std::optional<double>(shaded.exposure);
     {
         ro.mode = RenderMode::Wire;
-        const RenderStats st = renderTo(view, cam, ro, exposure, file("wire.png"), progress);
+        double written = 0;
+        const RenderStats st = renderTo(view, cam, ro, exposure, file("wire.png"), progress, &written);
+        tRender += st.seconds;
+        tImageWrite += written;
         views["wire"] = renderJson(st);
         progress.line(statsLine("wire", file("wire.png"), st));
     }
@@ -512,10 +555,13 @@ int runRun(const std::vector<std::string>& args) {
         RenderStats st;
         Image reference;
         const Image err = view.render(cam, ro, &st, nullptr, &reference);
+        tRender += st.seconds;
+        tStep = Clock::now();
         ToneMap tone;
         tone.exposure = *exposure;
         writeImage(file("reference.png"), reference, tone);
         writeImage(file("error.png"), err);
+        tImageWrite += since(tStep);
         st.exposure = tone.exposure;
         views["reference"] = renderJson(st);
         views["error"] = renderJson(st);
@@ -523,16 +569,22 @@ int runRun(const std::vector<std::string>& args) {
         progress.line(statsLine("error", file("error.png"), st));
     }
     const double tView = since(t0);
-    report["view"] = {{"seconds", tView}, {"camera_from", where},
+    report["view"] = {{"seconds", tView},
+                      {"steps", {{"setup", tViewSetup}, {"render", tRender}, {"write", tImageWrite}}},
+                      {"camera_from", where},
                       {"camera", {{"eye", cam.eye}, {"target", cam.target}, {"up", cam.up},
                                   {"fov", cam.fovDegrees}, {"size", {cam.width, cam.height}}}},
                       {"samples_per_pixel", ro.samples}, {"modes", views}};
+    // The stages of the whole run; what is left of seconds_total is the set-up before the load
+    // (options, camera, output folder checks) and this report: milliseconds.
+    report["seconds"] = {{"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}};
     report["seconds_total"] = since(tAll);
     report["warnings"] = diag.warnings;
     AtomicFiles files;
     files.open(file("report.json")) << report.dump(2) << "\n";
     files.commit();
     out.commit();
+    progress.disarm();  // the output is complete: no time limit from here on
     std::snprintf(buf, sizeof buf, "done   %s (%.2f s in all): look at shaded.png and wire.png",
                   outDir.c_str(), since(tAll));
     progress.line(buf);

@@ -27,7 +27,8 @@ Vector3 newellNormal(const std::vector<Point3>& pts) {
 
 }  // namespace
 
-ExactScene buildExactScene(const Scene& scene, Diagnostics& diag) {
+ExactScene buildExactScene(const Scene& scene, Diagnostics& diag,
+                           const std::function<void(double)>& progress) {
     ExactScene es;
     es.source = &scene;
     es.points.reserve(scene.positions.size());
@@ -77,6 +78,7 @@ ExactScene buildExactScene(const Scene& scene, Diagnostics& diag) {
     };
 
     for (size_t f = 0; f < scene.faces.size(); ++f) {
+        if (progress && (f & 63) == 63) progress(double(f) / double(scene.faces.size()));
         const Face& face = scene.faces[f];
         std::vector<Point3> pts;
         for (int v : face.vertices) pts.push_back(es.points[v]);

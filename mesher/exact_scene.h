@@ -2,6 +2,7 @@
 // edge adjacency that silhouette tests need. Mesher-internal (includes the exact kernel).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,7 +48,9 @@ struct ExactScene {
 
 /// Builds the exact scene. Non-planar faces (tested exactly) are split into a triangle fan with
 /// one warning naming the face's line; faces of zero area are dropped with a warning.
-ExactScene buildExactScene(const Scene& scene, Diagnostics& diag);
+/// `progress` gets the fraction of faces done, every 64 faces (it may throw to stop).
+ExactScene buildExactScene(const Scene& scene, Diagnostics& diag,
+                           const std::function<void(double)>& progress = {});
 
 /// Sign of the exact signed distance of p to the polygon's plane (+1 front, 0 on, -1 behind).
 inline int side(const Polygon& poly, const Point3& p) {

@@ -97,8 +97,15 @@ struct MeshStats {
     int syncRounds = 0;           ///< rounds of the final vertex exchange along shared edges
     double curveLengthTotal = 0;    ///< EV/VE/EEE curve length before visibility clipping
     double curveLengthRemoved = 0;  ///< ... of which hidden (generators not visible), dropped
-    double secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
-    double secondsTriangulation = 0, secondsRefinement = 0, secondsNodes = 0;
+    /// Seconds per stage, in the order they run: every second of `dmesh mesh` is in one of
+    /// them (secondsLoad is set by the caller that read the scene, secondsWrite by
+    /// writeMeshObj).
+    double secondsLoad = 0, secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
+    double secondsTriangulation = 0, secondsRefinement = 0, secondsExchange = 0;
+    double secondsInvariants = 0, secondsNodes = 0, secondsWrite = 0;
+    /// The command's seconds before writing, from its start (set by the caller; writeMeshObj
+    /// adds its own and reports the sum as "command"; 0: not reported).
+    double secondsTotal = 0;
 };
 
 /// The discontinuity mesh.

@@ -2,6 +2,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cctype>
+#include <chrono>
 #include <cstdio>
 #include <map>
 
@@ -41,7 +42,15 @@ void writeDouble(std::ostream& os, double v) {
 }  // namespace
 
 void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
-                  const MeshInvariants* inv, const std::string& extraJson) {
+                  const MeshInvariants* inv, const std::string& extraJson,
+                  const ProgressFn& progress) {
+    const auto t0 = std::chrono::steady_clock::now();
+    // Lines written so far against all of them, reported every 4096 lines.
+    const double lines = double(mesh.nodes.size() + mesh.triangles.size() + mesh.curves.size());
+    size_t written = 0;
+    auto wrote = [&] {
+        if (progress && (++written & 4095) == 0) progress("write", double(written) / lines);
+    };
     const std::string stem = stripExtension(objPath);
     const std::string mtlPath = stem + ".mtl";
     const std::string jsonPath = stem + ".json";
@@ -74,6 +83,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
         << mesh.triangles.size() << " triangles, " << mesh.curves.size() << " curves\n";
     obj << "mtllib " << baseName(mtlPath) << "\n";
     for (const auto& n : mesh.nodes) {
+        wrote();
         const Vec3d& p = mesh.vertices[n.vertex];
         obj << "v ";
         writeDouble(obj, p[0]);
@@ -102,6 +112,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                     obj << "usemtl " << objName(mesh.materials[p.material].name) << "\n";
                     any = true;
                 }
+                wrote();
                 obj << "f " << tri.node[0] + 1 << ' ' << tri.node[1] + 1 << ' ' << tri.node[2] + 1
                     << "\n";
             }
@@ -119,6 +130,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                 obj << "g " << edgeTypeName(type) << "\n";
                 any = true;
             }
+            wrote();
             const CurveGenerators& g = c.gen;
             obj << "#@curve polygon " << c.receiver << " light " << g.light << " light_vertex "
                 << g.lightVertex << " light_edge " << g.lightEdge << " occluder " << g.occluder
@@ -163,13 +175,30 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                            {"visible_triangles", inv->visibleTriangles},
                            {"min_angle_degrees", inv->minAngleDegrees}};
     }
-    j["seconds"] = {{"exact_scene", st.secondsExactScene}, {"contacts", st.secondsContacts},
-                    {"events", st.secondsEvents},          {"triangulation", st.secondsTriangulation},
-                    {"refinement", st.secondsRefinement},  {"nodes", st.secondsNodes}};
+    // Formatting the OBJ is the write stage; the JSON itself and the renames take a few
+    // milliseconds more.
+    const double secondsWrite =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    j["seconds"] = {{"load", st.secondsLoad},
+                    {"exact_scene", st.secondsExactScene},
+                    {"contacts", st.secondsContacts},
+                    {"events", st.secondsEvents},
+                    {"triangulation", st.secondsTriangulation},
+                    {"refinement", st.secondsRefinement},
+                    {"exchange", st.secondsExchange},
+                    {"invariants", st.secondsInvariants},
+                    {"nodes", st.secondsNodes},
+                    {"write", secondsWrite}};
+    if (st.secondsTotal > 0) j["seconds"]["command"] = st.secondsTotal + secondsWrite;
     if (!extraJson.empty()) {
         auto extra = nlohmann::ordered_json::parse(extraJson, nullptr, false);
         if (extra.is_object())
-            for (auto& [k, v] : extra.items()) j[k] = v;
+            for (auto& [k, v] : extra.items()) {
+                if (v.is_object() && j.contains(k) && j[k].is_object())
+                    for (auto& [k2, v2] : v.items()) j[k][k2] = v2;  // merge, key by key
+                else
+                    j[k] = v;
+            }
     }
     js << j.dump(2) << "\n";
     files.commit();

@@ -68,13 +68,16 @@ std::vector<Point2> incomingShared(const ExactMeshing& m, int b,
 }
 
 /// One exchange: every polygon receives the shared vertices of the polygons it touches that
-/// lie on its own boundary or D0 segments. Returns the number of vertices inserted.
-long exchangeOnce(ExactMeshing& m) {
+/// lie on its own boundary or D0 segments. Returns the number of vertices inserted. `report`
+/// gets the fraction of polygons done.
+long exchangeOnce(ExactMeshing& m, const std::function<void(double)>& report) {
     const auto lifted = liftedSharedVertices(m);
     long inserted = 0;
-    for (int b = 0; b < int(m.meshes.size()); ++b) {
+    const int n = int(m.meshes.size());
+    for (int b = 0; b < n; ++b) {
         const auto incoming = incomingShared(m, b, lifted);
         if (!incoming.empty()) inserted += m.meshes[b]->insertOnShared(incoming);
+        if (report) report(double(b + 1) / n);
     }
     return inserted;
 }
@@ -96,9 +99,13 @@ long totalVertices(const ExactMeshing& m, long maxVertices) {
 /// chart), which leaves vertices a few ulps apart that refinement cannot resolve. The exchange
 /// settles in one round since it adds no vertex of its own; a second round verifies it.
 /// Returns the number of rounds, -1 if unsettled.
-int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
-    for (int round = 1; round <= opt.maxSyncRounds; ++round)
-        if (exchangeOnce(m) == 0) return round;
+int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt, const ProgressFn& progress) {
+    for (int round = 1; round <= opt.maxSyncRounds; ++round) {
+        auto report = [&](double f) {
+            if (progress) progress("exchange", (round - 1 + f) / opt.maxSyncRounds);
+        };
+        if (exchangeOnce(m, report) == 0) return round;
+    }
     return -1;
 }
 
@@ -108,12 +115,14 @@ int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
 /// vertices that land on one grid point are merged (an edge collapse: triangles that lose a corner
 /// are dropped, and a merged vertex's nodes merge where each had a single node on a polygon;
 /// a node left without triangles is dropped where its polygon has another node there).
-void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
+void weldNearVertices(DiscontinuityMesh& m, double diagonal,
+                      const std::function<void(double)>& report) {
     const double q = std::ldexp(1.0, int(std::ceil(std::log2(std::max(diagonal, 1e-300)))) - 44);
     std::map<Vec3d, int> ids;
     std::vector<int> remap(m.vertices.size());
     std::vector<Vec3d> merged;
     for (size_t v = 0; v < m.vertices.size(); ++v) {
+        if (report && (v & 4095) == 4095) report(0.5 * double(v) / double(m.vertices.size()));
         Vec3d key = m.vertices[v];
         for (double& c : key) c = std::round(c / q) * q + 0.0;  // + 0.0 turns -0 into 0
         auto [it, fresh] = ids.emplace(key, int(merged.size()));
@@ -132,6 +141,7 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
         bool unioned = false;
         for (int round = 0; round < 8; ++round) {
             bool changed = false;
+            if (report) report(0.5 + round / 16.0);
             for (const auto& t : m.triangles) {
                 int v[3];
                 for (int k = 0; k < 3; ++k) v[k] = find(remap[m.nodes[t.node[k]].vertex]);
@@ -262,15 +272,18 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     auto m = std::make_unique<ExactMeshing>();
     MeshStats& st = m->stats;
     auto t0 = Clock::now();
-    m->scene = buildExactScene(scene, diag);
+    m->scene = buildExactScene(scene, diag, [&](double f) {
+        if (progress) progress("exact scene", 0.5 * f);
+    });
     const ExactScene& s = m->scene;
-    st.secondsExactScene = secondsSince(t0);
     st.polygons = int(s.polygons.size());
     st.lights = int(s.lights.size());
     st.receivers = st.polygons - st.lights;
     if (s.lights.empty()) throw SceneError({scene.path, 0}, "no light: every emitting face was dropped");
     // A light that faces away from every receiver lights nothing: say so (not an error).
-    for (int l : s.lights) {
+    for (size_t li = 0; li < s.lights.size(); ++li) {
+        if (progress) progress("exact scene", 0.5 + 0.5 * double(li) / double(s.lights.size()));
+        const int l = s.lights[li];
         const Polygon& lit = s.polygons[l];
         bool lights = false;
         for (size_t r = 0; r < s.polygons.size() && !lights; ++r) {
@@ -285,6 +298,7 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
             diag.warn(scene.faces[lit.face].where,
                       "this light faces away from every receiver: it lights nothing");
     }
+    st.secondsExactScene = secondsSince(t0);
 
     const int n = int(s.polygons.size());
     std::vector<std::vector<Curve>> curves(n);
@@ -314,12 +328,15 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     eventOptions.eeeTolerance = opt.eeeTolerance;
     for (int r = 0; r < n; ++r) {
         if (s.polygons[r].light) continue;
-        for (int l : s.lights) {
-            for (auto& c : criticalCurves(s, r, l, counters, eventOptions)) {
+        const double lights = double(s.lights.size());
+        for (size_t li = 0; li < s.lights.size(); ++li) {
+            for (auto& c : criticalCurves(s, r, s.lights[li], counters, eventOptions)) {
                 curves[r].push_back(std::move(c));
                 ++totalCurves;
             }
             checkCurves();
+            // Per light, not only per receiver: one receiver under many lights can take long.
+            if (progress) progress("events", (r + 0.5 * (li + 1) / lights) / n);
         }
         if (opt.clipHidden)
             curves[r] = clipHiddenCurves(s, r, std::move(curves[r]), st.curveLengthRemoved,
@@ -366,20 +383,26 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
             totalVertices(*m, opt.maxVertices);
             if (progress) progress("refinement", double(r + 1) / n);
         }
-    st.syncRounds = exchangeSharedVertices(*m, opt);
+    st.secondsRefinement = secondsSince(t0);
+
+    t0 = Clock::now();
+    st.syncRounds = exchangeSharedVertices(*m, opt, progress);
     if (st.syncRounds < 0)
         diag.warn({scene.path, 0}, "vertex exchange along shared edges did not settle in " +
                                        std::to_string(opt.maxSyncRounds) + " rounds");
     totalVertices(*m, opt.maxVertices);
-    st.secondsRefinement = secondsSince(t0);
+    st.secondsExchange = secondsSince(t0);
     return m;
 }
 
-MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
+MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees,
+                               const ProgressFn& progress) {
     MeshInvariants inv;
     const ExactScene& s = m.scene;
     const double bound = std::min(minAngleDegrees, 20.7) - 1e-6;
+    const double n = double(m.meshes.size());
     for (size_t r = 0; r < m.meshes.size(); ++r) {
+        if (progress) progress("invariants", 0.8 * double(r) / n);
         const ReceiverMesh& rm = *m.meshes[r];
         const CdtPlus& cdt = rm.cdt();
         const Polygon& poly = s.polygons[r];
@@ -452,12 +475,14 @@ MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
     // T-junctions: a shared vertex of one polygon lying on a boundary or D0 segment of another
     // polygon must be a vertex there too.
     const auto lifted = liftedSharedVertices(m);
-    for (int b = 0; b < int(m.meshes.size()); ++b)
+    for (int b = 0; b < int(m.meshes.size()); ++b) {
         inv.tJunctions += int(m.meshes[b]->missingOnShared(incomingShared(m, b, lifted)).size());
+        if (progress) progress("invariants", 0.8 + 0.2 * double(b + 1) / n);
+    }
     return inv;
 }
 
-DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
+DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress) {
     DiscontinuityMesh out;
     const ExactScene& s = m.scene;
     out.materials = s.source->materials;
@@ -470,6 +495,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
         return it->second;
     };
     for (size_t r = 0; r < m.meshes.size(); ++r) {
+        if (progress) progress("nodes", 0.8 * double(r) / double(m.meshes.size()));
         const ReceiverMesh& rm = *m.meshes[r];
         const CdtPlus& cdt = rm.cdt();
         const Polygon& poly = s.polygons[r];
@@ -574,7 +600,9 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
         }
         out.polygons.push_back(std::move(mp));
     }
-    weldNearVertices(out, s.bounds.diagonal());
+    weldNearVertices(out, s.bounds.diagonal(), [&](double f) {
+        if (progress) progress("nodes", 0.8 + 0.2 * f);
+    });
     // Each polygon's visible triangles first, then its hidden ones: the order of the OBJ export
     // (a group per part), so that a mesh read back from the files equals this one.
     for (const MeshPolygon& p : out.polygons)
@@ -594,11 +622,14 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
                             MeshInvariants* invariants, const ProgressFn& progress) {
     auto m = exact::meshExact(scene, options, diag, progress);
     if (options.checkInvariants || invariants) {
-        MeshInvariants inv = exact::checkInvariants(*m, options.minAngleDegrees);
+        const auto t0 = std::chrono::steady_clock::now();
+        MeshInvariants inv = exact::checkInvariants(*m, options.minAngleDegrees, progress);
         m->stats.tJunctions = inv.tJunctions;
+        m->stats.secondsInvariants =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (invariants) *invariants = inv;
     }
-    return exact::toPlainMesh(*m);
+    return exact::toPlainMesh(*m, progress);
 }
 
 struct RefinableMesh::Impl {
@@ -613,10 +644,13 @@ RefinableMesh::RefinableMesh(const Scene& scene, const MeshOptions& options, Dia
 
 RefinableMesh::~RefinableMesh() = default;
 
-DiscontinuityMesh RefinableMesh::plain() const { return exact::toPlainMesh(*impl_->m); }
+DiscontinuityMesh RefinableMesh::plain(const ProgressFn& progress) const {
+    return exact::toPlainMesh(*impl_->m, progress);
+}
 
-MeshInvariants RefinableMesh::invariants(double minAngleDegrees) const {
-    return exact::checkInvariants(*impl_->m, minAngleDegrees);
+MeshInvariants RefinableMesh::invariants(double minAngleDegrees,
+                                         const ProgressFn& progress) const {
+    return exact::checkInvariants(*impl_->m, minAngleDegrees, progress);
 }
 
 int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points) {

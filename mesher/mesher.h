@@ -45,7 +45,10 @@ struct MeshInvariants {
     }
 };
 
-/// Progress callback: stage name and fraction done in [0, 1].
+/// Progress callback: stage name and fraction done in [0, 1]. Every stage calls it at least
+/// every few milliseconds of work, so that a callback that throws (a time limit) stops the run
+/// soon. Stages of meshScene: "exact scene", "contacts", "events", "triangulation",
+/// "refinement", "exchange", "invariants", "nodes"; of writeMeshObj: "write".
 using ProgressFn = std::function<void(const char* stage, double fraction)>;
 
 /// Meshes every polygon of the scene along its discontinuity curves. Throws LimitError when a
@@ -54,10 +57,12 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
                             MeshInvariants* invariants = nullptr, const ProgressFn& progress = {});
 
 /// Writes OUT.obj (groups per polygon, `l` curves in groups d0/ev/ve/eee), OUT.mtl beside it,
-/// and OUT.json (counts and timings; `extra` is merged in). Each file is written to a temporary
-/// name and renamed, so nothing partial is left on failure. Throws OutputError.
+/// and OUT.json (counts and timings; `extra` is merged in, objects key by key). Each file is
+/// written to a temporary name and renamed, so nothing partial is left on failure. Throws
+/// OutputError.
 void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
-                  const MeshInvariants* invariants, const std::string& extraJson = "");
+                  const MeshInvariants* invariants, const std::string& extraJson = "",
+                  const ProgressFn& progress = {});
 
 /// A discontinuity mesh kept in exact form, so that points can be added after a first solve
 /// (a posteriori refinement). Polygon indices are those of the plain mesh.
@@ -71,10 +76,11 @@ public:
     RefinableMesh& operator=(const RefinableMesh&) = delete;
 
     /// The plain mesh of the current state (cracked along D0 curves), as meshScene returns.
-    DiscontinuityMesh plain() const;
+    DiscontinuityMesh plain(const ProgressFn& progress = {}) const;
 
     /// The exact invariants of the current state.
-    MeshInvariants invariants(double minAngleDegrees = 20.0) const;
+    MeshInvariants invariants(double minAngleDegrees = 20.0,
+                              const ProgressFn& progress = {}) const;
 
     /// Inserts each (polygon, point): the point, taken exactly and projected along the polygon's
     /// dropped axis onto its plane, if it falls strictly inside a visible triangle; others are

@@ -20,10 +20,12 @@ struct ExactMeshing {
 std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& options,
                                         Diagnostics& diag, const ProgressFn& progress = {});
 
-/// Checks the invariants exactly.
-MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees);
+/// Checks the invariants exactly (stage "invariants" of `progress`).
+MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees,
+                               const ProgressFn& progress = {});
 
-/// Converts to the plain mesh (the one rounding step), with nodes cracked along D0 curves.
-DiscontinuityMesh toPlainMesh(const ExactMeshing& m);
+/// Converts to the plain mesh (the one rounding step), with nodes cracked along D0 curves
+/// (stage "nodes" of `progress`).
+DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress = {});
 
 }  // namespace dmesh::exact

@@ -100,6 +100,7 @@ ReferenceSamples referenceSamples(const DiscontinuityMesh& mesh, const Solution&
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, out.samples.size(), 256),
                           [&](const tbb::blocked_range<size_t>& r) {
+            if (opt.progress) opt.progress("reference", double(r.begin()) / out.samples.size());
             int64_t local = 0;
             for (size_t i = r.begin(); i < r.end(); ++i) {
                 auto& s = out.samples[i];
@@ -159,6 +160,7 @@ MeshMetrics measureMesh(const DiscontinuityMesh& mesh, const std::vector<Vec3d>&
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, ref.samples.size(), 1024),
                           [&](const tbb::blocked_range<size_t>& r) {
+            if (opt.progress) opt.progress("measure", double(r.begin()) / ref.samples.size());
             for (size_t i = r.begin(); i < r.end(); ++i) {
                 const auto& s = ref.samples[i];
                 const auto v = rec.at(s.polygon, s.position);

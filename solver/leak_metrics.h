@@ -4,6 +4,8 @@
 // receivers and in a band around the D0 curves.
 #pragma once
 
+#include <functional>
+
 #include <cstdint>
 #include <vector>
 
@@ -22,6 +24,9 @@ struct MetricOptions {
                                    ///< receiver's maximum (umbrae and hidden regions)
     int threads = 0;
     uint64_t seed = 7;
+    /// Called from the worker threads with the fraction of samples done (stages "reference"
+    /// and "measure"); it may throw (a time limit) to stop.
+    std::function<void(const char*, double)> progress;
 };
 
 /// The samples and their exact reference values, shared by every mesh of the same scene.

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 #include <string_view>
@@ -138,7 +139,9 @@ struct PositionHash {
 
 class MeshObjReader {
 public:
-    MeshObjReader(const std::string& path, Diagnostics& diag) : path_(path), diag_(diag) {}
+    MeshObjReader(const std::string& path, Diagnostics& diag,
+                  const std::function<void(double)>& progress)
+        : path_(path), diag_(diag), progress_(progress) {}
 
     DiscontinuityMesh read() {
         std::string text, error;
@@ -154,6 +157,8 @@ public:
         while (lines.next(line, line_)) {
             tokenize(line, tok_);
             if (!tok_.empty()) statement();
+            if (progress_ && (line_ & 0xffff) == 0)
+                progress_(double(line.data() - text.data()) / double(text.size()));
         }
         line_ = 0;
         finish();
@@ -657,6 +662,7 @@ private:
     std::set<std::string> warned_;
     std::vector<int> outlineLines_;  ///< per polygon
     int current_ = -1;               ///< polygon of the open block, -1 outside one
+    const std::function<void(double)>& progress_;  ///< fraction of the text read
     int polygonLine_ = 0;            ///< its #@polygon line
     bool hasOutline_ = false;
     bool hidden_ = false;
@@ -670,8 +676,9 @@ private:
 
 }  // namespace
 
-DiscontinuityMesh readMeshObj(const std::string& path, Diagnostics& diag) {
-    return MeshObjReader(path, diag).read();
+DiscontinuityMesh readMeshObj(const std::string& path, Diagnostics& diag,
+                              const std::function<void(double)>& progress) {
+    return MeshObjReader(path, diag, progress).read();
 }
 
 }  // namespace dmesh

@@ -2,6 +2,7 @@
 // from the files the previous one wrote.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "mesher/error.h"
@@ -21,6 +22,8 @@ namespace dmesh {
 /// out of range, a face that is not a triangle, a face outside a `#@polygon` block, a missing
 /// `#@outline`, a material missing from the MTL, a curve on a polygon that does not exist, or a
 /// node used by two polygons. Nodes that no triangle uses give one warning through `diag`.
-DiscontinuityMesh readMeshObj(const std::string& path, Diagnostics& diag);
+/// `progress` gets the fraction of the file read now and then (it may throw to stop).
+DiscontinuityMesh readMeshObj(const std::string& path, Diagnostics& diag,
+                              const std::function<void(double)>& progress = {});
 
 }  // namespace dmesh

@@ -51,8 +51,11 @@ struct SolveStats {
     double secondsSetup = 0;        ///< evaluation points, occluder tree, Embree scene, patches
     double secondsDirect = 0;       ///< direct light at every node
     double secondsFormFactors = 0;  ///< node-to-patch form factors and their visibility rays
-    double secondsIterations = 0;   ///< the gathering iterations
-    double secondsTotal = 0;
+    double secondsIterations = 0;   ///< the gathering iterations and the energy balance
+    double secondsTotal = 0;        ///< of solveRadiosity
+    double secondsRead = 0;         ///< reading the mesh (set by the caller)
+    double secondsCommand = 0;      ///< the command before writing, from its start (set by the
+                                    ///< caller; writeSolution adds its own, 0: not reported)
 };
 
 /// Radiosity per node of a DiscontinuityMesh (same indexing as mesh.nodes).
@@ -63,7 +66,9 @@ struct Solution {
     SolveStats stats;
 };
 
-/// Progress of a long step: (step name, fraction done in [0, 1]).
+/// Progress of a long step: (step name, fraction done in [0, 1]): "setup", "direct light",
+/// "form factors", "gathering". Called at least every few milliseconds of work; it may throw
+/// (a time limit) to stop the solve.
 using SolveProgressFn = std::function<void(const char*, double)>;
 
 /// Solves the radiosity equation B = pi*Le + rho * (E_direct + sum_patches F * B_patch) at every

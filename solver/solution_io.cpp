@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -262,7 +263,7 @@ nlohmann::ordered_json rgb(const Vec3d& v) {
 
 void writeReport(std::ostream& os, const DiscontinuityMesh& mesh, const Solution& solution,
                  const SolveOptions& options, const std::string& meshName,
-                 const std::string& extraJson) {
+                 const std::string& extraJson, double secondsWrite) {
     const SolveStats& st = solution.stats;
     const int lights = int(std::count_if(mesh.polygons.begin(), mesh.polygons.end(),
                                          [](const MeshPolygon& p) { return p.light; }));
@@ -295,11 +296,14 @@ void writeReport(std::ostream& os, const DiscontinuityMesh& mesh, const Solution
                     {"tolerance", options.tolerance},
                     {"threads", options.threads},
                     {"seed", options.seed}};
-    j["seconds"] = {{"setup", st.secondsSetup},
+    j["seconds"] = {{"read", st.secondsRead},
+                    {"setup", st.secondsSetup},
                     {"direct", st.secondsDirect},
                     {"form_factors", st.secondsFormFactors},
                     {"iterations", st.secondsIterations},
-                    {"total", st.secondsTotal}};
+                    {"total", st.secondsTotal},
+                    {"write", secondsWrite}};
+    if (st.secondsCommand > 0) j["seconds"]["command"] = st.secondsCommand + secondsWrite;
     if (!extraJson.empty()) {
         auto extra = nlohmann::ordered_json::parse(extraJson, nullptr, false);
         if (extra.is_object())
@@ -380,10 +384,14 @@ void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
                           ": the solution's OBJ and JSON would overwrite it (use a .ply name)");
     for (const std::string* p : {&plyPath, &objPath, &jsonPath}) refuseDirectory(*p);
 
+    const auto t0 = std::chrono::steady_clock::now();
     AtomicFiles files;
     writePly(files.open(plyPath), mesh, solution, meshName);
     writeColourObj(files.open(objPath), mesh, solution, meshName);
-    writeReport(files.open(jsonPath), mesh, solution, options, meshName, extraJson);
+    // The PLY and the OBJ are the write stage; the report and the renames take a few ms.
+    const double secondsWrite =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    writeReport(files.open(jsonPath), mesh, solution, options, meshName, extraJson, secondsWrite);
     files.commit();
 }
 

@@ -17,17 +17,22 @@ namespace dmesh {
 using namespace geo;
 
 DiscontinuityMesh refineByError(RefinableMesh& rm, const AdaptiveOptions& opt, Diagnostics& diag,
-                                AdaptiveStats* stats) {
+                                AdaptiveStats* stats, const ProgressFn& progress) {
     const auto t0 = std::chrono::steady_clock::now();
     AdaptiveStats st;
-    DiscontinuityMesh mesh = rm.plain();
+    // Every step of a round reports under one name, the fraction being that of the rounds.
+    int round = 0;
+    auto report = [&](const char*, double f) {
+        if (progress) progress("adaptive", (round + std::min(f, 1.0)) / opt.maxRounds);
+    };
+    DiscontinuityMesh mesh = rm.plain(report);
     tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
     auto lum = [](const Vec3d& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
-    for (int round = 0; round < opt.maxRounds && long(mesh.nodes.size()) < opt.targetNodes; ++round) {
+    for (; round < opt.maxRounds && long(mesh.nodes.size()) < opt.targetNodes; ++round) {
         SolveOptions so;
         so.maxBounces = 0;
         so.threads = opt.threads;
-        const Solution direct = solveRadiosity(mesh, so, diag);
+        const Solution direct = solveRadiosity(mesh, so, diag, report);
         const OccluderSet occ(mesh);
         const std::vector<LightSource> lights = meshLights(mesh);
         std::vector<double> err(mesh.triangles.size(), 0);
@@ -35,6 +40,7 @@ DiscontinuityMesh refineByError(RefinableMesh& rm, const AdaptiveOptions& opt, D
         arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangles.size(), 256),
                               [&](const tbb::blocked_range<size_t>& r) {
+                report("", 0.5);  // from a worker: a throw cancels the loop
                 for (size_t t = r.begin(); t < r.end(); ++t) {
                     const auto& tri = mesh.triangles[t];
                     if (tri.hidden) continue;
@@ -71,7 +77,7 @@ DiscontinuityMesh refineByError(RefinableMesh& rm, const AdaptiveOptions& opt, D
         st.inserted += inserted;
         st.rounds = round + 1;
         if (inserted == 0) break;
-        mesh = rm.plain();
+        mesh = rm.plain(report);
     }
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (stats) *stats = st;

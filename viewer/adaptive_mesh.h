@@ -27,8 +27,9 @@ struct AdaptiveStats {
 /// Refines `mesh` until it has about `targetNodes` nodes: each round solves the direct light
 /// exactly at the nodes, evaluates it exactly at every visible triangle's centroid, and inserts
 /// the centroids of the triangles whose interpolation error times area is largest. Returns the
-/// plain mesh of the result.
+/// plain mesh of the result. `progress` gets stage "adaptive" (it may throw to stop).
 DiscontinuityMesh refineByError(RefinableMesh& mesh, const AdaptiveOptions& options,
-                                Diagnostics& diag, AdaptiveStats* stats = nullptr);
+                                Diagnostics& diag, AdaptiveStats* stats = nullptr,
+                                const ProgressFn& progress = {});
 
 }  // namespace dmesh

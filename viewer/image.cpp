@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "mesher/atomic_file.h"
 #include "mesher/error.h"
 
 namespace dmesh {
@@ -193,12 +194,25 @@ void fillClipped(Image& image, long long x, long long y, long long w, long long 
         for (long long xx = x0; xx < x1; ++xx) image.at(int(xx), int(yy)) = colour;
 }
 
-/// Removes the temporary file unless released (after the rename).
+/// A temporary output file: listed in pendingOutputs() (see atomic_file.h) while it exists,
+/// removed unless renamed into place by moveTo().
 struct TempFile {
     std::string path;
     bool keep = false;
+    explicit TempFile(std::string p) : path(std::move(p)) {
+        std::lock_guard<std::mutex> lock(outputMutex());
+        pendingOutputs().insert(path);
+    }
     ~TempFile() {
+        std::lock_guard<std::mutex> lock(outputMutex());
         if (!keep) std::remove(path.c_str());
+        pendingOutputs().erase(path);
+    }
+    /// Renames the file to `target`; false (errno set) on failure.
+    bool moveTo(const std::string& target) {
+        std::lock_guard<std::mutex> lock(outputMutex());
+        keep = std::rename(path.c_str(), target.c_str()) == 0;
+        return keep;
     }
 };
 
@@ -402,10 +416,9 @@ void writeImage(const std::string& path, const Image& image, const ToneMap& tone
                     std::lround(255.0f * srgbEncode(clamp01(image.pixels[i][c] * gain))));
         bytes = encodePng(image.width, image.height, rgb);
     }
-    TempFile temp;
-    temp.path = (target.parent_path() / ("." + target.filename().string() + ".tmp" +
-                                         std::to_string(::getpid()) + ext))
-                    .string();
+    TempFile temp((target.parent_path() / ("." + target.filename().string() + ".tmp" +
+                                           std::to_string(::getpid()) + ext))
+                      .string());
     auto fail = [&](const char* reason) { return OutputError("cannot write " + path + ": " + reason); };
     std::FILE* file = std::fopen(temp.path.c_str(), "wb");
     if (!file) throw fail(std::strerror(errno));
@@ -413,8 +426,7 @@ void writeImage(const std::string& path, const Image& image, const ToneMap& tone
     const int writeErrno = errno;
     if (std::fclose(file) != 0 || !written)
         throw fail(std::strerror(written ? errno : writeErrno));
-    if (std::rename(temp.path.c_str(), path.c_str()) != 0) throw fail(std::strerror(errno));
-    temp.keep = true;
+    if (!temp.moveTo(path)) throw fail(std::strerror(errno));
 }
 
 Image exposeForDisplay(const Image& linear, double exposure) {

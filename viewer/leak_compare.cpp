@@ -12,26 +12,27 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 }  // namespace
 
 CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagnostics& diag,
-                           const std::function<void(const std::string&)>& log) {
+                           const std::function<void(const std::string&)>& log,
+                           const ProgressFn& progress) {
     CompareResult r;
     auto say = [&](const std::string& s) {
         if (log) log(s);
     };
     auto t0 = Clock::now();
     {
-        RefinableMesh rm(scene, opt.mesh, diag);
-        r.discontinuity = rm.plain();
+        RefinableMesh rm(scene, opt.mesh, diag, progress);
+        r.discontinuity = rm.plain(progress);
         if (opt.adaptiveFactor > 0) {
             AdaptiveOptions ao;
             ao.targetNodes = std::lround(opt.adaptiveFactor * double(r.discontinuity.nodes.size()));
             ao.threads = opt.solve.threads;
-            r.discontinuity = refineByError(rm, ao, diag, &r.adaptive);
+            r.discontinuity = refineByError(rm, ao, diag, &r.adaptive, progress);
         }
     }
     r.discontinuityEntry.name = "discontinuity";
     r.discontinuityEntry.secondsMesh = since(t0);
     t0 = Clock::now();
-    r.discontinuitySolution = solveRadiosity(r.discontinuity, opt.solve, diag);
+    r.discontinuitySolution = solveRadiosity(r.discontinuity, opt.solve, diag, progress);
     r.discontinuityEntry.secondsSolve = since(t0);
     r.discontinuityEntry.nodes = long(r.discontinuity.nodes.size());
     r.discontinuityEntry.triangles = long(r.discontinuity.triangles.size());
@@ -55,7 +56,8 @@ CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagno
         DiscontinuityMesh u = uniformMesh(scene, uo, diag);
         e.secondsMesh = since(t0);
         t0 = Clock::now();
-        Solution s = solveRadiosity(u, opt.solve, diag);
+        if (progress) progress("uniform mesh", 1.0);
+        Solution s = solveRadiosity(u, opt.solve, diag, progress);
         e.secondsSolve = since(t0);
         e.nodes = long(u.nodes.size());
         e.triangles = long(u.triangles.size());

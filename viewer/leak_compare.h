@@ -40,8 +40,10 @@ struct CompareResult {
     std::vector<CompareEntry> uniformEntries;  ///< one per budget, in order
 };
 
-/// Meshes `scene` both ways, solves both, and measures both against the reference.
+/// Meshes `scene` both ways, solves both, and measures both against the reference. `log` gets
+/// a line per step; `progress` the stages of the mesher and the solver (it may throw to stop).
 CompareResult compareScene(const Scene& scene, const CompareOptions& options, Diagnostics& diag,
-                           const std::function<void(const std::string&)>& log = {});
+                           const std::function<void(const std::string&)>& log = {},
+                           const ProgressFn& progress = {});
 
 }  // namespace dmesh

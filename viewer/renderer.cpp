@@ -290,7 +290,13 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
             int64_t localRays = 0, localBps = 0, localFront = 0, localBack = 0;
-            for (int y = r.begin(); y < r.end(); ++y)
+            for (int y = r.begin(); y < r.end(); ++y) {
+                // Every row: a reference row at many samples a pixel can take a while.
+                const int done = rowsDone.fetch_add(1);
+                if (opt.progress) {
+                    std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
+                    if (lock.owns_lock()) opt.progress(double(done) / H);
+                }
                 for (int x = 0; x < W; ++x) {
                     PixelRng rng(opt.seed, uint64_t(y) * W + x);
                     Vec3d sumS{0, 0, 0}, sumR{0, 0, 0};
@@ -321,15 +327,11 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                     shaded.at(x, y) = {float(sumS[0] * inv), float(sumS[1] * inv), float(sumS[2] * inv)};
                     ref.at(x, y) = {float(sumR[0] * inv), float(sumR[1] * inv), float(sumR[2] * inv)};
                 }
+            }
             rays += localRays;
             bps += localBps;
             frontHits += localFront;
             backHits += localBack;
-            const int done = rowsDone.fetch_add(int(r.size())) + int(r.size());
-            if (opt.progress) {
-                std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
-                if (lock.owns_lock()) opt.progress(double(done) / H);
-            }
         });
     });
     Image out;

@@ -520,6 +520,82 @@ expect_error "check: a missing scene" 2 "no-such-scene.obj" "$work/o" check "$wo
 # ---- resource bounds and warnings ---------------------------------------------------------
 expect_error "mesh: --time-limit stops a long run with exit 4 and no output" 4 "time limit" "$work/tl" \
   mesh "$root/scenes/boxes-100/boxes-100.obj" -q --time-limit 1 -o "$work/tl/OUT.obj"
+
+# expect_time_limit NAME LIMIT ARGS...: exit 4 with "time limit of LIMIT s reached during", no
+# OUT.* file, within the limit plus 1 s (every stage reports progress often enough).
+expect_time_limit() {
+  local name=$1 lim=$2
+  shift 2
+  local t0=$(date +%s%N)
+  run "$work/tl" "$@" --time-limit "$lim"
+  local ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  local left
+  left=$(leftovers "$work" | tr '\n' ' ')
+  if [[ $rc -ne 4 ]]; then
+    not_ok "$name" "exit $rc, expected 4 (stderr: $(first_err))"
+  elif ! grep -q "time limit of $lim s reached during [a-z]" "$err"; then
+    not_ok "$name" "no stage named (stderr: $(first_err))"
+  elif (( ms > $(awk -v l="$lim" 'BEGIN { print int(l * 1000) }') + 1000 )); then
+    not_ok "$name" "stopped after $ms ms for a limit of $lim s ($(first_err))"
+  elif [[ -n "$left" ]]; then
+    not_ok "$name" "output files left behind: $left"
+  else
+    ok "$name ($(grep -o 'during [a-z ]*' "$err" | head -1), $ms ms)"
+  fi
+  rm -rf "$work/tl"
+}
+expect_time_limit "mesh: --time-limit 0.5 stops within 1 s of the limit" 0.5 \
+  mesh "$boxes" -q -o "$work/tl/OUT.obj"
+expect_time_limit "mesh: --time-limit 2 stops within 1 s of the limit" 2 \
+  mesh "$boxes" -q -o "$work/tl/OUT.obj"
+if [[ -s "$ds/mesh/mesh.obj" ]]; then
+  expect_time_limit "solve: --time-limit stops the form factors" 1 \
+    solve "$ds/mesh/mesh.obj" -q --gather-rays 65536 -o "$work/tl/OUT.ply"
+fi
+if [[ -f "$ds/a/solved.ply" ]]; then
+  expect_time_limit "view: --time-limit stops the rendering" 1 \
+    view "$ds/a/solved.ply" -q --mode reference --size 1500x1500 --spp 64 -o "$work/tl/OUT.png"
+fi
+run "$work/tl" run "$boxes" -q --time-limit 1 -o "$work/tl/out"
+if [[ $rc -eq 4 && ! -e "$work/tl/out" ]]; then
+  ok "run: --time-limit leaves no output folder"
+else
+  not_ok "run: --time-limit leaves no output folder" "exit $rc (stderr: $(first_err))"
+fi
+rm -rf "$work/tl"
+
+# Every second of a run is in a named stage of its report: the stages add up to the whole.
+if [[ -s "$d1/OUT.json" || -s "$dr/report.json" ]]; then
+  dt="$work/times"
+  run "$dt" mesh "$cube" -q -o "$dt/OUT.obj"
+  run "$dt" solve "$ds/mesh/mesh.obj" -q -o "$dt/solved.ply"
+  if reason=$(python3 - "$dt/OUT.json" "$dt/solved.json" "$dr/report.json" <<'PY' 2>&1
+import json, sys
+def close(name, parts, whole):
+    s = sum(parts)
+    # within 5% or 20 ms: what is left is argument parsing and the report itself
+    if not (abs(whole - s) <= 0.05 * whole + 0.02):
+        sys.exit("%s: stages add up to %.3f s of %.3f s" % (name, s, whole))
+mesh = json.load(open(sys.argv[1]))["seconds"]
+for k in ("load", "exact_scene", "contacts", "events", "triangulation", "refinement",
+          "exchange", "invariants", "nodes", "write", "command"):
+    if k not in mesh: sys.exit("OUT.json: seconds.%s missing" % k)
+close("dmesh mesh", [v for k, v in mesh.items() if k != "command"], mesh["command"])
+solve = json.load(open(sys.argv[2]))["seconds"]
+close("dmesh solve", [solve[k] for k in ("read", "setup", "direct", "form_factors",
+                                         "iterations", "write")], solve["command"])
+run = json.load(open(sys.argv[3]))
+close("dmesh run", run["seconds"].values(), run["seconds_total"])
+for stage in ("mesh", "solve", "view"):
+    close("dmesh run: " + stage, run[stage]["steps"].values(), run[stage]["seconds"])
+PY
+  ); then
+    ok "every second of mesh, solve and run is in a named stage"
+  else
+    not_ok "every second of mesh, solve and run is in a named stage" "$(echo "$reason" | tail -n 1)"
+  fi
+  rm -rf "$dt"
+fi
 expect_error "mesh: an output path under a file" 3 "cannot write" "$work/o" \
   mesh "$cube" -q -o "$fx/empty.obj/OUT.obj"
 run "$work/lfa" mesh "$root/tests/fixtures/bad/light-facing-away.obj" -o "$work/lfa/m.obj"

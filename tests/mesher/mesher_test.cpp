@@ -277,6 +277,74 @@ TEST_CASE("resource bounds stop the mesher with LimitError", "[mesher]") {
     CHECK_THROWS_AS(meshScene(scene, opt, diag), LimitError);
 }
 
+TEST_CASE("every stage reports progress and stops when the callback throws", "[mesher]") {
+    // --time-limit works through the progress callback: a stage that never reports cannot be
+    // stopped. Every stage of meshScene and writeMeshObj must report, and a throw from any of
+    // them must end the run there, with no file written.
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    MeshOptions opt;
+    std::map<std::string, int> reports;
+    MeshInvariants inv;
+    DiscontinuityMesh mesh = meshScene(scene, opt, diag, &inv, [&](const char* stage, double f) {
+        ++reports[stage];
+        CHECK(f >= 0);
+        CHECK(f <= 1);
+    });
+    const std::vector<std::string> stages = {"exact scene", "contacts",   "events",
+                                             "triangulation", "refinement", "exchange",
+                                             "invariants",  "nodes"};
+    for (const std::string& s : stages) {
+        INFO(s);
+        CHECK(reports[s] >= 1);
+    }
+    CHECK(reports["events"] == 2 * mesh.stats.receivers);  // per light and after clipping
+    CHECK(reports.size() == stages.size());
+    // The stages' seconds are all reported (and none is negative).
+    const MeshStats& st = mesh.stats;
+    for (double t : {st.secondsExactScene, st.secondsContacts, st.secondsEvents,
+                     st.secondsTriangulation, st.secondsRefinement, st.secondsExchange,
+                     st.secondsInvariants, st.secondsNodes})
+        CHECK(t >= 0);
+    CHECK(st.secondsInvariants > 0);
+    CHECK(st.secondsNodes > 0);
+    for (const std::string& s : stages) {
+        INFO(s);
+        std::string stoppedIn;
+        CHECK_THROWS_AS(meshScene(scene, opt, diag, &inv,
+                                  [&](const char* stage, double) {
+                                      if (stage == s) {
+                                          stoppedIn = stage;
+                                          throw LimitError("stop");
+                                      }
+                                  }),
+                        LimitError);
+        CHECK(stoppedIn == s);
+    }
+    // Writing: a finer mesh of the cube has more than 4096 OBJ lines, so "write" reports.
+    TempDir tmp;
+    const std::string out = (tmp.path / "m.obj").string();
+    opt.maxEdgeRelative = 0.025;
+    mesh = meshScene(scene, opt, diag, &inv);
+    REQUIRE(mesh.nodes.size() + mesh.triangles.size() > 4096);
+    int writes = 0;
+    writeMeshObj(mesh, out, &inv, "", [&](const char* stage, double) {
+        CHECK(std::string(stage) == "write");
+        ++writes;
+    });
+    CHECK(writes == int((mesh.nodes.size() + mesh.triangles.size() + mesh.curves.size()) / 4096));
+    const std::string json = readFile(tmp.path / "m.json");
+    for (const char* key : {"\"load\"", "\"exchange\"", "\"invariants\"", "\"nodes\"",
+                            "\"write\""})
+        CHECK(json.find(key) != std::string::npos);
+    fs::remove_all(tmp.path);
+    fs::create_directories(tmp.path);
+    CHECK_THROWS_AS(writeMeshObj(mesh, out, &inv, "",
+                                 [&](const char*, double) { throw LimitError("stop"); }),
+                    LimitError);
+    CHECK(fs::is_empty(tmp.path));
+}
+
 TEST_CASE("degenerate configurations mesh with every exact invariant", "[mesher]") {
     // penetrate: a box sinking through the floor; facetoface: two boxes sharing a face;
     // boxinbox: a box pushed into another; lighttouch: a box whose top touches the light;

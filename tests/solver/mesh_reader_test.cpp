@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -276,6 +277,21 @@ TEST_CASE("bad mesh exports are rejected with file:line", "[solver][mesh_reader]
                           Catch::Contains("mesh the scene with `dmesh mesh` first"));
     CHECK_THAT(readError("does-not-exist.obj"),
                Catch::Contains("does-not-exist.obj: cannot open"));
+}
+
+TEST_CASE("the mesh's MTL may have Kd 1, not above", "[solver][mesh_reader]") {
+    // The scene loader clamps Kd to [0, 1], so dmesh mesh writes Kd 1 for white materials.
+    TempDir tmp;
+    fs::copy_file(fixture("valid.obj"), tmp.path / "valid.obj");
+    std::ofstream(tmp.path / "mesh.mtl") << "newmtl white\nKd 1 1 1\n\nnewmtl light\nKd 0 0 0\n"
+                                            "Ke 10 10 10\n";
+    Diagnostics diag;
+    const DiscontinuityMesh m = readMeshObj((tmp.path / "valid.obj").string(), diag);
+    REQUIRE(!m.materials.empty());
+    CHECK(m.materials[0].kd == Vec3d{1, 1, 1});
+    std::ofstream(tmp.path / "mesh.mtl") << "newmtl white\nKd 1 1.5 1\n";
+    CHECK_THROWS_WITH(readMeshObj((tmp.path / "valid.obj").string(), diag),
+                      Catch::EndsWith("mesh.mtl:2: material 'white': Kd 1.5 is outside [0, 1]"));
 }
 
 TEST_CASE("a node no triangle uses is a warning, not an error", "[solver][mesh_reader]") {
