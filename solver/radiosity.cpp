@@ -287,6 +287,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
         static const std::vector<Vec3d> none;
         const Reconstruction locator(mesh, none);
         for (size_t j = 0; j < patches.size(); ++j) {
+            // Every patch: it has k x k samples to locate, 65,536 with --gather-rays 65536.
+            if (progress) progress("setup", double(j) / double(patches.size()));
             Rng rng(options.seed, 0x5A3C9E1Full, uint64_t(j));
             for (int a = 0; a < k; ++a)
                 for (int b = 0; b < k; ++b) {
@@ -511,6 +513,7 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
         for (int c = 0; c < 3; ++c) reflected[i][c] = rho[i][c] * sol.irradiance[i][c];
     }
     std::vector<Vec3d> sampleValue(samples.size());
+    bool diverged = false;
     for (int it = 0; it < options.maxBounces && !patches.empty(); ++it) {
         for (size_t s = 0; s < samples.size(); ++s) {
             const PatchSample& ps = samples[s];
@@ -541,6 +544,15 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                 change[i] = ch;
             }
         });
+        // With Kd 1 in a closed scene no light is ever absorbed: each bounce adds about as much
+        // as the last, and sampling noise in the form factors can make the sum grow without
+        // bound. Keep the last finite state rather than overflow into inf and NaN.
+        if (!std::all_of(next.begin(), next.end(), [](const Vec3d& v) {
+                return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+            })) {
+            diverged = true;
+            break;
+        }
         reflected.swap(next);
         const double residual = floor > 0 ? *std::max_element(change.begin(), change.end()) : 0;
         st.residuals.push_back(residual);
@@ -554,7 +566,6 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
     if (options.maxBounces == 0) st.converged = true;
     sol.radiosity.resize(nNodes);
     for (int i = 0; i < nNodes; ++i) sol.radiosity[i] = nodeVisible[i] ? add(reflected[i], emitted[i]) : Vec3d{0, 0, 0};
-    st.secondsIterations = secondsSince(t0);
 
     // --- Energy balance --------------------------------------------------------------------------
     for (const auto& l : lights) st.emittedPower = madd(st.emittedPower, l.radiance, M_PI * l.area);
@@ -569,12 +580,27 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             st.directPower = madd(st.directPower, sol.irradiance[nd], w);
         }
     }
-    if (!st.converged)
-        diag.warn({"", 0}, "gathering stopped after " + std::to_string(st.iterations) +
-                               " iterations with a relative change of " +
-                               std::to_string(st.residuals.empty() ? 0 : st.residuals.back()) +
-                               " (tolerance " + std::to_string(options.tolerance) +
-                               "; raise --bounces)");
+    st.secondsIterations = secondsSince(t0);  // with the energy balance
+    if (!st.converged) {
+        // Materials that reflect all they receive (Kd 1, accepted from real models) do not let
+        // the iteration converge in a closed scene: say so rather than only "raise --bounces".
+        bool white = false;
+        for (const MeshPolygon& p : mesh.polygons)
+            if (!p.light)
+                for (double k : mesh.materials[p.material].kd) white |= k >= 1;
+        diag.warn({"", 0},
+                  std::string(diverged ? "gathering diverged" : "gathering stopped") +
+                      " after " + std::to_string(st.iterations) +
+                      " iterations with a relative change of " +
+                      std::to_string(st.residuals.empty() ? 0 : st.residuals.back()) +
+                      " (tolerance " + std::to_string(options.tolerance) + "; " +
+                      (white ? "some receivers have Kd 1 and reflect all the light they receive, "
+                               "so in a closed scene interreflection does not converge: the "
+                               "result holds " + std::to_string(st.iterations) +
+                                   " bounces; lower Kd below 1 for a converged solution"
+                             : "raise --bounces") +
+                      ")");
+    }
     st.secondsTotal = secondsSince(tStart);
     return sol;
 }

@@ -134,6 +134,42 @@ TEST_CASE("closed box of reflectance 0.5 with one emitting face: power = emitted
     CHECK(st.residuals.back() < opt.tolerance);
 }
 
+TEST_CASE("closed box of reflectance 1: gathering stops at --bounces with a warning",
+          "[solver]") {
+    // Kd 1 is accepted from real models; in a closed box no light is ever absorbed, each bounce
+    // adds about what the first did, and the iteration cannot converge. It must stop at the
+    // bound, finite, and say why.
+    const std::string obj =
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+        "g floor\nusemtl white\nf 1 2 3 4\n"
+        "g ceiling\nusemtl light\nf 5 8 7 6\n"
+        "g wall_y0\nusemtl white\nf 1 5 6 2\n"
+        "g wall_y1\nusemtl white\nf 4 3 7 8\n"
+        "g wall_x0\nusemtl white\nf 1 4 8 5\n"
+        "g wall_x1\nusemtl white\nf 2 6 7 3\n";
+    const auto m = meshFile(writeScene(obj, "newmtl white\nKd 1 1 1\n\n"
+                                            "newmtl light\nKd 1 1 1\nKe 1 1 1\n"),
+                            0.1);
+    Diagnostics diag;
+    SolveOptions opt;
+    opt.maxBounces = 20;
+    const Solution s = solveRadiosity(m, opt, diag);
+    const SolveStats& st = s.stats;
+    CHECK_FALSE(st.converged);
+    CHECK(st.iterations == 20);
+    REQUIRE(st.residuals.size() == 20);
+    CHECK(st.residuals.back() > 0.02);  // about 1/21: the 21st bounce is 1/21 of the sum
+    for (const Vec3d& b : s.radiosity)
+        for (double c : b) CHECK(std::isfinite(c));
+    // Direct light and 20 bounces each carry about the emitted power: 21 pi reflected.
+    CHECK(st.reflectedPower[0] == Approx(21 * M_PI).epsilon(0.05));
+    REQUIRE(diag.warnings.size() == 1);
+    CHECK(diag.warnings[0].find("gathering stopped after 20 iterations") != std::string::npos);
+    CHECK(diag.warnings[0].find("some receivers have Kd 1 and reflect all the light they "
+                                "receive, so in a closed scene interreflection does not "
+                                "converge: the result holds 20 bounces") != std::string::npos);
+}
+
 TEST_CASE("cube on floor: one-sided values at the footprint's D0 curve", "[solver]") {
     const auto m = meshFile(scenePath("cube-on-floor"));
     Diagnostics diag;
