@@ -30,7 +30,8 @@ const char* kExitCodes =
     "  1   bad command line (including an unusable camera given as options)\n"
     "  2   bad input: unreadable or malformed scene, mesh, solution or camera file, or a\n"
     "      scene with no light\n"
-    "  3   an output file could not be written (nothing partial is left behind)\n"
+    "  3   an output file could not be written (checked before any work starts; nothing\n"
+    "      partial is left behind)\n"
     "  4   a resource bound was reached (--max-curves, --max-vertices, --time-limit)\n"
     "  70  internal error (a bug in dmesh: please report it with the scene)\n";
 }  // namespace dmesh::cli
@@ -306,7 +307,8 @@ int runSolve(const std::vector<std::string>& args) {
     if (input.empty()) throw UsageError("no mesh given (see dmesh solve --help)");
     if (output.empty()) throw UsageError("no output given: -o OUT.ply");
     {
-        const std::string obj = withExtension(output, ".obj"), json = withExtension(output, ".json");
+        const std::string obj = withExtension(output, ".obj");
+        const std::string json = withExtension(output, ".json");
         if (obj == output || json == output)
             throw OutputError("cannot write " + output +
                               ": the solution's OBJ and JSON would overwrite it (use a .ply name)");

@@ -350,7 +350,8 @@ int runView(const std::vector<std::string>& args) {
     progress.disarm();  // the output is complete: no time limit from here on
     warnBackFaces(st, where, diag);
     progress.line(statsLine(renderModeName(viewArgs.render.mode), output, st));
-    std::snprintf(buf, sizeof buf, "       seconds: setup %.2f, render %.2f, write %.2f\ndone   %.2f s in all",
+    std::snprintf(buf, sizeof buf,
+                  "       seconds: setup %.2f, render %.2f, write %.2f\ndone   %.2f s in all",
                   tSetup, st.seconds, tWrite, progress.elapsed());
     progress.line(buf);
     return kExitOk;
@@ -542,7 +543,8 @@ int runRun(const std::vector<std::string>& args) {
     {
         ro.mode = RenderMode::Wire;
         double written = 0;
-        const RenderStats st = renderTo(view, cam, ro, exposure, file("wire.png"), progress, &written);
+        const RenderStats st =
+            renderTo(view, cam, ro, exposure, file("wire.png"), progress, &written);
         tRender += st.seconds;
         tImageWrite += written;
         views["wire"] = renderJson(st);
@@ -570,7 +572,8 @@ int runRun(const std::vector<std::string>& args) {
     }
     const double tView = since(t0);
     report["view"] = {{"seconds", tView},
-                      {"steps", {{"setup", tViewSetup}, {"render", tRender}, {"write", tImageWrite}}},
+                      {"steps",
+                       {{"setup", tViewSetup}, {"render", tRender}, {"write", tImageWrite}}},
                       {"camera_from", where},
                       {"camera", {{"eye", cam.eye}, {"target", cam.target}, {"up", cam.up},
                                   {"fov", cam.fovDegrees}, {"size", {cam.width, cam.height}}}},

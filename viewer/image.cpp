@@ -419,7 +419,9 @@ void writeImage(const std::string& path, const Image& image, const ToneMap& tone
     TempFile temp((target.parent_path() / ("." + target.filename().string() + ".tmp" +
                                            std::to_string(::getpid()) + ext))
                       .string());
-    auto fail = [&](const char* reason) { return OutputError("cannot write " + path + ": " + reason); };
+    auto fail = [&](const char* reason) {
+        return OutputError("cannot write " + path + ": " + reason);
+    };
     std::FILE* file = std::fopen(temp.path.c_str(), "wb");
     if (!file) throw fail(std::strerror(errno));
     const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
