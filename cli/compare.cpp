@@ -215,20 +215,17 @@ int runCompare(const std::vector<std::string>& args) {
     // The camera first: a bad one stops before any work.
     std::string where;
     resolveCameraArgs(viewArgs, sceneDir, nullptr, where);
-    {
-        std::error_code ec;
-        fs::create_directories(outDir, ec);
-        if (ec || !fs::is_directory(outDir))
-            throw OutputError("cannot write " + outDir + ": " + (ec ? ec.message() : "not a folder"));
-    }
-    auto file = [&](const char* name) { return (fs::path(outDir) / name).string(); };
+    OutputFolder out(outDir);  // created when the first file is written
+    auto file = [&](const char* name) { return out.file(name); };
     const auto tAll = std::chrono::steady_clock::now();
     progress.line("load   " + input);
-    const Scene scene = loadScene(input, diag);
-    const CompareResult r = compareScene(scene, opt, diag, [&](const std::string& s) {
-        progress.stage("compare", 0.0);  // enforces --time-limit between the steps
-        progress.line("       " + s);
-    });
+    LoadOptions loadOptions;
+    loadOptions.progress = [&](double f) { progress.stage("load", f); };
+    const Scene scene = loadScene(input, diag, loadOptions);
+    opt.metrics.progress = [&](const char* s, double f) { progress.stage(s, f); };
+    const CompareResult r = compareScene(
+        scene, opt, diag, [&](const std::string& s) { progress.line("       " + s); },
+        [&](const char* s, double f) { progress.stage(s, f); });
     const Camera camera = resolveCameraArgs(viewArgs, sceneDir, &r.discontinuity, where);
 
     // The table.
@@ -284,6 +281,7 @@ int runCompare(const std::vector<std::string>& args) {
     RenderOptions ro;
     ro.samples = spp;
     ro.threads = threads;
+    ro.progress = [&](double f) { progress.stage("render", f); };
     ro.mode = RenderMode::Shaded;
     RenderStats dst;
     Image reference;
@@ -327,6 +325,8 @@ int runCompare(const std::vector<std::string>& args) {
     files.open(file("compare.json")) << j.dump(2) << "\n";
     files.open(file("compare.md")) << md.str();
     files.commit();
+    out.commit();
+    progress.disarm();  // the output is complete: no time limit from here on
     progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png");
     return kExitOk;
 }
