@@ -10,6 +10,7 @@ target_link_libraries(dmesh_scene PRIVATE tinyobjloader::tinyobjloader_double)
 add_library(dmesh_mesher STATIC
   exact_scene.cpp
   critical_curves.cpp
+  event_context.cpp
   eee_curves.cpp
   receiver_mesh.cpp
   mesher.cpp

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace dmesh {
@@ -81,6 +82,52 @@ public:
         return out;
     }
     const Box3& box(int i) const { return boxes_[i]; }
+    size_t size() const { return boxes_.size(); }
+
+    /// Calls fn(id) for the items whose boxes, grown by `pad`, meet the segment ab, until fn
+    /// returns true (then returns true). Conservative for pad well above the double rounding of
+    /// the slab test (1e-9 of the scene's size is plenty); the visiting order is unspecified.
+    template <class Fn>
+    bool anyOnSegment(const std::array<double, 3>& a, const std::array<double, 3>& b, double pad,
+                      Fn&& fn) const {
+        if (nodes_.empty()) return false;
+        int stack[128];  // depth of a median split: log2 of the item count
+        int top = 0;
+        stack[top++] = 0;
+        while (top > 0) {
+            const Node& n = nodes_[stack[--top]];
+            if (!segmentMeets(n.box, a, b, pad)) continue;
+            if (n.count > 0) {
+                for (int i = 0; i < n.count; ++i) {
+                    const int id = items_[n.first + i];
+                    if (segmentMeets(boxes_[id], a, b, pad) && fn(id)) return true;
+                }
+            } else {
+                stack[top++] = n.first;
+                stack[top++] = n.first + 1;
+            }
+        }
+        return false;
+    }
+
+    /// Slab test of segment ab against `box` grown by `pad`.
+    static bool segmentMeets(const Box3& box, const std::array<double, 3>& a,
+                             const std::array<double, 3>& b, double pad) {
+        double t0 = 0, t1 = 1;
+        for (int k = 0; k < 3; ++k) {
+            const double lo = box.lo[k] - pad, hi = box.hi[k] + pad, d = b[k] - a[k];
+            if (d == 0) {
+                if (a[k] < lo || a[k] > hi) return false;
+                continue;
+            }
+            double u0 = (lo - a[k]) / d, u1 = (hi - a[k]) / d;
+            if (u0 > u1) std::swap(u0, u1);
+            t0 = std::max(t0, u0);
+            t1 = std::min(t1, u1);
+            if (t0 > t1) return false;
+        }
+        return true;
+    }
 
 private:
     struct Node {

@@ -1,10 +1,15 @@
 #include "critical_curves.h"
 
+#include <CGAL/FPU.h>
 #include <CGAL/Polygon_2_algorithms.h>
 
 #include "eee_curves.h"
+#include "event_context.h"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
+#include <iterator>
 #include <optional>
 #include <set>
 
@@ -96,12 +101,6 @@ bool anyStrictlyInFront(const ExactScene& s, const Polygon& poly, const Polygon&
 
 bool hasVertex(const Polygon& poly, int v) {
     return std::find(poly.vertices.begin(), poly.vertices.end(), v) != poly.vertices.end();
-}
-
-bool contains(const Box3& b, const std::array<double, 3>& p) {
-    for (int k = 0; k < 3; ++k)
-        if (p[k] < b.lo[k] || p[k] > b.hi[k]) return false;
-    return true;
 }
 
 /// The light's chords in the plane of face `f`: the pieces of the line plane(f) ∩ plane(light)
@@ -204,15 +203,54 @@ std::optional<Point2> facePlanePoint(const Polygon& f, const Point3& x,
     return std::nullopt;
 }
 
+/// A section of a polygon with a face's plane, in the face's chart, with its interval bounds.
+struct FaceSection {
+    Point2 s0, s1;
+    CGAL::Simple_cartesian<Iv>::Point_2 a0, a1;  ///< approximations of s0, s1 (enclosing them)
+};
+
+/// The sections with f's plane of the polygons that may hide face-plane events of f: the pieces
+/// of plane(q) ∩ plane(f) inside q, for the polygons q whose boxes meet `box` other than `skip`,
+/// in increasing polygon id. They do not depend on the receiver point, so one list serves every
+/// piece of a curve (each piece's triangle to the light lies in `box`). Exact.
+std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box3& box,
+                                      const std::vector<int>& skip, Poller& poller) {
+    const ExactScene& s = cx.scene;
+    const Polygon& f = s.polygons[fid];
+    const Vector3 nf = f.plane.orthogonal_vector();
+    std::vector<FaceSection> out;
+    for (int c : s.tree.query(box)) {
+        if (std::find(skip.begin(), skip.end(), c) != skip.end()) continue;
+        poller.tick();
+        // A polygon strictly on one side of f's plane has no section with it (exact, on the
+        // input points, before any construction).
+        if (cx.planeMisses(fid, s.polygons[c])) continue;
+        const Polygon& q = s.polygons[c];
+        if (CGAL::cross_product(q.plane.orthogonal_vector(), nf) == CGAL::NULL_VECTOR) continue;
+        auto inter = CGAL::intersection(q.plane, f.plane);
+        const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
+        if (!line) continue;
+        const Point3 p3 = line->point(0);
+        const Vector3 d3 = line->to_vector();
+        for (const auto& [u0, u1] :
+             clipLineToPolygon(q.outline, q.proj.project(p3), q.proj.project(d3))) {
+            FaceSection sec{f.proj.project(p3 + u0 * d3), f.proj.project(p3 + u1 * d3), {}, {}};
+            sec.a0 = CGAL::approx(sec.s0);
+            sec.a1 = CGAL::approx(sec.s1);
+            out.push_back(std::move(sec));
+        }
+    }
+    return out;
+}
+
 /// Visibility of a face-plane event at receiver point m: the chord points that m sees through
 /// f form an interval of the chord (the projection of f's overlap with the triangle from m);
 /// the event is hidden when, for every chord, the sections of the other polygons with f's
-/// plane, projected from m the same way, cover that interval. Polygons in `skip` (the
-/// receiver, the light, f and the polygons of its edges) do not block. Exact.
-bool facePlaneHidden(const ExactScene& s, const Polygon& f, const Point3& m,
+/// plane (`sections`, see faceSections), projected from m the same way, cover that interval.
+/// Exact; sections that certainly miss the triangle from m are skipped on interval bounds.
+bool facePlaneHidden(const Polygon& f, const Point3& m,
                      const std::vector<std::pair<Point3, Point3>>& chords,
-                     const std::vector<int>& skip) {
-    const Vector3 nf = f.plane.orthogonal_vector();
+                     const std::vector<FaceSection>& sections, Poller& poller) {
     for (const auto& [l1, l2] : chords) {
         const auto poly = faceOverlap(f, m, l1, l2);
         if (poly.empty()) continue;
@@ -224,45 +262,48 @@ bool facePlaneHidden(const ExactScene& s, const Polygon& f, const Point3& m,
             thi = CGAL::max(thi, t);
         }
         const auto tri = *chartTriangle(f, m, l1, l2);
-        Box3 box;
-        for (const Point3* p : {&m, &l1, &l2})
-            box.add(std::array<double, 3>{CGAL::to_double(p->x()), CGAL::to_double(p->y()),
-                                          CGAL::to_double(p->z())});
+        const std::array<CGAL::Simple_cartesian<Iv>::Point_2, 3> triA{
+            CGAL::approx(tri[0]), CGAL::approx(tri[1]), CGAL::approx(tri[2])};
         std::vector<Interval> covers;
-        for (int c : s.tree.query(box.padded())) {
-            if (std::find(skip.begin(), skip.end(), c) != skip.end()) continue;
-            const Polygon& q = s.polygons[c];
-            if (CGAL::cross_product(q.plane.orthogonal_vector(), nf) == CGAL::NULL_VECTOR) continue;
-            auto inter = CGAL::intersection(q.plane, f.plane);
-            const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
-            if (!line) continue;
-            const Point3 p3 = line->point(0);
-            const Vector3 d3 = line->to_vector();
-            for (const auto& [u0, u1] : clipLineToPolygon(q.outline, q.proj.project(p3), q.proj.project(d3))) {
-                // The section [u0, u1], clipped to the triangle (m, l1, l2).
-                const Point2 s0 = f.proj.project(p3 + u0 * d3), s1 = f.proj.project(p3 + u1 * d3);
-                FT lo = 0, hi = 1;
-                bool empty = false;
-                for (int i = 0; i < 3 && !empty; ++i) {
-                    const FT o0 = orient2(tri[i], tri[(i + 1) % 3], s0);
-                    const FT o1 = orient2(tri[i], tri[(i + 1) % 3], s1);
-                    Range r;
-                    r.require(o0, o1 - o0);
-                    if (r.empty) empty = true;
-                    if (r.lo) lo = CGAL::max(lo, *r.lo);
-                    if (r.hi) hi = CGAL::min(hi, *r.hi);
-                }
-                if (empty || !(lo < hi)) continue;
-                const Point2 c0 = s0 + lo * (s1 - s0), c1 = s0 + hi * (s1 - s0);
-                if (c0 == m2 || c1 == m2) continue;  // through m: a segment seen edge-on
-                // Along the chord's line: in the light's plane (a ceiling around the light),
-                // not between m and the light.
-                if (CGAL::sign(orient2(a2, b2, c0)) == CGAL::ZERO &&
-                    CGAL::sign(orient2(a2, b2, c1)) == CGAL::ZERO)
-                    continue;
-                const FT t0 = chordParameter(m2, c0, a2, b2), t1 = chordParameter(m2, c1, a2, b2);
-                covers.emplace_back(CGAL::min(t0, t1), CGAL::max(t0, t1));
+        for (const FaceSection& sec : sections) {
+            poller.tick();
+            const Point2& s0 = sec.s0;
+            const Point2& s1 = sec.s1;
+            // Both ends certainly strictly outside one edge of the triangle: the clip below
+            // would be empty.
+            bool outside = false;
+            {
+                CGAL::Protect_FPU_rounding<true> guard;
+                auto orient = [](const auto& a, const auto& b, const auto& x) {
+                    return (b.x() - a.x()) * (x.y() - a.y()) - (b.y() - a.y()) * (x.x() - a.x());
+                };
+                for (int i = 0; i < 3 && !outside; ++i)
+                    outside = orient(triA[i], triA[(i + 1) % 3], sec.a0).sup() < 0 &&
+                              orient(triA[i], triA[(i + 1) % 3], sec.a1).sup() < 0;
             }
+            if (outside) continue;
+            // The section, clipped to the triangle (m, l1, l2).
+            FT lo = 0, hi = 1;
+            bool empty = false;
+            for (int i = 0; i < 3 && !empty; ++i) {
+                const FT o0 = orient2(tri[i], tri[(i + 1) % 3], s0);
+                const FT o1 = orient2(tri[i], tri[(i + 1) % 3], s1);
+                Range r;
+                r.require(o0, o1 - o0);
+                if (r.empty) empty = true;
+                if (r.lo) lo = CGAL::max(lo, *r.lo);
+                if (r.hi) hi = CGAL::min(hi, *r.hi);
+            }
+            if (empty || !(lo < hi)) continue;
+            const Point2 c0 = s0 + lo * (s1 - s0), c1 = s0 + hi * (s1 - s0);
+            if (c0 == m2 || c1 == m2) continue;  // through m: a segment seen edge-on
+            // Along the chord's line: in the light's plane (a ceiling around the light), not
+            // between m and the light.
+            if (CGAL::sign(orient2(a2, b2, c0)) == CGAL::ZERO &&
+                CGAL::sign(orient2(a2, b2, c1)) == CGAL::ZERO)
+                continue;
+            const FT t0 = chordParameter(m2, c0, a2, b2), t1 = chordParameter(m2, c1, a2, b2);
+            covers.emplace_back(CGAL::min(t0, t1), CGAL::max(t0, t1));
         }
         std::sort(covers.begin(), covers.end());
         FT reach = tlo;
@@ -499,14 +540,22 @@ Contacts contactCurves(const ExactScene& s, int receiver) {
 
 std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
                                   EventCounters& counters, const EventOptions& options) {
+    const EventContext cx(s);
+    return criticalCurves(cx, receiver, light, counters, options);
+}
+
+std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int light,
+                                  EventCounters& counters, const EventOptions& options) {
+    const ExactScene& s = cx.scene;
+    Poller poller(options.poll);
     std::vector<Curve> out;
     const Polygon& rec = s.polygons[receiver];
     const Polygon& lit = s.polygons[light];
     // The receiver must see some of the light's front.
-    bool lightInFront = false;
-    for (int v : lit.vertices) lightInFront |= side(rec, s.points[v]) > 0;
-    bool recInFront = false;
-    for (int v : rec.vertices) recInFront |= side(lit, s.points[v]) > 0;
+    // Sides of input vertices come from filtered orientation predicates on the input doubles
+    // (cx.side): exact, and far cheaper than Epeck's plane tests.
+    const bool lightInFront = cx.anyStrictlyInFront(lit, receiver);
+    const bool recInFront = cx.anyStrictlyInFront(rec, light);
     if (!lightInFront || !recInFront) return out;
 
     // Where the light's own plane cuts the receiver, the light turns its back on the receiver's
@@ -515,7 +564,7 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     {
         bool behind = false, front = false;
         for (int v : rec.vertices) {
-            const int sd = side(lit, s.points[v]);
+            const int sd = cx.side(light, v);
             behind |= sd < 0;
             front |= sd > 0;
         }
@@ -543,7 +592,7 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     for (int oid : s.tree.query(shaft.padded())) {
         if (oid == receiver || oid == light) continue;
         const Polygon& occ = s.polygons[oid];
-        if (!anyStrictlyInFront(s, occ, rec) || !anyStrictlyInFront(s, occ, lit)) continue;
+        if (!cx.anyStrictlyInFront(occ, receiver) || !cx.anyStrictlyInFront(occ, light)) continue;
         occluders.push_back(oid);
     }
     counters.occluders += long(occluders.size());
@@ -557,18 +606,16 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
             for (size_t i = 0; i < s.polygons[oid].edges.size(); ++i) {
                 const int eid = s.polygons[oid].edges[i];
                 const Edge& e = s.edges[eid];
-                const Point3& a = s.points[e.a];
-                const Point3& b = s.points[e.b];
                 // Edges in the receiver plane are contacts (D0); edges that are not strictly in
                 // front of both the light and the receiver somewhere cannot block.
-                if (rec.plane.has_on(a) && rec.plane.has_on(b)) continue;
-                if (side(lit, a) <= 0 && side(lit, b) <= 0) continue;
-                if (side(rec, a) <= 0 && side(rec, b) <= 0) continue;
+                const int ra = cx.side(receiver, e.a), rb = cx.side(receiver, e.b);
+                const int la = cx.side(light, e.a), lb = cx.side(light, e.b);
+                if (ra == 0 && rb == 0) continue;
+                if (la <= 0 && lb <= 0) continue;
+                if (ra <= 0 && rb <= 0) continue;
                 if (seenE.insert(eid).second) edges.emplace_back(eid, oid);
-                for (int w : {e.a, e.b})
-                    if (side(lit, s.points[w]) > 0 && side(rec, s.points[w]) > 0 &&
-                        seenV.insert(w).second)
-                        vertices.emplace_back(w, oid);
+                if (la > 0 && ra > 0 && seenV.insert(e.a).second) vertices.emplace_back(e.a, oid);
+                if (lb > 0 && rb > 0 && seenV.insert(e.b).second) vertices.emplace_back(e.b, oid);
             }
     }
 
@@ -581,10 +628,14 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     for (size_t i = 0; i < lit.vertices.size(); ++i) {
         const int vid = lit.vertices[i];
         const Point3& v = s.points[vid];
-        if (side(rec, v) <= 0) continue;
+        if (cx.side(receiver, vid) <= 0) continue;
         for (const auto& [eid, oid] : edges) {
             const Edge& e = s.edges[eid];
-            if (!isSilhouette(s, e, {&v})) continue;
+            poller.tick();
+            if (!cx.silhouette(e, {vid})) continue;
+            // The wedge lies in plane(v, a, b): nothing when the receiver is strictly on one
+            // side of it (decided exactly on the input points, before any construction).
+            if (cx.planeMisses(vid, e.a, e.b, rec)) continue;
             const Point3& a = s.points[e.a];
             const Point3& b = s.points[e.b];
             const Vector3 n = CGAL::cross_product(a - v, b - v);
@@ -607,11 +658,14 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
         const Edge& le = s.edges[leid];
         const Point3& q1 = s.points[le.a];
         const Point3& q2 = s.points[le.b];
-        if (side(rec, q1) <= 0 && side(rec, q2) <= 0) continue;
+        if (cx.side(receiver, le.a) <= 0 && cx.side(receiver, le.b) <= 0) continue;
         for (const auto& [w_id, oid] : vertices) {
+            poller.tick();
+            // The wedge lies in plane(q1, q2, w).
+            if (cx.planeMisses(le.a, le.b, w_id, rec)) continue;
             bool generates = false;
             for (int eid : s.vertexEdges[w_id])
-                if (isSilhouette(s, s.edges[eid], {&q1, &q2})) {
+                if (cx.silhouette(s.edges[eid], {le.a, le.b})) {
                     generates = true;
                     break;
                 }
@@ -632,19 +686,15 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
 
     // Generators of occluder-occluder events: edges and vertices that are silhouettes from some
     // point of the light (its vertices span it, and sides are linear, so the test is exact).
-    std::vector<const Point3*> lightPoints;
     std::vector<std::array<double, 3>> lightD;
-    for (int v : lit.vertices) {
-        lightPoints.push_back(&s.points[v]);
-        lightD.push_back(s.pointsD[v]);
-    }
+    for (int v : lit.vertices) lightD.push_back(s.pointsD[v]);
     std::vector<std::pair<int, int>> silEdges;
     for (const auto& [eid, oid] : edges)
-        if (isSilhouette(s, s.edges[eid], lightPoints)) silEdges.emplace_back(eid, oid);
+        if (cx.silhouette(s.edges[eid], lit.vertices)) silEdges.emplace_back(eid, oid);
     std::vector<int> silVertices;
     for (const auto& [wid, oid] : vertices)
         for (int eid : s.vertexEdges[wid])
-            if (isSilhouette(s, s.edges[eid], lightPoints)) {
+            if (cx.silhouette(s.edges[eid], lit.vertices)) {
                 silVertices.push_back(wid);
                 break;
             }
@@ -664,8 +714,17 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
         for (int wid : silVertices)
             if (shaft.meets(s.pointsD[wid], s.pointsD[wid])) inShaft.push_back(wid);
         silVertices = std::move(inShaft);
-        std::vector<Box3> vertexShadow;
-        for (int wid : silVertices) vertexShadow.push_back(shadowBox(s, rec, lightD, {s.pointsD[wid]}));
+        std::vector<Box3> vertexShadow, vertexPoint;
+        for (int wid : silVertices) {
+            vertexShadow.push_back(shadowBox(s, rec, lightD, {s.pointsD[wid]}));
+            Box3 p;
+            p.add(s.pointsD[wid]);
+            vertexPoint.push_back(p);
+        }
+        // The vertices near each edge come from two box trees rather than a scan of all of
+        // them; merged in increasing index, they are visited in the order of the scan.
+        const BoxTree pointTree(std::move(vertexPoint)), shadowTree(vertexShadow);
+        std::vector<int> near;
         for (const auto& [eid, oid] : silEdges) {
             const Edge& e = s.edges[eid];
             if (!shaft.meets(s.pointsD[e.a], s.pointsD[e.b])) continue;
@@ -675,21 +734,28 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
             Box3 edgeBox;
             edgeBox.add(s.pointsD[e.a]);
             edgeBox.add(s.pointsD[e.b]);
-            for (size_t k = 0; k < silVertices.size(); ++k) {
+            {
+                const std::vector<int> byEdge = pointTree.query(edgeShadow);
+                const std::vector<int> byVertex = shadowTree.query(edgeBox.padded());
+                near.clear();
+                std::set_union(byEdge.begin(), byEdge.end(), byVertex.begin(), byVertex.end(),
+                               std::back_inserter(near));
+            }
+            for (const int k : near) {
                 const int wid = silVertices[k];
                 if (wid == e.a || wid == e.b) continue;
-                const bool nearEdge = contains(edgeShadow, s.pointsD[wid]);
-                const bool nearVertex = vertexShadow[k].overlaps(edgeBox.padded());
-                if (!nearEdge && !nearVertex) continue;
+                poller.tick();
                 // Another occluder: w on a face of ab would make the plane that face's own.
                 bool sameFace = false;
                 for (int pid : e.polygons) sameFace |= hasVertex(s.polygons[pid], wid);
                 if (sameFace) continue;
+                // The curve lies in plane(w, a, b): nothing when the receiver misses it.
+                if (cx.planeMisses(wid, e.a, e.b, rec)) continue;
                 const Point3& w = s.points[wid];
-                if (!isSilhouette(s, e, {&w})) continue;
+                if (!cx.silhouette(e, {wid})) continue;
                 bool vertexSil = false;
                 for (int we : s.vertexEdges[wid])
-                    if (isSilhouette(s, s.edges[we], {&a, &b})) {
+                    if (cx.silhouette(s.edges[we], {e.a, e.b})) {
                         vertexSil = true;
                         break;
                     }
@@ -698,12 +764,13 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
                 const Vector3 n = CGAL::cross_product(a - w, b - w);
                 if (n == CGAL::NULL_VECTOR) continue;
                 int above = 0, below = 0;
-                for (const Point3* q : lightPoints) {
-                    const CGAL::Sign sg = CGAL::sign((*q - w) * n);
-                    above += sg == CGAL::POSITIVE;
-                    below += sg == CGAL::NEGATIVE;
+                for (int q : lit.vertices) {
+                    // sign((q - w) . ((a - w) x (b - w))), on the input points
+                    const int sg = cx.orientation(wid, e.a, e.b, q);
+                    above += sg > 0;
+                    below += sg < 0;
                 }
-                if (above == int(lightPoints.size()) || below == int(lightPoints.size())) continue;
+                if (above == int(lit.vertices.size()) || below == int(lit.vertices.size())) continue;
                 auto inter = CGAL::intersection(Plane3(w, n), lit.plane);
                 const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
                 if (!line) continue;
@@ -753,6 +820,8 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     // the midpoint of each piece between those parameters. Typed EV; see CurveGenerators.
     for (int fid : occluders) {
         const Polygon& f = s.polygons[fid];
+        // The curve lies in f's plane: nothing when the receiver is strictly on one side.
+        if (cx.planeMisses(fid, rec)) continue;
         if (CGAL::cross_product(f.plane.orthogonal_vector(), rec.plane.orthogonal_vector()) ==
             CGAL::NULL_VECTOR)
             continue;
@@ -761,7 +830,7 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
         // through f, beyond it).
         bool pos = false, neg = false;
         for (int v : lit.vertices) {
-            const int sd = side(f, s.points[v]);
+            const int sd = cx.side(fid, v);
             pos |= sd > 0;
             neg |= sd < 0;
         }
@@ -821,8 +890,8 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
         emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out);
     }
 
-    eeeCurves(s, receiver, light, silEdges, options, counters, out);
-    eeeOccluderCurves(s, receiver, light, silEdges, options, counters, out);
+    eeeCurves(cx, receiver, light, silEdges, options, counters, out);
+    eeeOccluderCurves(cx, receiver, light, silEdges, options, counters, out);
     return out;
 }
 
@@ -840,17 +909,34 @@ bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
            CGAL::ON_BOUNDED_SIDE;
 }
 
-bool blocked(const ExactScene& s, const Point3& a, const Point3& b, int receiver, int light,
-             const std::vector<int>& generators) {
-    Box3 box;
-    box.add(std::array<double, 3>{CGAL::to_double(a.x()), CGAL::to_double(a.y()), CGAL::to_double(a.z())});
-    box.add(std::array<double, 3>{CGAL::to_double(b.x()), CGAL::to_double(b.y()), CGAL::to_double(b.z())});
-    for (int c : s.tree.query(box.padded())) {
-        if (c == receiver || c == light) continue;
-        if (std::find(generators.begin(), generators.end(), c) != generators.end()) continue;
-        if (crossesPolygon(s.polygons[c], a, b)) return true;
+/// Whether the segment ab crosses a polygon other than the receiver, the light and the
+/// generators. Candidates come from the box tree along the segment (not its box); each is
+/// decided from interval bounds where they suffice, exactly otherwise.
+bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int receiver, int light,
+             const std::vector<int>& generators, Poller& poller) {
+    const ExactScene& s = cx.scene;
+    const IvPoint ia = approxPoint(a), ib = approxPoint(b);
+    std::array<double, 3> da, db;
+    double pad = 1e-9 * s.bounds.diagonal();
+    int k = 0;
+    for (const auto& [pa, pb] : {std::make_pair(ia.x, ib.x), std::make_pair(ia.y, ib.y),
+                                 std::make_pair(ia.z, ib.z)}) {
+        da[k] = 0.5 * (pa.inf() + pa.sup());
+        db[k] = 0.5 * (pb.inf() + pb.sup());
+        pad = std::max({pad, pa.sup() - pa.inf(), pb.sup() - pb.inf()});
+        ++k;
     }
-    return false;
+    if (!std::isfinite(pad)) pad = 1e300;  // unbounded intervals: every box is a candidate
+    return s.tree.anyOnSegment(da, db, pad, [&](int c) {
+        if (c == receiver || c == light) return false;
+        if (std::find(generators.begin(), generators.end(), c) != generators.end()) return false;
+        poller.tick();
+        switch (crossesFiltered(cx.filter(c), ia, ib)) {
+            case Decided::No: return false;
+            case Decided::Yes: return true;
+            default: return crossesPolygon(s.polygons[c], a, b);
+        }
+    });
 }
 
 /// Whether the critical line from receiver point m through occluder vertex w to light point q
@@ -887,17 +973,35 @@ bool isFacePlane(const Curve& c) {
 
 std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vector<Curve> curves,
                                     double& removedLength, double& totalLength) {
+    const EventContext cx(s);
+    return clipHiddenCurves(cx, receiver, std::move(curves), removedLength, totalLength);
+}
+
+std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::vector<Curve> curves,
+                                    double& removedLength, double& totalLength,
+                                    const std::function<void()>* poll) {
+    const ExactScene& s = cx.scene;
     const Polygon& rec = s.polygons[receiver];
+    Poller poller(poll);
     struct Seg {
         Segment2 seg;
         CGAL::Bbox_2 box;
     };
     std::vector<Seg> all;
+    std::vector<Box3> allBoxes;
     for (const auto& c : curves)
         for (size_t i = 0; i + 1 < c.points.size(); ++i) {
             Segment2 sg(c.points[i], c.points[i + 1]);
             all.push_back({sg, sg.bbox()});
+            const CGAL::Bbox_2& b = all.back().box;
+            Box3 b3;
+            b3.lo = {b.xmin(), b.ymin(), 0};
+            b3.hi = {b.xmax(), b.ymax(), 0};
+            allBoxes.push_back(b3);
         }
+    // The segments that can cross a given one, in their order in `all` (the tree answers in
+    // increasing id), so the cut points are built in the same order as by a scan of `all`.
+    const BoxTree segTree(std::move(allBoxes));
     std::vector<Curve> out;
     for (auto& c : curves) {
         const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
@@ -925,6 +1029,7 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
         // edges, so the face and its neighbours are allowed on them.
         const Polygon* face = fp ? &s.polygons[c.gen.occluder] : nullptr;
         std::vector<std::pair<Point3, Point3>> chords;
+        std::vector<FaceSection> sections;
         if (fp) {
             generators.push_back(c.gen.occluder);
             generators.push_back(receiver);
@@ -932,6 +1037,19 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
             for (int eid : face->edges)
                 for (int p : s.edges[eid].polygons) generators.push_back(p);
             chords = facePlaneChords(s, rec, s.polygons[c.gen.light], *face);
+            // Every piece's triangle to the chords lies in the box of the curve and the chords.
+            Box3 box;
+            auto addApprox = [&](const Point3& p) {
+                const IvPoint a = approxPoint(p);
+                box.add(std::array<double, 3>{a.x.inf(), a.y.inf(), a.z.inf()});
+                box.add(std::array<double, 3>{a.x.sup(), a.y.sup(), a.z.sup()});
+            };
+            for (const Point2& p : c.points) addApprox(rec.proj.lift(p));
+            for (const auto& [l1, l2] : chords) {
+                addApprox(l1);
+                addApprox(l2);
+            }
+            sections = faceSections(cx, c.gen.occluder, box.padded(), generators, poller);
         }
         const Plane3& lightPlane = s.polygons[c.gen.light].plane;
         // The point where a line from m to the light element crosses the light's plane.
@@ -955,7 +1073,12 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
             const CGAL::Bbox_2 bb = sg.bbox();
             // Cut points: crossings with every other curve segment.
             std::vector<Point2> cuts{p, q};
-            for (const auto& o : all) {
+            Box3 q3;
+            q3.lo = {bb.xmin(), bb.ymin(), 0};
+            q3.hi = {bb.xmax(), bb.ymax(), 0};
+            for (int oi : segTree.query(q3)) {
+                const Seg& o = all[oi];
+                poller.tick();
                 if (!CGAL::do_overlap(bb, o.box)) continue;
                 if (o.seg == sg || o.seg == sg.opposite()) continue;
                 auto inter = CGAL::intersection(sg, o.seg);
@@ -971,16 +1094,16 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
                 const Point3 m = rec.proj.lift(mid);
                 bool hidden = false;
                 if (ev) {
-                    hidden = blocked(s, m, s.points[c.gen.lightVertex], receiver, c.gen.light, generators);
+                    hidden = blocked(cx, m, s.points[c.gen.lightVertex], receiver, c.gen.light, generators, poller);
                 } else if (oo) {
                     const Point3& w = s.points[c.gen.occluderVertex];
                     const auto q = m == w ? std::nullopt : toLight(m, Line3(m, w));
                     hidden = q && (entersCorner(s, c.gen.occluderVertex, m, *q, receiver,
                                                 c.gen.light) ||
-                                   blocked(s, m, *q, receiver, c.gen.light, generators));
+                                   blocked(cx, m, *q, receiver, c.gen.light, generators, poller));
                 } else if (fp) {
                     hidden = facePlanePoint(*face, m, chords) &&
-                             facePlaneHidden(s, *face, m, chords, generators);
+                             facePlaneHidden(*face, m, chords, sections, poller);
                 } else if (eee) {
                     // The line through m meeting the lines of both occluder edges (m is on a chord
                     // of the conic, so this is the critical line to within the EEE tolerance).
@@ -994,7 +1117,7 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
                         const Line3* l = inter ? boost::get<Line3>(&*inter) : nullptr;
                         if (l) q = toLight(m, *l);
                     }
-                    hidden = q && blocked(s, m, *q, receiver, c.gen.light, generators);
+                    hidden = q && blocked(cx, m, *q, receiver, c.gen.light, generators, poller);
                 } else {
                     const Edge& le = s.edges[c.gen.lightEdge];
                     const Point3& w = s.points[c.gen.occluderVertex];
@@ -1002,7 +1125,7 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
                     const Point3* lq = inter ? boost::get<Point3>(&*inter) : nullptr;
                     hidden = lq && (entersCorner(s, c.gen.occluderVertex, m, *lq, receiver,
                                                  c.gen.light) ||
-                                    blocked(s, m, *lq, receiver, c.gen.light, generators));
+                                    blocked(cx, m, *lq, receiver, c.gen.light, generators, poller));
                 }
                 const double len = length3(rec.proj.lift(cuts[k]), rec.proj.lift(cuts[k + 1]));
                 totalLength += len;

@@ -2,6 +2,7 @@
 // (light x occluder and occluder x occluder) and EEE conics. Mesher-internal (exact types).
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "exact_scene.h"
@@ -31,6 +32,9 @@ Contacts contactCurves(const ExactScene& scene, int receiver);
 struct EventOptions {
     double eeeTolerance = 1e-3;  ///< largest chordal deviation of an EEE polyline from its conic,
                                  ///< relative to the receiver's bounding-box diagonal
+    /// Called (when set and non-empty) every few hundred candidate tests inside one receiver:
+    /// progress reports and the time limit reach into long per-receiver work.
+    const std::function<void()>* poll = nullptr;
 };
 
 /// Work counters of the event computation.
@@ -67,6 +71,13 @@ struct EventCounters {
 /// - EEE of three occluder edges whose lines pass through the light (eeeOccluderCurves):
 ///   lightEdge -1, occluderEdge, occluderEdge2, occluderEdge3 in order from the light.
 std::vector<Curve> criticalCurves(const ExactScene& scene, int receiver, int light,
+                                  EventCounters& counters, const EventOptions& options = {});
+
+class EventContext;
+
+/// criticalCurves with the per-scene filters and caches of `context` (built once per scene and
+/// shared by all receivers: see event_context.h). Same curves, in the same order.
+std::vector<Curve> criticalCurves(const EventContext& context, int receiver, int light,
                                   EventCounters& counters, const EventOptions& options = {});
 
 /// A half-space {x : (x - o) . c >= 0} as (c, o).
@@ -135,6 +146,14 @@ bool isFacePlane(const Curve& c);
 /// pieces and of all EV/VE/EEE curves.
 std::vector<Curve> clipHiddenCurves(const ExactScene& scene, int receiver, std::vector<Curve> curves,
                                     double& removedLength, double& totalLength);
+
+/// clipHiddenCurves with the scene's per-scene filters built once (see event_context.h), and
+/// `poll` (when set and non-empty) called every few hundred tests, so that a caller can report
+/// progress and stop at a time limit inside one receiver.
+std::vector<Curve> clipHiddenCurves(const EventContext& context, int receiver,
+                                    std::vector<Curve> curves, double& removedLength,
+                                    double& totalLength,
+                                    const std::function<void()>* poll = nullptr);
 
 /// Parameter intervals [u0, u1] (u0 < u1) where the line p + u d lies in the closed polygon.
 std::vector<std::pair<FT, FT>> clipLineToPolygon(const std::vector<Point2>& outline,

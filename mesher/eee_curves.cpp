@@ -435,9 +435,11 @@ std::optional<Point3> eeePoint(const Point3& q1, const Point3& q2, const Point3&
     return L + (-evalPlane(plane, L) / hd) * d;
 }
 
-void eeeCurves(const ExactScene& s, int receiver, int light,
+void eeeCurves(const EventContext& cx, int receiver, int light,
                const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
                EventCounters& counters, std::vector<Curve>& out) {
+    const ExactScene& s = cx.scene;
+    Poller poller(options.poll);
     const Polygon& rec = s.polygons[receiver];
     const Polygon& lit = s.polygons[light];
     const Real tol = Real(options.eeeTolerance) * Real(rec.box.diagonal());
@@ -460,7 +462,7 @@ void eeeCurves(const ExactScene& s, int receiver, int light,
         const Edge& le = s.edges[leid];
         const Point3& q1 = s.points[le.a];
         const Point3& q2 = s.points[le.b];
-        if (side(rec, q1) <= 0 && side(rec, q2) <= 0) continue;
+        if (cx.side(receiver, le.a) <= 0 && cx.side(receiver, le.b) <= 0) continue;
         const std::vector<std::array<double, 3>> from{s.pointsD[le.a], s.pointsD[le.b]};
         // Every critical line runs from the light edge to the receiver: in the hull of both.
         std::vector<std::array<double, 3>> shaftPoints = hullPoints(s, rec);
@@ -475,7 +477,7 @@ void eeeCurves(const ExactScene& s, int receiver, int light,
         for (const auto& [eid, oid] : edges) {
             const Edge& e = s.edges[eid];
             if (!shaft.meets(s.pointsD[e.a], s.pointsD[e.b])) continue;
-            if (!isSilhouette(s, e, {&q1, &q2})) continue;
+            if (!cx.silhouette(e, {le.a, le.b})) continue;
             Cand c{eid, oid, {}, {}};
             c.box.add(s.pointsD[e.a]);
             c.box.add(s.pointsD[e.b]);
@@ -485,8 +487,22 @@ void eeeCurves(const ExactScene& s, int receiver, int light,
         }
         g.q1 = toV3(s.pointsD[le.a]);
         g.q2 = toV3(s.pointsD[le.b]);
-        for (size_t i = 0; i < cands.size(); ++i)
-            for (size_t j = i + 1; j < cands.size(); ++j) {
+        // The pairs with one edge in the other's shadow box, from a box tree of the candidates
+        // (not a scan of all pairs), visited in increasing (i, j) as a scan would.
+        std::vector<std::pair<int, int>> pairs;
+        {
+            std::vector<Box3> boxes;
+            for (const Cand& c : cands) boxes.push_back(c.box);
+            const BoxTree candTree(std::move(boxes));
+            for (int i = 0; i < int(cands.size()); ++i)
+                for (int j : candTree.query(cands[i].shadow))
+                    if (j != i) pairs.emplace_back(std::min(i, j), std::max(i, j));
+            std::sort(pairs.begin(), pairs.end());
+            pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+        }
+        for (const auto& [pi, pj] : pairs) {
+                const size_t i = size_t(pi), j = size_t(pj);
+                poller.tick();
                 const Edge& e1 = s.edges[cands[i].eid];
                 const Edge& e2 = s.edges[cands[j].eid];
                 if (shareVertex(e1, e2) || shareFace(e1, e2)) continue;
@@ -569,10 +585,12 @@ void eeeCurves(const ExactScene& s, int receiver, int light,
     }
 }
 
-void eeeOccluderCurves(const ExactScene& s, int receiver, int light,
+void eeeOccluderCurves(const EventContext& cx, int receiver, int light,
                        const std::vector<std::pair<int, int>>& edges,
                        const EventOptions& options, EventCounters& counters,
                        std::vector<Curve>& out) {
+    const ExactScene& s = cx.scene;
+    Poller poller(options.poll);
     const Polygon& rec = s.polygons[receiver];
     const Polygon& lit = s.polygons[light];
     const Real tol = Real(options.eeeTolerance) * Real(rec.box.diagonal());
@@ -607,7 +625,7 @@ void eeeOccluderCurves(const ExactScene& s, int receiver, int light,
     struct Cand {
         int eid, oid;
         Box3 box, shadow;
-        HullD toReceiver;
+        std::optional<HullD> toReceiver;  ///< built on first use: most candidates never need it
     };
     std::vector<Cand> cands;
     std::unordered_map<int, int> candOf;  // edge id -> index in cands
@@ -619,17 +637,22 @@ void eeeOccluderCurves(const ExactScene& s, int receiver, int light,
         c.box.add(s.pointsD[e.b]);
         c.box = c.box.padded();
         c.shadow = shadowBox(s, rec, lightD, {s.pointsD[e.a], s.pointsD[e.b]});
-        std::vector<std::array<double, 3>> pts = recD;
-        pts.push_back(s.pointsD[e.a]);
-        pts.push_back(s.pointsD[e.b]);
-        c.toReceiver = HullD::of(pts, s.bounds.diagonal());
         candOf.emplace(eid, int(cands.size()));
         cands.push_back(std::move(c));
     }
     if (cands.size() < 3) return;
+    // The hull of a candidate edge and the receiver.
+    auto toReceiver = [&](Cand& c) -> const HullD& {
+        if (!c.toReceiver) {
+            std::vector<std::array<double, 3>> pts = recD;
+            pts.push_back(s.pointsD[s.edges[c.eid].a]);
+            pts.push_back(s.pointsD[s.edges[c.eid].b]);
+            c.toReceiver = HullD::of(pts, s.bounds.diagonal());
+        }
+        return *c.toReceiver;
+    };
     auto mutuallySilhouette = [&](const Edge& e, const Edge& f) {
-        return isSilhouette(s, e, {&s.points[f.a], &s.points[f.b]}) &&
-               isSilhouette(s, f, {&s.points[e.a], &s.points[e.b]});
+        return cx.silhouette(e, {f.a, f.b}) && cx.silhouette(f, {e.a, e.b});
     };
     // Edges that can follow cands[i] on a line from the light (lazily, through the scene's tree).
     std::vector<std::optional<std::vector<int>>> nextOf(cands.size());
@@ -637,7 +660,7 @@ void eeeOccluderCurves(const ExactScene& s, int receiver, int light,
     auto next = [&](int i) -> const std::vector<int>& {
         if (nextOf[i]) return *nextOf[i];
         std::vector<int> list;
-        const Cand& a = cands[i];
+        Cand& a = cands[i];
         const Edge& ea = s.edges[a.eid];
         for (int pid : s.tree.query(a.shadow))
             for (int eid : s.polygons[pid].edges) {
@@ -647,7 +670,7 @@ void eeeOccluderCurves(const ExactScene& s, int receiver, int light,
                 const Cand& b = cands[it->second];
                 const Edge& eb = s.edges[b.eid];
                 if (!a.shadow.overlaps(b.box)) continue;
-                if (!a.toReceiver.meets(s.pointsD[eb.a], s.pointsD[eb.b])) continue;
+                if (!toReceiver(a).meets(s.pointsD[eb.a], s.pointsD[eb.b])) continue;
                 if (shareVertex(ea, eb) || shareFace(ea, eb)) continue;
                 if (!mutuallySilhouette(ea, eb)) continue;
                 list.push_back(it->second);
@@ -663,10 +686,11 @@ void eeeOccluderCurves(const ExactScene& s, int receiver, int light,
             const std::vector<int>& cs = next(j);
             for (int k : cs) {
                 if (k == i) continue;
+                poller.tick();
                 const Cand &ca = cands[i], &cb = cands[j], &cc = cands[k];
                 const Edge &ea = s.edges[ca.eid], &eb = s.edges[cb.eid], &ec = s.edges[cc.eid];
                 if (!ca.shadow.overlaps(cc.box)) continue;
-                if (!ca.toReceiver.meets(s.pointsD[ec.a], s.pointsD[ec.b])) continue;
+                if (!toReceiver(cands[i]).meets(s.pointsD[ec.a], s.pointsD[ec.b])) continue;
                 if (shareVertex(ea, ec) || shareFace(ea, ec)) continue;
                 std::array<int, 3> key{i, j, k};
                 std::sort(key.begin(), key.end());

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "critical_curves.h"
+#include "event_context.h"
 
 namespace dmesh::exact {
 
@@ -26,7 +27,7 @@ namespace dmesh::exact {
 /// every polyline vertex is exactly on the conic; chords are clipped to the receiver exactly.
 /// Coplanar e1, e2 (the quadric degenerates into their plane) give the straight trace of the
 /// lines in that plane through the point where e0 crosses it, typed EEE too.
-void eeeCurves(const ExactScene& scene, int receiver, int light,
+void eeeCurves(const EventContext& context, int receiver, int light,
                const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
                EventCounters& counters, std::vector<Curve>& out);
 
@@ -43,7 +44,7 @@ void eeeCurves(const ExactScene& scene, int receiver, int light,
 /// other; triples with two coplanar edges are left out. Generators: lightEdge -1, occluderEdge,
 /// occluderEdge2, occluderEdge3 in order from the light, occluder = a polygon of occluderEdge.
 /// Polyline vertices are R(t) exactly (on the quadric of the three edges).
-void eeeOccluderCurves(const ExactScene& scene, int receiver, int light,
+void eeeOccluderCurves(const EventContext& context, int receiver, int light,
                        const std::vector<std::pair<int, int>>& edges,
                        const EventOptions& options, EventCounters& counters,
                        std::vector<Curve>& out);

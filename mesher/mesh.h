@@ -98,6 +98,7 @@ struct MeshStats {
     double curveLengthTotal = 0;    ///< EV/VE/EEE curve length before visibility clipping
     double curveLengthRemoved = 0;  ///< ... of which hidden (generators not visible), dropped
     double secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
+    double secondsClipping = 0;  ///< visibility clipping of the curves (not in secondsEvents)
     double secondsTriangulation = 0, secondsRefinement = 0, secondsNodes = 0;
 };
 

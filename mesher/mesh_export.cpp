@@ -164,7 +164,8 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                            {"min_angle_degrees", inv->minAngleDegrees}};
     }
     j["seconds"] = {{"exact_scene", st.secondsExactScene}, {"contacts", st.secondsContacts},
-                    {"events", st.secondsEvents},          {"triangulation", st.secondsTriangulation},
+                    {"events", st.secondsEvents},          {"clipping", st.secondsClipping},
+                              {"triangulation", st.secondsTriangulation},
                     {"refinement", st.secondsRefinement},  {"nodes", st.secondsNodes}};
     if (!extraJson.empty()) {
         auto extra = nlohmann::ordered_json::parse(extraJson, nullptr, false);

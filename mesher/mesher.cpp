@@ -8,6 +8,7 @@
 #include <numeric>
 #include <set>
 
+#include "event_context.h"
 #include "mesher_internal.h"
 
 namespace dmesh {
@@ -312,18 +313,28 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     EventCounters counters;
     EventOptions eventOptions;
     eventOptions.eeeTolerance = opt.eeeTolerance;
+    const EventContext eventContext(s);
+    int current = 0;  // the receiver being processed, for progress reports from inside it
+    const std::function<void()> poll = [&] {
+        if (progress) progress("events", double(current) / n);
+    };
+    eventOptions.poll = &poll;
+    double clipSeconds = 0;
     for (int r = 0; r < n; ++r) {
         if (s.polygons[r].light) continue;
+        current = r;
         for (int l : s.lights) {
-            for (auto& c : criticalCurves(s, r, l, counters, eventOptions)) {
+            for (auto& c : criticalCurves(eventContext, r, l, counters, eventOptions)) {
                 curves[r].push_back(std::move(c));
                 ++totalCurves;
             }
             checkCurves();
         }
+        const auto tClip = Clock::now();
         if (opt.clipHidden)
-            curves[r] = clipHiddenCurves(s, r, std::move(curves[r]), st.curveLengthRemoved,
-                                         st.curveLengthTotal);
+            curves[r] = clipHiddenCurves(eventContext, r, std::move(curves[r]),
+                                         st.curveLengthRemoved, st.curveLengthTotal, &poll);
+        clipSeconds += secondsSince(tClip);
         for (const auto& c : curves[r]) {
             if (c.type == EdgeType::EV) ++st.curvesEV;
             if (c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.occluderVertex >= 0)
@@ -340,7 +351,8 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     st.eeeKept = counters.eeeKept;
     st.eeeOccluderConsidered = counters.eeeOccluderConsidered;
     st.eeeOccluderKept = counters.eeeOccluderKept;
-    st.secondsEvents = secondsSince(t0);
+    st.secondsClipping = clipSeconds;
+    st.secondsEvents = secondsSince(t0) - clipSeconds;
 
     t0 = Clock::now();
     for (int r = 0; r < n; ++r) {

@@ -1,0 +1,97 @@
+#include "event_context.h"
+
+#include <CGAL/FPU.h>
+
+namespace dmesh::exact {
+
+IvPoint approxPoint(const Point3& p) {
+    const auto& ap = CGAL::approx(p);
+    return {ap.x(), ap.y(), ap.z()};
+}
+
+EventContext::EventContext(const ExactScene& s) : scene(s) {
+    pts_.reserve(s.pointsD.size());
+    for (const auto& p : s.pointsD) pts_.emplace_back(p[0], p[1], p[2]);
+    filters_.resize(s.polygons.size());
+    for (size_t pid = 0; pid < s.polygons.size(); ++pid) {
+        const Polygon& poly = s.polygons[pid];
+        PolygonFilter& f = filters_[pid];
+        const auto& vs = poly.vertices;
+        // Any three non-collinear vertices span the (exactly planar) polygon's plane; the sign
+        // relates their orientation to the plane's.
+        bool found = false;
+        for (size_t i = 1; i + 1 < vs.size() && !found; ++i)
+            for (size_t j = i + 1; j < vs.size() && !found; ++j)
+                if (!CGAL::collinear(pts_[vs[0]], pts_[vs[i]], pts_[vs[j]])) {
+                    f.tri = {vs[0], vs[i], vs[j]};
+                    found = true;
+                }
+        const Point3 &p0 = s.points[f.tri[0]], &p1 = s.points[f.tri[1]], &p2 = s.points[f.tri[2]];
+        f.triSign = int(CGAL::sign(CGAL::cross_product(p1 - p0, p2 - p0) *
+                                   poly.plane.orthogonal_vector()));
+        const auto& ap = CGAL::approx(poly.plane);
+        f.a = ap.a();
+        f.b = ap.b();
+        f.c = ap.c();
+        f.d = ap.d();
+        f.dropAxis = poly.proj.dropAxis;
+        for (const Point2& q : poly.outline)
+            f.outline.push_back({CGAL::to_double(q.x()), CGAL::to_double(q.y())});
+        f.lo0 = f.hi0 = f.outline[0][0];
+        f.lo1 = f.hi1 = f.outline[0][1];
+        for (const auto& q : f.outline) {
+            f.lo0 = std::min(f.lo0, q[0]);
+            f.hi0 = std::max(f.hi0, q[0]);
+            f.lo1 = std::min(f.lo1, q[1]);
+            f.hi1 = std::max(f.hi1, q[1]);
+        }
+        // The outline's coordinates are input doubles, so Epick decides the turns exactly.
+        f.convex = true;
+        const size_t n = f.outline.size();
+        for (size_t i = 0; i < n && f.convex; ++i) {
+            const auto& o0 = f.outline[(i + n - 1) % n];
+            const auto& o1 = f.outline[i];
+            const auto& o2 = f.outline[(i + 1) % n];
+            f.convex = CGAL::orientation(CGAL::Epick::Point_2(o0[0], o0[1]),
+                                         CGAL::Epick::Point_2(o1[0], o1[1]),
+                                         CGAL::Epick::Point_2(o2[0], o2[1])) != CGAL::RIGHT_TURN;
+        }
+    }
+}
+
+Decided crossesFiltered(const PolygonFilter& f, const IvPoint& a, const IvPoint& b) {
+    CGAL::Protect_FPU_rounding<true> guard;
+    const Iv sa = f.a * a.x + f.b * a.y + f.c * a.z + f.d;
+    const Iv sb = f.a * b.x + f.b * b.y + f.c * b.z + f.d;
+    // +1, -1, 0 when certain, 2 when the interval straddles zero.
+    auto sign = [](const Iv& v) {
+        if (v.inf() > 0) return 1;
+        if (v.sup() < 0) return -1;
+        return v.inf() == 0 && v.sup() == 0 ? 0 : 2;
+    };
+    const int ga = sign(sa), gb = sign(sb);
+    if (ga == 0 || gb == 0) return Decided::No;  // an end on the plane: no crossing
+    if (ga == 2 || gb == 2) return Decided::Unknown;
+    if (ga == gb) return Decided::No;
+    const Iv t = sa / (sa - sb);
+    const Iv x = a.x + t * (b.x - a.x), y = a.y + t * (b.y - a.y), z = a.z + t * (b.z - a.z);
+    const Iv& u = f.dropAxis == 0 ? y : (f.dropAxis == 1 ? z : x);
+    const Iv& v = f.dropAxis == 0 ? z : (f.dropAxis == 1 ? x : y);
+    if (u.sup() < f.lo0 || u.inf() > f.hi0 || v.sup() < f.lo1 || v.inf() > f.hi1)
+        return Decided::No;
+    if (!f.convex) return Decided::Unknown;
+    // Convex and counter-clockwise: strictly inside iff strictly left of every edge.
+    bool inside = true;
+    const size_t n = f.outline.size();
+    for (size_t i = 0; i < n; ++i) {
+        const auto& p = f.outline[i];
+        const auto& q = f.outline[(i + 1) % n];
+        // Differences as intervals: a double subtraction would round.
+        const Iv cr = (Iv(q[0]) - Iv(p[0])) * (v - Iv(p[1])) - (Iv(q[1]) - Iv(p[1])) * (u - Iv(p[0]));
+        if (cr.sup() <= 0) return Decided::No;
+        if (!(cr.inf() > 0)) inside = false;
+    }
+    return inside ? Decided::Yes : Decided::Unknown;
+}
+
+}  // namespace dmesh::exact

@@ -1,0 +1,139 @@
+// What the event computation needs to know about the scene that depends on no receiver:
+// filtered predicates on the input coordinates and interval bounds of the polygons, built once
+// per scene and shared by every (receiver, light) pair. Mesher-internal (exact types).
+#pragma once
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Interval_nt.h>
+
+#include <array>
+#include <functional>
+#include <initializer_list>
+#include <vector>
+
+#include "exact_scene.h"
+
+namespace dmesh::exact {
+
+/// Interval arithmetic without its own rounding-mode switch: callers hold a
+/// CGAL::Protect_FPU_rounding<true> while they compute with it (as Epeck's filters do).
+using Iv = CGAL::Interval_nt<false>;
+
+/// Interval bounds of a point (each coordinate contains the exact one).
+struct IvPoint {
+    Iv x, y, z;
+};
+
+/// The interval approximation that Epeck keeps of an exact point (no exact evaluation).
+IvPoint approxPoint(const Point3& p);
+
+/// A polygon in forms that decide most tests without exact arithmetic.
+struct PolygonFilter {
+    std::array<int, 3> tri{};  ///< three non-collinear vertices spanning the plane
+    int triSign = 1;           ///< side(q) = triSign * orientation(tri, q)
+    Iv a, b, c, d;             ///< interval bounds of the exact plane's coefficients
+    int dropAxis = 2;          ///< as the polygon's PlaneProjection
+    bool convex = false;       ///< the chart outline turns left (or goes straight) everywhere
+    std::vector<std::array<double, 2>> outline;  ///< the chart outline (input doubles, exact)
+    double lo0 = 0, hi0 = 0, lo1 = 0, hi1 = 0;   ///< its box in the chart
+};
+
+/// Per-scene data of the event computation (see the file comment).
+class EventContext {
+public:
+    /// Builds the filters of every polygon of `scene` (which must outlive the context).
+    explicit EventContext(const ExactScene& scene);
+
+    const ExactScene& scene;
+
+    /// Exact side of input vertex `v` with respect to polygon `p`'s oriented plane (+1 front,
+    /// 0 on, -1 behind), equal to side(polygon, points[v]) but from a filtered orientation
+    /// predicate on the input doubles (exact: they are rationals) instead of Epeck's planes.
+    int side(int p, int v) const {
+        const PolygonFilter& f = filters_[p];
+        return f.triSign * int(CGAL::orientation(pts_[f.tri[0]], pts_[f.tri[1]], pts_[f.tri[2]],
+                                                 pts_[v]));
+    }
+    /// Exact orientation of four input vertices (sign of det[b - a, c - a, d - a]).
+    int orientation(int a, int b, int c, int d) const {
+        return int(CGAL::orientation(pts_[a], pts_[b], pts_[c], pts_[d]));
+    }
+    const PolygonFilter& filter(int p) const { return filters_[p]; }
+
+    /// isSilhouette (critical_curves.h) seen from input vertices: false only when both faces
+    /// of the edge keep one common strict side for all of `from`. Free and non-manifold edges
+    /// are silhouettes.
+    template <class Ids>
+    bool silhouette(const Edge& e, const Ids& from) const {
+        if (e.polygons.size() != 2) return true;
+        int common = 0;
+        for (int pid : e.polygons)
+            for (int v : from) {
+                const int sd = side(pid, v);
+                if (sd == 0) return true;
+                if (common == 0) common = sd;
+                if (sd != common) return true;
+            }
+        return false;
+    }
+    bool silhouette(const Edge& e, std::initializer_list<int> from) const {
+        return silhouette<std::initializer_list<int>>(e, from);
+    }
+
+    /// True when every vertex of polygon `poly` lies strictly on one side of the plane through
+    /// input vertices a, b, c (then that plane does not meet the polygon). Exact.
+    bool planeMisses(int a, int b, int c, const Polygon& poly) const {
+        int first = 0;
+        for (int v : poly.vertices) {
+            const int o = orientation(a, b, c, v);
+            if (o == 0 || (first != 0 && o != first)) return false;
+            first = o;
+        }
+        return true;
+    }
+    /// True when every vertex of `poly` lies strictly on one side of polygon f's plane. Exact.
+    bool planeMisses(int f, const Polygon& poly) const {
+        int first = 0;
+        for (int v : poly.vertices) {
+            const int o = side(f, v);
+            if (o == 0 || (first != 0 && o != first)) return false;
+            first = o;
+        }
+        return true;
+    }
+    /// True when some vertex of polygon `poly` is strictly in front of polygon `of`.
+    bool anyStrictlyInFront(const Polygon& poly, int of) const {
+        for (int v : poly.vertices)
+            if (side(of, v) > 0) return true;
+        return false;
+    }
+
+private:
+    std::vector<CGAL::Epick::Point_3> pts_;
+    std::vector<PolygonFilter> filters_;
+};
+
+/// Answer of a filtered test: decided, or left to exact arithmetic.
+enum class Decided { No, Yes, Unknown };
+
+/// Whether the open segment (a, b) passes through the interior of polygon `f` (the test of
+/// crossesPolygon), decided from interval bounds of a and b where they suffice. Conservative:
+/// No and Yes are exact answers.
+Decided crossesFiltered(const PolygonFilter& f, const IvPoint& a, const IvPoint& b);
+
+/// Calls `poll` every `every` calls of tick(): a cheap hook for progress reports and the time
+/// limit inside long loops.
+class Poller {
+public:
+    Poller(const std::function<void()>* poll, int every = 256) : poll_(poll), every_(every) {}
+    void tick() {
+        if (poll_ && *poll_ && ++count_ % every_ == 0) (*poll_)();
+    }
+
+private:
+    const std::function<void()>* poll_;
+    int every_;
+    long count_ = 0;
+};
+
+}  // namespace dmesh::exact
