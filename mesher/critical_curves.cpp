@@ -1121,8 +1121,19 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                 } else {
                     const Edge& le = s.edges[c.gen.lightEdge];
                     const Point3& w = s.points[c.gen.occluderVertex];
-                    auto inter = CGAL::intersection(Line3(m, w), Line3(s.points[le.a], s.points[le.b]));
-                    const Point3* lq = inter ? boost::get<Point3>(&*inter) : nullptr;
+                    // m lies in the wedge's plane (q1, q2, w) by construction, so the line from
+                    // m through w meets the light edge's line unless they are parallel: solved
+                    // in that plane, because a general line-line intersection tests coplanarity
+                    // first, which intervals never decide here (every call went exact).
+                    const Point3& q1 = s.points[le.a];
+                    const Point3& q2 = s.points[le.b];
+                    const Vector3 n = CGAL::cross_product(w - q1, w - q2);
+                    const Vector3 mw = w - m;
+                    const FT den = CGAL::cross_product(q2 - q1, mw) * n;
+                    std::optional<Point3> lqv;
+                    if (CGAL::sign(den) != CGAL::ZERO)
+                        lqv = q1 + (-(CGAL::cross_product(q1 - m, mw) * n) / den) * (q2 - q1);
+                    const Point3* lq = lqv ? &*lqv : nullptr;
                     hidden = lq && (entersCorner(s, c.gen.occluderVertex, m, *lq, receiver,
                                                  c.gen.light) ||
                                     blocked(cx, m, *lq, receiver, c.gen.light, generators, poller));

@@ -21,6 +21,7 @@ catch_discover_tests(uniform_mesher_test)
 add_executable(mesher_test
   mesher/critical_curves_test.cpp
   mesher/eee_curves_test.cpp
+  mesher/event_context_test.cpp
   mesher/mesher_test.cpp
 )
 target_link_libraries(mesher_test PRIVATE dmesh_mesher CGAL::CGAL Catch2::Catch2WithMain)

@@ -1,0 +1,198 @@
+// The filters of the event computation against the exact tests they stand for: sides of input
+// vertices, segment-polygon crossings, the box tree's segment traversal, and the poll hook.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <random>
+#include <stdexcept>
+
+#include "mesher/critical_curves.h"
+#include "mesher/event_context.h"
+#include "mesher/mesher_internal.h"
+
+using namespace dmesh;
+using namespace dmesh::exact;
+
+namespace {
+
+std::string scenePath(const std::string& name) {
+    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
+}
+
+/// The exact test the filter stands for (the one in critical_curves.cpp).
+bool crossesExactly(const Polygon& poly, const Point3& a, const Point3& b) {
+    const auto sa = poly.plane.oriented_side(a), sb = poly.plane.oriented_side(b);
+    if (sa == CGAL::ON_ORIENTED_BOUNDARY || sb == CGAL::ON_ORIENTED_BOUNDARY || sa == sb)
+        return false;
+    auto inter = CGAL::intersection(poly.plane, Segment3(a, b));
+    const Point3* p = inter ? boost::get<Point3>(&*inter) : nullptr;
+    return p && CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(),
+                                     poly.proj.project(*p), K()) == CGAL::ON_BOUNDED_SIDE;
+}
+
+/// A scene with a non-convex face whose first three vertices turn the other way from the face
+/// (the orientation sign must come out negative there), a face whose first three vertices are
+/// collinear, and a light.
+Scene awkwardScene() {
+    Scene scene;
+    scene.path = "test.obj";
+    scene.materials.push_back(Material{"default"});
+    Material light{"light"};
+    light.kd = {0, 0, 0};
+    light.ke = {1, 1, 1};
+    scene.materials.push_back(light);
+    auto face = [&](std::vector<Vec3d> pts, int material) {
+        Face f;
+        for (const auto& p : pts) {
+            f.vertices.push_back(int(scene.positions.size()));
+            scene.positions.push_back(p);
+        }
+        f.material = material;
+        f.where = {"test.obj", int(scene.faces.size()) + 1};
+        scene.faces.push_back(f);
+    };
+    // A notched rectangle at y = 0 facing +y; its second corner (the notch) is reflex.
+    face({{-1, 0, 3}, {0, 0, 1}, {1, 0, 3}, {1, 0, -2}, {-1, 0, -2}}, 0);
+    // A square at y = 1 facing -y with a vertex in the middle of its first edge.
+    face({{-2, 1, -2}, {0, 1, -2}, {2, 1, -2}, {2, 1, 2}, {-2, 1, 2}}, 0);
+    face({{-0.5, 3, -0.5}, {-0.5, 3, 0.5}, {0.5, 3, 0.5}, {0.5, 3, -0.5}}, 1);
+    return scene;
+}
+
+}  // namespace
+
+TEST_CASE("filtered sides of input vertices equal Epeck's plane tests", "[mesher][events]") {
+    long pairs = 0, mismatches = 0, zeros = 0;
+    auto check = [&](const ExactScene& s) {
+        const EventContext cx(s);
+        for (size_t p = 0; p < s.polygons.size(); ++p)
+            for (size_t v = 0; v < s.points.size(); ++v) {
+                const int want = side(s.polygons[p], s.points[v]);
+                mismatches += cx.side(int(p), int(v)) != want;
+                zeros += want == 0;
+                ++pairs;
+            }
+    };
+    Diagnostics diag;
+    const Scene awkward = awkwardScene();
+    const ExactScene sa = buildExactScene(awkward, diag);
+    REQUIRE(sa.polygons.size() == 3);
+    check(sa);
+    // The notched face's first three corners turn clockwise seen from its front.
+    CHECK(EventContext(sa).filter(0).triSign == -1);
+    CHECK_FALSE(EventContext(sa).filter(0).convex);
+    CHECK(EventContext(sa).filter(1).convex);
+    for (const char* name : {"cornell-box", "table", "eee-bars"}) {
+        const Scene scene = loadScene(scenePath(name), diag);
+        check(buildExactScene(scene, diag));
+    }
+    CHECK(mismatches == 0);
+    CHECK(pairs > 2000);
+    CHECK(zeros > 400);  // vertices on planes (the hard case) are well represented
+}
+
+TEST_CASE("filtered segment-polygon crossings agree with the exact test", "[mesher][events]") {
+    Diagnostics diag;
+    const Scene scene = loadScene(scenePath("table"), diag);
+    const ExactScene s = buildExactScene(scene, diag);
+    const EventContext cx(s);
+    std::mt19937 rng(12345);
+    std::uniform_int_distribution<int> pick(0, int(s.points.size()) - 1);
+    long decided = 0, unknown = 0, wrong = 0, crossings = 0;
+    for (int i = 0; i < 400; ++i) {
+        // End points: input vertices, and constructed points (thirds of two vertices), so that
+        // both exact leaves and lazy constructions are filtered.
+        const Point3& p = s.points[pick(rng)];
+        const Point3& q = s.points[pick(rng)];
+        const Point3& r = s.points[pick(rng)];
+        const Point3 a = i % 2 ? p : p + (q - p) / 3;
+        const Point3 b = r;
+        if (a == b) continue;
+        const IvPoint ia = approxPoint(a), ib = approxPoint(b);
+        for (size_t c = 0; c < s.polygons.size(); ++c) {
+            const bool exact = crossesExactly(s.polygons[c], a, b);
+            crossings += exact;
+            switch (crossesFiltered(cx.filter(int(c)), ia, ib)) {
+                case Decided::No: ++decided; wrong += exact; break;
+                case Decided::Yes: ++decided; wrong += !exact; break;
+                case Decided::Unknown: ++unknown; break;
+            }
+        }
+    }
+    CHECK(wrong == 0);
+    CHECK(crossings > 100);
+    INFO("decided " << decided << ", unknown " << unknown);
+    // Most pairs are decided on intervals; those left are mostly segments ending on the
+    // polygon's plane (a vertex of it), which only exact arithmetic can tell from crossing.
+    CHECK(decided > 3 * unknown);
+}
+
+TEST_CASE("box tree segment traversal visits every box the slab test accepts", "[mesher][events]") {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-10, 10), w(0, 2);
+    std::vector<Box3> boxes;
+    for (int i = 0; i < 500; ++i) {
+        Box3 b;
+        const std::array<double, 3> lo{u(rng), u(rng), u(rng)};
+        b.add(lo);
+        b.add(std::array<double, 3>{lo[0] + w(rng), lo[1] + w(rng), lo[2] + w(rng)});
+        boxes.push_back(b);
+    }
+    const BoxTree tree(boxes);
+    long hits = 0, missed = 0, extra = 0;
+    for (int i = 0; i < 200; ++i) {
+        const std::array<double, 3> a{u(rng), u(rng), u(rng)}, b{u(rng), u(rng), u(rng)};
+        std::vector<int> seen;
+        tree.anyOnSegment(a, b, 1e-9, [&](int id) {
+            seen.push_back(id);
+            return false;
+        });
+        std::sort(seen.begin(), seen.end());
+        for (int id = 0; id < int(boxes.size()); ++id) {
+            const bool want = BoxTree::segmentMeets(boxes[id], a, b, 1e-9);
+            const bool got = std::binary_search(seen.begin(), seen.end(), id);
+            hits += want;
+            missed += want && !got;
+            extra += got && !want;
+        }
+    }
+    CHECK(missed == 0);
+    CHECK(extra == 0);
+    CHECK(hits > 200);
+    // Stops at the first hit.
+    int calls = 0;
+    CHECK(tree.anyOnSegment({-10, -10, -10}, {10, 10, 10}, 1e-9, [&](int) { return ++calls == 2; }));
+    CHECK(calls == 2);
+}
+
+TEST_CASE("the poll hook reaches inside the events and the clipping of one receiver",
+          "[mesher][events]") {
+    // A time limit throws from the poll: both stages of one receiver must stop, not finish.
+    Diagnostics diag;
+    const Scene scene = loadScene(scenePath("boxes-100"), diag);
+    const ExactScene s = buildExactScene(scene, diag);
+    const EventContext cx(s);
+    int floor = -1;
+    for (size_t p = 0; p < s.polygons.size() && floor < 0; ++p)
+        if (!s.polygons[p].light && s.polygons[p].box.diagonal() > 0.5 * s.bounds.diagonal())
+            floor = int(p);
+    REQUIRE(floor >= 0);
+    REQUIRE(s.lights.size() == 1);
+    int polls = 0;
+    const std::function<void()> stop = [&] {
+        if (++polls == 3) throw std::runtime_error("time limit");
+    };
+    EventCounters counters;
+    EventOptions options;
+    options.poll = &stop;
+    CHECK_THROWS_AS(criticalCurves(cx, floor, s.lights[0], counters, options), std::runtime_error);
+    CHECK(polls == 3);
+    // Without the hook the same receiver gives curves, whose clipping polls too.
+    EventCounters c2;
+    auto curves = criticalCurves(cx, floor, s.lights[0], c2);
+    REQUIRE(curves.size() > 100);
+    polls = 0;
+    double removed = 0, total = 0;
+    CHECK_THROWS_AS(clipHiddenCurves(cx, floor, curves, removed, total, &stop), std::runtime_error);
+    CHECK(polls == 3);
+}
