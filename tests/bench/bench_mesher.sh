@@ -112,7 +112,7 @@ import json, os, statistics, sys
 tmp, runs, nproc, cpu = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
 scenes = sys.argv[5:]
 
-steps = ["contacts", "events", "triangulation", "refinement", "nodes"]
+steps = ["contacts", "events", "clipping", "triangulation", "refinement", "nodes"]
 count_keys = [("counts", "polygons"), ("curves", "d0"), ("curves", "ev"),
               ("curves", "ev_occluder"), ("curves", "ve"), ("curves", "eee"),
               ("counts", "eee_triples_considered"), ("counts", "eee_triples_kept"),
@@ -135,7 +135,7 @@ for scene in scenes:
             sec = j["seconds"]
             series["load"].append(float(j["seconds_load"]))
             for s in steps:
-                series[s].append(float(sec[s]))
+                series[s].append(float(sec.get(s, 0.0)))  # clipping: newer binaries
             counts_seen.add(tuple(int(j[a][b]) for a, b in count_keys)
                             + (round(float(j["curves"]["hidden_length_removed"]), 3),
                                round(float(j["curves"]["ev_ve_length"]), 3)))
@@ -164,7 +164,7 @@ for scene in scenes:
 header = ["scene", "polygons", "curves d0", "ev", "of which occluder-occluder", "ve", "eee",
           "EEE triples considered", "EEE triples kept", "mesh vertices", "triangles",
           "hidden length removed",
-          "load s", "contacts s", "events s", "triangulation s", "refinement s",
+          "load s", "contacts s", "events s", "clipping s", "triangulation s", "refinement s",
           "nodes s", "total s", "peak MB"]
 print("| " + " | ".join(header) + " |")
 print("|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|")
