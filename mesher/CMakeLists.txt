@@ -9,6 +9,7 @@ target_include_directories(dmesh_scene PUBLIC ${PROJECT_SOURCE_DIR})
 add_library(dmesh_mesher STATIC
   exact_scene.cpp
   critical_curves.cpp
+  event_context.cpp
   eee_curves.cpp
   receiver_mesh.cpp
   mesher.cpp

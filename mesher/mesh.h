@@ -104,6 +104,7 @@ struct MeshStats {
     /// them (secondsLoad is set by the caller that read the scene, secondsWrite by
     /// writeMeshObj).
     double secondsLoad = 0, secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
+    double secondsClipping = 0;  ///< visibility clipping of the curves (not in secondsEvents)
     double secondsTriangulation = 0, secondsRefinement = 0, secondsExchange = 0;
     double secondsInvariants = 0, secondsNodes = 0, secondsWrite = 0;
     /// The command's seconds before writing, from its start (set by the caller; writeMeshObj

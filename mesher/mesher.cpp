@@ -13,6 +13,7 @@
 #include <numeric>
 #include <set>
 
+#include "event_context.h"
 #include "mesher_internal.h"
 
 namespace dmesh {
@@ -391,24 +392,64 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
     st.secondsContacts = secondsSince(t0);
 
     t0 = Clock::now();
-    EventCounters counters;
     EventOptions eventOptions;
     eventOptions.eeeTolerance = opt.eeeTolerance;
-    for (int r = 0; r < n && opt.curves; ++r) {
-        if (s.polygons[r].light) continue;
-        const double lights = double(s.lights.size());
-        for (size_t li = 0; li < s.lights.size(); ++li) {
-            for (auto& c : criticalCurves(s, r, s.lights[li], counters, eventOptions)) {
-                curves[r].push_back(std::move(c));
-                ++totalCurves;
+    const EventContext eventContext(s);
+    // Per receiver, in its own slots: counters, clipped lengths and the seconds of its two
+    // steps, summed in receiver order afterwards (the same totals for any thread count).
+    struct EventWork {
+        EventCounters counters;
+        double lengthRemoved = 0, lengthTotal = 0;
+        double eventSeconds = 0, clipSeconds = 0;
+    };
+    std::vector<EventWork> work(n);
+    std::atomic<long> curvesSoFar{totalCurves};
+    if (opt.curves) {
+        StageProgress stage(progress, "events", n);
+        const std::function<void()> poll = [&] { stage.tick(); };
+        EventOptions taskOptions = eventOptions;
+        taskOptions.poll = progress ? &poll : nullptr;
+        forEachItem(n, [&](int r) {
+            if (s.polygons[r].light) {
+                stage.done();
+                return;
             }
-            checkCurves();
-            // Per light, not only per receiver: one receiver under many lights can take long.
-            if (progress) progress("events", (r + 0.5 * (li + 1) / lights) / n);
-        }
-        if (opt.clipHidden)
-            curves[r] = clipHiddenCurves(s, r, std::move(curves[r]), st.curveLengthRemoved,
-                                         st.curveLengthTotal);
+            EventWork& w = work[r];
+            const auto tEvents = Clock::now();
+            for (int l : s.lights) {
+                for (auto& c : criticalCurves(eventContext, r, l, w.counters, taskOptions)) {
+                    curves[r].push_back(std::move(c));
+                    ++curvesSoFar;
+                }
+                if (curvesSoFar > opt.maxCurves)
+                    throw LimitError("more than " + std::to_string(opt.maxCurves) +
+                                     " discontinuity curves (--max-curves); raise it or simplify "
+                                     "the scene");
+                stage.tick();
+            }
+            const auto tClip = Clock::now();
+            w.eventSeconds = std::chrono::duration<double>(tClip - tEvents).count();
+            if (opt.clipHidden)
+                curves[r] = clipHiddenCurves(eventContext, r, std::move(curves[r]),
+                                             w.lengthRemoved, w.lengthTotal, taskOptions.poll);
+            w.clipSeconds = secondsSince(tClip);
+            stage.done();
+        });
+    }
+    EventCounters counters;
+    double eventSeconds = 0, clipSeconds = 0;
+    for (int r = 0; r < n; ++r) {
+        const EventWork& w = work[r];
+        counters.occluders += w.counters.occluders;
+        counters.eeeConsidered += w.counters.eeeConsidered;
+        counters.eeeKept += w.counters.eeeKept;
+        counters.eeeOccluderConsidered += w.counters.eeeOccluderConsidered;
+        counters.eeeOccluderKept += w.counters.eeeOccluderKept;
+        st.curveLengthRemoved += w.lengthRemoved;
+        st.curveLengthTotal += w.lengthTotal;
+        eventSeconds += w.eventSeconds;
+        clipSeconds += w.clipSeconds;
+        if (s.polygons[r].light) continue;
         for (const auto& c : curves[r]) {
             if (c.type == EdgeType::EV) ++st.curvesEV;
             if (c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.occluderVertex >= 0)
@@ -418,14 +459,17 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
             if (c.type == EdgeType::EEE) ++st.curvesEEE;
             if (c.type == EdgeType::EEE && c.gen.occluderEdge3 >= 0) ++st.curvesEEEOccluder;
         }
-        if (progress) progress("events", double(r + 1) / n);
     }
     st.occluderCandidates = int(counters.occluders);
     st.eeeConsidered = counters.eeeConsidered;
     st.eeeKept = counters.eeeKept;
     st.eeeOccluderConsidered = counters.eeeOccluderConsidered;
     st.eeeOccluderKept = counters.eeeOccluderKept;
-    st.secondsEvents = secondsSince(t0);
+    // The stage's wall time, split between events and clipping by their share of the work.
+    const double wall = secondsSince(t0);
+    const double busy = eventSeconds + clipSeconds;
+    st.secondsClipping = busy > 0 ? wall * clipSeconds / busy : 0;
+    st.secondsEvents = wall - st.secondsClipping;
 
     for (const auto& cs : curves)
         for (const auto& c : cs) st.curveSegments += long(c.points.size()) - 1;
