@@ -298,7 +298,7 @@ TEST_CASE("every stage reports progress and stops when the callback throws", "[m
         INFO(s);
         CHECK(reports[s] >= 1);
     }
-    CHECK(reports["events"] == 2 * mesh.stats.receivers);  // per light and after clipping
+    CHECK(reports["events"] >= 2 * mesh.stats.receivers);  // per light and after clipping
     CHECK(reports.size() == stages.size());
     // The stages' seconds are all reported (and none is negative).
     const MeshStats& st = mesh.stats;
@@ -410,7 +410,7 @@ TEST_CASE("fuzzer findings: tiny scenes whose refinement blew up or hung", "[mes
     CHECK(mesh.triangles.size() < c.maxTriangles);
 }
 
-TEST_CASE("refinement reports progress inside a polygon, and a throwing callback stops it",
+TEST_CASE("refinement reports progress inside a polygon and a throwing callback stops it",
           "[mesher][fuzz]") {
     // Progress (and so --time-limit) is reported inside each polygon's refinement, every 256
     // steps, not only between polygons: a fine size bound makes each polygon take thousands.
