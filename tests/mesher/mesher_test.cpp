@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -425,15 +426,18 @@ TEST_CASE("refinement reports progress inside a polygon and a throwing callback 
             if (std::string(stage) == "refinement") ++refinementReports;
         });
     CHECK(refinementReports > int(mesh.polygons.size()) + 2);
-    // A callback that throws (the CLI's time limit) stops the refinement there.
-    int calls = 0;
+    // A callback that throws from its second call on, as the CLI's time limit does, stops the
+    // refinement there: each thread stops at its next report, long before the end.
+    std::atomic<int> calls{0};
     CHECK_THROWS_AS(meshScene(scene, opt, diag, nullptr,
                               [&](const char* stage, double) {
-                                  if (std::string(stage) == "refinement" && ++calls == 2)
+                                  if (std::string(stage) == "refinement" && ++calls >= 2)
                                       throw LimitError("stop");
                               }),
                     LimitError);
-    CHECK(calls == 2);
+    CHECK(calls >= 2);
+    CHECK(calls <= 2 + 8);
+    CHECK(calls < refinementReports);
 }
 
 TEST_CASE("a light's own plane cutting a receiver is a D1 curve", "[mesher][exact]") {
