@@ -699,7 +699,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress)
                 faces.push_back(f);
             }
         // Nodes: at each vertex, faces are joined across non-D0 edges, except at the end points
-        // and crossings of D0 curves, where every corner is its own node (DESIGN.md).
+        // and crossings of D0 curves, where every corner is its own node (see README, "Output").
         std::vector<std::array<int, 3>> cornerNode(faces.size(), {-1, -1, -1});
         for (size_t fi = 0; fi < faces.size(); ++fi) {
             for (int k = 0; k < 3; ++k) {

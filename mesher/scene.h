@@ -17,7 +17,7 @@ struct Material {
     std::string name;
     Vec3d kd{0.5, 0.5, 0.5};  ///< diffuse reflectance rho per RGB channel, in [0, 1]
     Vec3d ke{0.0, 0.0, 0.0};  ///< emitted radiance L_e (W sr^-1 m^-2) per RGB channel
-    /// A material with any Ke > 0 makes its faces lights (DESIGN.md).
+    /// A material with any Ke > 0 makes its faces lights (see README, "Input").
     bool emits() const { return ke[0] > 0 || ke[1] > 0 || ke[2] > 0; }
 };
 

@@ -1,5 +1,5 @@
 // Exact direct light at a point: the part of a light that the point sees (the backprojection),
-// integrated with Lambert's point-to-polygon formula. Double precision (DESIGN.md): the result
+// integrated with Lambert's point-to-polygon formula. Double precision: the result
 // is a number, not a topology that later steps build on.
 #pragma once
 

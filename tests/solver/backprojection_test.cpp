@@ -47,7 +47,7 @@ struct Bare {
     }
 };
 
-const double kCentre = 0.2394565;  // ORACLES.md: unit square centred at height 1
+const double kCentre = 0.2394565;  // analytic: unit square centred at height 1
 
 /// Brute force: the form factor of the light's visible part by a fine midpoint rule over the
 /// light with exact ray-polygon tests.

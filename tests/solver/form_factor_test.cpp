@@ -1,4 +1,4 @@
-// Form factors against the closed-form values of ORACLES.md (Baum, Rushmeier & Winget 1989;
+// Form factors against closed-form values (Baum, Rushmeier & Winget 1989;
 // Howell's catalogue of configuration factors).
 #include <catch2/catch.hpp>
 
