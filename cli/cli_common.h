@@ -2,6 +2,7 @@
 // commands implemented outside main.cpp.
 #pragma once
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -9,11 +10,16 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <condition_variable>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "mesher/atomic_file.h"
 #include "mesher/error.h"
 #include "mesher/mesh.h"
 #include "mesher/mesher.h"
@@ -51,6 +57,12 @@ bool parseMeshOption(const std::string& a, Value&& value, MeshOptions& opt) {
         opt.minAngleDegrees = parseNumber(a, value());
         if (opt.minAngleDegrees < 0 || opt.minAngleDegrees > 20.7)
             throw UsageError("--min-angle must be in [0, 20.7]");
+    } else if (a == "--min-feature") {
+        opt.minFeatureRelative = parseNumber(a, value());
+        if (!(opt.minFeatureRelative > 0) || opt.minFeatureRelative > 1)
+            throw UsageError("--min-feature must be in (0, 1]");
+    } else if (a == "--no-curves") {
+        opt.curves = false;
     } else if (a == "--no-refine") {
         opt.refine = false;
     } else if (a == "--max-curves") {
@@ -66,21 +78,87 @@ bool parseMeshOption(const std::string& a, Value&& value, MeshOptions& opt) {
     return true;
 }
 
+/// Files and folders that a command has created and must remove if it stops (guarded by
+/// outputMutex(); see OutputFolder).
+inline std::vector<std::string>& createdOutputs() {
+    static std::vector<std::string> v;
+    return v;
+}
+
+/// Stops the process at once with exit code 4 after removing every file being written
+/// (pendingOutputs()) and every file and folder the command created (createdOutputs(), newest
+/// first). Holding outputMutex() until the end, so that no group of files is half renamed.
+[[noreturn]] inline void stopNow(const std::string& message) {
+    outputMutex().lock();  // never unlocked: the process ends here
+    for (const std::string& f : pendingOutputs()) std::remove(f.c_str());
+    for (auto it = createdOutputs().rbegin(); it != createdOutputs().rend(); ++it)
+        std::remove(it->c_str());  // a folder only goes if empty
+    std::fprintf(stderr, "dmesh: %s\n", message.c_str());
+    std::fflush(stderr);
+    std::_Exit(kExitLimit);
+}
+
 /// Terminal progress: a bar on standard error when it is a terminal, otherwise nothing. It also
-/// enforces --time-limit: every long stage reports progress here, and past the limit the run
-/// stops with a LimitError naming the stage.
+/// enforces --time-limit. Every long stage reports progress here often, and past the limit
+/// stage() throws a LimitError naming the stage, which unwinds cleanly. A stage that cannot
+/// report (one call into a library that runs for seconds) is stopped by a watchdog thread
+/// shortly after the limit, which removes the partial output and ends the process with the same
+/// message and exit code.
 class Progress {
 public:
     explicit Progress(bool quiet)
         : quiet_(quiet), tty_(!quiet && ::isatty(2)), start_(std::chrono::steady_clock::now()) {}
-    /// Seconds after which stage() throws (0: no limit).
-    void setTimeLimit(double seconds) { limit_ = seconds; }
+    Progress(const Progress&) = delete;
+    Progress& operator=(const Progress&) = delete;
+    ~Progress() { disarm(); }
+
+    /// Seconds after which stage() throws (0: no limit), and the watchdog a little later.
+    void setTimeLimit(double seconds) {
+        limit_ = seconds;
+        if (seconds <= 0 || watchdog_.joinable()) return;
+        // The cooperative stop comes first; the watchdog is the backstop, within 10% of the
+        // limit and at most half a second after it.
+        const double grace = std::min(0.1 * seconds, 0.5);
+        const auto deadline =
+            start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(seconds + grace));
+        watchdog_ = std::thread([this, deadline] {
+            std::unique_lock<std::mutex> lock(watch_);
+            if (disarmed_.wait_until(lock, deadline, [this] { return done_; })) return;
+            stopNow(limitMessage(currentStage()));
+        });
+    }
+    /// Ends the watchdog: the command's work and output are complete.
+    void disarm() {
+        {
+            std::lock_guard<std::mutex> lock(watch_);
+            done_ = true;
+        }
+        disarmed_.notify_all();
+        if (watchdog_.joinable()) watchdog_.join();
+    }
+    /// Seconds since the command started (the Progress was made right after parsing options).
+    double elapsed() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    }
+    /// Reports `fraction` of stage `name` done (from any thread); throws LimitError past the
+    /// time limit.
     void stage(const char* name, double fraction) {
-        if (limit_ > 0 &&
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() > limit_)
-            throw LimitError("time limit of " + std::to_string(int(limit_)) + " s reached during " +
-                             name + " (--time-limit)");
+        const double now = elapsed();
+        {
+            std::lock_guard<std::mutex> lock(stageMutex_);
+            if (stage_ != name) stage_ = name;
+        }
+        if (limit_ > 0 && now > limit_) throw LimitError(limitMessage(name));
+        // Stages report often, some from worker threads: one thread draws, at most 20 times a
+        // second; the others go on.
         if (!tty_) return;
+        std::unique_lock<std::mutex> lock(drawing_, std::try_to_lock);
+        if (!lock.owns_lock()) return;
+        if (now - drawn_ < 0.05 && fraction < 1.0 && name == drawnName_) return;
+        drawn_ = now;
+        drawnName_ = name;
+        fraction = std::min(std::max(fraction, 0.0), 1.0);
         const int width = 30;
         const int filled = int(fraction * width + 0.5);
         std::fprintf(stderr, "\r  %-14s [%.*s%*s] %3d%%", name, filled,
@@ -94,9 +172,29 @@ public:
     bool quiet() const { return quiet_; }
 
 private:
+    std::string limitMessage(const std::string& stage) const {
+        char limit[32];
+        std::snprintf(limit, sizeof limit, "%g", limit_);
+        return std::string("time limit of ") + limit + " s reached during " + stage +
+               " (--time-limit)";
+    }
+    std::string currentStage() {
+        std::lock_guard<std::mutex> lock(stageMutex_);
+        return stage_;
+    }
+
     bool quiet_, tty_;
     std::chrono::steady_clock::time_point start_;
     double limit_ = 0;
+    std::mutex stageMutex_;
+    std::string stage_ = "start-up";  ///< the last stage reported
+    std::mutex drawing_;
+    double drawn_ = -1;               ///< when the bar was last drawn
+    const char* drawnName_ = nullptr;  ///< the stage it showed
+    std::mutex watch_;
+    std::condition_variable disarmed_;
+    bool done_ = false;
+    std::thread watchdog_;
 };
 
 inline int parseCount(const std::string& opt, const char* text, long lo, long hi) {
@@ -117,6 +215,121 @@ inline std::string relativeToFolderOf(const std::string& path, const std::string
     const fs::path rel = fs::relative(fs::absolute(fs::path(path), ec), base, ec);
     return ec || rel.empty() ? path : rel.string();
 }
+
+/// Throws OutputError unless a file can be created in `folder`: it must exist, be a folder,
+/// and take a probe file (created and removed at once; access() would say yes to root on a
+/// read-only mount or an immutable folder). `target` is the path named in the message.
+inline void checkWritableFolder(const std::filesystem::path& folder, const std::string& target) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path shown = folder.empty() ? fs::path(".") : folder;
+    const fs::file_status st = fs::status(shown, ec);
+    if (!fs::exists(st))
+        throw OutputError("cannot write " + target + ": folder " + shown.string() +
+                          " does not exist");
+    if (!fs::is_directory(st))
+        throw OutputError("cannot write " + target + ": " + shown.string() + " is not a folder");
+    const std::string probe =
+        (shown / (".dmesh-probe-" + std::to_string(::getpid()))).string();
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    if (fd < 0)
+        throw OutputError("cannot write " + target + ": folder " + shown.string() +
+                          " is not writable (" + std::strerror(errno) + ")");
+    ::close(fd);
+    ::unlink(probe.c_str());
+}
+
+/// Checks, before any work starts, that every file in `files` can be written: its folder is a
+/// writable folder and the file is not a folder itself. Throws OutputError naming the path.
+inline void checkOutputFiles(const std::vector<std::string>& files) {
+    namespace fs = std::filesystem;
+    for (const std::string& f : files) {
+        std::error_code ec;
+        if (fs::is_directory(f, ec))
+            throw OutputError("cannot write " + f + ": it is a folder");
+        checkWritableFolder(fs::path(f).parent_path(), f);
+    }
+}
+
+/// `path` with its extension replaced (or added): OUT.obj -> OUT.json.
+inline std::string withExtension(const std::string& path, const char* ext) {
+    return std::filesystem::path(path).replace_extension(ext).string();
+}
+
+/// The output folder of `dmesh run` and `dmesh compare`. Checked when constructed, before any
+/// work: the folder, or the nearest existing folder above it, must be a writable folder.
+/// Created (with its missing parents) when the first file is written. A run that fails leaves
+/// nothing behind: unless commit() was called, the destructor removes the files that this run
+/// created (those named through file() that did not exist before) and the folders it created.
+class OutputFolder {
+public:
+    explicit OutputFolder(const std::string& dir) : dir_(dir) {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        fs::path existing = fs::absolute(fs::path(dir), ec);
+        if (ec) throw OutputError("cannot write " + dir + ": " + ec.message());
+        while (!fs::exists(fs::symlink_status(existing, ec)) && existing.has_relative_path())
+            existing = existing.parent_path();
+        if (fs::exists(existing, ec) && !fs::is_directory(existing, ec))
+            throw OutputError("cannot write " + dir + ": " + existing.string() +
+                              " is not a folder");
+        checkWritableFolder(existing, dir);
+    }
+    OutputFolder(const OutputFolder&) = delete;
+    OutputFolder& operator=(const OutputFolder&) = delete;
+    ~OutputFolder() {
+        std::lock_guard<std::mutex> lock(outputMutex());
+        createdOutputs().clear();
+        if (committed_) return;
+        std::error_code ec;
+        for (const std::string& f : fresh_) std::filesystem::remove(f, ec);
+        for (auto it = created_.rbegin(); it != created_.rend(); ++it)
+            std::filesystem::remove(*it, ec);  // only if empty: nothing of anyone else's
+    }
+
+    /// The path of `name` in the folder, creating the folder first if it is missing.
+    std::string file(const std::string& name) {
+        namespace fs = std::filesystem;
+        if (!made_) {
+            std::vector<fs::path> missing;
+            std::error_code ec;
+            for (fs::path p = fs::absolute(fs::path(dir_), ec);
+                 !fs::exists(fs::symlink_status(p, ec)) && p.has_relative_path();
+                 p = p.parent_path())
+                missing.push_back(p);
+            for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+                if (!fs::create_directory(*it, ec) && ec)
+                    throw OutputError("cannot write " + dir_ + ": cannot create " +
+                                      it->string() + ": " + ec.message());
+                created_.push_back(*it);
+                std::lock_guard<std::mutex> lock(outputMutex());
+                createdOutputs().push_back(it->string());
+            }
+            made_ = true;
+        }
+        const std::string path = (fs::path(dir_) / name).string();
+        std::error_code ec;
+        if (!fs::exists(fs::symlink_status(path, ec))) {
+            fresh_.push_back(path);
+            std::lock_guard<std::mutex> lock(outputMutex());
+            createdOutputs().push_back(path);
+        }
+        return path;
+    }
+    /// The run succeeded: keep everything.
+    void commit() {
+        std::lock_guard<std::mutex> lock(outputMutex());
+        createdOutputs().clear();
+        committed_ = true;
+    }
+    const std::string& path() const { return dir_; }
+
+private:
+    std::string dir_;
+    std::vector<std::filesystem::path> created_;
+    std::vector<std::string> fresh_;  ///< files that did not exist before this run
+    bool made_ = false, committed_ = false;
+};
 
 /// `dmesh view` and `dmesh run` (view.cpp), `dmesh compare` (compare.cpp), with their help texts.
 int runView(const std::vector<std::string>& args);

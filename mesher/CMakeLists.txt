@@ -3,12 +3,12 @@ add_library(dmesh_scene STATIC
   scene_loader.cpp
 )
 target_include_directories(dmesh_scene PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dmesh_scene PRIVATE tinyobjloader::tinyobjloader_double)
 
 # The exact discontinuity mesher. CGAL stays inside these translation units.
 add_library(dmesh_mesher STATIC
   exact_scene.cpp
   critical_curves.cpp
+  event_context.cpp
   eee_curves.cpp
   receiver_mesh.cpp
   mesher.cpp
@@ -16,4 +16,5 @@ add_library(dmesh_mesher STATIC
   uniform_mesher.cpp
 )
 target_include_directories(dmesh_mesher PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dmesh_mesher PUBLIC dmesh_scene PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
+find_package(TBB REQUIRED)
+target_link_libraries(dmesh_mesher PUBLIC dmesh_scene PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json TBB::tbb)

@@ -322,7 +322,8 @@ bool removeStraight(const ExactScene& es, std::vector<Piece>& pieces) {
 
 }  // namespace
 
-ExactScene buildExactScene(const Scene& scene, Diagnostics& diag) {
+ExactScene buildExactScene(const Scene& scene, Diagnostics& diag,
+                           const std::function<void(double)>& progress) {
     ExactScene es;
     es.source = &scene;
     es.points.reserve(scene.positions.size());
@@ -346,6 +347,7 @@ ExactScene buildExactScene(const Scene& scene, Diagnostics& diag) {
         pieces.push_back(std::move(pc));
     };
     for (size_t f = 0; f < scene.faces.size(); ++f) {
+        if (progress && (f & 63) == 63) progress(double(f) / double(scene.faces.size()));
         const Face& face = scene.faces[f];
         std::vector<Point3> pts;
         for (int v : face.vertices) pts.push_back(es.points[v]);

@@ -2,6 +2,7 @@
 // edge adjacency that silhouette tests need. Mesher-internal (includes the exact kernel).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -76,7 +77,10 @@ struct ExactScene {
 /// removed from the rings; vertices where another polygon meets a straight side are kept.
 /// Removing them can join two pieces that met at a T-junction there, so merging and removing
 /// repeat until nothing changes.
-ExactScene buildExactScene(const Scene& scene, Diagnostics& diag);
+///
+/// `progress` gets the fraction of faces done, every 64 faces (it may throw to stop).
+ExactScene buildExactScene(const Scene& scene, Diagnostics& diag,
+                           const std::function<void(double)>& progress = {});
 
 /// True unless vertex i of the polygon lies on the line through its two ring neighbours (kept
 /// only because another polygon meets it there). Exact.

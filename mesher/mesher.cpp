@@ -1,13 +1,19 @@
 #include <CGAL/Polygon_2_algorithms.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <set>
 
+#include "event_context.h"
 #include "mesher_internal.h"
 
 namespace dmesh {
@@ -33,6 +39,47 @@ double secondsSince(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+/// Runs body(i) for i in [0, n), one item per task: receivers differ in cost by orders of
+/// magnitude, so none is batched with another. Results must go to per-item slots; the order in
+/// which items run does not change them. An exception (a time limit, a resource bound) stops the
+/// loop and reaches the caller.
+template <class Body>
+void forEachItem(int n, Body&& body) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1),
+                      [&](const tbb::blocked_range<int>& range) {
+                          for (int i = range.begin(); i != range.end(); ++i) body(i);
+                      },
+                      tbb::simple_partitioner());
+}
+
+/// Progress of a stage whose items run in parallel: the callback (which may throw to stop the
+/// run) is called under a lock, with the fraction of items finished.
+class StageProgress {
+public:
+    StageProgress(const ProgressFn& fn, const char* stage, int items)
+        : fn_(fn), stage_(stage), items_(std::max(items, 1)) {}
+    /// One more item finished.
+    void done() {
+        if (!fn_) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++done_;
+        fn_(stage_, double(done_) / items_);
+    }
+    /// Still working (inside a long item): reports the fraction so far.
+    void tick() {
+        if (!fn_) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        fn_(stage_, double(done_) / items_);
+    }
+
+private:
+    const ProgressFn& fn_;
+    const char* stage_;
+    int items_;
+    int done_ = 0;
+    std::mutex mutex_;
+};
+
 struct Point3Less {
     bool operator()(const Point3& a, const Point3& b) const {
         return CGAL::compare_xyz(a, b) == CGAL::SMALLER;
@@ -49,8 +96,9 @@ std::vector<Point3> liftedSharedVertices(const ExactScene& s, const ReceiverMesh
 
 /// The shared vertices of every polygon, lifted to 3D.
 std::vector<std::vector<Point3>> liftedSharedVertices(const ExactMeshing& m) {
-    std::vector<std::vector<Point3>> lifted;
-    for (const auto& mesh : m.meshes) lifted.push_back(liftedSharedVertices(m.scene, *mesh));
+    std::vector<std::vector<Point3>> lifted(m.meshes.size());
+    forEachItem(int(m.meshes.size()),
+                [&](int i) { lifted[i] = liftedSharedVertices(m.scene, *m.meshes[i]); });
     return lifted;
 }
 
@@ -68,14 +116,23 @@ std::vector<Point2> incomingShared(const ExactMeshing& m, int b,
 }
 
 /// One exchange: every polygon receives the shared vertices of the polygons it touches that
-/// lie on its own boundary or D0 segments. Returns the number of vertices inserted.
-long exchangeOnce(ExactMeshing& m) {
+/// lie on its own boundary or D0 segments. Returns the number of vertices inserted. `report`
+/// gets the fraction of polygons done.
+long exchangeOnce(ExactMeshing& m, const std::function<void(double)>& report) {
     const auto lifted = liftedSharedVertices(m);
-    long inserted = 0;
-    for (int b = 0; b < int(m.meshes.size()); ++b) {
+    std::atomic<long> inserted{0};
+    const int n = int(m.meshes.size());
+    std::mutex mutex;
+    int done = 0;
+    // Each polygon only receives (into its own mesh) from the vertices lifted before.
+    forEachItem(n, [&](int b) {
         const auto incoming = incomingShared(m, b, lifted);
         if (!incoming.empty()) inserted += m.meshes[b]->insertOnShared(incoming);
-    }
+        if (report) {
+            std::lock_guard<std::mutex> lock(mutex);
+            report(double(++done) / n);
+        }
+    });
     return inserted;
 }
 
@@ -96,9 +153,13 @@ long totalVertices(const ExactMeshing& m, long maxVertices) {
 /// chart), which leaves vertices a few ulps apart that refinement cannot resolve. The exchange
 /// settles in one round since it adds no vertex of its own; a second round verifies it.
 /// Returns the number of rounds, -1 if unsettled.
-int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
-    for (int round = 1; round <= opt.maxSyncRounds; ++round)
-        if (exchangeOnce(m) == 0) return round;
+int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt, const ProgressFn& progress) {
+    for (int round = 1; round <= opt.maxSyncRounds; ++round) {
+        auto report = [&](double f) {
+            if (progress) progress("exchange", (round - 1 + f) / opt.maxSyncRounds);
+        };
+        if (exchangeOnce(m, report) == 0) return round;
+    }
     return -1;
 }
 
@@ -108,12 +169,14 @@ int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt) {
 /// vertices that land on one grid point are merged (an edge collapse: triangles that lose a corner
 /// are dropped, and a merged vertex's nodes merge where each had a single node on a polygon;
 /// a node left without triangles is dropped where its polygon has another node there).
-void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
+void weldNearVertices(DiscontinuityMesh& m, double diagonal,
+                      const std::function<void(double)>& report) {
     const double q = std::ldexp(1.0, int(std::ceil(std::log2(std::max(diagonal, 1e-300)))) - 44);
     std::map<Vec3d, int> ids;
     std::vector<int> remap(m.vertices.size());
     std::vector<Vec3d> merged;
     for (size_t v = 0; v < m.vertices.size(); ++v) {
+        if (report && (v & 4095) == 4095) report(0.5 * double(v) / double(m.vertices.size()));
         Vec3d key = m.vertices[v];
         for (double& c : key) c = std::round(c / q) * q + 0.0;  // + 0.0 turns -0 into 0
         auto [it, fresh] = ids.emplace(key, int(merged.size()));
@@ -132,6 +195,7 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal) {
         bool unioned = false;
         for (int round = 0; round < 8; ++round) {
             bool changed = false;
+            if (report) report(0.5 + round / 16.0);
             for (const auto& t : m.triangles) {
                 int v[3];
                 for (int k = 0; k < 3; ++k) v[k] = find(remap[m.nodes[t.node[k]].vertex]);
@@ -271,6 +335,14 @@ MeshPolygon plainPolygon(const ExactScene& s, int p) {
     return mp;
 }
 
+/// Shortest edge of a chart triangle, in scene units along the chart (double).
+double shortestEdge(const Point2& a, const Point2& b, const Point2& c) {
+    const double ab = CGAL::to_double(CGAL::squared_distance(a, b));
+    const double bc = CGAL::to_double(CGAL::squared_distance(b, c));
+    const double ca = CGAL::to_double(CGAL::squared_distance(c, a));
+    return std::sqrt(std::min({ab, bc, ca}));
+}
+
 double angleAt(const Point2& a, const Point2& b, const Point2& c) {  // angle at a, degrees
     const double ux = CGAL::to_double(b.x() - a.x()), uy = CGAL::to_double(b.y() - a.y());
     const double vx = CGAL::to_double(c.x() - a.x()), vy = CGAL::to_double(c.y() - a.y());
@@ -279,20 +351,25 @@ double angleAt(const Point2& a, const Point2& b, const Point2& c) {  // angle at
 
 }  // namespace
 
-std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& opt,
-                                        Diagnostics& diag, const ProgressFn& progress) {
+namespace {
+
+std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOptions& opt,
+                                            Diagnostics& diag, const ProgressFn& progress) {
     auto m = std::make_unique<ExactMeshing>();
     MeshStats& st = m->stats;
     auto t0 = Clock::now();
-    m->scene = buildExactScene(scene, diag);
+    m->scene = buildExactScene(scene, diag, [&](double f) {
+        if (progress) progress("exact scene", 0.5 * f);
+    });
     const ExactScene& s = m->scene;
-    st.secondsExactScene = secondsSince(t0);
     st.polygons = int(s.polygons.size());
     st.lights = int(s.lights.size());
     st.receivers = st.polygons - st.lights;
     if (s.lights.empty()) throw SceneError({scene.path, 0}, "no light: every emitting face was dropped");
     // A light that faces away from every receiver lights nothing: say so (not an error).
-    for (int l : s.lights) {
+    for (size_t li = 0; li < s.lights.size(); ++li) {
+        if (progress) progress("exact scene", 0.5 + 0.5 * double(li) / double(s.lights.size()));
+        const int l = s.lights[li];
         const Polygon& lit = s.polygons[l];
         bool lights = false;
         for (size_t r = 0; r < s.polygons.size() && !lights; ++r) {
@@ -307,6 +384,7 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
             diag.warn(scene.faces[lit.face].where,
                       "this light faces away from every receiver: it lights nothing");
     }
+    st.secondsExactScene = secondsSince(t0);
 
     const int n = int(s.polygons.size());
     std::vector<std::vector<Curve>> curves(n);
@@ -319,33 +397,81 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     };
 
     t0 = Clock::now();
+    if (opt.curves) {
+        StageProgress stage(progress, "contacts", n);
+        forEachItem(n, [&](int r) {
+            Contacts c = contactCurves(s, r);
+            curves[r] = std::move(c.curves);
+            covered[r] = std::move(c.coveredBy);
+            stage.done();
+        });
+    }
     for (int r = 0; r < n; ++r) {
-        Contacts c = contactCurves(s, r);
-        st.curvesD0 += int(c.curves.size());
-        totalCurves += long(c.curves.size());
-        curves[r] = std::move(c.curves);
-        covered[r] = std::move(c.coveredBy);
-        if (progress) progress("contacts", double(r + 1) / n);
+        st.curvesD0 += int(curves[r].size());
+        totalCurves += long(curves[r].size());
     }
     checkCurves();
     st.secondsContacts = secondsSince(t0);
 
     t0 = Clock::now();
-    EventCounters counters;
     EventOptions eventOptions;
     eventOptions.eeeTolerance = opt.eeeTolerance;
-    for (int r = 0; r < n; ++r) {
-        if (s.polygons[r].light) continue;
-        for (int l : s.lights) {
-            for (auto& c : criticalCurves(s, r, l, counters, eventOptions)) {
-                curves[r].push_back(std::move(c));
-                ++totalCurves;
+    const EventContext eventContext(s);
+    // Per receiver, in its own slots: counters, clipped lengths and the seconds of its two
+    // steps, summed in receiver order afterwards (the same totals for any thread count).
+    struct EventWork {
+        EventCounters counters;
+        double lengthRemoved = 0, lengthTotal = 0;
+        double eventSeconds = 0, clipSeconds = 0;
+    };
+    std::vector<EventWork> work(n);
+    std::atomic<long> curvesSoFar{totalCurves};
+    if (opt.curves) {
+        StageProgress stage(progress, "events", n);
+        const std::function<void()> poll = [&] { stage.tick(); };
+        EventOptions taskOptions = eventOptions;
+        taskOptions.poll = progress ? &poll : nullptr;
+        forEachItem(n, [&](int r) {
+            if (s.polygons[r].light) {
+                stage.done();
+                return;
             }
-            checkCurves();
-        }
-        if (opt.clipHidden)
-            curves[r] = clipHiddenCurves(s, r, std::move(curves[r]), st.curveLengthRemoved,
-                                         st.curveLengthTotal);
+            EventWork& w = work[r];
+            const auto tEvents = Clock::now();
+            for (int l : s.lights) {
+                for (auto& c : criticalCurves(eventContext, r, l, w.counters, taskOptions)) {
+                    curves[r].push_back(std::move(c));
+                    ++curvesSoFar;
+                }
+                if (curvesSoFar > opt.maxCurves)
+                    throw LimitError("more than " + std::to_string(opt.maxCurves) +
+                                     " discontinuity curves (--max-curves); raise it or simplify "
+                                     "the scene");
+                stage.tick();
+            }
+            const auto tClip = Clock::now();
+            w.eventSeconds = std::chrono::duration<double>(tClip - tEvents).count();
+            if (opt.clipHidden)
+                curves[r] = clipHiddenCurves(eventContext, r, std::move(curves[r]),
+                                             w.lengthRemoved, w.lengthTotal, taskOptions.poll);
+            w.clipSeconds = secondsSince(tClip);
+            stage.done();
+        });
+    }
+    EventCounters counters;
+    double eventSeconds = 0, clipSeconds = 0;
+    for (int r = 0; r < n; ++r) {
+        const EventWork& w = work[r];
+        counters.occluders += w.counters.occluders;
+        counters.eeeConsidered += w.counters.eeeConsidered;
+        counters.eeeKept += w.counters.eeeKept;
+        counters.eeeOccluderConsidered += w.counters.eeeOccluderConsidered;
+        counters.eeeOccluderKept += w.counters.eeeOccluderKept;
+        st.curveLengthRemoved += w.lengthRemoved;
+        st.curveLengthTotal += w.lengthTotal;
+        eventSeconds += w.eventSeconds;
+        clipSeconds += w.clipSeconds;
+        if (s.polygons[r].light) continue;
         for (const auto& c : curves[r]) {
             if (c.type == EdgeType::EV) ++st.curvesEV;
             if (c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.occluderVertex >= 0)
@@ -355,20 +481,30 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
             if (c.type == EdgeType::EEE) ++st.curvesEEE;
             if (c.type == EdgeType::EEE && c.gen.occluderEdge3 >= 0) ++st.curvesEEEOccluder;
         }
-        if (progress) progress("events", double(r + 1) / n);
     }
     st.occluderCandidates = int(counters.occluders);
     st.eeeConsidered = counters.eeeConsidered;
     st.eeeKept = counters.eeeKept;
     st.eeeOccluderConsidered = counters.eeeOccluderConsidered;
     st.eeeOccluderKept = counters.eeeOccluderKept;
-    st.secondsEvents = secondsSince(t0);
+    // The stage's wall time, split between events and clipping by their share of the work.
+    const double wall = secondsSince(t0);
+    const double busy = eventSeconds + clipSeconds;
+    st.secondsClipping = busy > 0 ? wall * clipSeconds / busy : 0;
+    st.secondsEvents = wall - st.secondsClipping;
+
+    for (const auto& cs : curves)
+        for (const auto& c : cs) st.curveSegments += long(c.points.size()) - 1;
 
     t0 = Clock::now();
-    for (int r = 0; r < n; ++r) {
-        m->meshes.push_back(
-            std::make_unique<ReceiverMesh>(s, r, std::move(curves[r]), std::move(covered[r])));
-        if (progress) progress("triangulation", double(r + 1) / n);
+    m->meshes.resize(n);
+    {
+        StageProgress stage(progress, "triangulation", n);
+        forEachItem(n, [&](int r) {
+            m->meshes[r] =
+                std::make_unique<ReceiverMesh>(s, r, std::move(curves[r]), std::move(covered[r]));
+            stage.done();
+        });
     }
     st.secondsTriangulation = secondsSince(t0);
 
@@ -376,32 +512,66 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
     RefineCriteria crit;
     crit.minAngleDegrees = opt.minAngleDegrees;
     crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
-    if (opt.refine)
-        for (int r = 0; r < n; ++r) {
-            if (progress)
-                crit.onSteps = [&, r](double f) { progress("refinement", (r + std::min(f, 1.0)) / n); };
+    crit.minFeature = std::max(opt.minFeatureRelative, 1e-6) * crit.maxEdge;
+    if (opt.refine) m->minFeature = crit.minFeature;
+    if (opt.refine) {
+        StageProgress stage(progress, "refinement", n);
+        if (progress) crit.onSteps = [&](double) { stage.tick(); };
+        std::vector<char> stopped(n, 0);
+        std::atomic<long> vertices{0};
+        forEachItem(n, [&](int r) {
             m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
-            if (!m->meshes[r]->refine(crit))
+            stopped[r] = !m->meshes[r]->refine(crit);
+            vertices += long(m->meshes[r]->cdt().number_of_vertices());
+            if (vertices > opt.maxVertices)
+                throw LimitError("more than " + std::to_string(opt.maxVertices) +
+                                 " mesh vertices (--max-vertices); raise it, or raise --max-edge");
+            stage.done();
+        });
+        for (int r = 0; r < n; ++r)
+            if (stopped[r])
                 diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +
                                                " stopped at its step budget (features below "
                                                "double precision); its mesh is valid but coarser");
-            totalVertices(*m, opt.maxVertices);
-            if (progress) progress("refinement", double(r + 1) / n);
-        }
-    st.syncRounds = exchangeSharedVertices(*m, opt);
+    }
+    st.secondsRefinement = secondsSince(t0);
+
+    t0 = Clock::now();
+    st.syncRounds = exchangeSharedVertices(*m, opt, progress);
     if (st.syncRounds < 0)
         diag.warn({scene.path, 0}, "vertex exchange along shared edges did not settle in " +
                                        std::to_string(opt.maxSyncRounds) + " rounds");
     totalVertices(*m, opt.maxVertices);
-    st.secondsRefinement = secondsSince(t0);
+    st.secondsExchange = secondsSince(t0);
     return m;
 }
 
-MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
-    MeshInvariants inv;
+}  // namespace
+
+std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& opt,
+                                        Diagnostics& diag, const ProgressFn& progress) {
+    // Receivers are meshed in parallel, each into its own slot, so the mesh does not depend on
+    // the number of threads.
+    tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
+    std::unique_ptr<ExactMeshing> m;
+    arena.execute([&] { m = meshExactHere(scene, opt, diag, progress); });
+    m->threads = arena.max_concurrency();
+    m->stats.threads = m->threads;
+    return m;
+}
+
+namespace {
+
+MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees,
+                                   const ProgressFn& progress) {
     const ExactScene& s = m.scene;
     const double bound = std::min(minAngleDegrees, 20.7) - 1e-6;
-    for (size_t r = 0; r < m.meshes.size(); ++r) {
+    const int n = int(m.meshes.size());
+    std::vector<MeshInvariants> parts(n);
+    StageProgress stage(progress, "invariants", 2 * n);
+    forEachItem(n, [&](int r) {
+        MeshInvariants& inv = parts[r];
+        stage.done();
         const ReceiverMesh& rm = *m.meshes[r];
         const CdtPlus& cdt = rm.cdt();
         const Polygon& poly = s.polygons[r];
@@ -421,9 +591,11 @@ MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
             inv.minAngleDegrees = std::min(inv.minAngleDegrees, angle);
             if (angle < bound) {
                 ++inv.smallAngleTriangles;
-                // Excused: a corner at an input vertex (outline vertex or curve end point or
-                // crossing) where the input itself forms a small angle, as Ruppert/Shewchuk allow.
-                bool excused = false;
+                // Excused: a triangle below the refinement's size floor (its shortest edge is
+                // too short to be split for its angle), or a corner at an input vertex (outline
+                // vertex or curve end point or crossing) where the input itself forms a small
+                // angle, as Ruppert/Shewchuk allow.
+                bool excused = shortestEdge(a, b, c) <= m.minFeature * (1 + 1e-9);
                 for (int k = 0; k < 3 && !excused; ++k) {
                     auto v = f->vertex(k);
                     if (rm.isReceived(v->point())) {  // forced by a touching polygon's mesh
@@ -470,16 +642,40 @@ MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees) {
         };
         checkConstraint(rm.boundaryConstraint());
         for (size_t k = 0; k < rm.curves().size(); ++k) checkConstraint(rm.curveConstraint(k));
+        // T-junctions: a shared vertex of another polygon lying on a boundary or D0 segment of
+        // this one must be a vertex here too (done below, once every polygon is lifted).
+    });
+    MeshInvariants inv;
+    for (const MeshInvariants& p : parts) {
+        inv.areaMismatches += p.areaMismatches;
+        inv.curvesNotOnEdges += p.curvesNotOnEdges;
+        inv.degenerateTriangles += p.degenerateTriangles;
+        inv.smallAngleTriangles += p.smallAngleTriangles;
+        inv.smallAngleExcused += p.smallAngleExcused;
+        inv.visibleTriangles += p.visibleTriangles;
+        inv.minAngleDegrees = std::min(inv.minAngleDegrees, p.minAngleDegrees);
     }
-    // T-junctions: a shared vertex of one polygon lying on a boundary or D0 segment of another
-    // polygon must be a vertex there too.
     const auto lifted = liftedSharedVertices(m);
-    for (int b = 0; b < int(m.meshes.size()); ++b)
-        inv.tJunctions += int(m.meshes[b]->missingOnShared(incomingShared(m, b, lifted)).size());
+    std::atomic<int> tJunctions{0};
+    forEachItem(n, [&](int b) {
+        tJunctions += int(m.meshes[b]->missingOnShared(incomingShared(m, b, lifted)).size());
+        stage.done();
+    });
+    inv.tJunctions = tJunctions;
     return inv;
 }
 
-DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
+}  // namespace
+
+MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees,
+                               const ProgressFn& progress) {
+    tbb::task_arena arena(m.threads);
+    MeshInvariants inv;
+    arena.execute([&] { inv = checkInvariantsHere(m, minAngleDegrees, progress); });
+    return inv;
+}
+
+DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress) {
     DiscontinuityMesh out;
     const ExactScene& s = m.scene;
     out.materials = s.source->materials;
@@ -492,6 +688,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
         return it->second;
     };
     for (size_t r = 0; r < m.meshes.size(); ++r) {
+        if (progress) progress("nodes", 0.8 * double(r) / double(m.meshes.size()));
         const ReceiverMesh& rm = *m.meshes[r];
         const CdtPlus& cdt = rm.cdt();
         const Polygon& poly = s.polygons[r];
@@ -510,7 +707,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
                 faces.push_back(f);
             }
         // Nodes: at each vertex, faces are joined across non-D0 edges, except at the end points
-        // and crossings of D0 curves, where every corner is its own node (DESIGN.md).
+        // and crossings of D0 curves, where every corner is its own node (see README, "Output").
         std::vector<std::array<int, 3>> cornerNode(faces.size(), {-1, -1, -1});
         for (size_t fi = 0; fi < faces.size(); ++fi) {
             for (int k = 0; k < 3; ++k) {
@@ -582,7 +779,9 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m) {
         }
         out.polygons.push_back(std::move(mp));
     }
-    weldNearVertices(out, s.bounds.diagonal());
+    weldNearVertices(out, s.bounds.diagonal(), [&](double f) {
+        if (progress) progress("nodes", 0.8 + 0.2 * f);
+    });
     // Each polygon's visible triangles first, then its hidden ones: the order of the OBJ export
     // (a group per part), so that a mesh read back from the files equals this one.
     for (const MeshPolygon& p : out.polygons)
@@ -609,11 +808,14 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
                             MeshInvariants* invariants, const ProgressFn& progress) {
     auto m = exact::meshExact(scene, options, diag, progress);
     if (options.checkInvariants || invariants) {
-        MeshInvariants inv = exact::checkInvariants(*m, options.minAngleDegrees);
+        const auto t0 = std::chrono::steady_clock::now();
+        MeshInvariants inv = exact::checkInvariants(*m, options.minAngleDegrees, progress);
         m->stats.tJunctions = inv.tJunctions;
+        m->stats.secondsInvariants =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (invariants) *invariants = inv;
     }
-    return exact::toPlainMesh(*m);
+    return exact::toPlainMesh(*m, progress);
 }
 
 struct RefinableMesh::Impl {
@@ -628,10 +830,13 @@ RefinableMesh::RefinableMesh(const Scene& scene, const MeshOptions& options, Dia
 
 RefinableMesh::~RefinableMesh() = default;
 
-DiscontinuityMesh RefinableMesh::plain() const { return exact::toPlainMesh(*impl_->m); }
+DiscontinuityMesh RefinableMesh::plain(const ProgressFn& progress) const {
+    return exact::toPlainMesh(*impl_->m, progress);
+}
 
-MeshInvariants RefinableMesh::invariants(double minAngleDegrees) const {
-    return exact::checkInvariants(*impl_->m, minAngleDegrees);
+MeshInvariants RefinableMesh::invariants(double minAngleDegrees,
+                                         const ProgressFn& progress) const {
+    return exact::checkInvariants(*impl_->m, minAngleDegrees, progress);
 }
 
 int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points) {

@@ -18,10 +18,16 @@ struct MeshOptions {
     double maxEdgeRelative = 0.05;   ///< longest edge as a fraction of the scene's diagonal
     double minAngleDegrees = 20.0;   ///< smallest triangle angle (Delaunay refinement, <= 20.7)
     bool refine = true;              ///< quality refinement; off: the bare constrained mesh
+    /// Size floor of the angle refinement, as a fraction of the longest edge: triangles whose
+    /// shortest edge is shorter are not split for their angle (see RefineCriteria::minFeature)
+    double minFeatureRelative = 0.0625;
     int maxSyncRounds = 3;           ///< rounds of vertex exchange along shared edges
     long maxCurves = 2000000;        ///< stop with an error past this many curves
     long maxVertices = 20000000;     ///< stop with an error past this many mesh vertices
     bool checkInvariants = true;     ///< verify the mesh invariants (exactly) before returning
+    int threads = 0;                 ///< threads for the receivers; 0: every core
+    bool curves = true;              ///< compute curves; off: outlines only (for size
+                                     ///< comparisons: the same receivers with no curves)
     bool clipHidden = true;          ///< drop EV/VE/EEE curve pieces whose generators are hidden
     double eeeTolerance = 1e-3;      ///< largest chordal deviation of an EEE polyline from its
                                      ///< conic, relative to the receiver's bounding-box diagonal
@@ -45,7 +51,10 @@ struct MeshInvariants {
     }
 };
 
-/// Progress callback: stage name and fraction done in [0, 1].
+/// Progress callback: stage name and fraction done in [0, 1]. Every stage calls it at least
+/// every few milliseconds of work, so that a callback that throws (a time limit) stops the run
+/// soon. Stages of meshScene: "exact scene", "contacts", "events", "triangulation",
+/// "refinement", "exchange", "invariants", "nodes"; of writeMeshObj: "write".
 using ProgressFn = std::function<void(const char* stage, double fraction)>;
 
 /// Meshes every polygon of the scene along its discontinuity curves. Throws LimitError when a
@@ -59,10 +68,12 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
 std::vector<MeshPolygon> scenePolygons(const Scene& scene, Diagnostics& diag);
 
 /// Writes OUT.obj (groups per polygon, `l` curves in groups d0/ev/ve/eee), OUT.mtl beside it,
-/// and OUT.json (counts and timings; `extra` is merged in). Each file is written to a temporary
-/// name and renamed, so nothing partial is left on failure. Throws OutputError.
+/// and OUT.json (counts and timings; `extra` is merged in, objects key by key). Each file is
+/// written to a temporary name and renamed, so nothing partial is left on failure. Throws
+/// OutputError.
 void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
-                  const MeshInvariants* invariants, const std::string& extraJson = "");
+                  const MeshInvariants* invariants, const std::string& extraJson = "",
+                  const ProgressFn& progress = {});
 
 /// A discontinuity mesh kept in exact form, so that points can be added after a first solve
 /// (a posteriori refinement). Polygon indices are those of the plain mesh.
@@ -76,10 +87,11 @@ public:
     RefinableMesh& operator=(const RefinableMesh&) = delete;
 
     /// The plain mesh of the current state (cracked along D0 curves), as meshScene returns.
-    DiscontinuityMesh plain() const;
+    DiscontinuityMesh plain(const ProgressFn& progress = {}) const;
 
     /// The exact invariants of the current state.
-    MeshInvariants invariants(double minAngleDegrees = 20.0) const;
+    MeshInvariants invariants(double minAngleDegrees = 20.0,
+                              const ProgressFn& progress = {}) const;
 
     /// Inserts each (polygon, point): the point, taken exactly and projected along the polygon's
     /// dropped axis onto its plane, if it falls strictly inside a visible triangle; others are

@@ -155,9 +155,71 @@ if [[ $readonly_ok -eq 1 ]]; then
 else
   skip "output in a read-only directory" "running as root on a file system without chattr +i"
 fi
+
+# Output paths are checked before any work: boxes-100 takes many seconds to mesh, a bad output
+# path must stop it at once, name the path, and leave nothing (not even a folder) behind.
+boxes="$root/scenes/boxes-100/boxes-100.obj"
+# expect_fast_error NAME SUBSTRING PATH_THAT_MUST_NOT_EXIST ARGS...: exit 3 within 2 s.
+expect_fast_error() {
+  local name=$1 sub=$2 absent=$3
+  shift 3
+  local t0=$(date +%s%N)
+  run "$work/o" "$@"
+  local ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  if [[ $rc -ne 3 ]]; then
+    not_ok "$name" "exit $rc, expected 3 (stderr: $(first_err))"
+  elif ! grep -qF -- "$sub" "$err"; then
+    not_ok "$name" "stderr does not contain '$sub' (stderr: $(first_err))"
+  elif (( ms > 2000 )); then
+    not_ok "$name" "took $ms ms: the output was not checked before the work"
+  elif [[ -n "$absent" && -e "$absent" ]]; then
+    not_ok "$name" "$absent was created"
+  elif [[ -n "$(leftovers "$work")" ]]; then
+    not_ok "$name" "output files left behind"
+  else
+    ok "$name"
+  fi
+  rm -rf "$work/o"
+}
+expect_fast_error "mesh: a missing output folder fails before meshing" \
+  "cannot write $work/nowhere/deeper/OUT.obj: folder $work/nowhere/deeper does not exist" \
+  "$work/nowhere" mesh "$boxes" -q -o "$work/nowhere/deeper/OUT.obj"
+mkdir -p "$work/isdir/taken.obj"
+expect_fast_error "mesh: an output that is a folder fails before meshing" \
+  "cannot write $work/isdir/taken.obj: it is a folder" "" mesh "$boxes" -q -o "$work/isdir/taken.obj"
+rm -rf "$work/isdir"
+expect_fast_error "run: an output folder under a file fails before any work" \
+  "cannot write $fx/empty.obj/out: $fx/empty.obj is not a folder" "" \
+  run "$boxes" -q -o "$fx/empty.obj/out"
+expect_fast_error "compare: an output folder under a file fails before any work" \
+  "cannot write $fx/empty.obj/a/b: $fx/empty.obj is not a folder" "" \
+  compare "$boxes" -q -o "$fx/empty.obj/a/b"
+if [[ $readonly_ok -eq 1 ]]; then
+  expect_fast_error "mesh: a read-only output folder fails before meshing" \
+    "cannot write $ro/OUT.obj: folder $ro is not writable" "" mesh "$boxes" -q -o "$ro/OUT.obj"
+  expect_fast_error "run: a new folder in a read-only folder fails before any work" \
+    "cannot write $ro/new/out: folder $ro is not writable" "$ro/new" run "$boxes" -q -o "$ro/new/out"
+  expect_fast_error "compare: a read-only output folder fails before any work" \
+    "cannot write $ro: folder $ro is not writable" "" compare "$boxes" -q -o "$ro"
+else
+  skip "a read-only output folder fails before any work" "running as root without chattr +i"
+fi
+if [[ -n "$(ls -A "$ro" 2>/dev/null)" ]]; then
+  not_ok "output checks leave no probe file" "left in $ro: $(ls -A "$ro")"
+else
+  ok "output checks leave no probe file"
+fi
 chattr -i "$ro" 2>/dev/null || true
 chmod 755 "$ro" 2>/dev/null
 rm -rf "$ro"
+# A run that fails on its input leaves no output folder behind.
+run "$work/rb" run "$fx/bad.obj" -q -o "$work/rb/new/out"
+if [[ $rc -eq 2 && ! -e "$work/rb/new" ]]; then
+  ok "run: bad input leaves no output folder"
+else
+  not_ok "run: bad input leaves no output folder" "exit $rc (stderr: $(first_err)); $(ls "$work/rb" | tr '\n' ' ')"
+fi
+rm -rf "$work/rb"
 
 # ---- bad command line: exit 1 -----------------------------------------------------------
 expect_error "unknown option" 1 "unknown option --no-such-option" "$work/o" \
@@ -305,7 +367,8 @@ if [[ -f "$d1/OUT.obj" ]]; then
     solve "$cube" -o "$ds/c/OUT.ply"
   expect_error "solve: missing mesh file" 2 "cannot open" "$ds/c" \
     solve "$missing" -o "$ds/c/OUT.ply"
-  expect_error "solve: output in a missing directory" 3 "cannot write" "$ds/c" \
+  expect_error "solve: output in a missing directory" 3 \
+    "cannot write $work/no-such-dir/OUT.ply: folder $work/no-such-dir does not exist" "$ds/c" \
     solve "$mesh" -q -o "$work/no-such-dir/OUT.ply"
   expect_error "solve: --bounces must be a whole number" 1 "--bounces" "$ds/c" \
     solve "$mesh" --bounces 1.5 -o "$ds/c/OUT.ply"
@@ -344,7 +407,8 @@ if [[ -f "$ds/a/solved.ply" ]]; then
   printf '{"eye": [0, 1, 2], "target": [0, 1, 2]}\n' >"$fx/badcam.json"
   expect_error "view: a camera file with eye equal to target" 2 "badcam.json" "$dv/e" \
     view "$ds/a/solved.ply" --camera "$fx/badcam.json" -o "$dv/e/OUT.png"
-  expect_error "view: unwritable image path" 3 "cannot write" "$dv/e" \
+  expect_error "view: unwritable image path" 3 \
+    "cannot write $work/no-such-dir/OUT.png: folder $work/no-such-dir does not exist" "$dv/e" \
     view "$ds/a/solved.ply" -q --size 40x30 -o "$work/no-such-dir/OUT.png"
   expect_error "view: unsupported image format" 1 ".png or .exr" "$dv/e" \
     view "$ds/a/solved.ply" -o "$dv/e/OUT.jpg"
@@ -456,6 +520,82 @@ expect_error "check: a missing scene" 2 "no-such-scene.obj" "$work/o" check "$wo
 # ---- resource bounds and warnings ---------------------------------------------------------
 expect_error "mesh: --time-limit stops a long run with exit 4 and no output" 4 "time limit" "$work/tl" \
   mesh "$root/scenes/boxes-100/boxes-100.obj" -q --time-limit 1 -o "$work/tl/OUT.obj"
+
+# expect_time_limit NAME LIMIT ARGS...: exit 4 with "time limit of LIMIT s reached during", no
+# OUT.* file, within the limit plus 1 s (every stage reports progress often enough).
+expect_time_limit() {
+  local name=$1 lim=$2
+  shift 2
+  local t0=$(date +%s%N)
+  run "$work/tl" "$@" --time-limit "$lim"
+  local ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  local left
+  left=$(leftovers "$work" | tr '\n' ' ')
+  if [[ $rc -ne 4 ]]; then
+    not_ok "$name" "exit $rc, expected 4 (stderr: $(first_err))"
+  elif ! grep -q "time limit of $lim s reached during [a-z]" "$err"; then
+    not_ok "$name" "no stage named (stderr: $(first_err))"
+  elif (( ms > $(awk -v l="$lim" 'BEGIN { print int(l * 1000) }') + 1000 )); then
+    not_ok "$name" "stopped after $ms ms for a limit of $lim s ($(first_err))"
+  elif [[ -n "$left" ]]; then
+    not_ok "$name" "output files left behind: $left"
+  else
+    ok "$name ($(grep -o 'during [a-z ]*' "$err" | head -1), $ms ms)"
+  fi
+  rm -rf "$work/tl"
+}
+expect_time_limit "mesh: --time-limit 0.5 stops within 1 s of the limit" 0.5 \
+  mesh "$boxes" -q -o "$work/tl/OUT.obj"
+expect_time_limit "mesh: --time-limit 2 stops within 1 s of the limit" 2 \
+  mesh "$boxes" -q -o "$work/tl/OUT.obj"
+if [[ -s "$ds/mesh/mesh.obj" ]]; then
+  expect_time_limit "solve: --time-limit stops the form factors" 1 \
+    solve "$ds/mesh/mesh.obj" -q --gather-rays 65536 -o "$work/tl/OUT.ply"
+fi
+if [[ -f "$ds/a/solved.ply" ]]; then
+  expect_time_limit "view: --time-limit stops the rendering" 1 \
+    view "$ds/a/solved.ply" -q --mode reference --size 1500x1500 --spp 64 -o "$work/tl/OUT.png"
+fi
+run "$work/tl" run "$boxes" -q --time-limit 1 -o "$work/tl/out"
+if [[ $rc -eq 4 && ! -e "$work/tl/out" ]]; then
+  ok "run: --time-limit leaves no output folder"
+else
+  not_ok "run: --time-limit leaves no output folder" "exit $rc (stderr: $(first_err))"
+fi
+rm -rf "$work/tl"
+
+# Every second of a run is in a named stage of its report: the stages add up to the whole.
+if [[ -s "$d1/OUT.json" || -s "$dr/report.json" ]]; then
+  dt="$work/times"
+  run "$dt" mesh "$cube" -q -o "$dt/OUT.obj"
+  run "$dt" solve "$ds/mesh/mesh.obj" -q -o "$dt/solved.ply"
+  if reason=$(python3 - "$dt/OUT.json" "$dt/solved.json" "$dr/report.json" <<'PY' 2>&1
+import json, sys
+def close(name, parts, whole):
+    s = sum(parts)
+    # within 5% or 20 ms: what is left is argument parsing and the report itself
+    if not (abs(whole - s) <= 0.05 * whole + 0.02):
+        sys.exit("%s: stages add up to %.3f s of %.3f s" % (name, s, whole))
+mesh = json.load(open(sys.argv[1]))["seconds"]
+for k in ("load", "exact_scene", "contacts", "events", "triangulation", "refinement",
+          "exchange", "invariants", "nodes", "write", "command"):
+    if k not in mesh: sys.exit("OUT.json: seconds.%s missing" % k)
+close("dmesh mesh", [v for k, v in mesh.items() if k != "command"], mesh["command"])
+solve = json.load(open(sys.argv[2]))["seconds"]
+close("dmesh solve", [solve[k] for k in ("read", "setup", "direct", "form_factors",
+                                         "iterations", "write")], solve["command"])
+run = json.load(open(sys.argv[3]))
+close("dmesh run", run["seconds"].values(), run["seconds_total"])
+for stage in ("mesh", "solve", "view"):
+    close("dmesh run: " + stage, run[stage]["steps"].values(), run[stage]["seconds"])
+PY
+  ); then
+    ok "every second of mesh, solve and run is in a named stage"
+  else
+    not_ok "every second of mesh, solve and run is in a named stage" "$(echo "$reason" | tail -n 1)"
+  fi
+  rm -rf "$dt"
+fi
 expect_error "mesh: an output path under a file" 3 "cannot write" "$work/o" \
   mesh "$cube" -q -o "$fx/empty.obj/OUT.obj"
 run "$work/lfa" mesh "$root/tests/fixtures/bad/light-facing-away.obj" -o "$work/lfa/m.obj"

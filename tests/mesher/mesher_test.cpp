@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -277,6 +278,74 @@ TEST_CASE("resource bounds stop the mesher with LimitError", "[mesher]") {
     CHECK_THROWS_AS(meshScene(scene, opt, diag), LimitError);
 }
 
+TEST_CASE("every stage reports progress and stops when the callback throws", "[mesher]") {
+    // --time-limit works through the progress callback: a stage that never reports cannot be
+    // stopped. Every stage of meshScene and writeMeshObj must report, and a throw from any of
+    // them must end the run there, with no file written.
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    MeshOptions opt;
+    std::map<std::string, int> reports;
+    MeshInvariants inv;
+    DiscontinuityMesh mesh = meshScene(scene, opt, diag, &inv, [&](const char* stage, double f) {
+        ++reports[stage];
+        CHECK(f >= 0);
+        CHECK(f <= 1);
+    });
+    const std::vector<std::string> stages = {"exact scene", "contacts",   "events",
+                                             "triangulation", "refinement", "exchange",
+                                             "invariants",  "nodes"};
+    for (const std::string& s : stages) {
+        INFO(s);
+        CHECK(reports[s] >= 1);
+    }
+    CHECK(reports["events"] >= 2 * mesh.stats.receivers);  // per light and after clipping
+    CHECK(reports.size() == stages.size());
+    // The stages' seconds are all reported (and none is negative).
+    const MeshStats& st = mesh.stats;
+    for (double t : {st.secondsExactScene, st.secondsContacts, st.secondsEvents,
+                     st.secondsTriangulation, st.secondsRefinement, st.secondsExchange,
+                     st.secondsInvariants, st.secondsNodes})
+        CHECK(t >= 0);
+    CHECK(st.secondsInvariants > 0);
+    CHECK(st.secondsNodes > 0);
+    for (const std::string& s : stages) {
+        INFO(s);
+        std::string stoppedIn;
+        CHECK_THROWS_AS(meshScene(scene, opt, diag, &inv,
+                                  [&](const char* stage, double) {
+                                      if (stage == s) {
+                                          stoppedIn = stage;
+                                          throw LimitError("stop");
+                                      }
+                                  }),
+                        LimitError);
+        CHECK(stoppedIn == s);
+    }
+    // Writing: a finer mesh of the cube has more than 4096 OBJ lines, so "write" reports.
+    TempDir tmp;
+    const std::string out = (tmp.path / "m.obj").string();
+    opt.maxEdgeRelative = 0.025;
+    mesh = meshScene(scene, opt, diag, &inv);
+    REQUIRE(mesh.nodes.size() + mesh.triangles.size() > 4096);
+    int writes = 0;
+    writeMeshObj(mesh, out, &inv, "", [&](const char* stage, double) {
+        CHECK(std::string(stage) == "write");
+        ++writes;
+    });
+    CHECK(writes == int((mesh.nodes.size() + mesh.triangles.size() + mesh.curves.size()) / 4096));
+    const std::string json = readFile(tmp.path / "m.json");
+    for (const char* key : {"\"load\"", "\"exchange\"", "\"invariants\"", "\"nodes\"",
+                            "\"write\""})
+        CHECK(json.find(key) != std::string::npos);
+    fs::remove_all(tmp.path);
+    fs::create_directories(tmp.path);
+    CHECK_THROWS_AS(writeMeshObj(mesh, out, &inv, "",
+                                 [&](const char*, double) { throw LimitError("stop"); }),
+                    LimitError);
+    CHECK(fs::is_empty(tmp.path));
+}
+
 TEST_CASE("degenerate configurations mesh with every exact invariant", "[mesher]") {
     // penetrate: a box sinking through the floor; facetoface: two boxes sharing a face;
     // boxinbox: a box pushed into another; lighttouch: a box whose top touches the light;
@@ -314,20 +383,18 @@ TEST_CASE("fuzzer findings: tiny scenes whose refinement blew up or hung", "[mes
     // Found by tests/fuzz/fuzz_mesher (scenes decoded to OBJ in tests/fixtures/fuzz/), meshed
     // with the fuzz target's options. hang: a circumcentre that Delaunay refinement placed just
     // outside the receiver, next to a boundary vertex, started a cascade of exact points whose
-    // bit size grew by half at every step (one predicate then took hours); such circumcentres
-    // are now replaced by the triangle's centroid, and refinement stops at its step budget with
-    // a warning. blowup-*: two curves leave one point at a tiny angle (0.003 degrees); Ruppert
-    // refinement needs tens of thousands of triangles there, which the step budget and
-    // --max-vertices bound. Each mesh must keep every exact invariant; triangle counts are
-    // bounded to catch a regression towards the old behaviour (1,976 and 17,390 now).
+    // bit size grew by half at every step (one predicate then took hours). blowup-*: two curves
+    // leave one point at a tiny angle (0.003 degrees), or run a tiny distance apart; CGAL's
+    // Delaunay_mesher_2 made them conforming first and needed 17,390 and 34,755 triangles. The
+    // refinement with a size floor gives 176, 349 and 210. Each mesh must keep every exact
+    // invariant; triangle counts are bounded to catch a regression towards the old behaviour.
     struct Case {
         const char* name;
         size_t maxTriangles;
     };
-    // (refine-blowup-near-coincident-curves, 34,755 triangles in ~10 s, is left to
-    // tests/fuzz/regress.sh to keep this test short.)
-    const Case c = GENERATE(Case{"refine-hang-exact-bit-growth", 4000},
-                            Case{"refine-blowup-minimize-crash", 25000});
+    const Case c = GENERATE(Case{"refine-hang-exact-bit-growth", 500},
+                            Case{"refine-blowup-minimize-crash", 1000},
+                            Case{"refine-blowup-near-coincident-curves", 1000});
     INFO(c.name);
     Diagnostics diag;
     Scene scene = loadScene(std::string(DMESH_FIXTURES_DIR) + "/fuzz/" + c.name + ".obj", diag);
@@ -336,27 +403,41 @@ TEST_CASE("fuzzer findings: tiny scenes whose refinement blew up or hung", "[mes
     opt.maxVertices = 20000;
     opt.maxCurves = 2000;
     MeshInvariants inv;
-    // Progress (and so --time-limit) is reported inside each polygon's refinement, every 256
-    // steps, not only between polygons: count the reports.
-    int refinementReports = 0;
-    DiscontinuityMesh mesh =
-        meshScene(scene, opt, diag, &inv, [&](const char* stage, double) {
-            if (std::string(stage) == "refinement") ++refinementReports;
-        });
+    DiscontinuityMesh mesh = meshScene(scene, opt, diag, &inv);
     CHECK(inv.ok());
     CHECK(inv.tJunctions == 0);
+    CHECK(inv.smallAngleTriangles == inv.smallAngleExcused);
     CHECK(mesh.triangles.size() > 100);
     CHECK(mesh.triangles.size() < c.maxTriangles);
+}
+
+TEST_CASE("refinement reports progress inside a polygon and a throwing callback stops it",
+          "[mesher][fuzz]") {
+    // Progress (and so --time-limit) is reported inside each polygon's refinement, every 256
+    // steps, not only between polygons: a fine size bound makes each polygon take thousands.
+    Diagnostics diag;
+    Scene scene = loadScene(
+        std::string(DMESH_FIXTURES_DIR) + "/fuzz/refine-hang-exact-bit-growth.obj", diag);
+    MeshOptions opt;
+    opt.maxEdgeRelative = 0.01;
+    int refinementReports = 0;
+    DiscontinuityMesh mesh =
+        meshScene(scene, opt, diag, nullptr, [&](const char* stage, double) {
+            if (std::string(stage) == "refinement") ++refinementReports;
+        });
     CHECK(refinementReports > int(mesh.polygons.size()) + 2);
-    // A callback that throws (the CLI's time limit) stops the refinement there.
-    int calls = 0;
+    // A callback that throws from its second call on, as the CLI's time limit does, stops the
+    // refinement there: each thread stops at its next report, long before the end.
+    std::atomic<int> calls{0};
     CHECK_THROWS_AS(meshScene(scene, opt, diag, nullptr,
                               [&](const char* stage, double) {
-                                  if (std::string(stage) == "refinement" && ++calls == 2)
+                                  if (std::string(stage) == "refinement" && ++calls >= 2)
                                       throw LimitError("stop");
                               }),
                     LimitError);
-    CHECK(calls == 2);
+    CHECK(calls >= 2);
+    CHECK(calls <= 2 + 8);
+    CHECK(calls < refinementReports);
 }
 
 TEST_CASE("a light's own plane cutting a receiver is a D1 curve", "[mesher][exact]") {
@@ -466,4 +547,56 @@ TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the 
     CHECK(on.second > 0);
     CHECK(removedOff == 0);
     CHECK(removedOn > 0);
+}
+
+TEST_CASE("mesh size follows the curves: no refinement cascade", "[mesher][size]") {
+    // The bound of the size criterion: at most twice the triangles of the same receivers
+    // refined to the same longest edge with no curves, plus 30 per curve polyline segment as
+    // computed. Delaunay refinement that makes every constrained segment conforming first
+    // (CGAL's Delaunay_mesher_2) went far past it where curves nearly coincide: boxes-100 had
+    // 122,284 vertices.
+    const std::string name = GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100",
+                                      "wall-light-leak", "panel-shadow-leak", "eee-bars",
+                                      "overlapping-shadows", "table");
+    INFO(name);
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath(name), diag);
+    MeshOptions bare;
+    bare.curves = false;
+    bare.checkInvariants = false;
+    const DiscontinuityMesh plain = meshScene(scene, bare, diag);
+    CHECK(plain.stats.curveSegments == 0);
+    MeshInvariants inv;
+    const DiscontinuityMesh mesh = meshScene(scene, MeshOptions{}, diag, &inv);
+    const long bound = 2L * long(plain.triangles.size()) + 30L * mesh.stats.curveSegments;
+    INFO("triangles " << mesh.triangles.size() << ", no curves " << plain.triangles.size()
+                      << ", curve segments " << mesh.stats.curveSegments << ", bound " << bound);
+    CHECK(mesh.stats.curveSegments > 0);
+    CHECK(long(mesh.triangles.size()) <= bound);
+    CHECK(inv.ok());
+    // The angle bound holds except below the size floor and at small input angles.
+    CHECK(inv.smallAngleTriangles - inv.smallAngleExcused <= 0.005 * inv.visibleTriangles);
+}
+
+TEST_CASE("the mesh does not depend on the number of threads", "[mesher][threads]") {
+    const std::string name = GENERATE(as<std::string>{}, "table", "eee-bars", "cornell-box");
+    INFO(name);
+    TempDir dir;
+    std::string objs[2];
+    for (int threads : {1, 2}) {
+        Diagnostics diag;
+        Scene scene = loadScene(scenePath(name), diag);
+        MeshOptions opt;
+        opt.threads = threads;
+        MeshInvariants inv;
+        const DiscontinuityMesh mesh = meshScene(scene, opt, diag, &inv);
+        CHECK(mesh.stats.threads == threads);
+        CHECK(inv.ok());
+        fs::create_directories(dir.path / std::to_string(threads));
+        const fs::path out = dir.path / std::to_string(threads) / "mesh.obj";  // same mtllib
+        writeMeshObj(mesh, out.string(), &inv);
+        objs[threads - 1] = readFile(out);
+    }
+    REQUIRE(objs[0].size() > 1000);
+    CHECK(objs[0] == objs[1]);
 }
