@@ -220,6 +220,24 @@ void Piece::setRing(std::vector<int> ring, const std::vector<Point3>& points) {
     plane = Plane3(points[vertices[0]], normal);
 }
 
+/// Whether pieces p and q, which both have the welded edge ab, lie in one oriented plane: a
+/// vertex of each off the line ab spans one plane with it, and their normals point the same way.
+/// Exact, from filtered predicates on the input points (comparing exact planes would evaluate
+/// them in rationals every time, since equal planes are what the test usually finds).
+bool sameOrientedPlane(const ExactScene& es, const Piece& p, const Piece& q, int a, int b) {
+    const Point3& pa = es.points[a];
+    const Point3& pb = es.points[b];
+    auto offLine = [&](const Piece& pc) -> const Point3* {
+        for (int v : pc.vertices)
+            if (v != a && v != b && !CGAL::collinear(pa, pb, es.points[v])) return &es.points[v];
+        return nullptr;
+    };
+    const Point3* cp = offLine(p);
+    const Point3* cq = offLine(q);
+    return cp && cq && CGAL::orientation(pa, pb, *cp, *cq) == CGAL::COPLANAR &&
+           CGAL::sign(p.normal * q.normal) == CGAL::POSITIVE;
+}
+
 /// One merge round: unions across every welded edge that exactly two pieces of one oriented
 /// plane run along in opposite directions, when their materials (and so light flags) agree, and
 /// replaces each group by its disk pieces (Group). Returns whether there are fewer pieces.
@@ -243,11 +261,13 @@ bool mergeRound(const ExactScene& es, std::vector<Piece>& pieces) {
                     const Piece& p = pieces[list[i].first];
                     const Piece& q = pieces[list[j].first];
                     if (list[i].second == list[j].second || p.material != q.material ||
-                        p.light != q.light || !(p.plane == q.plane))
+                        p.light != q.light || !sameOrientedPlane(es, p, q, edge.first, edge.second))
                         continue;
                     int samePlane = 0;  // a third piece of this plane here: they overlap
                     if (list.size() > 2)
-                        for (const auto& [r, dir] : list) samePlane += pieces[r].plane == p.plane;
+                        for (const auto& [r, dir] : list)
+                            samePlane += r == list[i].first ||
+                                         sameOrientedPlane(es, p, pieces[r], edge.first, edge.second);
                     if (list.size() > 2 && samePlane != 2) continue;
                     parent[findRoot(parent, list[i].first)] = findRoot(parent, list[j].first);
                     any = true;
@@ -351,18 +371,23 @@ ExactScene buildExactScene(const Scene& scene, Diagnostics& diag,
         const Face& face = scene.faces[f];
         std::vector<Point3> pts;
         for (int v : face.vertices) pts.push_back(es.points[v]);
-        const Vector3 n = newellNormal(pts);
+        // A triangle (the faces of triangulated models and mesh exports) is planar: its normal
+        // is one cross product, and no planarity test is needed.
+        const Vector3 n = pts.size() == 3 ? CGAL::cross_product(pts[1] - pts[0], pts[2] - pts[0])
+                                          : newellNormal(pts);
         if (n == CGAL::NULL_VECTOR) {
             diag.warn(face.where, "face of zero area dropped");
             continue;
         }
-        const Plane3 plane(pts[0], n);
         bool planar = true;
-        for (const auto& p : pts)
-            if (!plane.has_on(p)) {
-                planar = false;
-                break;
-            }
+        if (pts.size() > 3) {
+            const Plane3 plane(pts[0], n);
+            for (const auto& p : pts)
+                if (!plane.has_on(p)) {
+                    planar = false;
+                    break;
+                }
+        }
         if (planar) {
             addPiece(int(f), face.vertices, n);
             continue;
