@@ -410,3 +410,24 @@ TEST_CASE("faces that touch at a vertex only, or meet at a T-junction, merge onl
     CHECK(s.polygons[0].vertices.size() == 4);
     CHECK(s.polygons[0].faces == std::vector<int>{0, 1});
 }
+
+TEST_CASE("the fan of a non-planar face merges back where its triangles are coplanar",
+          "[mesher][merge]") {
+    // A pentagon whose first four corners lie in y = 0 and whose fifth rises to y = 1: its fan
+    // from the first corner has two triangles in y = 0 (one quad again) and one tilted.
+    TempDir tmp;
+    tmp.write("s.mtl", kMtl);
+    Diagnostics diag;
+    const Scene scene = loadScene(
+        tmp.write("f.obj", "mtllib s.mtl\nv 0 0 0\nv 0 0 2\nv 2 0 2\nv 2 0 0\nv -1 1 -1\n"
+                           "g bent\nusemtl white\nf 1 2 3 4 5\n"
+                           "g light\nusemtl light\nv 0 3 0\nv 1 3 0\nv 1 3 1\nv 0 3 1\nf 6 7 8 9\n"),
+        diag);
+    const exact::ExactScene s = exact::buildExactScene(scene, diag);
+    REQUIRE(s.polygons.size() == 3);
+    CHECK(s.polygons[0].vertices == std::vector<int>{0, 1, 2, 3});
+    CHECK(s.polygons[1].vertices == std::vector<int>{0, 3, 4});
+    CHECK(s.polygons[0].faces == std::vector<int>{0});
+    CHECK(s.polygonName(0) == "bent");
+    CHECK(diag.warnings.size() == 1);  // the face is not planar; split into 3 triangles
+}
