@@ -10,6 +10,7 @@
 #include <cmath>
 #include <functional>
 #include <iterator>
+#include <map>
 #include <optional>
 #include <set>
 
@@ -207,6 +208,8 @@ std::optional<Point2> facePlanePoint(const Polygon& f, const Point3& x,
 struct FaceSection {
     Point2 s0, s1;
     CGAL::Simple_cartesian<Iv>::Point_2 a0, a1;  ///< approximations of s0, s1 (enclosing them)
+    bool onChordLine0 = false, onChordLine1 = false;  ///< s0, s1 in the light's plane
+    int id0 = -1, id1 = -1;  ///< keys of s0, s1: equal keys are equal points (sections that meet)
 };
 
 /// The sections with f's plane of the polygons that may hide face-plane events of f: the pieces
@@ -214,11 +217,25 @@ struct FaceSection {
 /// in increasing polygon id. They do not depend on the receiver point, so one list serves every
 /// piece of a curve (each piece's triangle to the light lies in `box`). Exact.
 std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box3& box,
-                                      const std::vector<int>& skip, Poller& poller) {
+                                      const std::vector<int>& skip, const Plane3& lightPlane,
+                                      Poller& poller) {
     const ExactScene& s = cx.scene;
     const Polygon& f = s.polygons[fid];
     const Vector3 nf = f.plane.orthogonal_vector();
+    const FT fa = f.plane.a(), fb = f.plane.b(), fc = f.plane.c(), fd = f.plane.d();
     std::vector<FaceSection> out;
+    // Section ends are made from the polygon's own vertices (a vertex in f's plane, or the
+    // point of an edge crossing it), so that they are short constructions and the same point
+    // gets the same key on every polygon that shares the vertex or edge.
+    std::map<std::pair<int, int>, int> ids;
+    auto idOf = [&](const std::pair<int, int>& key) {
+        return ids.emplace(key, int(ids.size())).first->second;
+    };
+    struct Crossing {
+        Point3 x;
+        FT u;  ///< position along the line
+        std::pair<int, int> key;  ///< (vertex, -1) or (edge's lower vertex, upper vertex)
+    };
     for (int c : s.tree.query(box)) {
         if (std::find(skip.begin(), skip.end(), c) != skip.end()) continue;
         poller.tick();
@@ -226,49 +243,169 @@ std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box
         // input points, before any construction).
         if (cx.planeMisses(fid, s.polygons[c])) continue;
         const Polygon& q = s.polygons[c];
-        if (CGAL::cross_product(q.plane.orthogonal_vector(), nf) == CGAL::NULL_VECTOR) continue;
-        auto inter = CGAL::intersection(q.plane, f.plane);
-        const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
-        if (!line) continue;
-        const Point3 p3 = line->point(0);
-        const Vector3 d3 = line->to_vector();
-        for (const auto& [u0, u1] :
-             clipLineToPolygon(q.outline, q.proj.project(p3), q.proj.project(d3))) {
-            FaceSection sec{f.proj.project(p3 + u0 * d3), f.proj.project(p3 + u1 * d3), {}, {}};
+        const Vector3 d3 = CGAL::cross_product(q.plane.orthogonal_vector(), nf);
+        if (d3 == CGAL::NULL_VECTOR) continue;
+        const size_t n = q.vertices.size();
+        std::vector<CGAL::Oriented_side> sd(n);
+        for (size_t i = 0; i < n; ++i) sd[i] = f.plane.oriented_side(s.points[q.vertices[i]]);
+        std::vector<Crossing> xs;
+        for (size_t i = 0; i < n; ++i) {
+            const int va = q.vertices[i], vb = q.vertices[(i + 1) % n];
+            const Point3& pa = s.points[va];
+            if (sd[i] == CGAL::ON_ORIENTED_BOUNDARY) xs.push_back({pa, FT(0), {va, -1}});
+            const CGAL::Oriented_side sb = sd[(i + 1) % n];
+            if (sd[i] != CGAL::ON_ORIENTED_BOUNDARY && sb != CGAL::ON_ORIENTED_BOUNDARY &&
+                sd[i] != sb) {
+                const Point3& pb = s.points[vb];
+                const FT ha = fa * pa.x() + fb * pa.y() + fc * pa.z() + fd;
+                const FT hb = fa * pb.x() + fb * pb.y() + fc * pb.z() + fd;
+                xs.push_back({pa + (ha / (ha - hb)) * (pb - pa), FT(0),
+                              {std::min(va, vb), std::max(va, vb)}});
+            }
+        }
+        if (xs.size() < 2) continue;
+        for (Crossing& x : xs) x.u = (x.x - xs[0].x) * d3;
+        std::sort(xs.begin(), xs.end(), [](const Crossing& a, const Crossing& b) {
+            return a.u < b.u;
+        });
+        xs.erase(std::unique(xs.begin(), xs.end(),
+                             [](const Crossing& a, const Crossing& b) {
+                                 return a.key == b.key || a.u == b.u;
+                             }),
+                 xs.end());
+        // The pieces between consecutive crossings that lie in q, joined where they meet.
+        std::vector<std::pair<size_t, size_t>> pieces;
+        for (size_t i = 0; i + 1 < xs.size(); ++i) {
+            const Point2 mid = q.proj.project(CGAL::midpoint(xs[i].x, xs[i + 1].x));
+            if (CGAL::bounded_side_2(q.outline.begin(), q.outline.end(), mid, K()) ==
+                CGAL::ON_UNBOUNDED_SIDE)
+                continue;
+            if (!pieces.empty() && pieces.back().second == i)
+                pieces.back().second = i + 1;
+            else
+                pieces.emplace_back(i, i + 1);
+        }
+        for (const auto& [i0, i1] : pieces) {
+            const Point3& e0 = xs[i0].x;
+            const Point3& e1 = xs[i1].x;
+            FaceSection sec{f.proj.project(e0), f.proj.project(e1), {}, {}};
             sec.a0 = CGAL::approx(sec.s0);
             sec.a1 = CGAL::approx(sec.s1);
+            sec.onChordLine0 = lightPlane.oriented_side(e0) == CGAL::ON_ORIENTED_BOUNDARY;
+            sec.onChordLine1 = lightPlane.oriented_side(e1) == CGAL::ON_ORIENTED_BOUNDARY;
+            sec.id0 = idOf(xs[i0].key);
+            sec.id1 = idOf(xs[i1].key);
             out.push_back(std::move(sec));
         }
     }
     return out;
 }
 
-/// Visibility of a face-plane event at receiver point m: the chord points that m sees through
-/// f form an interval of the chord (the projection of f's overlap with the triangle from m);
-/// the event is hidden when, for every chord, the sections of the other polygons with f's
-/// plane (`sections`, see faceSections), projected from m the same way, cover that interval.
-/// Exact; sections that certainly miss the triangle from m are skipped on interval bounds.
-bool facePlaneHidden(const Polygon& f, const Point3& m,
-                     const std::vector<std::pair<Point3, Point3>>& chords,
-                     const std::vector<FaceSection>& sections, Poller& poller) {
-    for (const auto& [l1, l2] : chords) {
-        const auto poly = faceOverlap(f, m, l1, l2);
-        if (poly.empty()) continue;
-        const Point2 m2 = f.proj.project(m), a2 = f.proj.project(l1), b2 = f.proj.project(l2);
-        FT tlo = chordParameter(m2, poly[0], a2, b2), thi = tlo;
-        for (const Point2& p : poly) {
-            const FT t = chordParameter(m2, p, a2, b2);
-            tlo = CGAL::min(tlo, t);
-            thi = CGAL::max(thi, t);
+/// The chords of a face-plane curve with their ends in f's chart, and the sections that may
+/// hide it, set up once per curve so that the exact values computed for one receiver point are
+/// kept for the next.
+struct FacePlaneView {
+    struct Chord {
+        Point2 a, b;  ///< the chord's ends l1, l2 in f's chart
+    };
+    std::vector<Chord> chords;
+    std::vector<FaceSection> sections;
+};
+
+/// A vertex of the overlap of f with the triangle (m, l1, l2), with the side of the triangle
+/// through m that made it (0: the side from m to tri[1], 2: the side from tri[2] to m, -1: a
+/// vertex of f or a point of the chord). Its direction from m is then exactly that of the
+/// side's chord end, which the sweep uses instead of a construction.
+struct OverlapVertex {
+    Point2 p;
+    int side = -1;
+};
+
+/// faceOverlap on a triangle given in f's chart, counter-clockwise, with each vertex's side.
+/// Signs come from filtered predicates, intersection points are built only at crossings.
+std::vector<OverlapVertex> overlapWithSides(const Polygon& f, const std::array<Point2, 3>& tri) {
+    std::vector<OverlapVertex> poly;
+    poly.reserve(f.outline.size() + 3);
+    for (const Point2& p : f.outline) poly.push_back({p, -1});
+    std::vector<OverlapVertex> next;
+    for (int i = 0; i < 3 && !poly.empty(); ++i) {
+        const Point2& a = tri[i];
+        const Point2& b = tri[(i + 1) % 3];
+        next.clear();
+        std::vector<CGAL::Orientation> o(poly.size());
+        for (size_t j = 0; j < poly.size(); ++j) o[j] = CGAL::orientation(a, b, poly[j].p);
+        for (size_t j = 0; j < poly.size(); ++j) {
+            const size_t k = (j + 1) % poly.size();
+            if (o[j] != CGAL::RIGHT_TURN) next.push_back(poly[j]);
+            if (o[j] * o[k] == CGAL::NEGATIVE) {
+                const FT op = orient2(a, b, poly[j].p), oq = orient2(a, b, poly[k].p);
+                next.push_back({poly[j].p + (op / (op - oq)) * (poly[k].p - poly[j].p),
+                                i == 1 ? -1 : i});
+            }
         }
-        const auto tri = *chartTriangle(f, m, l1, l2);
+        std::swap(poly, next);
+    }
+    if (poly.size() < 3) return {};
+    FT area = 0;
+    for (size_t j = 0; j < poly.size(); ++j)
+        area += orient2(poly[0].p, poly[j].p, poly[(j + 1) % poly.size()].p);
+    if (CGAL::sign(area) == CGAL::ZERO) return {};
+    return poly;
+}
+
+/// Visibility of a face-plane event at receiver point m (in plane(f)): whether m is strictly
+/// outside f and, through f, sees a chord (the event exists: see facePlanePoint), and the
+/// sections of the other polygons with f's plane hide every chord point that m sees through f.
+/// The chord points m sees through f form an interval of the chord parameter (the projection
+/// of f's overlap with the triangle from m); it is hidden when the sections, clipped to the
+/// triangle and projected from m the same way, cover it. Exact. Parameters of points on the two
+/// sides through m are the chord ends' (0 or 1) without construction, sections on the chord's
+/// line are known from their set-up, and signs come from filtered predicates, so the exact
+/// fallback runs only at true coincidences.
+bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView& view,
+                          Poller& poller) {
+    const Point2 m2 = f.proj.project(m);
+    if (CGAL::bounded_side_2(f.outline.begin(), f.outline.end(), m2, K()) !=
+        CGAL::ON_UNBOUNDED_SIDE)
+        return false;  // m on f: no event here
+    bool event = false;
+    for (const auto& chord : view.chords) {
+        const Point2& a2 = chord.a;
+        const Point2& b2 = chord.b;
+        const CGAL::Orientation turn = CGAL::orientation(m2, a2, b2);
+        if (turn == CGAL::COLLINEAR) continue;
+        const bool swapped = turn == CGAL::RIGHT_TURN;
+        const std::array<Point2, 3> tri{m2, swapped ? b2 : a2, swapped ? a2 : b2};
+        // The chord parameter of a point made on side 0 (m to tri[1]) or side 2 (tri[2] to m).
+        const FT t1(swapped ? 1 : 0), t2(swapped ? 0 : 1);
+        auto paramOf = [&](const Point2& p, int side) -> FT {
+            if (side == 0) return t1;
+            if (side == 2) return t2;
+            return chordParameter(m2, p, a2, b2);
+        };
+        const auto poly = overlapWithSides(f, tri);
+        if (poly.empty()) continue;
+        event = true;
+        FT tlo = paramOf(poly[0].p, poly[0].side), thi = tlo;
+        for (size_t j = 1; j < poly.size(); ++j) {
+            const FT t = paramOf(poly[j].p, poly[j].side);
+            if (t < tlo) tlo = t;
+            if (thi < t) thi = t;
+        }
         const std::array<CGAL::Simple_cartesian<Iv>::Point_2, 3> triA{
             CGAL::approx(tri[0]), CGAL::approx(tri[1]), CGAL::approx(tri[2])};
-        std::vector<Interval> covers;
-        for (const FaceSection& sec : sections) {
+        // A cover of the chord parameter, with the class of the section end that bounds it on
+        // each side (-1: a point made by clipping).
+        struct Cover {
+            FT lo, hi;
+            int loId, hiId;
+        };
+        std::vector<Cover> covers;
+        for (const FaceSection& sec : view.sections) {
             poller.tick();
-            const Point2& s0 = sec.s0;
-            const Point2& s1 = sec.s1;
+            // Along the chord's line: in the light's plane (a ceiling around the light), not
+            // between m and the light.
+            if (sec.onChordLine0 && sec.onChordLine1) continue;
             // Both ends certainly strictly outside one edge of the triangle: the clip below
             // would be empty.
             bool outside = false;
@@ -282,38 +419,74 @@ bool facePlaneHidden(const Polygon& f, const Point3& m,
                               orient(triA[i], triA[(i + 1) % 3], sec.a1).sup() < 0;
             }
             if (outside) continue;
-            // The section, clipped to the triangle (m, l1, l2).
+            // The section s0 + u (s1 - s0), u in [lo, hi], clipped to the triangle; loSide and
+            // hiSide: the side that set each bound (-1: the section's own end).
+            const Point2& s0 = sec.s0;
+            const Point2& s1 = sec.s1;
             FT lo = 0, hi = 1;
+            int loSide = -1, hiSide = -1;
             bool empty = false;
             for (int i = 0; i < 3 && !empty; ++i) {
-                const FT o0 = orient2(tri[i], tri[(i + 1) % 3], s0);
-                const FT o1 = orient2(tri[i], tri[(i + 1) % 3], s1);
-                Range r;
-                r.require(o0, o1 - o0);
-                if (r.empty) empty = true;
-                if (r.lo) lo = CGAL::max(lo, *r.lo);
-                if (r.hi) hi = CGAL::min(hi, *r.hi);
+                const Point2& ta = tri[i];
+                const Point2& tb = tri[(i + 1) % 3];
+                // The chord's side: the section's ends on the chord's line are known.
+                const CGAL::Orientation o0 = i == 1 && sec.onChordLine0
+                                                 ? CGAL::COLLINEAR
+                                                 : CGAL::orientation(ta, tb, s0);
+                const CGAL::Orientation o1 = i == 1 && sec.onChordLine1
+                                                 ? CGAL::COLLINEAR
+                                                 : CGAL::orientation(ta, tb, s1);
+                if (o0 != CGAL::RIGHT_TURN && o1 != CGAL::RIGHT_TURN) continue;  // inside
+                if (o0 != CGAL::LEFT_TURN && o1 != CGAL::LEFT_TURN) {
+                    empty = true;  // outside, or touching at one end only
+                    break;
+                }
+                // A strict crossing at u = f0 / (f0 - f1).
+                const FT f0 = i == 1 && sec.onChordLine0 ? FT(0) : orient2(ta, tb, s0);
+                const FT f1 = i == 1 && sec.onChordLine1 ? FT(0) : orient2(ta, tb, s1);
+                const FT u = f0 / (f0 - f1);
+                if (o0 == CGAL::RIGHT_TURN) {  // entering
+                    if (loSide == -1 || lo < u) {
+                        lo = u;
+                        loSide = i;
+                    }
+                } else if (hiSide == -1 || u < hi) {
+                    hi = u;
+                    hiSide = i;
+                }
             }
             if (empty || !(lo < hi)) continue;
-            const Point2 c0 = s0 + lo * (s1 - s0), c1 = s0 + hi * (s1 - s0);
-            if (c0 == m2 || c1 == m2) continue;  // through m: a segment seen edge-on
-            // Along the chord's line: in the light's plane (a ceiling around the light), not
-            // between m and the light.
-            if (CGAL::sign(orient2(a2, b2, c0)) == CGAL::ZERO &&
-                CGAL::sign(orient2(a2, b2, c1)) == CGAL::ZERO)
-                continue;
-            const FT t0 = chordParameter(m2, c0, a2, b2), t1 = chordParameter(m2, c1, a2, b2);
-            covers.emplace_back(CGAL::min(t0, t1), CGAL::max(t0, t1));
+            // Seen edge-on from m: a cover of zero width, which cannot change the outcome.
+            if (CGAL::orientation(s0, s1, m2) == CGAL::COLLINEAR) continue;
+            const FT t0 = loSide == -1 ? chordParameter(m2, s0, a2, b2)
+                          : loSide == 1 ? chordParameter(m2, s0 + lo * (s1 - s0), a2, b2)
+                                        : paramOf(s0, loSide);
+            const FT t1 = hiSide == -1 ? chordParameter(m2, s1, a2, b2)
+                          : hiSide == 1 ? chordParameter(m2, s0 + hi * (s1 - s0), a2, b2)
+                                        : paramOf(s1, hiSide);
+            const int id0 = loSide == -1 ? sec.id0 : -1, id1 = hiSide == -1 ? sec.id1 : -1;
+            if (t1 < t0)
+                covers.push_back({t1, t0, id1, id0});
+            else
+                covers.push_back({t0, t1, id0, id1});
         }
-        std::sort(covers.begin(), covers.end());
+        // Equal ids: the same point, so the same parameter.
+        auto same = [](int a, int b) { return a >= 0 && a == b; };
+        std::sort(covers.begin(), covers.end(), [&](const Cover& x, const Cover& y) {
+            return !same(x.loId, y.loId) && x.lo < y.lo;
+        });
         FT reach = tlo;
-        for (const auto& [lo, hi] : covers) {
-            if (reach < lo) break;
-            reach = CGAL::max(reach, hi);
+        int reachId = -1;
+        for (const Cover& cv : covers) {
+            if (!same(reachId, cv.loId) && reach < cv.lo) break;
+            if (!same(reachId, cv.hiId) && reach < cv.hi) {
+                reach = cv.hi;
+                reachId = cv.hiId;
+            }
         }
         if (reach < thi) return false;  // part of the chord is seen through f
     }
-    return true;
+    return event;
 }
 
 }  // namespace
@@ -1097,7 +1270,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         // edges, so the face and its neighbours are allowed on them.
         const Polygon* face = fp ? &s.polygons[c.gen.occluder] : nullptr;
         std::vector<std::pair<Point3, Point3>> chords;
-        std::vector<FaceSection> sections;
+        FacePlaneView view;
         if (fp) {
             generators.push_back(c.gen.occluder);
             generators.push_back(receiver);
@@ -1117,7 +1290,10 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                 addApprox(l1);
                 addApprox(l2);
             }
-            sections = faceSections(cx, c.gen.occluder, box.padded(), generators, poller);
+            view.sections = faceSections(cx, c.gen.occluder, box.padded(), generators,
+                                         s.polygons[c.gen.light].plane, poller);
+            for (const auto& [l1, l2] : chords)
+                view.chords.push_back({face->proj.project(l1), face->proj.project(l2)});
         }
         const Plane3& lightPlane = s.polygons[c.gen.light].plane;
         // The point where a line from m to the light element crosses the light's plane.
@@ -1170,8 +1346,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                                                 c.gen.light) ||
                                    blocked(cx, m, *q, receiver, c.gen.light, generators, poller));
                 } else if (fp) {
-                    hidden = facePlanePoint(*face, m, chords) &&
-                             facePlaneHidden(*face, m, chords, sections, poller);
+                    hidden = facePlaneEventHidden(*face, m, view, poller);
                 } else if (eee) {
                     // The line through m meeting the lines of both occluder edges (m is on a chord
                     // of the conic, so this is the critical line to within the EEE tolerance).

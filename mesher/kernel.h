@@ -100,9 +100,21 @@ using CdtPlus = CGAL::Constrained_triangulation_plus_2<Cdt>;
 /// Exact conversion of a double point (every finite double is a rational).
 inline Point3 toExact(const std::array<double, 3>& p) { return Point3(p[0], p[1], p[2]); }
 
-/// Nearest double point (the only rounding step of the mesher, done once on export).
+/// A double for an exact number that does not depend on what was computed before: the value
+/// itself when its interval is a point, else the midpoint of the exact value's interval.
+/// (CGAL::to_double of a lazy number takes the midpoint of its current interval, which narrows
+/// once the exact value has been computed for some predicate, so it could depend on the order
+/// of work.)
+inline double toDoubleStable(const FT& x) {
+    const CGAL::Interval_nt<false>& a = x.approx();
+    if (a.inf() == a.sup()) return a.inf();
+    x.exact();  // narrows the interval to the exact value's
+    return CGAL::to_double(x.approx());
+}
+
+/// A double point (the only rounding step of the mesher, done once on export).
 inline std::array<double, 3> toDouble(const Point3& p) {
-    return {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+    return {toDoubleStable(p.x()), toDoubleStable(p.y()), toDoubleStable(p.z())};
 }
 
 /// Exact map from a plane to 2D by dropping one coordinate axis, and back through the plane.

@@ -564,7 +564,6 @@ namespace {
 
 MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees,
                                    const ProgressFn& progress) {
-    const ExactScene& s = m.scene;
     const double bound = std::min(minAngleDegrees, 20.7) - 1e-6;
     const int n = int(m.meshes.size());
     std::vector<MeshInvariants> parts(n);
@@ -574,17 +573,11 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
         stage.done();
         const ReceiverMesh& rm = *m.meshes[r];
         const CdtPlus& cdt = rm.cdt();
-        const Polygon& poly = s.polygons[r];
-        // Areas: the chart is a linear map of the plane, so 2D areas compare exactly.
-        // Summed on the exact type: a chain of lazy additions would be evaluated recursively.
-        FT::ET sum = 0;
         for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
             if (!f->info().inReceiver) continue;
             const Point2 &a = f->vertex(0)->point(), &b = f->vertex(1)->point(),
                          &c = f->vertex(2)->point();
-            const FT area = CGAL::area(a, b, c);
-            if (CGAL::sign(area) != CGAL::POSITIVE) ++inv.degenerateTriangles;
-            sum += CGAL::exact(area);
+            if (CGAL::orientation(a, b, c) != CGAL::LEFT_TURN) ++inv.degenerateTriangles;
             if (f->info().hidden) continue;
             ++inv.visibleTriangles;
             const double angle = std::min({angleAt(a, b, c), angleAt(b, c, a), angleAt(c, a, b)});
@@ -623,8 +616,36 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
                 if (excused) ++inv.smallAngleExcused;
             }
         }
-        const FT polyArea = CGAL::polygon_area_2(poly.outline.begin(), poly.outline.end(), K());
-        if (sum != CGAL::exact(polyArea)) ++inv.areaMismatches;
+        // Cover: the triangles of a triangulation do not overlap, so those inside the receiver
+        // cover exactly the polygon when the edges with such a triangle on one side only are
+        // exactly the pieces of the outline constraint (a boundary of the same region; exact and
+        // combinatorial, unlike a sum of exact areas whose denominators grow with the mesh).
+        {
+            using VPair = std::pair<const void*, const void*>;
+            auto key = [](CdtPlus::Vertex_handle u, CdtPlus::Vertex_handle w) {
+                const void *pu = &*u, *pw = &*w;
+                return pu < pw ? VPair(pu, pw) : VPair(pw, pu);
+            };
+            std::vector<VPair> outline, boundary;
+            CdtPlus::Vertex_handle prev;
+            for (auto it = cdt.vertices_in_constraint_begin(rm.boundaryConstraint());
+                 it != cdt.vertices_in_constraint_end(rm.boundaryConstraint()); ++it) {
+                if (prev != CdtPlus::Vertex_handle() && prev != *it) outline.push_back(key(prev, *it));
+                prev = *it;
+            }
+            for (auto e = cdt.finite_edges_begin(); e != cdt.finite_edges_end(); ++e) {
+                const auto f = e->first;
+                const auto g = f->neighbor(e->second);
+                const bool inF = f->info().inReceiver;
+                const bool inG = !cdt.is_infinite(g) && g->info().inReceiver;
+                if (inF != inG)
+                    boundary.push_back(key(f->vertex(CdtPlus::cw(e->second)),
+                                           f->vertex(CdtPlus::ccw(e->second))));
+            }
+            std::sort(outline.begin(), outline.end());
+            std::sort(boundary.begin(), boundary.end());
+            if (outline != boundary) ++inv.areaMismatches;
+        }
         // Curves: consecutive vertices along each constraint must be constrained mesh edges.
         auto checkConstraint = [&](CdtPlus::Constraint_id cid) {
             if (cid.vl_ptr() == nullptr) return;
@@ -681,11 +702,37 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress)
     out.materials = s.source->materials;
     out.stats = m.stats;
     auto t0 = Clock::now();
-    std::map<Point3, int, Point3Less> vertexIds;
-    auto vertexId = [&](const Point3& p) {
-        auto [it, fresh] = vertexIds.emplace(p, int(out.vertices.size()));
-        if (fresh) out.vertices.push_back(toDouble(p));
-        return it->second;
+    // Every mesh vertex lifted to 3D and rounded, receivers in parallel (most of the exact work
+    // of this step). Equal exact points round alike, so vertices are told apart by their
+    // rounding first and compared exactly only where two roundings coincide (then on exact
+    // values already computed).
+    struct Lifted {
+        Point3 p;
+        Vec3d d;
+    };
+    std::vector<std::vector<Lifted>> lifted(m.meshes.size());
+    {
+        tbb::task_arena arena(std::max(1, m.threads));
+        arena.execute([&] {
+            forEachItem(int(m.meshes.size()), [&](int r) {
+                const CdtPlus& cdt = m.meshes[r]->cdt();
+                const Polygon& poly = s.polygons[r];
+                lifted[r].reserve(cdt.number_of_vertices());
+                for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) {
+                    const Point3 p = poly.proj.lift(v->point());
+                    lifted[r].push_back({p, toDouble(p)});
+                }
+            });
+        });
+    }
+    std::map<Vec3d, std::vector<std::pair<const Point3*, int>>> vertexIds;
+    auto vertexId = [&](const Lifted& l) {
+        auto& same = vertexIds[l.d];
+        for (const auto& [p, id] : same)
+            if (*p == l.p) return id;
+        same.emplace_back(&l.p, int(out.vertices.size()));
+        out.vertices.push_back(l.d);
+        return same.back().second;
     };
     for (size_t r = 0; r < m.meshes.size(); ++r) {
         if (progress) progress("nodes", 0.8 * double(r) / double(m.meshes.size()));
@@ -697,8 +744,11 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress)
 
         // Global vertex ids and corner lists per vertex.
         std::map<CdtPlus::Vertex_handle, int> gid;
-        for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
-            gid[v] = vertexId(poly.proj.lift(v->point()));
+        {
+            size_t k = 0;
+            for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
+                gid[v] = vertexId(lifted[r][k++]);
+        }
         std::vector<CdtPlus::Face_handle> faces;
         std::map<CdtPlus::Face_handle, int> faceIndex;
         for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)

@@ -35,7 +35,7 @@ struct MeshOptions {
 
 /// Exact invariants of a mesh, checked before export (all must be zero / true).
 struct MeshInvariants {
-    int areaMismatches = 0;         ///< receivers whose triangle areas do not sum exactly
+    int areaMismatches = 0;         ///< receivers whose triangles do not cover the polygon exactly
     int curvesNotOnEdges = 0;       ///< curve pieces that are not mesh edges
     int degenerateTriangles = 0;    ///< zero-area (collinear) triangles
     int tJunctions = 0;             ///< vertices inside an edge of another receiver they share
