@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake make g++ python3 python3-venv time
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
-  nlohmann-json3-dev catch2
+  nlohmann-json3-dev catch2 libcli11-dev
   libembree-dev libtbb-dev zlib1g-dev libopenimageio-dev libglm-dev python3-imath openimageio-tools
 )
 missing=()

@@ -4,9 +4,11 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "options.h"
 #include "mesher/mesher.h"
 #include "mesher/scene.h"
 #include "solver/completeness.h"
@@ -32,106 +34,26 @@ std::string ratioText(double v) {
     return buf;
 }
 
-}  // namespace
-
-void printCheckHelp() {
-    const MeshOptions m;
-    const CompletenessOptions c;
-    std::cout
-        << "Usage: dmesh check SCENE.obj|MESH.obj [OPTIONS]\n\n"
-           "Meshes the scene (as `dmesh mesh` would; a mesh written by `dmesh mesh` is read as\n"
-           "it is) and checks it against the completeness oracle. Recall: on random segments\n"
-           "across the receivers, wherever the combinatorial structure of some light's visible\n"
-           "part (which light edges, occluder edges and horizon bound it, and which meet at its\n"
-           "corners) changes between two consecutive samples, a D0, EV, VE or EEE curve must "
-           "cross\n"
-           "the segment there (within one sample spacing). Precision: every EV, VE and EEE mesh\n"
-           "edge must have different structures on its two sides (D0 edges are real by\n"
-           "definition). Prints recall and precision per curve type and the exact mesh\n"
-           "invariants (areas, curves on edges, degenerate triangles, T-junctions).\n\n"
-           "Options:\n"
-           "  --json                   print one JSON object: {\"recall\": {\"d0\", \"ev\", "
-           "\"ve\",\n"
-           "                           \"eee\", \"all\"}, \"precision\": {...}, \"counts\",\n"
-           "                           \"invariants\", \"misses\", \"spurious\", ...}; a ratio "
-           "with\n"
-           "                           nothing to count is null\n"
-           "  --segments N             random segments over all receivers, by area (default "
-        << c.segments
-        << ")\n"
-           "  --samples N              samples per segment (default "
-        << c.samples
-        << ")\n"
-           "  --seed S                 seed of the segments (default "
-        << c.seed
-        << ")\n"
-           "  --threads N              worker threads, 0 for all cores (default 0); the result\n"
-           "                           does not depend on it\n"
-           "  --list N                 list at most N missed changes and N spurious edges per\n"
-           "                           type, with coordinates (default "
-        << c.maxListed
-        << ")\n"
-           "  --max-edge L, --max-edge-rel F, --min-angle DEG, --no-refine, --max-curves N,\n"
-           "  --max-vertices N, --eee-tolerance F\n"
-           "                           meshing options, as for `dmesh mesh`; EEE edges count as\n"
-           "                           real when the structure changes within --eee-tolerance\n"
-           "                           (default "
-        << m.eeeTolerance
-        << ") of the receiver's diagonal: they are chords\n"
-           "                           of a conic\n"
-           "  --time-limit S           stop (exit code 4) when a stage is still running after S s\n"
-           "  -q, --quiet              no progress (the report is still printed)\n"
-           "  -h, --help               this text\n\n"
-        << kExitCodes;
-}
-
-int runCheck(const std::vector<std::string>& args) {
+/// `dmesh check`.
+struct CheckArgs {
     MeshOptions opt;
     CompletenessOptions copt;
     std::string input;
-    bool quiet = false, json = false;
-    double timeLimit = 0;
-    for (size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> const char* {
-            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
-            return args[++i].c_str();
-        };
-        if (a == "-h" || a == "--help") {
-            printCheckHelp();
-            return kExitOk;
-        } else if (a == "--json") {
-            json = true;
-        } else if (a == "--segments") {
-            copt.segments = parseCount(a, value(), 1, 10000000);
-        } else if (a == "--samples") {
-            copt.samples = parseCount(a, value(), 2, 100000000);
-        } else if (a == "--seed") {
-            copt.seed = uint64_t(parseCount(a, value(), 0, 2000000000));
-        } else if (a == "--threads") {
-            copt.threads = parseCount(a, value(), 0, 4096);
-            opt.threads = copt.threads;
-        } else if (a == "--list") {
-            copt.maxListed = parseCount(a, value(), 0, 1000000);
-        } else if (parseMeshOption(a, value, opt)) {
-        } else if (a == "--time-limit") {
-            timeLimit = parseNumber(a, value());
-            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
-        } else if (a == "-q" || a == "--quiet") {
-            quiet = true;
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option " + a + " (see dmesh check --help)");
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            throw UsageError("unexpected argument '" + a + "'");
-        }
-    }
-    if (input.empty()) throw UsageError("no scene given (see dmesh check --help)");
+    OutputArgs out;  ///< -q only: the report goes to standard output
+    bool json = false;
+    Limits limits;
+};
+
+void runCheck(CheckArgs& a) {
+    MeshOptions& opt = a.opt;
+    CompletenessOptions& copt = a.copt;
+    const std::string& input = a.input;
+    const bool quiet = a.out.quiet, json = a.json;
+    copt.threads = opt.threads = a.limits.threads;
     copt.eeeSlackRel = opt.eeeTolerance;
 
     Progress progress(quiet);
-    progress.setTimeLimit(timeLimit);
+    progress.setTimeLimit(a.limits.timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -170,7 +92,7 @@ int runCheck(const std::vector<std::string>& args) {
     progress.disarm();  // the work is done: printing the report is not limited
 
     if (json) {
-        nlohmann::ordered_json j = nlohmann::ordered_json::parse(completenessJson(rep));
+        nlohmann::ordered_json j = completenessJson(rep);
         if (fromMesh) {
             j["invariants"] = nullptr;  // exact invariants need the exact mesh: mesh the scene
         } else {
@@ -239,11 +161,51 @@ int runCheck(const std::vector<std::string>& args) {
                 s.to[1], s.to[2], s.gen.light, s.gen.lightVertex, s.gen.lightEdge, s.gen.occluder,
                 s.gen.occluderVertex, s.gen.occluderEdge);
     }
-    if (!fromMesh && !inv.ok()) {
-        std::fprintf(stderr, "dmesh: internal error: mesh invariants failed\n");
-        return kExitInternal;
-    }
-    return kExitOk;
+    if (!fromMesh && !inv.ok()) throw InternalError("mesh invariants failed");
+}
+
+}  // namespace
+
+Command addCheckCommand(CLI::App& dmesh) {
+    auto a = std::make_shared<CheckArgs>();
+    CompletenessOptions& c = a->copt;
+    CLI::App* app = dmesh.add_subcommand(
+        "check",
+        "completeness oracle: recall, precision per type\n"
+        "Meshes the scene (as `dmesh mesh` would; a mesh written by `dmesh mesh` is read as it "
+        "is) and checks it against the completeness oracle. Recall: on random segments across "
+        "the receivers, wherever the combinatorial structure of some light's visible part "
+        "(which light edges, occluder edges and horizon bound it, and which meet at its "
+        "corners) changes between two consecutive samples, a D0, EV, VE or EEE curve must cross "
+        "the segment there (within one sample spacing). Precision: every EV, VE and EEE mesh "
+        "edge must have different structures on its two sides (D0 edges are real by "
+        "definition). Prints recall and precision per curve type and the exact mesh invariants "
+        "(areas, curves on edges, degenerate triangles, T-junctions). EEE edges count as real "
+        "when the structure changes within --eee-tolerance of the receiver's diagonal: they are "
+        "chords of a conic.");
+    addInput(app, a->input, "SCENE", "a scene OBJ, or a mesh OBJ written by `dmesh mesh`");
+    app->add_flag("--json", a->json,
+                  "print one JSON object: {\"recall\": {\"d0\", \"ev\", \"ve\", \"eee\", "
+                  "\"all\"}, \"precision\": {...}, \"counts\", \"invariants\", \"misses\", "
+                  "\"spurious\", ...}; a ratio with nothing to count is null")
+        ->group(kGroupOutput);
+    addOutput(app, a->out, "", "", false, "no progress (the report is still printed)");
+    const char* oracle = "Oracle";
+    addNumber(app, "--segments", c.segments, "N", "random segments over all receivers, by area",
+              wholeIn(1, 10000000))
+        ->group(oracle);
+    addNumber(app, "--samples", c.samples, "N", "samples per segment", wholeIn(2, 100000000))
+        ->group(oracle);
+    addNumber(app, "--seed", c.seed, "S", "seed of the segments", wholeIn(0, 2e9))
+        ->group(oracle);
+    addNumber(app, "--list", c.maxListed, "N",
+              "list at most N missed changes and N spurious edges per type, with coordinates",
+              wholeIn(0, 1000000))
+        ->group(kGroupOutput);
+    addMeshOptions(app, a->opt);
+    a->limits.threads = c.threads;
+    addLimits(app, a->limits, "worker threads (the result does not depend on it)");
+    return {app, [a] { runCheck(*a); }};
 }
 
 }  // namespace dmesh::cli

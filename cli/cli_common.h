@@ -1,5 +1,5 @@
-// Shared pieces of the command line: usage errors, number parsing, terminal progress, and the
-// commands implemented outside main.cpp.
+// Shared pieces of the command line: usage errors, terminal progress, the output checks, and
+// the commands (each adds itself to the CLI11 application; options.h declares their options).
 #pragma once
 
 #include <fcntl.h>
@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <condition_variable>
+#include <functional>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
@@ -19,64 +20,24 @@
 #include <thread>
 #include <vector>
 
+#include "exit_codes.h"
 #include "mesher/atomic_file.h"
 #include "mesher/error.h"
 #include "mesher/mesh.h"
 #include "mesher/mesher.h"
 #include "viewer/camera.h"
 
+namespace CLI {
+class App;
+}
+
 namespace dmesh::cli {
 
 extern const char* kVersion;
-extern const char* kExitCodes;
 
 struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
-
-inline double parseNumber(const std::string& opt, const char* text) {
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(text, &end);
-    if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-        throw UsageError(opt + " expects a number, got '" + text + "'");
-    return v;
-}
-
-/// The meshing options shared by `dmesh mesh` and `dmesh check`: applies option `a` to `opt`
-/// (taking its value from `value()`) and returns true, or returns false if `a` is not one.
-template <class Value>
-bool parseMeshOption(const std::string& a, Value&& value, MeshOptions& opt) {
-    if (a == "--max-edge") {
-        opt.maxEdge = parseNumber(a, value());
-        if (opt.maxEdge <= 0) throw UsageError("--max-edge must be positive");
-    } else if (a == "--max-edge-rel") {
-        opt.maxEdgeRelative = parseNumber(a, value());
-        if (opt.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
-    } else if (a == "--min-angle") {
-        opt.minAngleDegrees = parseNumber(a, value());
-        if (opt.minAngleDegrees < 0 || opt.minAngleDegrees > 20.7)
-            throw UsageError("--min-angle must be in [0, 20.7]");
-    } else if (a == "--min-feature") {
-        opt.minFeatureRelative = parseNumber(a, value());
-        if (!(opt.minFeatureRelative > 0) || opt.minFeatureRelative > 1)
-            throw UsageError("--min-feature must be in (0, 1]");
-    } else if (a == "--no-curves") {
-        opt.curves = false;
-    } else if (a == "--no-refine") {
-        opt.refine = false;
-    } else if (a == "--max-curves") {
-        opt.maxCurves = long(parseNumber(a, value()));
-    } else if (a == "--max-vertices") {
-        opt.maxVertices = long(parseNumber(a, value()));
-    } else if (a == "--eee-tolerance") {
-        opt.eeeTolerance = parseNumber(a, value());
-        if (!(opt.eeeTolerance > 0)) throw UsageError("--eee-tolerance must be positive");
-    } else {
-        return false;
-    }
-    return true;
-}
 
 /// Files and folders that a command has created and must remove if it stops (guarded by
 /// outputMutex(); see OutputFolder).
@@ -196,14 +157,6 @@ private:
     bool done_ = false;
     std::thread watchdog_;
 };
-
-inline int parseCount(const std::string& opt, const char* text, long lo, long hi) {
-    const double v = parseNumber(opt, text);
-    if (v != std::floor(v) || v < lo || v > hi)
-        throw UsageError(opt + " expects a whole number in [" + std::to_string(lo) + ", " +
-                         std::to_string(hi) + "], got '" + text + "'");
-    return int(v);
-}
 
 /// `path` relative to the folder of `file` (so that a folder of outputs can move as a whole);
 /// `path` unchanged when that is not possible.
@@ -331,21 +284,19 @@ private:
     bool made_ = false, committed_ = false;
 };
 
-/// `dmesh view` and `dmesh run` (view.cpp), `dmesh compare` (compare.cpp), with their help texts.
-int runView(const std::vector<std::string>& args);
-int runRun(const std::vector<std::string>& args);
-int runCompare(const std::vector<std::string>& args);
-void printViewHelp();
-void printRunHelp();
-void printCompareHelp();
-/// `dmesh check` (check.cpp): the completeness oracle and the mesh invariants.
-int runCheck(const std::vector<std::string>& args);
-void printCheckHelp();
+/// A command: its CLI11 subcommand, and the work to do once the command line is parsed. The
+/// work returns normally on success and throws otherwise (main() maps the exceptions to exit
+/// codes: UsageError 1, SceneError 2, OutputError 3, LimitError 4, InternalError 70).
+struct Command {
+    CLI::App* app = nullptr;
+    std::function<void()> run;
+};
 
-/// The camera from camera options given as (option, value) pairs (--camera, --eye, --target,
-/// --up, --fov, --size), else camera.json in `sceneDir`, else framing `mesh` (when given).
-/// `where` names the source. Throws UsageError or SceneError for an unusable camera.
-Camera resolveCameraArgs(const std::vector<std::string>& args, const std::string& sceneDir,
-                         const DiscontinuityMesh* mesh, std::string& where);
+Command addMeshCommand(CLI::App& dmesh);     // main.cpp
+Command addSolveCommand(CLI::App& dmesh);    // main.cpp
+Command addViewCommand(CLI::App& dmesh);     // view.cpp
+Command addRunCommand(CLI::App& dmesh);      // view.cpp
+Command addCompareCommand(CLI::App& dmesh);  // compare.cpp
+Command addCheckCommand(CLI::App& dmesh);    // check.cpp
 
 }  // namespace dmesh::cli

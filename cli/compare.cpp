@@ -5,9 +5,11 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "cli_common.h"
+#include "options.h"
 #include "mesher/atomic_file.h"
 #include "viewer/camera.h"
 #include "viewer/image.h"
@@ -106,107 +108,33 @@ std::string ratio(double u, double d) {
 
 }  // namespace
 
-void printCompareHelp() {
-    std::cout
-        << "Usage: dmesh compare SCENE.obj -o OUTDIR [OPTIONS]\n\n"
-           "Meshes the scene with discontinuity meshing and with a uniform grid of the same node\n"
-           "budget, solves both alike, and measures both against the exact reference over dense\n"
-           "stratified samples on every receiver: relative L1, RMS and maximum error, light leak\n"
-           "(light where the exact direct light is below 1% of the receiver's maximum), shadow\n"
-           "leak (darkness where every light is fully visible), also in a band around the D0\n"
-           "curves. Writes compare.md, compare.json, side-by-side.png (uniform | discontinuity |\n"
-           "reference, wireframes below), error-uniform.png and error-discontinuity.png (one\n"
-           "colour scale), and with --sweep error-vs-nodes.png.\n\n"
-           "Options:\n"
-           "  -o, --output DIR        output folder (created if missing; required)\n"
-           "  --bounces N             gathering iterations, 0 for direct light only (default 100)\n"
-           "  --max-edge-rel F        discontinuity mesh: longest edge relative to the diagonal\n"
-           "  --adaptive F            refine the discontinuity mesh a posteriori, where linear\n"
-           "                          interpolation of the exact direct light is worst, to F times\n"
-           "                          its nodes (default 4); the uniform mesh gets the result's\n"
-           "                          node count\n"
-           "  --no-adaptive           the discontinuity mesh as dmesh mesh makes it\n"
-           "  --sweep                 also uniform meshes at 4 and 16 times the node budget\n"
-           "  --samples N             exactly about N reference samples (default: at least 10^6\n"
-           "                          and 100 per triangle of the finer mesh, at most 8*10^6)\n"
-           "  --band F                D0 band half-width relative to the receiver (default 0.02)\n"
-           "  --error-scale F         top of the error maps' colour bar (default 0.1)\n"
-           "  camera options as for `dmesh view` (--camera, --eye, --target, --up, --fov,\n"
-           "  --size, --spp, --threads)\n"
-           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
-           "  -q, --quiet             print errors only\n\n"
-        << kExitCodes;
-}
+namespace {
 
-int runCompare(const std::vector<std::string>& args) {
-    std::string input, outDir;
+/// `dmesh compare`.
+struct CompareArgs {
+    std::string input;
+    OutputArgs out;
     CompareOptions opt;
-    opt.adaptiveFactor = 4;
-    std::vector<std::string> viewArgs;  // passed on to the camera resolution
-    bool quiet = false, sweep = false;
-    double timeLimit = 0;
-    double errorScale = 0.1;
-    int spp = 4, threads = 0;
-    std::optional<std::pair<int, int>> size;
-    for (size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> const char* {
-            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
-            return args[++i].c_str();
-        };
-        if (a == "-h" || a == "--help") {
-            printCompareHelp();
-            return kExitOk;
-        } else if (a == "-o" || a == "--output") {
-            outDir = value();
-        } else if (a == "--bounces") {
-            opt.solve.maxBounces = parseCount(a, value(), 0, 100000);
-        } else if (a == "--max-edge-rel") {
-            opt.mesh.maxEdgeRelative = parseNumber(a, value());
-            if (opt.mesh.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
-        } else if (a == "--adaptive") {
-            opt.adaptiveFactor = parseNumber(a, value());
-            if (opt.adaptiveFactor < 1) throw UsageError("--adaptive must be at least 1");
-        } else if (a == "--no-adaptive") {
-            opt.adaptiveFactor = 0;
-        } else if (a == "--sweep") {
-            sweep = true;
-        } else if (a == "--samples") {
-            opt.metrics.minSamples = opt.metrics.maxSamples = parseCount(a, value(), 1000, 100000000);
-        } else if (a == "--band") {
-            opt.metrics.d0BandRel = parseNumber(a, value());
-            if (opt.metrics.d0BandRel <= 0) throw UsageError("--band must be positive");
-        } else if (a == "--error-scale") {
-            errorScale = parseNumber(a, value());
-            if (errorScale <= 0) throw UsageError("--error-scale must be positive");
-        } else if (a == "--spp") {
-            spp = parseCount(a, value(), 1, 4096);
-        } else if (a == "--threads") {
-            threads = parseCount(a, value(), 0, 4096);
-        } else if (a == "--camera" || a == "--eye" || a == "--target" || a == "--up" ||
-                   a == "--fov" || a == "--size") {
-            viewArgs.push_back(a);
-            viewArgs.push_back(value());
-        } else if (a == "--time-limit") {
-            timeLimit = parseNumber(a, value());
-            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
-        } else if (a == "-q" || a == "--quiet") {
-            quiet = true;
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option " + a + " (see dmesh compare --help)");
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            throw UsageError("unexpected argument '" + a + "'");
-        }
-    }
-    if (input.empty()) throw UsageError("no scene given (see dmesh compare --help)");
-    if (outDir.empty()) throw UsageError("no output folder given: -o OUTDIR");
-    (void)size;
-    if (sweep) opt.budgets = {1, 4, 16};
+    long samples = 0;  ///< 0: the MetricOptions defaults
+    bool sweep = false;
+    CameraArgs camArgs;
+    ViewArgs viewArgs;
+    Limits limits;
+};
+
+void runCompare(CompareArgs& a) {
+    const std::string& input = a.input;
+    const std::string& outDir = a.out.path;
+    CompareOptions& opt = a.opt;
+    const bool quiet = a.out.quiet;
+    const int threads = a.limits.threads;
+    const int spp = a.viewArgs.render.samples;
+    const double errorScale = a.viewArgs.render.errorScale;
+    if (a.samples > 0) opt.metrics.minSamples = opt.metrics.maxSamples = a.samples;
+    if (a.sweep) opt.budgets = {1, 4, 16};
     opt.solve.threads = opt.metrics.threads = opt.mesh.threads = threads;
     Progress progress(quiet);
-    progress.setTimeLimit(timeLimit);
+    progress.setTimeLimit(a.limits.timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -214,7 +142,7 @@ int runCompare(const std::vector<std::string>& args) {
     const std::string sceneDir = fs::path(input).parent_path().string();
     // The camera first: a bad one stops before any work.
     std::string where;
-    resolveCameraArgs(viewArgs, sceneDir, nullptr, where);
+    a.camArgs.resolve(sceneDir, nullptr, where);
     OutputFolder out(outDir);  // created when the first file is written
     auto file = [&](const char* name) { return out.file(name); };
     const auto tAll = std::chrono::steady_clock::now();
@@ -226,7 +154,7 @@ int runCompare(const std::vector<std::string>& args) {
     const CompareResult r = compareScene(
         scene, opt, diag, [&](const std::string& s) { progress.line("       " + s); },
         [&](const char* s, double f) { progress.stage(s, f); });
-    const Camera camera = resolveCameraArgs(viewArgs, sceneDir, &r.discontinuity, where);
+    const Camera camera = a.camArgs.resolve(sceneDir, &r.discontinuity, where);
 
     // The table.
     const auto& d = r.discontinuityEntry;
@@ -328,7 +256,60 @@ int runCompare(const std::vector<std::string>& args) {
     out.commit();
     progress.disarm();  // the output is complete: no time limit from here on
     progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png");
-    return kExitOk;
+}
+
+}  // namespace
+
+Command addCompareCommand(CLI::App& dmesh) {
+    auto a = std::make_shared<CompareArgs>();
+    CompareOptions& opt = a->opt;
+    opt.adaptiveFactor = 4;
+    CLI::App* app = dmesh.add_subcommand(
+        "compare",
+        "discontinuity mesh against a uniform mesh: leaks\n"
+        "Meshes the scene with discontinuity meshing and with a uniform grid of the same node "
+        "budget, solves both alike, and measures both against the exact reference over dense "
+        "stratified samples on every receiver: relative L1, RMS and maximum error, light leak "
+        "(light where the exact direct light is below 1% of the receiver's maximum), shadow "
+        "leak (darkness where every light is fully visible), also in a band around the D0 "
+        "curves. Writes compare.md, compare.json, side-by-side.png (uniform | discontinuity | "
+        "reference, wireframes below), error-uniform.png and error-discontinuity.png (one "
+        "colour scale), and with --sweep error-vs-nodes.png.");
+    addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
+    addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
+    addMeshOptions(app, opt.mesh);
+    addNumber(app, "--adaptive", opt.adaptiveFactor, "F",
+              "refine the discontinuity mesh a posteriori, where linear interpolation of the "
+              "exact direct light is worst, to F times its nodes; the uniform mesh gets the "
+              "result's node count",
+              atLeast(1))
+        ->group(kGroupMeshing);
+    addFlag(app, "--no-adaptive", "the discontinuity mesh as dmesh mesh makes it",
+            [&opt] { opt.adaptiveFactor = 0; })
+        ->group(kGroupMeshing);
+    const char* solver = "Solver and measures";
+    addNumber(app, "--bounces", opt.solve.maxBounces, "N",
+              "gathering iterations at most; 0: direct light only", wholeIn(0, 100000))
+        ->group(solver);
+    addFlag(app, "--sweep", "also uniform meshes at 4 and 16 times the node budget",
+            [a] { a->sweep = true; })
+        ->group(solver);
+    addNumber(app, "--samples", a->samples, "N",
+              "about N reference samples (default: at least " +
+                  std::to_string(opt.metrics.minSamples) + " and " +
+                  std::to_string(opt.metrics.samplesPerElement) +
+                  " per triangle of the finer mesh, at most " +
+                  std::to_string(opt.metrics.maxSamples) + ")",
+              wholeIn(1000, 100000000), false)
+        ->group(solver);
+    addNumber(app, "--band", opt.metrics.d0BandRel, "F",
+              "D0 band half-width relative to the receiver", positive())
+        ->group(solver);
+    addRenderOptions(app, a->viewArgs, false);
+    addCameraOptions(app, a->camArgs);
+    a->limits.threads = opt.solve.threads;
+    addLimits(app, a->limits, "threads of every stage (the results do not depend on it)");
+    return {app, [a] { runCompare(*a); }};
 }
 
 }  // namespace dmesh::cli

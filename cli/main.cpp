@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
-#include <sstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,19 +21,10 @@
 #include "solver/radiosity.h"
 #include "solver/solution_io.h"
 #include "cli_common.h"
+#include "options.h"
 
 namespace dmesh::cli {
 const char* kVersion = "0.1.0";
-const char* kExitCodes =
-    "Exit codes:\n"
-    "  0   success\n"
-    "  1   bad command line (including an unusable camera given as options)\n"
-    "  2   bad input: unreadable or malformed scene, mesh, solution or camera file, or a\n"
-    "      scene with no light\n"
-    "  3   an output file could not be written (checked before any work starts; nothing\n"
-    "      partial is left behind)\n"
-    "  4   a resource bound was reached (--max-curves, --max-vertices, --time-limit)\n"
-    "  70  internal error (a bug in dmesh: please report it with the scene)\n";
 }  // namespace dmesh::cli
 
 namespace {
@@ -41,157 +32,25 @@ namespace {
 using namespace dmesh;
 using namespace dmesh::cli;
 
-void printMainHelp() {
-    std::cout << "dmesh " << kVersion
-              << ": exact discontinuity meshing for radiosity\n\n"
-                 "Usage: dmesh COMMAND [OPTIONS]\n\n"
-                 "Commands:\n"
-                 "  mesh SCENE.obj -o OUT.obj   discontinuity mesh of an OBJ/MTL scene\n"
-                 "  solve MESH.obj -o OUT.ply   radiosity on a mesh written by `dmesh mesh`\n"
-                 "  view SOLVED.ply -o IMG.png  render a solution (PNG or EXR)\n"
-                 "  run SCENE.obj -o OUTDIR     mesh, solve and render in one go\n"
-                 "  compare SCENE.obj -o OUTDIR discontinuity mesh against a uniform mesh: leaks\n"
-                 "  check SCENE.obj             completeness oracle: recall, precision per type\n"
-                 "  help [COMMAND]              this text, or a command's options\n\n"
-                 "Options for every command:\n"
-                 "  -h, --help      show help\n"
-                 "  --version       print the version\n\n"
-              << kExitCodes;
-}
-
-void printMeshHelp() {
-    const MeshOptions d;
-    std::cout
-        << "Usage: dmesh mesh SCENE.obj -o OUT.obj [OPTIONS]\n\n"
-           "Computes, in exact arithmetic, the D0 contact curves and the EV/VE/EEE critical\n"
-           "curves of every light on every receiver, and a constrained Delaunay triangulation of\n"
-           "each polygon along them. Writes OUT.obj (the mesh, grouped by polygon; curves as `l`\n"
-           "lines in groups d0, ev, ve, eee), OUT.mtl and OUT.json (counts, invariants, seconds).\n\n"
-           "Options:\n"
-           "  -o, --output PATH        output OBJ (required)\n"
-           "  --max-edge L             longest mesh edge in scene units (default: --max-edge-rel\n"
-           "                           times the scene's bounding-box diagonal)\n"
-           "  --max-edge-rel F         longest edge relative to the scene diagonal (default "
-        << d.maxEdgeRelative
-        << ")\n"
-           "  --min-angle DEG          smallest triangle angle, at most 20.7 (default "
-        << d.minAngleDegrees
-        << ")\n"
-           "  --min-feature F          size floor of the angle refinement, relative to the longest\n"
-           "                           edge: shorter triangles are not split for their angle\n"
-           "                           (default "
-        << d.minFeatureRelative
-        << ")\n"
-           "  --no-refine              no quality refinement: the bare constrained triangulation\n"
-           "  --no-curves              outlines only, no curves (the size of the same receivers\n"
-           "                           refined with nothing to follow)\n"
-           "  --max-curves N           stop past N curves (default "
-        << d.maxCurves
-        << ")\n"
-           "  --max-vertices N         stop past N mesh vertices (default "
-        << d.maxVertices
-        << ")\n"
-           "  --eee-tolerance F        largest deviation of an EEE polyline from its conic,\n"
-           "                           relative to the receiver's diagonal (default "
-        << d.eeeTolerance
-        << ")\n"
-           "  --no-check               skip the exact invariant check (areas, curves on edges,\n"
-           "                           degenerate triangles, T-junctions)\n"
-           "  --threads N              threads for the receivers, 0 for all cores (default); the\n"
-           "                           mesh does not depend on it\n"
-           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
-           "  -q, --quiet              print errors only\n"
-           "  -h, --help               this text\n\n"
-        << kExitCodes;
-}
-
-void printSolveHelp() {
-    const SolveOptions d;
-    std::cout
-        << "Usage: dmesh solve MESH.obj -o OUT.ply [OPTIONS]\n\n"
-           "Solves radiosity on a discontinuity mesh written by `dmesh mesh`: exact direct light\n"
-           "at every node (the visible part of each light by backprojection, Lambert's formula),\n"
-           "then interreflection by gathering from source patches (form factors with Embree\n"
-           "shadow rays), iterated until the largest relative change is below the tolerance.\n"
-           "Writes OUT.ply (binary; per-node radiosity B and direct irradiance, W/m^2, float),\n"
-           "OUT.obj (per-vertex display colours) and OUT.json (counts, rays, residuals, energy\n"
-           "balance, seconds).\n\n"
-           "Options:\n"
-           "  -o, --output PATH        output PLY (required)\n"
-           "  --direct exact|sampled   direct light by backprojection (default) or by stratified\n"
-           "                           shadow rays times the unoccluded form factor\n"
-           "  --direct-rays N          shadow rays per node and light when sampled (default "
-        << d.directRays
-        << ")\n"
-           "  --gather-rays N          shadow rays per node and patch (default "
-        << d.gatherRays
-        << ")\n"
-           "  --patch-size L           longest source-patch edge in scene units\n"
-           "  --patch-size-rel F       ... relative to the scene diagonal (default "
-        << d.patchSizeRel
-        << ")\n"
-           "  --bounces N              gathering iterations at most; 0: direct light only\n"
-           "                           (default "
-        << d.maxBounces
-        << ")\n"
-           "  --tolerance T            stop when no node changes by more than T relative\n"
-           "                           (default "
-        << d.tolerance
-        << ")\n"
-           "  --threads N              worker threads, 0 for all cores (default 0); the result\n"
-           "                           does not depend on it\n"
-           "  --seed S                 seed of the stratified jitter (default "
-        << d.seed
-        << ")\n"
-           "  --ray-benchmark N        also measure Embree's raw occlusion throughput with N rays\n"
-           "                           (reported in OUT.json as raw_rays_per_second)\n"
-           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
-           "  -q, --quiet              print errors only\n"
-           "  -h, --help               this text\n\n"
-        << kExitCodes;
-}
-
-int runMesh(const std::vector<std::string>& args) {
+/// `dmesh mesh`: its options, then the work.
+struct MeshArgs {
     MeshOptions opt;
-    std::string input, output;
-    bool quiet = false;
-    double timeLimit = 0;
-    for (size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> const char* {
-            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
-            return args[++i].c_str();
-        };
-        if (a == "-h" || a == "--help") {
-            printMeshHelp();
-            return kExitOk;
-        } else if (a == "-o" || a == "--output") {
-            output = value();
-        } else if (parseMeshOption(a, value, opt)) {
-        } else if (a == "--threads") {
-            opt.threads = parseCount(a, value(), 0, 4096);
-        } else if (a == "--no-check") {
-            opt.checkInvariants = false;
-        } else if (a == "--time-limit") {
-            timeLimit = parseNumber(a, value());
-            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
-        } else if (a == "-q" || a == "--quiet") {
-            quiet = true;
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option " + a + " (see dmesh mesh --help)");
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            throw UsageError("unexpected argument '" + a + "'");
-        }
-    }
-    if (input.empty()) throw UsageError("no scene given (see dmesh mesh --help)");
-    if (output.empty()) throw UsageError("no output given: -o OUT.obj");
+    std::string input;
+    OutputArgs out;
+    Limits limits;
+};
+
+void runMesh(MeshArgs& a) {
+    MeshOptions& opt = a.opt;
+    const std::string& input = a.input;
+    const std::string& output = a.out.path;
+    const bool quiet = a.out.quiet;
+    opt.threads = a.limits.threads;
     // Before any work: a run of minutes must not end at an unwritable output.
     checkOutputFiles({output, withExtension(output, ".mtl"), withExtension(output, ".json")});
 
     Progress progress(quiet);
-    progress.setTimeLimit(timeLimit);
+    progress.setTimeLimit(a.limits.timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -232,13 +91,14 @@ int runMesh(const std::vector<std::string>& args) {
         progress.line(buf);
     }
     if (opt.checkInvariants && !inv.ok()) {
-        std::fprintf(stderr,
-                     "dmesh: internal error: mesh invariants failed (area mismatches %d, curves "
-                     "not on edges %d, degenerate triangles %d, T-junctions %d, small angles "
-                     "%d of which excused %d)\n",
-                     inv.areaMismatches, inv.curvesNotOnEdges, inv.degenerateTriangles,
-                     inv.tJunctions, inv.smallAngleTriangles, inv.smallAngleExcused);
-        return kExitInternal;
+        char buf[300];
+        std::snprintf(buf, sizeof buf,
+                      "mesh invariants failed (area mismatches %d, curves not on edges %d, "
+                      "degenerate triangles %d, T-junctions %d, small angles %d of which "
+                      "excused %d)",
+                      inv.areaMismatches, inv.curvesNotOnEdges, inv.degenerateTriangles,
+                      inv.tJunctions, inv.smallAngleTriangles, inv.smallAngleExcused);
+        throw InternalError(buf);
     }
     nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, output)},
                                     {"version", kVersion},
@@ -246,77 +106,31 @@ int runMesh(const std::vector<std::string>& args) {
                                     {"warnings", diag.warnings.size()}};
     t0 = Clock::now();
     mesh.stats.secondsTotal = progress.elapsed();
-    writeMeshObj(mesh, output, opt.checkInvariants ? &inv : nullptr, extra.dump(),
+    writeMeshObj(mesh, output, opt.checkInvariants ? &inv : nullptr, extra,
                  [&](const char* s, double f) { progress.stage(s, f); });
     progress.disarm();  // the output is complete: no time limit from here on
     char buf[200];
     std::snprintf(buf, sizeof buf, "write  %s (%.2f s)\ndone   %.2f s in all", output.c_str(),
                   std::chrono::duration<double>(Clock::now() - t0).count(), progress.elapsed());
     progress.line(buf);
-    return kExitOk;
 }
 
-int runSolve(const std::vector<std::string>& args) {
+/// `dmesh solve`.
+struct SolveArgs {
     SolveOptions opt;
-    std::string input, output;
-    bool quiet = false;
-    double timeLimit = 0;
+    std::string input;
+    OutputArgs out;
+    Limits limits;
     long rayBenchmark = 0;
-    for (size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> const char* {
-            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
-            return args[++i].c_str();
-        };
-        if (a == "-h" || a == "--help") {
-            printSolveHelp();
-            return kExitOk;
-        } else if (a == "-o" || a == "--output") {
-            output = value();
-        } else if (a == "--direct") {
-            const std::string v = value();
-            if (v == "exact")
-                opt.direct = DirectMethod::Exact;
-            else if (v == "sampled")
-                opt.direct = DirectMethod::Sampled;
-            else
-                throw UsageError("--direct expects exact or sampled, got '" + v + "'");
-        } else if (a == "--direct-rays") {
-            opt.directRays = parseCount(a, value(), 1, 1 << 20);
-        } else if (a == "--gather-rays") {
-            opt.gatherRays = parseCount(a, value(), 1, 1 << 16);
-        } else if (a == "--patch-size") {
-            opt.patchSize = parseNumber(a, value());
-            if (opt.patchSize <= 0) throw UsageError("--patch-size must be positive");
-        } else if (a == "--patch-size-rel") {
-            opt.patchSizeRel = parseNumber(a, value());
-            if (opt.patchSizeRel <= 0) throw UsageError("--patch-size-rel must be positive");
-        } else if (a == "--bounces") {
-            opt.maxBounces = parseCount(a, value(), 0, 100000);
-        } else if (a == "--tolerance") {
-            opt.tolerance = parseNumber(a, value());
-            if (opt.tolerance <= 0) throw UsageError("--tolerance must be positive");
-        } else if (a == "--threads") {
-            opt.threads = parseCount(a, value(), 0, 4096);
-        } else if (a == "--seed") {
-            opt.seed = uint64_t(parseCount(a, value(), 0, 2000000000));
-        } else if (a == "--ray-benchmark") {
-            rayBenchmark = parseCount(a, value(), 1, 2000000000);
-        } else if (a == "--time-limit") {
-            timeLimit = parseNumber(a, value());
-            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
-        } else if (a == "-q" || a == "--quiet") {
-            quiet = true;
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option " + a + " (see dmesh solve --help)");
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            throw UsageError("unexpected argument '" + a + "'");
-        }
-    }
-    if (input.empty()) throw UsageError("no mesh given (see dmesh solve --help)");
-    if (output.empty()) throw UsageError("no output given: -o OUT.ply");
+};
+
+void runSolve(SolveArgs& a) {
+    SolveOptions& opt = a.opt;
+    const std::string& input = a.input;
+    const std::string& output = a.out.path;
+    const bool quiet = a.out.quiet;
+    const long rayBenchmark = a.rayBenchmark;
+    opt.threads = a.limits.threads;
     {
         const std::string obj = withExtension(output, ".obj");
         const std::string json = withExtension(output, ".json");
@@ -327,7 +141,7 @@ int runSolve(const std::vector<std::string>& args) {
     }
 
     Progress progress(quiet);
-    progress.setTimeLimit(timeLimit);
+    progress.setTimeLimit(a.limits.timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -367,71 +181,198 @@ int runSolve(const std::vector<std::string>& args) {
                       st.residuals[k]);
         progress.line(buf);
     }
-    std::ostringstream extra;
-    extra.precision(6);
-    extra << "{\"version\": \"" << kVersion << "\", \"seconds_read\": " << tRead
-          << ", \"warnings\": " << diag.warnings.size();
+    nlohmann::ordered_json extra = {
+        {"version", kVersion}, {"seconds_read", tRead}, {"warnings", diag.warnings.size()}};
     if (rayBenchmark > 0) {
         const auto tBench = Clock::now();
         const double raw = rawOcclusionRaysPerSecond(mesh, rayBenchmark, opt.threads, opt.seed);
-        extra << ", \"seconds_ray_benchmark\": "
-              << std::chrono::duration<double>(Clock::now() - tBench).count();
-        extra << ", \"raw_rays_per_second\": " << raw << ", \"gather_to_raw_ratio\": "
-              << (raw > 0 ? gatherRate / raw : 0);
+        extra["seconds_ray_benchmark"] =
+            std::chrono::duration<double>(Clock::now() - tBench).count();
+        extra["raw_rays_per_second"] = raw;
+        extra["gather_to_raw_ratio"] = raw > 0 ? gatherRate / raw : 0.0;
         std::snprintf(buf, sizeof buf, "bench  raw Embree occlusion %.3g rays/s; gather at %.2f of it",
                       raw, raw > 0 ? gatherRate / raw : 0);
         progress.line(buf);
     }
-    extra << "}";
     t0 = Clock::now();
     sol.stats.secondsCommand = progress.elapsed();
-    writeSolution(mesh, sol, opt, output, relativeToFolderOf(input, output), extra.str());
+    writeSolution(mesh, sol, opt, output, relativeToFolderOf(input, output), extra);
     progress.disarm();  // the output is complete: no time limit from here on
     std::snprintf(buf, sizeof buf, "write  %s (%.2f s)\ndone   %.2f s in all", output.c_str(),
                   std::chrono::duration<double>(Clock::now() - t0).count(), progress.elapsed());
     progress.line(buf);
-    return kExitOk;
+}
+
+}  // namespace
+
+namespace dmesh::cli {
+
+Command addMeshCommand(CLI::App& dmesh) {
+    auto a = std::make_shared<MeshArgs>();
+    CLI::App* app = dmesh.add_subcommand(
+        "mesh",
+        "discontinuity mesh of an OBJ/MTL scene\n"
+        "Computes, in exact arithmetic, the D0 contact curves and the EV/VE/EEE critical curves "
+        "of every light on every receiver, and a constrained Delaunay triangulation of each "
+        "polygon along them. Writes OUT.obj (the mesh, grouped by polygon; curves as `l` lines "
+        "in groups d0, ev, ve, eee), OUT.mtl and OUT.json (counts, invariants, seconds).");
+    addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
+    addOutput(app, a->out, "OUT.obj", "output OBJ; OUT.mtl and OUT.json are written beside it");
+    addMeshOptions(app, a->opt);
+    addFlag(app, "--no-check",
+            "skip the exact invariant check (areas, curves on edges, degenerate triangles, "
+            "T-junctions)",
+            [opt = &a->opt] { opt->checkInvariants = false; })
+        ->group(kGroupMeshing);
+    a->limits.threads = a->opt.threads;
+    addLimits(app, a->limits, "threads for the receivers (the mesh does not depend on it)");
+    return {app, [a] { runMesh(*a); }};
+}
+
+Command addSolveCommand(CLI::App& dmesh) {
+    auto a = std::make_shared<SolveArgs>();
+    SolveOptions& opt = a->opt;
+    CLI::App* app = dmesh.add_subcommand(
+        "solve",
+        "radiosity on a mesh written by `dmesh mesh`\n"
+        "Solves radiosity on a discontinuity mesh written by `dmesh mesh`: exact direct light at "
+        "every node (the visible part of each light by backprojection, Lambert's formula), then "
+        "interreflection by gathering from source patches (form factors with Embree shadow "
+        "rays), iterated until the largest relative change is below the tolerance. Writes "
+        "OUT.ply (binary; per-node radiosity B and direct irradiance, W/m^2, float), OUT.obj "
+        "(per-vertex display colours) and OUT.json (counts, rays, residuals, energy balance, "
+        "seconds).");
+    addInput(app, a->input, "MESH", "a mesh OBJ written by `dmesh mesh`");
+    addOutput(app, a->out, "OUT.ply", "output PLY; OUT.obj and OUT.json are written beside it");
+    const char* solver = "Solver";
+    addChoice(app, "--direct", "exact|sampled",
+              "direct light by backprojection (exact, the default) or by stratified shadow rays "
+              "times the unoccluded form factor (sampled)",
+              {"exact", "sampled"},
+              [&opt](const std::string& v) {
+                  opt.direct = v == "exact" ? DirectMethod::Exact : DirectMethod::Sampled;
+              })
+        ->group(solver);
+    addNumber(app, "--direct-rays", opt.directRays, "N",
+              "shadow rays per node and light when sampled", wholeIn(1, 1 << 20))
+        ->group(solver);
+    addNumber(app, "--gather-rays", opt.gatherRays, "N", "shadow rays per node and patch",
+              wholeIn(1, 1 << 16))
+        ->group(solver);
+    addNumber(app, "--patch-size", opt.patchSize, "L",
+              "longest source-patch edge in scene units (default: --patch-size-rel)", positive(),
+              false)
+        ->group(solver);
+    addNumber(app, "--patch-size-rel", opt.patchSizeRel, "F",
+              "longest source-patch edge relative to the scene's diagonal", positive())
+        ->group(solver);
+    addNumber(app, "--bounces", opt.maxBounces, "N",
+              "gathering iterations at most; 0: direct light only", wholeIn(0, 100000))
+        ->group(solver);
+    addNumber(app, "--tolerance", opt.tolerance, "T",
+              "stop when no node changes by more than T relative", positive())
+        ->group(solver);
+    addNumber(app, "--seed", opt.seed, "S", "seed of the stratified jitter", wholeIn(0, 2e9))
+        ->group(solver);
+    addNumber(app, "--ray-benchmark", a->rayBenchmark, "N",
+              "also measure Embree's raw occlusion throughput with N rays (reported in "
+              "OUT.json as raw_rays_per_second)",
+              wholeIn(1, 2e9), false)
+        ->group(solver);
+    a->limits.threads = opt.threads;
+    addLimits(app, a->limits, "worker threads (the result does not depend on it)");
+    return {app, [a] { runSolve(*a); }};
+}
+
+}  // namespace dmesh::cli
+
+namespace {
+
+/// " (see dmesh COMMAND --help)" for the command being parsed.
+std::string seeHelp(const CLI::App& dmesh) {
+    const auto subs = dmesh.get_subcommands();
+    return " (see dmesh " + (subs.empty() ? std::string() : subs.front()->get_name() + " ") +
+           "--help)";
+}
+
+/// The arguments CLI11 left over: an unknown option, command or extra argument.
+void rejectExtras(const CLI::App& app, const std::string& command) {
+    const std::vector<std::string> extra = app.remaining();
+    if (extra.empty()) return;
+    const std::string& x = extra.front();
+    const std::string see = " (see dmesh " + (command.empty() ? "" : command + " ") + "--help)";
+    if (x.size() > 1 && x[0] == '-' && !readNumber(x)) throw UsageError("unknown option " + x + see);
+    if (command.empty()) throw UsageError("unknown command '" + x + "'" + see);
+    throw UsageError("unexpected argument '" + x + "'" + see);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::vector<std::string> args(argv + 1, argv + argc);
     try {
-        if (args.empty() || args[0] == "-h" || args[0] == "--help") {
-            printMainHelp();
-            return args.empty() ? kExitUsage : kExitOk;
+        CLI::App app("dmesh " + std::string(kVersion) +
+                         ": exact discontinuity meshing for radiosity",
+                     "dmesh");
+        app.formatter(std::make_shared<HelpFormatter>());
+        app.set_help_flag("-h,--help", "print this help and exit");
+        app.footer(exitCodesHelp());
+        app.allow_extras();  // reported by rejectExtras, in dmesh's words
+        app.require_subcommand(0, 1);
+        app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+        app.set_version_flag("--version", "dmesh " + std::string(kVersion), "print the version");
+        std::vector<Command> commands = {addMeshCommand(app),    addSolveCommand(app),
+                                         addViewCommand(app),    addRunCommand(app),
+                                         addCompareCommand(app), addCheckCommand(app)};
+        CLI::App* help = app.add_subcommand("help", "this text, or a command's options");
+        for (const Command& c : commands) c.app->group("Commands");
+        help->group("Commands");
+        std::string helpTopic;
+        help->add_option("COMMAND", helpTopic, "the command to describe")->type_name("");
+
+        if (argc < 2) {
+            std::cout << app.help();
+            return kExitUsage;
         }
-        if (args[0] == "--version") {
-            std::cout << "dmesh " << kVersion << "\n";
+        try {
+            app.parse(argc, argv);
+        } catch (const CLI::CallForHelp&) {
+            std::cout << app.help();  // the help of the command being parsed
             return kExitOk;
-        }
-        const std::string cmd = args[0];
-        std::vector<std::string> rest(args.begin() + 1, args.end());
-        if (cmd == "help") {
-            if (!rest.empty() && rest[0] == "mesh")
-                printMeshHelp();
-            else if (!rest.empty() && rest[0] == "solve")
-                printSolveHelp();
-            else if (!rest.empty() && rest[0] == "view")
-                printViewHelp();
-            else if (!rest.empty() && rest[0] == "run")
-                printRunHelp();
-            else if (!rest.empty() && rest[0] == "compare")
-                printCompareHelp();
-            else if (!rest.empty() && rest[0] == "check")
-                printCheckHelp();
-            else
-                printMainHelp();
+        } catch (const CLI::CallForAllHelp&) {
+            std::cout << app.help();
             return kExitOk;
+        } catch (const CLI::CallForVersion& e) {
+            std::cout << e.what() << "\n";
+            return kExitOk;
+        } catch (const CLI::ParseError& e) {
+            // A typo first: an unknown option often explains the error that follows it.
+            rejectExtras(app, "");
+            for (const CLI::App* sub : app.get_subcommands()) rejectExtras(*sub, sub->get_name());
+            throw UsageError(e.what() + seeHelp(app));
         }
-        if (cmd == "mesh") return runMesh(rest);
-        if (cmd == "solve") return runSolve(rest);
-        if (cmd == "view") return runView(rest);
-        if (cmd == "run") return runRun(rest);
-        if (cmd == "compare") return runCompare(rest);
-        if (cmd == "check") return runCheck(rest);
-        throw UsageError("unknown command '" + cmd + "' (see dmesh --help)");
+        rejectExtras(app, "");
+        if (help->parsed()) {
+            rejectExtras(*help, "help");
+            if (helpTopic.empty()) {
+                std::cout << app.get_formatter()->make_help(&app, "dmesh",
+                                                            CLI::AppFormatMode::Normal);
+                return kExitOk;
+            }
+            for (const Command& c : commands)
+                if (c.app->get_name() == helpTopic) {
+                    std::cout << c.app->help("dmesh");
+                    return kExitOk;
+                }
+            throw UsageError("unknown command '" + helpTopic + "' (see dmesh --help)");
+        }
+        for (const Command& c : commands)
+            if (c.app->parsed()) {
+                rejectExtras(*c.app, c.app->get_name());
+                c.run();
+                return kExitOk;
+            }
+        std::cout << app.help();  // options only, no command
+        return kExitUsage;
     } catch (const UsageError& e) {
         std::fprintf(stderr, "dmesh: %s\n", e.what());
         return kExitUsage;
@@ -447,6 +388,9 @@ int main(int argc, char** argv) {
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "dmesh: out of memory (lower --max-vertices or raise --max-edge)\n");
         return kExitLimit;
+    } catch (const InternalError& e) {
+        std::fprintf(stderr, "dmesh: internal error: %s\n", e.what());
+        return kExitInternal;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "dmesh: internal error: %s\n", e.what());
         return kExitInternal;

@@ -5,9 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
+#include <memory>
 
 #include "cli_common.h"
+#include "options.h"
 #include "mesher/atomic_file.h"
 #include "mesher/mesher.h"
 #include "solver/backprojection.h"
@@ -27,109 +28,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-Vec3d parseVec(const std::string& opt, const std::string& text) {
-    Vec3d v{};
-    std::stringstream ss(text);
-    std::string part;
-    int k = 0;
-    while (std::getline(ss, part, ',')) {
-        if (k >= 3) throw UsageError(opt + " expects x,y,z, got '" + text + "'");
-        v[k++] = parseNumber(opt, part.c_str());
-    }
-    if (k != 3) throw UsageError(opt + " expects x,y,z, got '" + text + "'");
-    return v;
-}
-
-/// Camera options of view and run.
-struct CameraArgs {
-    std::string file;
-    std::optional<Vec3d> eye, target, up;
-    std::optional<double> fov;
-    std::optional<std::pair<int, int>> size;
-
-    /// Consumes a camera option at args[i]; false when args[i] is not one.
-    bool parse(const std::vector<std::string>& args, size_t& i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
-            return args[++i];
-        };
-        if (a == "--camera") file = value();
-        else if (a == "--eye") eye = parseVec(a, value());
-        else if (a == "--target") target = parseVec(a, value());
-        else if (a == "--up") up = parseVec(a, value());
-        else if (a == "--fov") fov = parseNumber(a, value().c_str());
-        else if (a == "--size") {
-            const std::string v = value();
-            const auto x = v.find('x');
-            if (x == std::string::npos) throw UsageError("--size expects WxH, got '" + v + "'");
-            size = std::make_pair(parseCount(a, v.substr(0, x).c_str(), 1, 16384),
-                                  parseCount(a, v.substr(x + 1).c_str(), 1, 16384));
-        } else
-            return false;
-        return true;
-    }
-
-    /// The camera: --camera FILE, else --eye/--target, else camera.json in `sceneDir`, else a
-    /// view framing the mesh; then the individual options override. `where` names its source.
-    Camera resolve(const std::string& sceneDir, const DiscontinuityMesh* mesh,
-                   std::string& where) const {
-        Camera c;
-        bool fromOptions = false;
-        if (!file.empty()) {
-            c = readCameraJson(file);
-            where = file;
-        } else if (eye || target) {
-            if (!eye || !target) throw UsageError("--eye and --target go together");
-            fromOptions = true;
-            where = "command line";
-        } else if (!sceneDir.empty() && fs::exists(fs::path(sceneDir) / "camera.json")) {
-            where = (fs::path(sceneDir) / "camera.json").string();
-            c = readCameraJson(where);
-        } else if (mesh) {
-            BoxD box;
-            for (const auto& v : mesh->vertices) box.add(v);
-            c = frameBox(box.lo, box.hi);
-            where = "framing the scene";
-        }
-        if (eye) c.eye = *eye, fromOptions = true;
-        if (target) c.target = *target, fromOptions = true;
-        if (up) c.up = *up, fromOptions = true;
-        if (fov) c.fovDegrees = *fov, fromOptions = true;
-        if (size) c.width = size->first, c.height = size->second;
-        if (auto problem = cameraProblem(c)) {
-            if (fromOptions) throw UsageError("bad camera: " + *problem);
-            throw SceneError({where, 0}, "bad camera: " + *problem);
-        }
-        return c;
-    }
-};
-
-/// View options shared by view and run.
-struct ViewArgs {
-    RenderOptions render;
-    std::optional<double> exposure;
-    bool parse(const std::vector<std::string>& args, size_t& i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> const char* {
-            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
-            return args[++i].c_str();
-        };
-        if (a == "--spp") render.samples = parseCount(a, value(), 1, 4096);
-        else if (a == "--exposure") exposure = parseNumber(a, value());
-        else if (a == "--line-width") {
-            render.lineWidth = parseNumber(a, value());
-            if (render.lineWidth <= 0) throw UsageError("--line-width must be positive");
-        } else if (a == "--error-scale") {
-            render.errorScale = parseNumber(a, value());
-            if (render.errorScale <= 0) throw UsageError("--error-scale must be positive");
-        } else if (a == "--no-legend") render.legend = false;
-        else if (a == "--threads") render.threads = parseCount(a, value(), 0, 4096);
-        else return false;
-        return true;
-    }
-};
 
 bool displayMode(RenderMode m) { return m == RenderMode::Wire || m == RenderMode::Error; }
 
@@ -185,118 +83,61 @@ nlohmann::ordered_json renderJson(const RenderStats& st) {
 
 }  // namespace
 
-Camera resolveCameraArgs(const std::vector<std::string>& args, const std::string& sceneDir,
-                         const DiscontinuityMesh* mesh, std::string& where) {
-    CameraArgs c;
-    for (size_t i = 0; i < args.size(); ++i)
-        if (!c.parse(args, i)) throw UsageError("not a camera option: " + args[i]);
-    return c.resolve(sceneDir, mesh, where);
+Camera CameraArgs::resolve(const std::string& sceneDir, const DiscontinuityMesh* mesh,
+                      std::string& where) const {
+    Camera c;
+    bool fromOptions = false;
+    if (!file.empty()) {
+        c = readCameraJson(file);
+        where = file;
+    } else if (eye || target) {
+        if (!eye || !target) throw UsageError("--eye and --target go together");
+        fromOptions = true;
+        where = "command line";
+    } else if (!sceneDir.empty() && fs::exists(fs::path(sceneDir) / "camera.json")) {
+        where = (fs::path(sceneDir) / "camera.json").string();
+        c = readCameraJson(where);
+    } else if (mesh) {
+        BoxD box;
+        for (const auto& v : mesh->vertices) box.add(v);
+        c = frameBox(box.lo, box.hi);
+        where = "framing the scene";
+    }
+    if (eye) c.eye = *eye, fromOptions = true;
+    if (target) c.target = *target, fromOptions = true;
+    if (up) c.up = *up, fromOptions = true;
+    if (fov) c.fovDegrees = *fov, fromOptions = true;
+    if (size) c.width = size->first, c.height = size->second;
+    if (auto problem = cameraProblem(c)) {
+        if (fromOptions) throw UsageError("bad camera: " + *problem);
+        throw SceneError({where, 0}, "bad camera: " + *problem);
+    }
+    return c;
 }
 
-void printViewHelp() {
-    const RenderOptions d;
-    std::cout
-        << "Usage: dmesh view SOLVED.ply -o IMAGE.png|IMAGE.exr [OPTIONS]\n\n"
-           "Renders a solution written by `dmesh solve` with Embree camera rays. The mesh is\n"
-           "found from the PLY (or --mesh); the camera from the options, else camera.json\n"
-           "beside the scene, else a view framing the scene. EXR holds linear radiance\n"
-           "(W sr^-1 m^-2); PNG is sRGB after the exposure.\n\n"
-           "Options:\n"
-           "  -o, --output PATH       image to write (.png or .exr; required)\n"
-           "  --mesh PATH             the mesh OBJ the solution belongs to\n"
-           "  --mode MODE             shaded (linear reconstruction, default), flat (constant per\n"
-           "                          element), wire (mesh edges over shaded: D0 magenta, EV/VE\n"
-           "                          yellow, EEE cyan, boundary white, refinement grey),\n"
-           "                          reference (exact direct light per sample + indirect light\n"
-           "                          of the solution), error (|shaded - reference| / reference)\n"
-           "  --camera FILE.json      camera file: {\"eye\", \"target\", \"up\", \"fov\", \"size\"}\n"
-           "  --eye X,Y,Z --target X,Y,Z [--up X,Y,Z] [--fov DEG]   pinhole camera\n"
-           "  --size WxH              image size in pixels (default 512x512)\n"
-           "  --spp N                 samples per pixel, stratified (default "
-        << d.samples
-        << ")\n"
-           "  --exposure STOPS        PNG exposure (default: the 99th percentile of the lit\n"
-           "                          receivers maps to 0.9)\n"
-           "  --line-width PX         wire mode line width (default "
-        << d.lineWidth
-        << ")\n"
-           "  --error-scale F         error mode: relative error at the top of the colour bar\n"
-           "                          (default "
-        << d.errorScale
-        << ")\n"
-           "  --no-legend             no legend or colour bar\n"
-           "  --threads N             0 for all cores (default); the image does not depend on it\n"
-           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
-           "  -q, --quiet             print errors only\n\n"
-        << kExitCodes;
-}
+namespace {
 
-void printRunHelp() {
-    std::cout
-        << "Usage: dmesh run SCENE.obj -o OUTDIR [OPTIONS]\n\n"
-           "Meshes, solves and renders a scene in one process. Writes into OUTDIR: mesh.obj\n"
-           "(.mtl, .json), solved.ply (.obj, .json), shaded.png, shaded.exr, wire.png,\n"
-           "reference.png, error.png and report.json (counts, seconds and settings of every\n"
-           "stage, the version).\n\n"
-           "Options:\n"
-           "  -o, --output DIR        output folder (created if missing; required)\n"
-           "  --max-edge-rel F        mesher: longest edge relative to the scene diagonal\n"
-           "  --adaptive F            refine the mesh a posteriori to F times its nodes where\n"
-           "                          linear interpolation of the exact direct light is worst\n"
-           "  --bounces N             solver: gathering iterations (0: direct light only)\n"
-           "  --gather-rays N         solver: shadow rays per node and patch\n"
-           "  --patch-size-rel F      solver: source patch size relative to the scene diagonal\n"
-           "  camera and view options as for `dmesh view` (--camera, --eye, --target, --up,\n"
-           "  --fov, --size, --spp, --exposure, --line-width, --error-scale, --no-legend,\n"
-           "  --threads)\n"
-           "  --time-limit S          stop (exit code 4) when a stage is still running after S s\n"
-           "  -q, --quiet             print errors only\n\n"
-        << kExitCodes;
-}
-
-int runView(const std::vector<std::string>& args) {
-    std::string input, output, meshPath;
+/// `dmesh view`.
+struct ViewCommandArgs {
+    std::string input, meshPath;
+    OutputArgs out;
     CameraArgs camArgs;
     ViewArgs viewArgs;
-    bool quiet = false;
-    double timeLimit = 0;
-    for (size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
-            return args[++i];
-        };
-        if (a == "-h" || a == "--help") {
-            printViewHelp();
-            return kExitOk;
-        } else if (a == "-o" || a == "--output") {
-            output = value();
-        } else if (a == "--mesh") {
-            meshPath = value();
-        } else if (a == "--mode") {
-            const std::string m = value();
-            if (!parseRenderMode(m, viewArgs.render.mode))
-                throw UsageError("--mode expects shaded, flat, wire, reference or error, got '" + m + "'");
-        } else if (camArgs.parse(args, i) || viewArgs.parse(args, i)) {
-        } else if (a == "--time-limit") {
-            timeLimit = parseNumber(a, value().c_str());
-            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
-        } else if (a == "-q" || a == "--quiet") {
-            quiet = true;
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option " + a + " (see dmesh view --help)");
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            throw UsageError("unexpected argument '" + a + "'");
-        }
-    }
-    if (input.empty()) throw UsageError("no solution given (see dmesh view --help)");
-    if (output.empty()) throw UsageError("no output given: -o IMAGE.png");
+    Limits limits;
+};
+
+void runView(ViewCommandArgs& a) {
+    const std::string& input = a.input;
+    const std::string& output = a.out.path;
+    std::string meshPath = a.meshPath;
+    const CameraArgs& camArgs = a.camArgs;
+    ViewArgs& viewArgs = a.viewArgs;
+    const bool quiet = a.out.quiet;
+    viewArgs.render.threads = a.limits.threads;
     checkImagePath(output);
     checkOutputFiles({output});
     Progress progress(quiet);
-    progress.setTimeLimit(timeLimit);
+    progress.setTimeLimit(a.limits.timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -354,63 +195,35 @@ int runView(const std::vector<std::string>& args) {
                   "       seconds: setup %.2f, render %.2f, write %.2f\ndone   %.2f s in all",
                   tSetup, st.seconds, tWrite, progress.elapsed());
     progress.line(buf);
-    return kExitOk;
 }
 
-int runRun(const std::vector<std::string>& args) {
-    std::string input, outDir;
+/// `dmesh run`.
+struct RunArgs {
+    std::string input;
+    OutputArgs out;
     MeshOptions meshOpt;
     SolveOptions solveOpt;
     double adaptive = 0;
     CameraArgs camArgs;
     ViewArgs viewArgs;
-    bool quiet = false;
-    double timeLimit = 0;
-    for (size_t i = 0; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> const char* {
-            if (i + 1 >= args.size()) throw UsageError(a + " expects a value");
-            return args[++i].c_str();
-        };
-        if (a == "-h" || a == "--help") {
-            printRunHelp();
-            return kExitOk;
-        } else if (a == "-o" || a == "--output") {
-            outDir = value();
-        } else if (a == "--max-edge-rel") {
-            meshOpt.maxEdgeRelative = parseNumber(a, value());
-            if (meshOpt.maxEdgeRelative <= 0) throw UsageError("--max-edge-rel must be positive");
-        } else if (a == "--bounces") {
-            solveOpt.maxBounces = parseCount(a, value(), 0, 100000);
-        } else if (a == "--gather-rays") {
-            solveOpt.gatherRays = parseCount(a, value(), 1, 1 << 16);
-        } else if (a == "--patch-size-rel") {
-            solveOpt.patchSizeRel = parseNumber(a, value());
-            if (solveOpt.patchSizeRel <= 0) throw UsageError("--patch-size-rel must be positive");
-        } else if (a == "--adaptive") {
-            adaptive = parseNumber(a, value());
-            if (adaptive < 1) throw UsageError("--adaptive must be at least 1");
-        } else if (camArgs.parse(args, i) || viewArgs.parse(args, i)) {
-        } else if (a == "--time-limit") {
-            timeLimit = parseNumber(a, value());
-            if (timeLimit <= 0) throw UsageError("--time-limit must be positive");
-        } else if (a == "-q" || a == "--quiet") {
-            quiet = true;
-        } else if (!a.empty() && a[0] == '-') {
-            throw UsageError("unknown option " + a + " (see dmesh run --help)");
-        } else if (input.empty()) {
-            input = a;
-        } else {
-            throw UsageError("unexpected argument '" + a + "'");
-        }
-    }
-    if (input.empty()) throw UsageError("no scene given (see dmesh run --help)");
-    if (outDir.empty()) throw UsageError("no output folder given: -o OUTDIR");
+    Limits limits;
+};
+
+void runRun(RunArgs& a) {
+    const std::string& input = a.input;
+    const std::string& outDir = a.out.path;
+    MeshOptions& meshOpt = a.meshOpt;
+    SolveOptions& solveOpt = a.solveOpt;
+    const double adaptive = a.adaptive;
+    const CameraArgs& camArgs = a.camArgs;
+    ViewArgs& viewArgs = a.viewArgs;
+    const bool quiet = a.out.quiet;
+    viewArgs.render.threads = a.limits.threads;
     solveOpt.threads = viewArgs.render.threads;
     meshOpt.threads = viewArgs.render.threads;
     const auto tAll = Clock::now();
     Progress progress(quiet);
-    progress.setTimeLimit(timeLimit);
+    progress.setTimeLimit(a.limits.timeLimit);
     Diagnostics diag;
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
@@ -451,10 +264,7 @@ int runRun(const std::vector<std::string>& args) {
     const MeshInvariants inv = refinable.invariants(meshOpt.minAngleDegrees, stage);
     const double tInvariants = since(tStep);
     mesh.stats.tJunctions = inv.tJunctions;
-    if (!inv.ok()) {
-        std::fprintf(stderr, "dmesh: internal error: mesh invariants failed\n");
-        return kExitInternal;
-    }
+    if (!inv.ok()) throw InternalError("mesh invariants failed");
     tStep = Clock::now();
     {
         nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, file("mesh.obj"))},
@@ -463,7 +273,7 @@ int runRun(const std::vector<std::string>& args) {
         file("mesh.json");
         mesh.stats.secondsLoad = tLoad;
         mesh.stats.secondsInvariants = tInvariants;
-        writeMeshObj(mesh, file("mesh.obj"), &inv, extra.dump(), stage);
+        writeMeshObj(mesh, file("mesh.obj"), &inv, extra, stage);
     }
     const double tMeshWrite = since(tStep);
     const double tMesh = since(t0);
@@ -592,7 +402,71 @@ int runRun(const std::vector<std::string>& args) {
     std::snprintf(buf, sizeof buf, "done   %s (%.2f s in all): look at shaded.png and wire.png",
                   outDir.c_str(), since(tAll));
     progress.line(buf);
-    return kExitOk;
+}
+
+}  // namespace
+
+Command addViewCommand(CLI::App& dmesh) {
+    auto a = std::make_shared<ViewCommandArgs>();
+    CLI::App* app = dmesh.add_subcommand(
+        "view",
+        "render a solution (PNG or EXR)\n"
+        "Renders a solution written by `dmesh solve` with Embree camera rays. The mesh is found "
+        "from the PLY (or --mesh); the camera from the options, else camera.json beside the "
+        "scene, else a view framing the scene. EXR holds linear radiance (W sr^-1 m^-2); PNG is "
+        "sRGB after the exposure.");
+    addInput(app, a->input, "SOLVED", "a solution PLY written by `dmesh solve`");
+    addOutput(app, a->out, "IMAGE", "image to write: .png or .exr");
+    app->add_option("--mesh", a->meshPath,
+                    "the mesh OBJ the solution belongs to (default: the one the PLY names)")
+        ->type_name("MESH.obj")
+        ->group(kGroupRendering);
+    addChoice(app, "--mode", "MODE",
+              "shaded (linear reconstruction, the default), flat (constant per element), wire "
+              "(mesh edges over shaded: D0 magenta, EV/VE yellow, EEE cyan, boundary white, "
+              "refinement grey), reference (exact direct light per sample + indirect light of "
+              "the solution), error (|shaded - reference| / reference)",
+              {"shaded", "flat", "wire", "reference", "error"},
+              [v = &a->viewArgs](const std::string& m) { parseRenderMode(m, v->render.mode); })
+        ->group(kGroupRendering);
+    addRenderOptions(app, a->viewArgs, true);
+    addCameraOptions(app, a->camArgs);
+    a->limits.threads = a->viewArgs.render.threads;
+    addLimits(app, a->limits, "render threads (the image does not depend on it)");
+    return {app, [a] { runView(*a); }};
+}
+
+Command addRunCommand(CLI::App& dmesh) {
+    auto a = std::make_shared<RunArgs>();
+    CLI::App* app = dmesh.add_subcommand(
+        "run",
+        "mesh, solve and render in one go\n"
+        "Meshes, solves and renders a scene in one process. Writes into OUTDIR: mesh.obj (.mtl, "
+        ".json), solved.ply (.obj, .json), shaded.png, shaded.exr, wire.png, reference.png, "
+        "error.png and report.json (counts, seconds and settings of every stage, the version).");
+    addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
+    addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
+    addMeshOptions(app, a->meshOpt);
+    addNumber(app, "--adaptive", a->adaptive, "F",
+              "refine the mesh a posteriori to F times its nodes where linear interpolation of "
+              "the exact direct light is worst (default: no refinement)",
+              atLeast(1), false)
+        ->group(kGroupMeshing);
+    const char* solver = "Solver";
+    addNumber(app, "--bounces", a->solveOpt.maxBounces, "N",
+              "gathering iterations at most; 0: direct light only", wholeIn(0, 100000))
+        ->group(solver);
+    addNumber(app, "--gather-rays", a->solveOpt.gatherRays, "N",
+              "shadow rays per node and patch", wholeIn(1, 1 << 16))
+        ->group(solver);
+    addNumber(app, "--patch-size-rel", a->solveOpt.patchSizeRel, "F",
+              "longest source-patch edge relative to the scene's diagonal", positive())
+        ->group(solver);
+    addRenderOptions(app, a->viewArgs, true);
+    addCameraOptions(app, a->camArgs);
+    a->limits.threads = a->viewArgs.render.threads;
+    addLimits(app, a->limits, "threads of every stage (the results do not depend on it)");
+    return {app, [a] { runRun(*a); }};
 }
 
 }  // namespace dmesh::cli

@@ -17,4 +17,6 @@ add_library(dmesh_mesher STATIC
 )
 target_include_directories(dmesh_mesher PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(TBB REQUIRED)
-target_link_libraries(dmesh_mesher PUBLIC dmesh_scene PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json TBB::tbb)
+# nlohmann_json is public: writeMeshObj takes the JSON object to merge into its report.
+target_link_libraries(dmesh_mesher PUBLIC dmesh_scene nlohmann_json::nlohmann_json
+                      PRIVATE CGAL::CGAL TBB::tbb)

@@ -9,16 +9,6 @@
 
 namespace dmesh {
 
-/// Process exit codes, documented in `dmesh --help` and README.md.
-enum ExitCode : int {
-    kExitOk = 0,
-    kExitUsage = 1,     ///< bad command line
-    kExitInput = 2,     ///< unreadable or malformed input file, or an unusable scene
-    kExitOutput = 3,    ///< an output file could not be written
-    kExitLimit = 4,     ///< a resource bound (--max-curves, ...) was reached
-    kExitInternal = 70  ///< a bug: an invariant of dmesh itself failed
-};
-
 /// A place in an input file; line 0 means "the file as a whole".
 struct SourceLocation {
     std::string file;

@@ -42,7 +42,7 @@ void writeDouble(std::ostream& os, double v) {
 }  // namespace
 
 void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
-                  const MeshInvariants* inv, const std::string& extraJson,
+                  const MeshInvariants* inv, const nlohmann::ordered_json& extra,
                   const ProgressFn& progress) {
     const auto t0 = std::chrono::steady_clock::now();
     // Lines written so far against all of them, reported every 4096 lines.
@@ -198,18 +198,20 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                     {"nodes", st.secondsNodes},
                     {"write", secondsWrite}};
     if (st.secondsTotal > 0) j["seconds"]["command"] = st.secondsTotal + secondsWrite;
-    if (!extraJson.empty()) {
-        auto extra = nlohmann::ordered_json::parse(extraJson, nullptr, false);
-        if (extra.is_object())
-            for (auto& [k, v] : extra.items()) {
-                if (v.is_object() && j.contains(k) && j[k].is_object())
-                    for (auto& [k2, v2] : v.items()) j[k][k2] = v2;  // merge, key by key
-                else
-                    j[k] = v;
-            }
-    }
+    if (extra.is_object())
+        for (auto& [k, v] : extra.items()) {
+            if (v.is_object() && j.contains(k) && j[k].is_object())
+                for (auto& [k2, v2] : v.items()) j[k][k2] = v2;  // merge, key by key
+            else
+                j[k] = v;
+        }
     js << j.dump(2) << "\n";
     files.commit();
+}
+
+void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
+                  const MeshInvariants* inv, const ProgressFn& progress) {
+    writeMeshObj(mesh, objPath, inv, nlohmann::ordered_json::object(), progress);
 }
 
 }  // namespace dmesh

@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "mesh.h"
 #include "scene.h"
 
@@ -68,12 +70,15 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
 std::vector<MeshPolygon> scenePolygons(const Scene& scene, Diagnostics& diag);
 
 /// Writes OUT.obj (groups per polygon, `l` curves in groups d0/ev/ve/eee), OUT.mtl beside it,
-/// and OUT.json (counts and timings; `extra` is merged in, objects key by key). Each file is
-/// written to a temporary name and renamed, so nothing partial is left on failure. Throws
-/// OutputError.
+/// and OUT.json (counts and timings; the members of `extra`, a JSON object, are merged in,
+/// objects key by key; anything else is ignored). Each file is written to a temporary name and
+/// renamed, so nothing partial is left on failure. Throws OutputError.
 void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
-                  const MeshInvariants* invariants, const std::string& extraJson = "",
+                  const MeshInvariants* invariants, const nlohmann::ordered_json& extra,
                   const ProgressFn& progress = {});
+/// The same with nothing merged into OUT.json.
+void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
+                  const MeshInvariants* invariants, const ProgressFn& progress = {});
 
 /// A discontinuity mesh kept in exact form, so that points can be added after a first solve
 /// (a posteriori refinement). Polygon indices are those of the plain mesh.

@@ -16,5 +16,5 @@ add_library(dmesh_solver STATIC
   completeness.cpp
 )
 target_include_directories(dmesh_solver PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dmesh_solver PUBLIC dmesh_scene embree TBB::tbb
-                      PRIVATE nlohmann_json::nlohmann_json)
+# nlohmann_json is public: writeSolution and completenessJson pass JSON objects.
+target_link_libraries(dmesh_solver PUBLIC dmesh_scene embree TBB::tbb nlohmann_json::nlohmann_json)

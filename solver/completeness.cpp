@@ -674,7 +674,7 @@ CompletenessReport checkCompleteness(const DiscontinuityMesh& mesh,
     return report;
 }
 
-std::string completenessJson(const CompletenessReport& report) {
+nlohmann::ordered_json completenessJson(const CompletenessReport& report) {
     // Ordered: the figures first, in the documented order of the types.
     using json = nlohmann::ordered_json;
     static const char* names[5] = {"d0", "ev", "ve", "eee", "all"};
@@ -735,7 +735,7 @@ std::string completenessJson(const CompletenessReport& report) {
                             {"occluder_edge", s.gen.occluderEdge}});
     j["spurious"] = spurious;
     j["seconds"] = {{"recall", report.secondsRecall}, {"precision", report.secondsPrecision}};
-    return j.dump();
+    return j;
 }
 
 }  // namespace dmesh

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "mesher/mesh.h"
 #include "mesher/mesher.h"
 
@@ -109,6 +111,6 @@ CompletenessReport checkCompleteness(const DiscontinuityMesh& mesh,
 /// The report as a JSON object: {"recall": {"d0", "ev", "ve", "eee", "all"}, "precision": {...},
 /// "counts", "changes_by_kind", "segments", "samples", "skipped_edges", "misses", "spurious",
 /// "seconds"}; a ratio with nothing to count is null.
-std::string completenessJson(const CompletenessReport& report);
+nlohmann::ordered_json completenessJson(const CompletenessReport& report);
 
 }  // namespace dmesh

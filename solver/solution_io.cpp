@@ -263,7 +263,7 @@ nlohmann::ordered_json rgb(const Vec3d& v) {
 
 void writeReport(std::ostream& os, const DiscontinuityMesh& mesh, const Solution& solution,
                  const SolveOptions& options, const std::string& meshName,
-                 const std::string& extraJson, double secondsWrite) {
+                 const nlohmann::ordered_json& extra, double secondsWrite) {
     const SolveStats& st = solution.stats;
     const int lights = int(std::count_if(mesh.polygons.begin(), mesh.polygons.end(),
                                          [](const MeshPolygon& p) { return p.light; }));
@@ -304,11 +304,8 @@ void writeReport(std::ostream& os, const DiscontinuityMesh& mesh, const Solution
                     {"total", st.secondsTotal},
                     {"write", secondsWrite}};
     if (st.secondsCommand > 0) j["seconds"]["command"] = st.secondsCommand + secondsWrite;
-    if (!extraJson.empty()) {
-        auto extra = nlohmann::ordered_json::parse(extraJson, nullptr, false);
-        if (extra.is_object())
-            for (auto& [key, value] : extra.items()) j[key] = value;
-    }
+    if (extra.is_object())
+        for (auto& [key, value] : extra.items()) j[key] = value;
     os << j.dump(2) << "\n";
 }
 
@@ -374,7 +371,7 @@ void checkProperties(const std::string& path, const HeaderElement& e,
 
 void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
                    const SolveOptions& options, const std::string& plyPath,
-                   const std::string& meshName, const std::string& extraJson) {
+                   const std::string& meshName, const nlohmann::ordered_json& extra) {
     checkConsistent(mesh, solution);
     const std::string stem = stripExtension(plyPath);
     const std::string objPath = stem + ".obj";
@@ -391,7 +388,7 @@ void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
     // The PLY and the OBJ are the write stage; the report and the renames take a few ms.
     const double secondsWrite =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    writeReport(files.open(jsonPath), mesh, solution, options, meshName, extraJson, secondsWrite);
+    writeReport(files.open(jsonPath), mesh, solution, options, meshName, extra, secondsWrite);
     files.commit();
 }
 
@@ -546,6 +543,12 @@ SolutionFile readSolutionPly(const std::string& path) {
                                             std::to_string(int(s.hidden[i])) + ", not 0 or 1");
     }
     return s;
+}
+
+void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
+                   const SolveOptions& options, const std::string& plyPath,
+                   const std::string& meshName) {
+    writeSolution(mesh, solution, options, plyPath, meshName, nlohmann::ordered_json::object());
 }
 
 }  // namespace dmesh

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "mesher/mesh.h"
 #include "solver/radiosity.h"
 
@@ -23,12 +25,16 @@ namespace dmesh {
 ///    (white space in names becomes '_'), hidden triangles included.
 ///  - `<stem>.json`: the report (format "dmesh-solution-1"): counts, rays, rays per second,
 ///    iterations and residuals, the energy balance, the options and the seconds of each step,
-///    plus the members of `extraJson` (a JSON object as text, may be empty).
+///    plus the members of `extra` (when it is a JSON object; anything else is ignored).
 /// `<stem>` is plyPath without its extension. A solution whose sizes do not match the mesh is
 /// a caller's bug: std::logic_error.
 void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
                    const SolveOptions& options, const std::string& plyPath,
-                   const std::string& meshName, const std::string& extraJson = "");
+                   const std::string& meshName, const nlohmann::ordered_json& extra);
+/// The same with nothing added to the report.
+void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
+                   const SolveOptions& options, const std::string& plyPath,
+                   const std::string& meshName);
 
 /// A solution read back from a PLY written by writeSolution.
 struct SolutionFile {

@@ -329,7 +329,7 @@ TEST_CASE("every stage reports progress and stops when the callback throws", "[m
     mesh = meshScene(scene, opt, diag, &inv);
     REQUIRE(mesh.nodes.size() + mesh.triangles.size() > 4096);
     int writes = 0;
-    writeMeshObj(mesh, out, &inv, "", [&](const char* stage, double) {
+    writeMeshObj(mesh, out, &inv, [&](const char* stage, double) {
         CHECK(std::string(stage) == "write");
         ++writes;
     });
@@ -340,7 +340,7 @@ TEST_CASE("every stage reports progress and stops when the callback throws", "[m
         CHECK(json.find(key) != std::string::npos);
     fs::remove_all(tmp.path);
     fs::create_directories(tmp.path);
-    CHECK_THROWS_AS(writeMeshObj(mesh, out, &inv, "",
+    CHECK_THROWS_AS(writeMeshObj(mesh, out, &inv,
                                  [&](const char*, double) { throw LimitError("stop"); }),
                     LimitError);
     CHECK(fs::is_empty(tmp.path));

@@ -260,7 +260,7 @@ TEST_CASE("solution JSON report holds counts, rays, options and the extra member
     opt.directRays = 64;
     opt.seed = 1234567890123ull;
     writeSolution(mesh, sol, opt, dir.path + "/solution.ply", "cornell box",
-                  R"({"scene": "scenes/x.obj", "mesh_seconds": 1.5})");
+                  nlohmann::ordered_json{{"scene", "scenes/x.obj"}, {"mesh_seconds", 1.5}});
 
     const auto j = nlohmann::json::parse(readText(dir.path + "/solution.json"));
     CHECK(j["format"] == "dmesh-solution-1");
@@ -298,7 +298,8 @@ TEST_CASE("solution JSON report holds counts, rays, options and the extra member
     // that is not an object is ignored.
     Solution quick = sol;
     quick.stats.secondsFormFactors = 0;
-    writeSolution(mesh, quick, opt, dir.path + "/quick.ply", "m", "[1, 2]");
+    writeSolution(mesh, quick, opt, dir.path + "/quick.ply", "m",
+                  nlohmann::ordered_json::array({1, 2}));
     const auto q = nlohmann::json::parse(readText(dir.path + "/quick.json"));
     CHECK(q["rays"]["gather_rays_per_second"].get<double>() == 0.0);
     CHECK(q.size() == j.size() - 2);
