@@ -224,7 +224,7 @@ rm -rf "$work/rb"
 # ---- bad command line: exit 1 -----------------------------------------------------------
 expect_error "unknown option" 1 "unknown option --no-such-option" "$work/o" \
   mesh "$cube" --no-such-option -o "$work/o/OUT.obj"
-expect_error "no -o" 1 "no output" "$work/o" mesh "$cube"
+expect_error "no -o" 1 "--output is required" "$work/o" mesh "$cube"
 
 # ---- help texts -------------------------------------------------------------------------
 run "$work/h" --help
@@ -258,6 +258,60 @@ else
   done
 fi
 if [[ -z "$reason" ]]; then ok "dmesh mesh --help"; else not_ok "dmesh mesh --help" "$reason"; fi
+rm -rf "$work/h"
+
+# ---- exit codes: help lists the codes dmesh returns ---------------------------------------
+# The "Exit codes" block of a help text (its lines "  CODE  meaning" and their continuations).
+exit_block() { awk '/^Exit codes:/ { on = 1; next } on && /^[^ ]/ { on = 0 } on && NF' "$1"; }
+run "$work/h" --help
+exit_block "$out" >"$work/exit-codes"
+listed=$(awk '$1 ~ /^[0-9]+$/ { print $1 }' "$work/exit-codes" | sort -n | tr '\n' ' ')
+reason=""
+for cmd in mesh solve view run compare check help; do
+  run "$work/h" "$cmd" --help
+  if [[ $rc -ne 0 ]]; then
+    reason+="dmesh $cmd --help: exit $rc; "
+  elif ! diff -q "$work/exit-codes" <(exit_block "$out") >/dev/null; then
+    reason+="dmesh $cmd --help lists other exit codes; "
+  fi
+done
+# Each code the command line can return, with a way to get it; 70 (internal error) is a bug in
+# dmesh and cannot be provoked from outside.
+returned="0"
+run "$work/x" mesh "$cube" --no-such-option -o "$work/x/m.obj"; returned+=" $rc"
+run "$work/x" mesh "$work/no-such-scene.obj" -q -o "$work/x/m.obj"; returned+=" $rc"
+run "$work/x" mesh "$cube" -q -o "$work/x/no-such-dir/m.obj"; returned+=" $rc"
+run "$work/x" mesh "$boxes" -q --time-limit 0.3 -o "$work/x/m.obj"; returned+=" $rc"
+returned+=" 70"
+returned=$(tr ' ' '\n' <<<"$returned" | sort -n | tr '\n' ' ')
+[[ "$returned" == "0 1 2 3 4 70 " ]] || reason+="expected exits 0 1 2 3 4, got: $returned; "
+[[ "$listed" == "$returned" ]] || reason+="help lists '$listed', the command line returns '$returned'; "
+if [[ -z "$reason" ]]; then ok "every exit code in help is returned, and vice versa"
+else not_ok "every exit code in help is returned, and vice versa" "$reason"; fi
+rm -rf "$work/h" "$work/x" "$work/exit-codes"
+
+# ---- unknown commands and bad values: exit 1, the message names the option -----------------
+expect_error "unknown command" 1 "unknown command 'mesj'" "$work/o" mesj "$cube" -o "$work/o/OUT.obj"
+expect_error "help on an unknown command" 1 "unknown command 'mesj'" "$work/o" help mesj
+expect_error "--min-angle above 20.7" 1 "--min-angle" "$work/o" \
+  mesh "$cube" --min-angle 25 -o "$work/o/OUT.obj"
+expect_error "--max-edge not a number" 1 "--max-edge: expects a number, got 'abc'" "$work/o" \
+  mesh "$cube" --max-edge abc -o "$work/o/OUT.obj"
+expect_error "negative --max-vertices" 1 "--max-vertices" "$work/o" \
+  mesh "$cube" --max-vertices -5 -o "$work/o/OUT.obj"
+expect_error "--threads not a whole number" 1 "--threads" "$work/o" \
+  mesh "$cube" --threads 1.5 -o "$work/o/OUT.obj"
+expect_error "a second scene" 1 "unexpected argument" "$work/o" \
+  mesh "$cube" "$cube" -o "$work/o/OUT.obj"
+expect_error "-o without a value" 1 "--output" "$work/o" mesh "$cube" -o
+expect_error "a typo is named before a missing option" 1 "unknown option --outptu" "$work/o" \
+  mesh "$cube" --outptu "$work/o/OUT.obj"
+run "$work/h" --version
+if [[ $rc -eq 0 ]] && grep -q "^dmesh [0-9]" "$out"; then ok "dmesh --version"
+else not_ok "dmesh --version" "exit $rc"; fi
+run "$work/h" help mesh
+if [[ $rc -eq 0 ]] && grep -q -- "--max-edge-rel" "$out"; then ok "dmesh help mesh"
+else not_ok "dmesh help mesh" "exit $rc"; fi
 rm -rf "$work/h"
 
 # ---- a successful run -------------------------------------------------------------------
@@ -513,9 +567,43 @@ if [[ -s "$ds/mesh/mesh.obj" ]]; then
     not_ok "dmesh check reads a mesh written by dmesh mesh" "exit $rc (stderr: $(first_err))"
   fi
 fi
-expect_error "check: --segments 0 is a usage error" 1 "--segments expects a whole number" "$work/o" \
+expect_error "check: --segments 0 is a usage error" 1 "--segments: expects a whole number" "$work/o" \
   check "$cube" --segments 0
 expect_error "check: a missing scene" 2 "no-such-scene.obj" "$work/o" check "$work/no-such-scene.obj"
+
+# ---- reports are JSON objects: paths with quotes and backslashes ---------------------------
+# The scene and the outputs in folders whose names hold a double quote and a backslash: every
+# report is valid JSON and holds the path.
+qs="$work/sc\"ene\\dir"
+qo="$work/ou\"t\\dir"
+mkdir -p "$qs" "$qo"
+cp "$cube" "$root/scenes/cube-on-floor/cube-on-floor.mtl" "$qs/"
+json_has() {  # json_has FILE KEY SUBSTRING: FILE is valid JSON and FILE[KEY] contains SUBSTRING
+  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if sys.argv[3] in j[sys.argv[2]] else 1)' "$@" 2>/dev/null
+}
+run "$qo" mesh "$qs/cube-on-floor.obj" -q -o "$qo/mesh.obj"
+if [[ $rc -ne 0 ]]; then
+  not_ok "mesh: a path with a quote and a backslash in a valid JSON report" "exit $rc (stderr: $(first_err))"
+elif ! python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$qo/mesh.json"; then
+  not_ok "mesh: a path with a quote and a backslash in a valid JSON report" "mesh.json is not valid JSON"
+elif ! json_has "$qo/mesh.json" scene 'sc"ene\dir/cube-on-floor.obj'; then
+  not_ok "mesh: a path with a quote and a backslash in a valid JSON report" "mesh.json lacks the scene's path"
+else
+  ok "mesh: a path with a quote and a backslash in a valid JSON report"
+fi
+run "$qo" solve "$qo/mesh.obj" -q --bounces 0 -o "$qo/solved.ply"
+if [[ $rc -eq 0 ]] && json_has "$qo/solved.json" mesh "mesh.obj"; then
+  ok "solve: a folder with a quote and a backslash gives a valid JSON report"
+else
+  not_ok "solve: a folder with a quote and a backslash gives a valid JSON report" "exit $rc (stderr: $(first_err))"
+fi
+run "$qo" run "$qs/cube-on-floor.obj" -q --bounces 0 --size 32x24 --spp 1 -o "$qo/run"
+if [[ $rc -eq 0 ]] && json_has "$qo/run/report.json" scene "$qs/cube-on-floor.obj"; then
+  ok "run: a scene path with a quote and a backslash in a valid report.json"
+else
+  not_ok "run: a scene path with a quote and a backslash in a valid report.json" "exit $rc (stderr: $(first_err))"
+fi
+rm -rf "$qs" "$qo"
 
 # ---- resource bounds and warnings ---------------------------------------------------------
 expect_error "mesh: --time-limit stops a long run with exit 4 and no output" 4 "time limit" "$work/tl" \
