@@ -1225,15 +1225,17 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     const Polygon& rec = s.polygons[receiver];
     Poller poller(poll);
     struct Seg {
-        Segment2 seg;
+        Point2 a, b;
         CGAL::Bbox_2 box;
+        int curve, index;  ///< the curve and the segment's place along it
     };
     std::vector<Seg> all;
     std::vector<Box3> allBoxes;
-    for (const auto& c : curves)
-        for (size_t i = 0; i + 1 < c.points.size(); ++i) {
-            Segment2 sg(c.points[i], c.points[i + 1]);
-            all.push_back({sg, sg.bbox()});
+    for (size_t ci = 0; ci < curves.size(); ++ci)
+        for (size_t i = 0; i + 1 < curves[ci].points.size(); ++i) {
+            const auto& c = curves[ci];
+            all.push_back({c.points[i], c.points[i + 1],
+                           c.points[i].bbox() + c.points[i + 1].bbox(), int(ci), int(i)});
             const CGAL::Bbox_2& b = all.back().box;
             Box3 b3;
             b3.lo = {b.xmin(), b.ymin(), 0};
@@ -1244,7 +1246,8 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     // increasing id), so the cut points are built in the same order as by a scan of `all`.
     const BoxTree segTree(std::move(allBoxes));
     std::vector<Curve> out;
-    for (auto& c : curves) {
+    for (size_t ci = 0; ci < curves.size(); ++ci) {
+        auto& c = curves[ci];
         const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
         const bool ve = c.type == EdgeType::VE && c.gen.lightEdge >= 0 && c.gen.occluderVertex >= 0;
         const bool oo = c.type == EdgeType::EV && c.gen.lightVertex < 0 &&
@@ -1313,8 +1316,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         for (size_t i = 0; i + 1 < c.points.size(); ++i) {
             const Point2& p = c.points[i];
             const Point2& q = c.points[i + 1];
-            const Segment2 sg(p, q);
-            const CGAL::Bbox_2 bb = sg.bbox();
+            const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
             // Cut points: crossings with every other curve segment.
             std::vector<Point2> cuts{p, q};
             Box3 q3;
@@ -1324,10 +1326,34 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                 const Seg& o = all[oi];
                 poller.tick();
                 if (!CGAL::do_overlap(bb, o.box)) continue;
-                if (o.seg == sg || o.seg == sg.opposite()) continue;
-                auto inter = CGAL::intersection(sg, o.seg);
-                if (!inter) continue;
-                if (const Point2* x = boost::get<Point2>(&*inter)) cuts.push_back(*x);
+                // The segment itself, and its neighbours along the curve, which meet it only at
+                // the shared end (or along it, which gives no cut point).
+                if (o.curve == int(ci) && std::abs(o.index - int(i)) <= 1) continue;
+                // The point where the two segments meet, if they meet in one point, decided by
+                // orientations (filtered predicates) and built only at a proper crossing; a
+                // segment's own end points are cuts already, one along the other gives none.
+                const CGAL::Orientation o1 = CGAL::orientation(p, q, o.a);
+                const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
+                if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
+                    if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q))
+                        cuts.push_back(o.a);  // a segment of one point, on this one
+                    continue;
+                }
+                if (o1 * o2 == CGAL::POSITIVE) continue;
+                const CGAL::Orientation o3 = CGAL::orientation(o.a, o.b, p);
+                const CGAL::Orientation o4 = CGAL::orientation(o.a, o.b, q);
+                if (o3 * o4 == CGAL::POSITIVE) continue;
+                // p or q on the other segment: the point where they meet is that end.
+                if (o3 == CGAL::COLLINEAR || o4 == CGAL::COLLINEAR) continue;
+                if (o1 == CGAL::COLLINEAR)
+                    cuts.push_back(o.a);
+                else if (o2 == CGAL::COLLINEAR)
+                    cuts.push_back(o.b);
+                else {
+                    auto inter = CGAL::intersection(Line2(p, q), Line2(o.a, o.b));
+                    if (const Point2* x = inter ? boost::get<Point2>(&*inter) : nullptr)
+                        cuts.push_back(*x);
+                }
             }
             std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
                 return CGAL::compare_distance_to_point(p, a, b) == CGAL::SMALLER;

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <numeric>
 #include <set>
+#include <unordered_map>
 
 #include "event_context.h"
 #include "mesher_internal.h"
@@ -696,135 +697,177 @@ MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees,
     return inv;
 }
 
+namespace {
+
+/// One receiver's vertices (lifted to 3D, and rounded), nodes, triangles and curves, with
+/// local indices (see toPlainMesh).
+void plainPart(const ExactMeshing& m, int r, std::vector<Point3>& points,
+               std::vector<Vec3d>& rounded, std::vector<int>& nodeVertex,
+               std::vector<MeshTriangle>& triangles, std::vector<MeshCurve>& curves) {
+    const ExactScene& s = m.scene;
+    const ReceiverMesh& rm = *m.meshes[r];
+    const CdtPlus& cdt = rm.cdt();
+    const Polygon& poly = s.polygons[r];
+    std::unordered_map<const void*, int> local;
+    points.reserve(cdt.number_of_vertices());
+    for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) {
+        local.emplace(&*v, int(points.size()));
+        points.push_back(poly.proj.lift(v->point()));
+        rounded.push_back(toDouble(points.back()));
+    }
+    auto lid = [&](CdtPlus::Vertex_handle v) { return local.at(&*v); };
+    std::vector<CdtPlus::Face_handle> faces;
+    std::unordered_map<const void*, int> faceIndex;
+    for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+        if (f->info().inReceiver) {
+            faceIndex.emplace(&*f, int(faces.size()));
+            faces.push_back(f);
+        }
+    // The type of each edge of the faces inside, looked up once.
+    std::vector<std::array<EdgeType, 3>> types(faces.size());
+    for (size_t fi = 0; fi < faces.size(); ++fi)
+        for (int k = 0; k < 3; ++k) types[fi][k] = rm.edgeType(faces[fi], k);
+    auto typeOf = [&](CdtPlus::Face_handle f, int i) {
+        auto it = faceIndex.find(&*f);
+        if (it != faceIndex.end()) return types[it->second][i];
+        auto g = f->neighbor(i);
+        auto jt = faceIndex.find(&*g);
+        if (jt != faceIndex.end()) return types[jt->second][g->index(f)];
+        return rm.edgeType(f, i);
+    };
+    // Nodes: at each vertex, faces are joined across non-D0 edges, except at the end points
+    // and crossings of D0 curves, where every corner is its own node (see README, "Output").
+    std::vector<std::array<int, 3>> cornerNode(faces.size(), {-1, -1, -1});
+    for (size_t fi = 0; fi < faces.size(); ++fi) {
+        for (int k = 0; k < 3; ++k) {
+            if (cornerNode[fi][k] >= 0) continue;
+            auto v = faces[fi]->vertex(k);
+            int d0Edges = 0;
+            {
+                auto ec = cdt.incident_edges(v), done = ec;
+                do {
+                    if (cdt.is_infinite(*ec)) continue;
+                    if (typeOf(ec->first, ec->second) == EdgeType::D0) ++d0Edges;
+                } while (++ec != done);
+            }
+            const bool singular = d0Edges > 0 && (d0Edges != 2 || rm.isD0Endpoint(v->point()));
+            const int node = int(nodeVertex.size());
+            nodeVertex.push_back(lid(v));
+            cornerNode[fi][k] = node;
+            if (singular) continue;
+            // Flood over faces around v through edges that are not D0.
+            std::vector<CdtPlus::Face_handle> stack{faces[fi]};
+            while (!stack.empty()) {
+                auto f = stack.back();
+                stack.pop_back();
+                const int i = f->index(v);
+                const int fIndex = faceIndex.at(&*f);
+                for (int e : {CdtPlus::cw(i), CdtPlus::ccw(i)}) {
+                    if (types[fIndex][e] == EdgeType::D0) continue;
+                    auto g = f->neighbor(e);
+                    auto it = faceIndex.find(&*g);
+                    if (it == faceIndex.end()) continue;
+                    int& c = cornerNode[it->second][g->index(v)];
+                    if (c >= 0) continue;
+                    c = node;
+                    stack.push_back(g);
+                }
+            }
+        }
+    }
+    const bool flip = poly.proj.orientationSign() < 0;
+    triangles.reserve(faces.size());
+    for (size_t fi = 0; fi < faces.size(); ++fi) {
+        MeshTriangle t;
+        t.hidden = faces[fi]->info().hidden;
+        const std::array<int, 3> order = flip ? std::array<int, 3>{0, 2, 1}
+                                              : std::array<int, 3>{0, 1, 2};
+        for (int c = 0; c < 3; ++c) {
+            t.node[c] = cornerNode[fi][order[c]];
+            // The edge from corner c to corner c+1 is opposite the third corner.
+            t.edge[c] = types[fi][order[(c + 2) % 3]];
+        }
+        triangles.push_back(t);
+    }
+    // Curves as polylines of vertices.
+    for (size_t k = 0; k < rm.curves().size(); ++k) {
+        auto cid = rm.curveConstraint(k);
+        if (cid.vl_ptr() == nullptr) continue;
+        MeshCurve mc;
+        mc.type = rm.curves()[k].type;
+        mc.gen = rm.curves()[k].gen;
+        for (auto it = cdt.vertices_in_constraint_begin(cid);
+             it != cdt.vertices_in_constraint_end(cid); ++it)
+            mc.vertices.push_back(lid(*it));
+        curves.push_back(std::move(mc));
+    }
+}
+
+}  // namespace
+
 DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress) {
     DiscontinuityMesh out;
     const ExactScene& s = m.scene;
     out.materials = s.source->materials;
     out.stats = m.stats;
     auto t0 = Clock::now();
-    // Every mesh vertex lifted to 3D and rounded, receivers in parallel (most of the exact work
-    // of this step). Equal exact points round alike, so vertices are told apart by their
-    // rounding first and compared exactly only where two roundings coincide (then on exact
-    // values already computed).
-    struct Lifted {
-        Point3 p;
-        Vec3d d;
+    // Each receiver's part of the plain mesh, in local indices, receivers in parallel: its
+    // vertices lifted to 3D and rounded (most of the exact work of this step), its nodes, its
+    // triangles and its curves. Then joined in receiver order.
+    struct Part {
+        std::vector<Point3> points;
+        std::vector<Vec3d> rounded;
+        std::vector<int> nodeVertex;  ///< local vertex of each local node
+        std::vector<MeshTriangle> triangles;  ///< nodes local
+        std::vector<MeshCurve> curves;        ///< vertices local
     };
-    std::vector<std::vector<Lifted>> lifted(m.meshes.size());
+    std::vector<Part> parts(m.meshes.size());
     {
         tbb::task_arena arena(std::max(1, m.threads));
+        std::atomic<int> done{0};
         arena.execute([&] {
             forEachItem(int(m.meshes.size()), [&](int r) {
-                const CdtPlus& cdt = m.meshes[r]->cdt();
-                const Polygon& poly = s.polygons[r];
-                lifted[r].reserve(cdt.number_of_vertices());
-                for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) {
-                    const Point3 p = poly.proj.lift(v->point());
-                    lifted[r].push_back({p, toDouble(p)});
-                }
+                plainPart(m, r, parts[r].points, parts[r].rounded, parts[r].nodeVertex,
+                          parts[r].triangles, parts[r].curves);
+                const int d = ++done;
+                if (progress && tbb::this_task_arena::current_thread_index() == 0)
+                    progress("nodes", 0.8 * double(d) / double(m.meshes.size()));
             });
         });
     }
+    // Equal exact points round alike, so vertices are told apart by their rounding first and
+    // compared exactly only where two roundings coincide (on exact values already computed).
     std::map<Vec3d, std::vector<std::pair<const Point3*, int>>> vertexIds;
-    auto vertexId = [&](const Lifted& l) {
-        auto& same = vertexIds[l.d];
-        for (const auto& [p, id] : same)
-            if (*p == l.p) return id;
-        same.emplace_back(&l.p, int(out.vertices.size()));
-        out.vertices.push_back(l.d);
+    auto vertexId = [&](const Point3& p, const Vec3d& d) {
+        auto& same = vertexIds[d];
+        for (const auto& [q, id] : same)
+            if (*q == p) return id;
+        same.emplace_back(&p, int(out.vertices.size()));
+        out.vertices.push_back(d);
         return same.back().second;
     };
     for (size_t r = 0; r < m.meshes.size(); ++r) {
-        if (progress) progress("nodes", 0.8 * double(r) / double(m.meshes.size()));
-        const ReceiverMesh& rm = *m.meshes[r];
-        const CdtPlus& cdt = rm.cdt();
-        const Polygon& poly = s.polygons[r];
+        Part& part = parts[r];
         MeshPolygon mp = plainPolygon(s, int(r));
         mp.firstTriangle = int(out.triangles.size());
-
-        // Global vertex ids and corner lists per vertex.
-        std::map<CdtPlus::Vertex_handle, int> gid;
-        {
-            size_t k = 0;
-            for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
-                gid[v] = vertexId(lifted[r][k++]);
-        }
-        std::vector<CdtPlus::Face_handle> faces;
-        std::map<CdtPlus::Face_handle, int> faceIndex;
-        for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
-            if (f->info().inReceiver) {
-                faceIndex[f] = int(faces.size());
-                faces.push_back(f);
-            }
-        // Nodes: at each vertex, faces are joined across non-D0 edges, except at the end points
-        // and crossings of D0 curves, where every corner is its own node (see README, "Output").
-        std::vector<std::array<int, 3>> cornerNode(faces.size(), {-1, -1, -1});
-        for (size_t fi = 0; fi < faces.size(); ++fi) {
-            for (int k = 0; k < 3; ++k) {
-                if (cornerNode[fi][k] >= 0) continue;
-                auto v = faces[fi]->vertex(k);
-                int d0Edges = 0;
-                {
-                    auto ec = cdt.incident_edges(v), done = ec;
-                    do {
-                        if (cdt.is_infinite(*ec)) continue;
-                        if (rm.edgeType(ec->first, ec->second) == EdgeType::D0) ++d0Edges;
-                    } while (++ec != done);
-                }
-                const bool singular = d0Edges > 0 && (d0Edges != 2 || rm.isD0Endpoint(v->point()));
-                const int node = int(out.nodes.size());
-                out.nodes.push_back({gid[v], int(out.polygons.size())});
-                cornerNode[fi][k] = node;
-                if (singular) continue;
-                // Flood over faces around v through edges that are not D0.
-                std::vector<CdtPlus::Face_handle> stack{faces[fi]};
-                while (!stack.empty()) {
-                    auto f = stack.back();
-                    stack.pop_back();
-                    const int i = f->index(v);
-                    for (int e : {CdtPlus::cw(i), CdtPlus::ccw(i)}) {
-                        if (rm.edgeType(f, e) == EdgeType::D0) continue;
-                        auto g = f->neighbor(e);
-                        auto it = faceIndex.find(g);
-                        if (it == faceIndex.end()) continue;
-                        int& c = cornerNode[it->second][g->index(v)];
-                        if (c >= 0) continue;
-                        c = node;
-                        stack.push_back(g);
-                    }
-                }
-            }
-        }
-        const bool flip = poly.proj.orientationSign() < 0;
-        for (size_t fi = 0; fi < faces.size(); ++fi) {
-            MeshTriangle t;
-            t.polygon = int(out.polygons.size());
-            t.hidden = faces[fi]->info().hidden;
-            const std::array<int, 3> order = flip ? std::array<int, 3>{0, 2, 1}
-                                                  : std::array<int, 3>{0, 1, 2};
-            for (int c = 0; c < 3; ++c) {
-                t.node[c] = cornerNode[fi][order[c]];
-                // The edge from corner c to corner c+1 is opposite the third corner.
-                const int opposite = order[(c + 2) % 3];
-                t.edge[c] = rm.edgeType(faces[fi], opposite);
-            }
+        std::vector<int> gid(part.points.size());
+        for (size_t k = 0; k < part.points.size(); ++k)
+            gid[k] = vertexId(part.points[k], part.rounded[k]);
+        const int nodeBase = int(out.nodes.size());
+        for (int v : part.nodeVertex) out.nodes.push_back({gid[v], int(r)});
+        for (MeshTriangle& t : part.triangles) {
+            for (int& n : t.node) n += nodeBase;
+            t.polygon = int(r);
             out.triangles.push_back(t);
             if (t.hidden) ++out.stats.hiddenTriangles;
         }
         mp.triangleCount = int(out.triangles.size()) - mp.firstTriangle;
-        // Curves as polylines of global vertices.
-        for (size_t k = 0; k < rm.curves().size(); ++k) {
-            auto cid = rm.curveConstraint(k);
-            if (cid.vl_ptr() == nullptr) continue;
-            MeshCurve mc;
-            mc.type = rm.curves()[k].type;
-            mc.receiver = int(out.polygons.size());
-            mc.gen = rm.curves()[k].gen;
-            for (auto it = cdt.vertices_in_constraint_begin(cid);
-                 it != cdt.vertices_in_constraint_end(cid); ++it) {
-                const int g = gid[*it];
-                if (mc.vertices.empty() || mc.vertices.back() != g) mc.vertices.push_back(g);
-            }
+        for (MeshCurve& mc : part.curves) {
+            mc.receiver = int(r);
+            std::vector<int> vs;
+            for (int v : mc.vertices)
+                if (vs.empty() || vs.back() != gid[v]) vs.push_back(gid[v]);
+            mc.vertices = std::move(vs);
             out.curves.push_back(std::move(mc));
         }
         out.polygons.push_back(std::move(mp));
