@@ -2,6 +2,8 @@
 
 #include <CGAL/FPU.h>
 #include <CGAL/Polygon_2_algorithms.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "eee_curves.h"
 #include "event_context.h"
@@ -1223,7 +1225,6 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                                     const std::function<void()>* poll) {
     const ExactScene& s = cx.scene;
     const Polygon& rec = s.polygons[receiver];
-    Poller poller(poll);
     struct Seg {
         Point2 a, b;
         CGAL::Bbox_2 box;
@@ -1245,8 +1246,13 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     // The segments that can cross a given one, in their order in `all` (the tree answers in
     // increasing id), so the cut points are built in the same order as by a scan of `all`.
     const BoxTree segTree(std::move(allBoxes));
-    std::vector<Curve> out;
-    for (size_t ci = 0; ci < curves.size(); ++ci) {
+    // Each curve is clipped on its own (against the segments of all), curves in parallel, and
+    // the pieces are joined in curve order with their lengths summed in that order.
+    const size_t nc = curves.size();
+    std::vector<std::vector<Curve>> outs(nc);
+    std::vector<double> removedOf(nc, 0.0), totalOf(nc, 0.0);
+    auto clipOne = [&](size_t ci, Poller& poller) {
+        std::vector<Curve>& out = outs[ci];
         auto& c = curves[ci];
         const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
         const bool ve = c.type == EdgeType::VE && c.gen.lightEdge >= 0 && c.gen.occluderVertex >= 0;
@@ -1257,7 +1263,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         const bool fp = isFacePlane(c);
         if (!ev && !ve && !oo && !eee && !fp) {
             out.push_back(std::move(c));
-            continue;
+            return;
         }
         // Polygons allowed on the critical line: those holding the occluder edges or vertex.
         std::vector<int> generators;
@@ -1408,9 +1414,9 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                                     blocked(cx, m, *lq, receiver, c.gen.light, generators, poller));
                 }
                 const double len = length3(rec.proj.lift(cuts[k]), rec.proj.lift(cuts[k + 1]));
-                totalLength += len;
+                totalOf[ci] += len;
                 if (hidden) {
-                    removedLength += len;
+                    removedOf[ci] += len;
                     flush();
                     continue;
                 }
@@ -1419,6 +1425,18 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             }
         }
         flush();
+    };
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, nc),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          Poller poller(poll);
+                          for (size_t ci = range.begin(); ci != range.end(); ++ci)
+                              clipOne(ci, poller);
+                      });
+    std::vector<Curve> out;
+    for (size_t ci = 0; ci < nc; ++ci) {
+        removedLength += removedOf[ci];
+        totalLength += totalOf[ci];
+        for (Curve& piece : outs[ci]) out.push_back(std::move(piece));
     }
     return out;
 }
