@@ -7,12 +7,13 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "io/scene_obj.h"
 #include "cli_common.h"
 #include "options.h"
 #include "mesher/mesher.h"
-#include "mesher/scene.h"
-#include "solver/completeness.h"
-#include "solver/mesh_reader.h"
+#include "core/scene.h"
+#include "check/completeness.h"
+#include "io/mesh_obj_reader.h"
 
 namespace dmesh::cli {
 

@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "exit_codes.h"
-#include "mesher/atomic_file.h"
-#include "mesher/error.h"
-#include "mesher/mesh.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/mesh.h"
 #include "mesher/mesher.h"
 #include "viewer/camera.h"
 
@@ -286,7 +286,7 @@ private:
 
 /// A command: its CLI11 subcommand, and the work to do once the command line is parsed. The
 /// work returns normally on success and throws otherwise (main() maps the exceptions to exit
-/// codes: UsageError 1, SceneError 2, OutputError 3, LimitError 4, InternalError 70).
+/// codes: UsageError 1, InputError 2, OutputError 3, LimitError 4, InternalError 70).
 struct Command {
     CLI::App* app = nullptr;
     std::function<void()> run;

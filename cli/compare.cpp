@@ -8,12 +8,13 @@
 #include <memory>
 #include <sstream>
 
+#include "io/scene_obj.h"
 #include "cli_common.h"
 #include "options.h"
-#include "mesher/atomic_file.h"
+#include "core/atomic_file.h"
 #include "viewer/camera.h"
 #include "viewer/image.h"
-#include "viewer/leak_compare.h"
+#include "study/leak_compare.h"
 #include "viewer/renderer.h"
 
 namespace dmesh::cli {

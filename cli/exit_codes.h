@@ -11,7 +11,7 @@ namespace dmesh::cli {
 enum ExitCode : int {
     kExitOk = 0,
     kExitUsage = 1,     ///< bad command line (CLI11 parse errors, UsageError)
-    kExitInput = 2,     ///< unreadable or malformed input file, or an unusable scene (SceneError)
+    kExitInput = 2,     ///< unreadable or malformed input file, or an unusable scene (InputError)
     kExitOutput = 3,    ///< an output file could not be written (OutputError)
     kExitLimit = 4,     ///< a resource bound was reached (LimitError, out of memory)
     kExitInternal = 70  ///< a bug: an invariant of dmesh itself failed (InternalError)

@@ -15,11 +15,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/mesh_obj_writer.h"
+#include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "mesher/scene.h"
-#include "solver/mesh_reader.h"
+#include "core/scene.h"
+#include "io/mesh_obj_reader.h"
 #include "solver/radiosity.h"
-#include "solver/solution_io.h"
+#include "io/solution_ply.h"
 #include "cli_common.h"
 #include "options.h"
 
@@ -376,7 +378,7 @@ int main(int argc, char** argv) {
     } catch (const UsageError& e) {
         std::fprintf(stderr, "dmesh: %s\n", e.what());
         return kExitUsage;
-    } catch (const SceneError& e) {
+    } catch (const InputError& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return kExitInput;
     } catch (const OutputError& e) {

@@ -276,7 +276,7 @@ struct CameraArgs {
 
     /// The camera: --camera FILE, else --eye/--target, else camera.json in `sceneDir`, else a
     /// view framing `mesh` (when given); then the individual options override. `where` names
-    /// its source. Throws UsageError or SceneError for an unusable camera.
+    /// its source. Throws UsageError or CameraError for an unusable camera.
     Camera resolve(const std::string& sceneDir, const DiscontinuityMesh* mesh,
                    std::string& where) const;
 };

@@ -7,16 +7,18 @@
 #include <iostream>
 #include <memory>
 
+#include "io/mesh_obj_writer.h"
+#include "io/scene_obj.h"
 #include "cli_common.h"
 #include "options.h"
-#include "mesher/atomic_file.h"
+#include "core/atomic_file.h"
 #include "mesher/mesher.h"
 #include "solver/backprojection.h"
-#include "solver/geometry.h"
-#include "solver/mesh_reader.h"
+#include "core/geometry.h"
+#include "io/mesh_obj_reader.h"
 #include "solver/radiosity.h"
-#include "solver/solution_io.h"
-#include "viewer/adaptive_mesh.h"
+#include "io/solution_ply.h"
+#include "pipeline/adaptive_mesh.h"
 #include "viewer/camera.h"
 #include "viewer/renderer.h"
 
@@ -98,7 +100,7 @@ Camera CameraArgs::resolve(const std::string& sceneDir, const DiscontinuityMesh*
         where = (fs::path(sceneDir) / "camera.json").string();
         c = readCameraJson(where);
     } else if (mesh) {
-        BoxD box;
+        Box3 box;
         for (const auto& v : mesh->vertices) box.add(v);
         c = frameBox(box.lo, box.hi);
         where = "framing the scene";
@@ -110,7 +112,7 @@ Camera CameraArgs::resolve(const std::string& sceneDir, const DiscontinuityMesh*
     if (size) c.width = size->first, c.height = size->second;
     if (auto problem = cameraProblem(c)) {
         if (fromOptions) throw UsageError("bad camera: " + *problem);
-        throw SceneError({where, 0}, "bad camera: " + *problem);
+        throw CameraError({where, 0}, "bad camera: " + *problem);
     }
     return c;
 }
@@ -146,21 +148,21 @@ void runView(ViewCommandArgs& a) {
     const SolutionFile sol = readSolutionPly(input);
     if (meshPath.empty()) {
         if (sol.mesh.empty())
-            throw SceneError({input, 0}, "the solution does not name its mesh: give --mesh MESH.obj");
+            throw SolutionFileError({input, 0}, "the solution does not name its mesh: give --mesh MESH.obj");
         const fs::path m(sol.mesh);
         meshPath = m.is_absolute() ? m.string() : (fs::path(input).parent_path() / m).string();
     }
     const DiscontinuityMesh mesh =
         readMeshObj(meshPath, diag, [&](double f) { progress.stage("read", f); });
     if (mesh.nodes.size() != sol.radiosity.size() || mesh.triangles.size() != sol.triangles.size())
-        throw SceneError({input, 0}, "the solution has " + std::to_string(sol.radiosity.size()) +
+        throw SolutionFileError({input, 0}, "the solution has " + std::to_string(sol.radiosity.size()) +
                                          " nodes and " + std::to_string(sol.triangles.size()) +
                                          " triangles, but " + meshPath + " has " +
                                          std::to_string(mesh.nodes.size()) + " and " +
                                          std::to_string(mesh.triangles.size()));
     for (size_t t = 0; t < mesh.triangles.size(); ++t)
         if (mesh.triangles[t].node != sol.triangles[t])
-            throw SceneError({input, 0}, "the solution's triangle " + std::to_string(t) +
+            throw SolutionFileError({input, 0}, "the solution's triangle " + std::to_string(t) +
                                              " differs from the mesh's: not the mesh it solves");
     // The scene folder (for camera.json) from the mesh's JSON report.
     std::string sceneDir;

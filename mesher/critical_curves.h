@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "exact_scene.h"
-#include "mesh.h"
+#include "core/mesh.h"
 
 namespace dmesh::exact {
 

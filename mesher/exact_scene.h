@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "bvh.h"
+#include "core/bvh.h"
 #include "kernel.h"
-#include "scene.h"
+#include "core/scene.h"
 
 namespace dmesh::exact {
 

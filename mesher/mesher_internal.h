@@ -4,7 +4,7 @@
 #include <memory>
 #include <vector>
 
-#include "mesher.h"
+#include "mesher/mesher.h"
 #include "receiver_mesh.h"
 
 namespace dmesh::exact {

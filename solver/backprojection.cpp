@@ -1,11 +1,11 @@
-#include "backprojection.h"
+#include "solver/backprojection.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
-#include "form_factor.h"
-#include "geometry.h"
+#include "solver/form_factor.h"
+#include "core/geometry.h"
 
 namespace dmesh {
 
@@ -34,48 +34,9 @@ OccluderSet::OccluderSet(const DiscontinuityMesh& mesh) {
                 addPiece({outline[t[0]], outline[t[1]], outline[t[2]]});
         }
     }
-    order_.resize(pieces_.size());
-    std::iota(order_.begin(), order_.end(), 0);
-    std::vector<Vec3d> centres(pieces_.size());
-    for (size_t i = 0; i < pieces_.size(); ++i)
-        for (int k = 0; k < 3; ++k)
-            centres[i][k] = 0.5 * (pieces_[i].box.lo[k] + pieces_[i].box.hi[k]);
-    if (!pieces_.empty()) {
-        nodes_.reserve(2 * pieces_.size());
-        nodes_.emplace_back();
-        build(0, 0, int(pieces_.size()), centres, 0);
-    }
-}
-
-void OccluderSet::build(int self, int begin, int end, const std::vector<Vec3d>& centres,
-                        int depth) {
-    BoxD box;
-    for (int i = begin; i < end; ++i) {
-        box.add(pieces_[order_[i]].box.lo);
-        box.add(pieces_[order_[i]].box.hi);
-    }
-    nodes_[self].box = box;
-    if (end - begin <= 4 || depth >= 60) {
-        nodes_[self].first = begin;
-        nodes_[self].count = end - begin;
-        return;
-    }
-    BoxD cb;
-    for (int i = begin; i < end; ++i) cb.add(centres[order_[i]]);
-    int axis = 0;
-    for (int k = 1; k < 3; ++k)
-        if (cb.hi[k] - cb.lo[k] > cb.hi[axis] - cb.lo[axis]) axis = k;
-    const int mid = (begin + end) / 2;
-    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                     [&](int a, int b) { return centres[a][axis] < centres[b][axis]; });
-    // Children sit next to each other, so an inner node needs one index.
-    const int left = int(nodes_.size());
-    nodes_.emplace_back();
-    nodes_.emplace_back();
-    nodes_[self].first = left;
-    nodes_[self].count = 0;
-    build(left, begin, mid, centres, depth + 1);
-    build(left + 1, mid, end, centres, depth + 1);
+    std::vector<Box3> boxes(pieces_.size());
+    for (size_t i = 0; i < pieces_.size(); ++i) boxes[i] = pieces_[i].box;
+    tree_ = BoxTree(std::move(boxes));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -238,7 +199,7 @@ std::vector<std::vector<Vec3d>> backproject(const Vec3d& x, const Vec3d& n, int 
         const double planeTol = 1e-9 * hx;
         const Vec3d basePoint = madd(light.origin, nl, planeTol);
 
-        BoxD shaft;
+        Box3 shaft;
         shaft.add(x);
         for (const auto& p : lc) shaft.add(p);
         occluders.query(shaft, [&](int pi) {

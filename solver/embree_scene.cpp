@@ -1,4 +1,6 @@
-#include "embree_scene.h"
+#include "solver/embree_scene.h"
+
+#include "core/geometry.h"
 
 #include <embree3/rtcore.h>
 
@@ -155,6 +157,21 @@ RayHit EmbreeScene::intersect(const Vec3d& origin, const Vec3d& dir, double tnea
     out.b1 = rh.hit.u;
     out.b2 = rh.hit.v;
     return out;
+}
+
+TriangleSoup polygonTriangles(const DiscontinuityMesh& mesh) {
+    TriangleSoup soup;
+    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
+        const auto& outline = mesh.polygons[p].outline;
+        if (outline.size() < 3) continue;
+        const int base = int(soup.vertices.size());
+        soup.vertices.insert(soup.vertices.end(), outline.begin(), outline.end());
+        for (const auto& t : geo::triangulate(outline, geo::newellNormal(outline))) {
+            soup.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+            soup.polygon.push_back(int(p));
+        }
+    }
+    return soup;
 }
 
 }  // namespace dmesh

@@ -1,4 +1,5 @@
-#include "form_factor.h"
+#include "solver/form_factor.h"
+#include "core/geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,12 +8,10 @@ namespace dmesh {
 
 namespace {
 
-Vec3d sub(const Vec3d& a, const Vec3d& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3d cross(const Vec3d& a, const Vec3d& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double norm(const Vec3d& a) { return std::sqrt(dot(a, a)); }
+using geo::cross;
+using geo::dot;
+using geo::norm;
+using geo::sub;
 
 /// atan2(y, x) for y >= 0, to about 1e-7 relative (Cephes' atanf polynomial after reduction to
 /// |t| <= tan(pi/8)); ~3x faster than the library's double atan2.

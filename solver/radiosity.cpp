@@ -1,4 +1,6 @@
-#include "radiosity.h"
+#include "solver/radiosity.h"
+#include "core/rng.h"
+#include "core/tolerances.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -10,11 +12,11 @@
 #include <cmath>
 #include <mutex>
 
-#include "backprojection.h"
-#include "embree_scene.h"
-#include "form_factor.h"
-#include "geometry.h"
-#include "reconstruction.h"
+#include "solver/backprojection.h"
+#include "solver/embree_scene.h"
+#include "solver/form_factor.h"
+#include "core/geometry.h"
+#include "solver/reconstruction.h"
 
 namespace dmesh {
 
@@ -26,22 +28,6 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
-
-/// splitmix64: a deterministic stream per (seed, a, b), independent of the thread that runs it.
-struct Rng {
-    uint64_t s;
-    Rng(uint64_t seed, uint64_t a, uint64_t b)
-        : s(seed * 0x9E3779B97F4A7C15ull ^ (a * 0xD1B54A32D192ED03ull) ^ (b * 0xBF58476D1CE4E5B9ull)) {
-        next();
-    }
-    uint64_t next() {
-        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
-    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }
-};
 
 /// A source patch (or a piece of a light for sampling): a planar triangle or convex quad.
 struct Patch {
@@ -181,14 +167,11 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
 
     // --- Setup: evaluation points, lights, occluders, Embree, patches ---------------------------
     auto t0 = Clock::now();
-    BoxD bounds;
+    Box3 bounds;
     for (const auto& v : mesh.vertices) bounds.add(v);
-    const double diagonal = norm(sub(bounds.hi, bounds.lo));
-    double magnitude = 0;
-    for (int k = 0; k < 3; ++k)
-        magnitude = std::max({magnitude, std::abs(bounds.lo[k]), std::abs(bounds.hi[k])});
+    const double diagonal = bounds.diagonal();
     // Shadow rays run in single precision inside Embree: start them this far off the surface.
-    const double rayOffset = 2e-5 * (diagonal + magnitude);
+    const double rayOffset = tol::rayOffset(bounds);
 
     auto pos = [&](int node) -> const Vec3d& { return mesh.vertices[mesh.nodes[node].vertex]; };
     std::vector<double> triArea(mesh.triangles.size());
@@ -248,16 +231,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
     const std::vector<LightSource> lights = meshLights(mesh);
     st.lights = int(lights.size());
     const OccluderSet occluders(mesh);
-    std::vector<Vec3d> ev;
-    std::vector<std::array<int, 3>> et;
-    for (const auto& poly : mesh.polygons) {
-        if (poly.outline.size() < 3) continue;
-        const int base = int(ev.size());
-        for (const auto& c : poly.outline) ev.push_back(c);
-        for (const auto& t : triangulate(poly.outline, newellNormal(poly.outline)))
-            et.push_back({base + t[0], base + t[1], base + t[2]});
-    }
-    const EmbreeScene embree(ev, et);
+    const TriangleSoup soup = polygonTriangles(mesh);
+    const EmbreeScene embree(soup.vertices, soup.triangles);
 
     const double patchSize = options.patchSize > 0 ? options.patchSize
                                                    : options.patchSizeRel * diagonal;
@@ -289,7 +264,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
         for (size_t j = 0; j < patches.size(); ++j) {
             // Every patch: it has k x k samples to locate, 65,536 with --gather-rays 65536.
             if (progress) progress("setup", double(j) / double(patches.size()));
-            Rng rng(options.seed, 0x5A3C9E1Full, uint64_t(j));
+            SplitMix64 rng = SplitMix64::stream(options.seed, 0x5A3C9E1Full, uint64_t(j));
+            rng.next();
             for (int a = 0; a < k; ++a)
                 for (int b = 0; b < k; ++b) {
                     PatchSample& ps = samples[j * kk + a * k + b];
@@ -341,7 +317,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                         if (fu <= 0) continue;
                         const Vec3d& o = rayOrigin[i];
                         double wSum = 0, wVis = 0;
-                        Rng rng(options.seed, uint64_t(i), uint64_t(l) + 0x5bd1e995ull);
+                        SplitMix64 rng = SplitMix64::stream(options.seed, uint64_t(i), uint64_t(l) + 0x5bd1e995ull);
+                        rng.next();
                         for (const Patch& piece : lightPieces[l]) {
                             const int want = std::max(1, int(std::lround(options.directRays * piece.area / light.area)));
                             const int k = std::max(1, int(std::ceil(std::sqrt(double(want)))));
@@ -611,25 +588,18 @@ namespace dmesh {
 
 double rawOcclusionRaysPerSecond(const DiscontinuityMesh& mesh, int64_t rays, int threads,
                                  uint64_t seed) {
-    std::vector<Vec3d> ev;
-    std::vector<std::array<int, 3>> et;
+    const TriangleSoup soup = polygonTriangles(mesh);
     std::vector<Patch> targets;
-    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
-        const auto& poly = mesh.polygons[p];
-        if (poly.outline.size() < 3) continue;
-        const int base = int(ev.size());
-        for (const auto& c : poly.outline) ev.push_back(c);
-        for (const auto& t : triangulate(poly.outline, newellNormal(poly.outline))) {
-            et.push_back({base + t[0], base + t[1], base + t[2]});
-            targets.push_back(makePatch({poly.outline[t[0]], poly.outline[t[1]], poly.outline[t[2]]}, int(p)));
-        }
+    for (size_t t = 0; t < soup.triangles.size(); ++t) {
+        const auto& tri = soup.triangles[t];
+        targets.push_back(makePatch(
+            {soup.vertices[tri[0]], soup.vertices[tri[1]], soup.vertices[tri[2]]}, soup.polygon[t]));
     }
     if (targets.empty() || mesh.nodes.empty() || rays <= 0) return 0;
-    const EmbreeScene embree(ev, et);
-    BoxD bounds;
-    for (const auto& v : ev) bounds.add(v);
-    const double offset = 2e-5 * (norm(sub(bounds.hi, bounds.lo)) +
-                                  std::max(maxComponent(bounds.hi), -std::min({bounds.lo[0], bounds.lo[1], bounds.lo[2]})));
+    const EmbreeScene embree(soup.vertices, soup.triangles);
+    Box3 bounds;
+    for (const auto& v : soup.vertices) bounds.add(v);
+    const double offset = tol::rayOffset(bounds);
     const int64_t packets = (rays + 15) / 16;
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     std::atomic<int64_t> blocked{0};
@@ -641,7 +611,8 @@ double rawOcclusionRaysPerSecond(const DiscontinuityMesh& mesh, int64_t rays, in
             bool hit[16];
             int64_t b = 0;
             for (int64_t k = r.begin(); k < r.end(); ++k) {
-                Rng rng(seed, uint64_t(k), 0x1234567ull);
+                SplitMix64 rng = SplitMix64::stream(seed, uint64_t(k), 0x1234567ull);
+                rng.next();
                 const int node = int(rng.next() % mesh.nodes.size());
                 const Patch& target = targets[rng.next() % targets.size()];
                 const Vec3d o = madd(mesh.vertices[mesh.nodes[node].vertex],

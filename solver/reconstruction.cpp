@@ -1,9 +1,9 @@
-#include "reconstruction.h"
+#include "solver/reconstruction.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "geometry.h"
+#include "core/geometry.h"
 
 namespace dmesh {
 

@@ -1,4 +1,4 @@
-# Rendering of solved meshes: camera, Embree primary rays, overlays, PNG and EXR files (written
+# Rendering only: camera, Embree primary rays, overlays, PNG and EXR files (written
 # with zlib: OpenImageIO would load some 250 shared libraries into every dmesh process).
 find_package(ZLIB REQUIRED)
 # OpenImageIO only reads images back in the tests (dmesh_image_read), with a reader that is not
@@ -21,17 +21,13 @@ foreach(target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
   endif()
 endforeach()
 
-add_library(dmesh_viewer STATIC
+dmesh_room(dmesh_viewer
   image.cpp
   camera.cpp
   renderer.cpp
-  leak_compare.cpp
-  adaptive_mesh.cpp
 )
-target_include_directories(dmesh_viewer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dmesh_viewer PUBLIC dmesh_solver dmesh_mesher
-                      PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
+target_link_libraries(dmesh_viewer PUBLIC dmesh_solver dmesh_core
+                      PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json TBB::tbb)
 
-add_library(dmesh_image_read STATIC image_read.cpp)
-target_include_directories(dmesh_image_read PUBLIC ${PROJECT_SOURCE_DIR})
+dmesh_room(dmesh_image_read image_read.cpp)
 target_link_libraries(dmesh_image_read PUBLIC dmesh_viewer PRIVATE OpenImageIO::OpenImageIO)

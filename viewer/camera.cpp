@@ -1,4 +1,4 @@
-#include "camera.h"
+#include "viewer/camera.h"
 
 #include <nlohmann/json.hpp>
 
@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "solver/geometry.h"
+#include "core/geometry.h"
 
 namespace dmesh {
 
@@ -31,43 +31,43 @@ std::optional<std::string> cameraProblem(const Camera& c) {
 
 Camera readCameraJson(const std::string& path) {
     std::ifstream in(path);
-    if (!in) throw SceneError({path, 0}, "cannot open camera file");
+    if (!in) throw CameraError({path, 0}, "cannot open camera file");
     std::stringstream buf;
     buf << in.rdbuf();
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(buf.str());
     } catch (const nlohmann::json::parse_error& e) {
-        throw SceneError({path, 0}, std::string("malformed camera JSON: ") + e.what());
+        throw CameraError({path, 0}, std::string("malformed camera JSON: ") + e.what());
     }
-    if (!j.is_object()) throw SceneError({path, 0}, "a camera file holds a JSON object");
+    if (!j.is_object()) throw CameraError({path, 0}, "a camera file holds a JSON object");
     Camera c;
     auto vec = [&](const char* key, Vec3d& out, bool required) {
         if (!j.contains(key)) {
-            if (required) throw SceneError({path, 0}, std::string("camera has no \"") + key + "\"");
+            if (required) throw CameraError({path, 0}, std::string("camera has no \"") + key + "\"");
             return;
         }
         const auto& a = j[key];
         if (!a.is_array() || a.size() != 3 || !a[0].is_number() || !a[1].is_number() ||
             !a[2].is_number())
-            throw SceneError({path, 0}, std::string("camera \"") + key + "\" must be [x, y, z]");
+            throw CameraError({path, 0}, std::string("camera \"") + key + "\" must be [x, y, z]");
         for (int k = 0; k < 3; ++k) out[k] = a[k].get<double>();
     };
     vec("eye", c.eye, true);
     vec("target", c.target, true);
     vec("up", c.up, false);
     if (j.contains("fov")) {
-        if (!j["fov"].is_number()) throw SceneError({path, 0}, "camera \"fov\" must be a number");
+        if (!j["fov"].is_number()) throw CameraError({path, 0}, "camera \"fov\" must be a number");
         c.fovDegrees = j["fov"].get<double>();
     }
     if (j.contains("size")) {
         const auto& s = j["size"];
         if (!s.is_array() || s.size() != 2 || !s[0].is_number_integer() || !s[1].is_number_integer())
-            throw SceneError({path, 0}, "camera \"size\" must be [width, height] in pixels");
+            throw CameraError({path, 0}, "camera \"size\" must be [width, height] in pixels");
         c.width = s[0].get<int>();
         c.height = s[1].get<int>();
     }
-    if (auto problem = cameraProblem(c)) throw SceneError({path, 0}, *problem);
+    if (auto problem = cameraProblem(c)) throw CameraError({path, 0}, *problem);
     return c;
 }
 

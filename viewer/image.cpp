@@ -15,8 +15,9 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "mesher/atomic_file.h"
-#include "mesher/error.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/srgb.h"
 
 namespace dmesh {
 
@@ -381,15 +382,9 @@ std::string encodeExr(const Image& image) {
 
 }  // namespace
 
-float srgbDecode(float encoded) {
-    return encoded <= 0.04045f ? encoded / 12.92f
-                               : float(std::pow((encoded + 0.055) / 1.055, 2.4));
-}
+float srgbDecode(float encoded) { return float(srgbDecode(double(encoded))); }
 
-float srgbEncode(float linear) {
-    const float v = clamp01(linear);
-    return v <= 0.0031308f ? 12.92f * v : float(1.055 * std::pow(double(v), 1 / 2.4) - 0.055);
-}
+float srgbEncode(float linear) { return float(srgbEncode(double(clamp01(linear)))); }
 
 void writeImage(const std::string& path, const Image& image, const ToneMap& tone) {
     namespace fs = std::filesystem;

@@ -6,7 +6,7 @@
 #include <cctype>
 #include <vector>
 
-#include "mesher/error.h"
+#include "core/error.h"
 
 namespace dmesh {
 
@@ -24,7 +24,7 @@ std::string oiioError(const std::string& own, const char* fallback) {
 
 Image readImage(const std::string& path) {
     auto fail = [&](const std::string& reason) {
-        return SceneError(SourceLocation{path, 0}, "cannot read image: " + reason);
+        return ImageFileError(SourceLocation{path, 0}, "cannot read image: " + reason);
     };
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw fail(oiioError("", "no OpenImageIO reader"));

@@ -1,4 +1,5 @@
-#include "renderer.h"
+#include "viewer/renderer.h"
+#include "core/rng.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -14,7 +15,7 @@
 
 #include "solver/backprojection.h"
 #include "solver/embree_scene.h"
-#include "solver/geometry.h"
+#include "core/geometry.h"
 #include "solver/reconstruction.h"
 
 namespace dmesh {
@@ -56,19 +57,6 @@ Rgb overlayColour(EdgeType type) {
 
 namespace {
 
-/// A deterministic stream per pixel (splitmix64).
-struct PixelRng {
-    uint64_t s;
-    PixelRng(uint64_t seed, uint64_t pixel) : s(seed * 0x9E3779B97F4A7C15ull ^ (pixel * 0xD1B54A32D192ED03ull)) {}
-    double uniform() {
-        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        z ^= z >> 31;
-        return double(z >> 11) * (1.0 / 9007199254740992.0);
-    }
-};
-
 float luminance(const Vec3d& c) { return float(0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]); }
 
 double segmentDistance(double px, double py, const std::array<double, 2>& a,
@@ -109,7 +97,7 @@ struct SceneView::Impl {
             primToTriangle.push_back(int(t));
         }
         embree = std::make_unique<EmbreeScene>(pos, tris);
-        BoxD box;
+        Box3 box;
         for (const auto& v : m.vertices) box.add(v);
         sceneScale = m.vertices.empty() ? 1 : norm(sub(box.hi, box.lo));
         indirect.resize(m.nodes.size());
@@ -298,7 +286,7 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                     if (lock.owns_lock()) opt.progress(double(done) / H);
                 }
                 for (int x = 0; x < W; ++x) {
-                    PixelRng rng(opt.seed, uint64_t(y) * W + x);
+                    SplitMix64 rng = SplitMix64::stream(opt.seed, uint64_t(y) * W + x);
                     Vec3d sumS{0, 0, 0}, sumR{0, 0, 0};
                     for (int a = 0; a < k; ++a)
                         for (int b = 0; b < k; ++b) {

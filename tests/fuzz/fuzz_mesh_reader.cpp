@@ -1,5 +1,5 @@
 // libFuzzer target: dmesh::readMeshObj on arbitrary mesh-export bytes (and MTL bytes after the
-// marker line). SceneError is the only acceptable failure; any other exception, a crash, a hang
+// marker line). MeshFileError is the only acceptable failure; any other exception, a crash, a hang
 // or a sanitizer report is a finding. A mesh that reads must be consistent (indices in range).
 #include <cmath>
 #include <cstdint>
@@ -8,7 +8,7 @@
 #include <exception>
 
 #include "fuzz_common.h"
-#include "solver/mesh_reader.h"
+#include "io/mesh_obj_reader.h"
 
 namespace {
 
@@ -46,9 +46,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             check(c.receiver >= 0 && c.receiver < np, "curve receiver");
             for (int v : c.vertices) check(v >= 0 && v < nv, "curve vertex");
         }
-    } catch (const dmesh::SceneError&) {
+    } catch (const dmesh::MeshFileError&) {
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "FINDING: exception other than SceneError: %s\n", e.what());
+        std::fprintf(stderr, "FINDING: exception other than MeshFileError: %s\n", e.what());
         std::abort();
     }
     return 0;

@@ -6,8 +6,9 @@
 #include <cstdlib>
 #include <exception>
 
+#include "io/scene_obj.h"
 #include "fuzz_common.h"
-#include "mesher/scene.h"
+#include "core/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string obj = dmesh::fuzz::writeObjAndMtl(data, size, "scene.obj", "scene.mtl");

@@ -4,8 +4,9 @@
 
 #include <string>
 
-#include "mesher/scene.h"
-#include "viewer/leak_compare.h"
+#include "io/scene_obj.h"
+#include "core/scene.h"
+#include "study/leak_compare.h"
 
 using namespace dmesh;
 

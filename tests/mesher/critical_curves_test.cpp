@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <set>
 
+#include "io/scene_obj.h"
 #include "mesher/critical_curves.h"
 #include "mesher/mesher_internal.h"
 

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "io/scene_obj.h"
 #include "mesher/eee_curves.h"
 #include "mesher/mesher_internal.h"
 

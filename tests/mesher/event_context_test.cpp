@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "io/scene_obj.h"
 #include "mesher/critical_curves.h"
 #include "mesher/event_context.h"
 #include "mesher/mesher_internal.h"

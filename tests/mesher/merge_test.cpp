@@ -12,6 +12,8 @@
 #include <map>
 #include <set>
 
+#include "io/mesh_obj_writer.h"
+#include "io/scene_obj.h"
 #include "mesher/mesher_internal.h"
 
 namespace fs = std::filesystem;

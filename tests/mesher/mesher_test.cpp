@@ -9,6 +9,8 @@
 #include <map>
 #include <sstream>
 
+#include "io/mesh_obj_writer.h"
+#include "io/scene_obj.h"
 #include "mesher/mesher_internal.h"
 
 namespace fs = std::filesystem;

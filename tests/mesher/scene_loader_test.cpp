@@ -7,7 +7,8 @@
 #include <fstream>
 #include <string>
 
-#include "mesher/scene.h"
+#include "io/scene_obj.h"
+#include "core/scene.h"
 
 namespace fs = std::filesystem;
 using namespace dmesh;

@@ -8,12 +8,19 @@
 #include <set>
 #include <string>
 
+#include "io/scene_obj.h"
+#include "core/geometry.h"
 #include "mesher/mesher.h"
-#include "mesher/uniform_mesher.h"
+#include "study/uniform_mesher.h"
 
 using namespace dmesh;
 
 namespace {
+
+using geo::cross;
+using geo::dot;
+using geo::norm;
+using geo::sub;
 
 std::string scenePath(const std::string& name) {
     return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
@@ -21,13 +28,6 @@ std::string scenePath(const std::string& name) {
 std::string fixture(const std::string& name) {
     return std::string(DMESH_FIXTURES_DIR) + "/uniform/" + name;
 }
-
-Vec3d sub(const Vec3d& a, const Vec3d& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3d cross(const Vec3d& a, const Vec3d& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const Vec3d& a) { return std::sqrt(dot(a, a)); }
 
 const Vec3d& corner(const DiscontinuityMesh& m, const MeshTriangle& t, int c) {
     return m.vertices[m.nodes[t.node[c]].vertex];

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "mesher/scene.h"
+#include "core/scene.h"
 
 namespace dmesh::property {
 

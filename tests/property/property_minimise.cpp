@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "io/scene_obj.h"
 #include "property_checks.h"
 #include "random_scene.h"
 

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "io/scene_obj.h"
 #include "property_checks.h"
 #include "random_scene.h"
 

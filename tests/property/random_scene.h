@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "mesher/scene.h"
+#include "core/scene.h"
 
 namespace dmesh::property {
 

@@ -8,7 +8,7 @@
 
 #include "solver/backprojection.h"
 #include "solver/form_factor.h"
-#include "solver/geometry.h"
+#include "core/geometry.h"
 
 using namespace dmesh;
 using namespace dmesh::geo;

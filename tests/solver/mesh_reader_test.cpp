@@ -11,9 +11,11 @@
 #include <map>
 #include <sstream>
 
+#include "io/mesh_obj_writer.h"
+#include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "mesher/scene.h"
-#include "solver/mesh_reader.h"
+#include "core/scene.h"
+#include "io/mesh_obj_reader.h"
 
 namespace fs = std::filesystem;
 using namespace dmesh;
@@ -178,12 +180,12 @@ void checkRoundTrip(const std::string& name) {
     CHECK(b.stats.hiddenTriangles == a.stats.hiddenTriangles);
 }
 
-/// The message of the SceneError that reading `name` throws ("" if none).
+/// The message of the MeshFileError that reading `name` throws ("" if none).
 std::string readError(const std::string& name) {
     Diagnostics diag;
     try {
         readMeshObj(fixture(name), diag);
-    } catch (const SceneError& e) {
+    } catch (const MeshFileError& e) {
         return e.what();
     }
     return "";

@@ -11,10 +11,11 @@
 #include <set>
 #include <string>
 
+#include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "mesher/scene.h"
+#include "core/scene.h"
 #include "solver/backprojection.h"
-#include "solver/geometry.h"
+#include "core/geometry.h"
 #include "solver/radiosity.h"
 
 using namespace dmesh;

@@ -4,9 +4,10 @@
 
 #include <random>
 
+#include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "mesher/scene.h"
-#include "solver/geometry.h"
+#include "core/scene.h"
+#include "core/geometry.h"
 #include "solver/reconstruction.h"
 
 using namespace dmesh;

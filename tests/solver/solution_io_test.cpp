@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/solution_io.h"
+#include "io/solution_ply.h"
 
 using namespace dmesh;
 namespace fs = std::filesystem;
@@ -125,11 +125,11 @@ void writeText(const std::string& path, const std::string& text) {
 
 double srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
 
-/// The what() of the SceneError thrown by readSolutionPly(path), or "" if none is thrown.
+/// The what() of the SolutionFileError thrown by readSolutionPly(path), or "" if none is thrown.
 std::string readError(const std::string& path) {
     try {
         readSolutionPly(path);
-    } catch (const SceneError& e) {
+    } catch (const SolutionFileError& e) {
         return e.what();
     }
     return "";
@@ -327,7 +327,7 @@ TEST_CASE("solution write failures throw OutputError and leave no file", "[solve
     CHECK(fs::is_empty(dir.path + "/taken.obj"));
 }
 
-TEST_CASE("reading a truncated or malformed solution PLY throws SceneError naming it",
+TEST_CASE("reading a truncated or malformed solution PLY throws SolutionFileError naming it",
           "[solver]") {
     TempDir dir;
     const std::string good = dir.path + "/solution.ply";

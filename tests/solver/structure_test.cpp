@@ -2,12 +2,12 @@
 // known by hand: full light, behind the light, penumbra and umbra of one rectangle, a square split
 // into two triangles (the diagonal is no boundary), and a face of the receiver's own box behind
 // its tangent plane (no spurious horizon corners).
-#include "solver/structure.h"
+#include "check/structure.h"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
 
-#include "solver/geometry.h"
+#include "core/geometry.h"
 
 using namespace dmesh;
 using namespace dmesh::geo;

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "mesher/error.h"
+#include "core/error.h"
 
 namespace fs = std::filesystem;
 using namespace dmesh;
@@ -203,20 +203,20 @@ TEST_CASE("writeImage throws OutputError and leaves nothing behind", "[viewer]")
     CHECK(dir.entries().empty());
 }
 
-TEST_CASE("readImage throws SceneError naming the path", "[viewer]") {
+TEST_CASE("readImage throws ImageFileError naming the path", "[viewer]") {
     TempDir dir;
     const std::string missing = dir.file("missing.png");
-    CHECK_THROWS_AS(readImage(missing), SceneError);
+    CHECK_THROWS_AS(readImage(missing), ImageFileError);
     CHECK_THROWS_WITH(readImage(missing), Catch::StartsWith(missing + ": cannot read image: "));
     try {
         readImage(missing);
-    } catch (const SceneError& e) {
+    } catch (const ImageFileError& e) {
         CHECK(e.where().file == missing);
         CHECK(e.where().line == 0);
     }
     const std::string garbage = dir.file("garbage.png");
     std::ofstream(garbage) << "not an image\n";
-    CHECK_THROWS_AS(readImage(garbage), SceneError);
+    CHECK_THROWS_AS(readImage(garbage), ImageFileError);
 }
 
 TEST_CASE("exposeForDisplay scales and clamps", "[viewer]") {

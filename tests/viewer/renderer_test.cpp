@@ -7,8 +7,9 @@
 #include <cmath>
 #include <fstream>
 
+#include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "mesher/scene.h"
+#include "core/scene.h"
 #include "solver/backprojection.h"
 #include "solver/form_factor.h"
 #include "solver/radiosity.h"

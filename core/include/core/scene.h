@@ -1,0 +1,44 @@
+// The scene as read from OBJ/MTL: plain double data, no exact types.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+namespace dmesh {
+
+using Vec3d = std::array<double, 3>;
+
+/// A material from an MTL file (or the default one).
+struct Material {
+    std::string name;
+    Vec3d kd{0.5, 0.5, 0.5};  ///< diffuse reflectance rho per RGB channel, in [0, 1]
+    Vec3d ke{0.0, 0.0, 0.0};  ///< emitted radiance L_e (W sr^-1 m^-2) per RGB channel
+    /// A material with any Ke > 0 makes its faces lights (see README, "Input").
+    bool emits() const { return ke[0] > 0 || ke[1] > 0 || ke[2] > 0; }
+};
+
+/// One input face, vertex indices into Scene::positions (welded: equal coordinates, one index).
+struct Face {
+    std::vector<int> vertices;  ///< counter-clockwise seen from the front
+    int material = 0;           ///< index into Scene::materials
+    std::string object;         ///< name of the enclosing `o` (may be empty)
+    std::string group;          ///< name of the enclosing `g` (may be empty)
+    SourceLocation where;       ///< the `f` line
+};
+
+/// A scene: positions (welded), materials, faces. Material 0 is always the default material.
+struct Scene {
+    std::string path;  ///< the OBJ file it came from
+    std::vector<Vec3d> positions;
+    std::vector<Material> materials;
+    std::vector<Face> faces;
+
+    /// Display name of a face: its group, else its object, else "face<N>".
+    std::string faceName(size_t f) const;
+};
+
+}  // namespace dmesh

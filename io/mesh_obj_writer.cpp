@@ -1,0 +1,217 @@
+// OBJ/MTL/JSON export of the discontinuity mesh.
+#include <nlohmann/json.hpp>
+
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <map>
+
+#include "core/atomic_file.h"
+#include "io/mesh_obj_writer.h"
+
+namespace dmesh {
+
+namespace {
+
+std::string stripExtension(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    const auto dot = path.find_last_of('.');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path;
+    return path.substr(0, dot);
+}
+
+std::string baseName(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+/// OBJ names end at white space: replace it.
+std::string objName(const std::string& s) {
+    std::string r = s.empty() ? "unnamed" : s;
+    for (char& c : r)
+        if (std::isspace(static_cast<unsigned char>(c))) c = '_';
+    return r;
+}
+
+void writeDouble(std::ostream& os, double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v + 0.0);  // + 0.0: no "-0"
+    os << buf;
+}
+
+}  // namespace
+
+void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
+                  const MeshInvariants* inv, const nlohmann::ordered_json& extra,
+                  const ProgressFn& progress) {
+    const auto t0 = std::chrono::steady_clock::now();
+    // Lines written so far against all of them, reported every 4096 lines.
+    const double lines = double(mesh.nodes.size() + mesh.triangles.size() + mesh.curves.size());
+    size_t written = 0;
+    auto wrote = [&] {
+        if (progress && (++written & 4095) == 0) progress("write", double(written) / lines);
+    };
+    const std::string stem = stripExtension(objPath);
+    const std::string mtlPath = stem + ".mtl";
+    const std::string jsonPath = stem + ".json";
+    AtomicFiles files;
+    std::ofstream& obj = files.open(objPath);
+    std::ofstream& mtl = files.open(mtlPath);
+    std::ofstream& js = files.open(jsonPath);
+
+    // MTL: the scene's materials, unchanged.
+    mtl << "# dmesh: materials of the discontinuity mesh\n";
+    for (const auto& m : mesh.materials) {
+        mtl << "newmtl " << objName(m.name) << "\n";
+        // %.17g: the solver reads the materials back from here, and must get the same doubles.
+        mtl << "Kd";
+        for (double c : m.kd) writeDouble(mtl << ' ', c);
+        mtl << "\n";
+        if (m.emits()) {
+            mtl << "Ke";
+            for (double c : m.ke) writeDouble(mtl << ' ', c);
+            mtl << "\n";
+        }
+        mtl << "\n";
+    }
+
+    // OBJ: one `v` per node (positions repeat where the mesh is cracked along D0 curves), one
+    // group per polygon, then the curves as `l` polylines grouped by type. Lines starting with
+    // "#@" carry structure for dmesh's own reader; other tools skip them as comments.
+    obj << "# dmesh discontinuity mesh\n";
+    obj << "# " << mesh.nodes.size() << " nodes, " << mesh.vertices.size() << " vertices, "
+        << mesh.triangles.size() << " triangles, " << mesh.curves.size() << " curves\n";
+    obj << "mtllib " << baseName(mtlPath) << "\n";
+    for (const auto& n : mesh.nodes) {
+        wrote();
+        const Vec3d& p = mesh.vertices[n.vertex];
+        obj << "v ";
+        writeDouble(obj, p[0]);
+        obj << ' ';
+        writeDouble(obj, p[1]);
+        obj << ' ';
+        writeDouble(obj, p[2]);
+        obj << "\n";
+    }
+    for (size_t pi = 0; pi < mesh.polygons.size(); ++pi) {
+        const MeshPolygon& p = mesh.polygons[pi];
+        obj << "#@polygon " << pi << " face " << p.face << " light " << (p.light ? 1 : 0) << "\n";
+        // The corners as input doubles: the solver builds occluders and patches from them.
+        obj << "#@outline " << pi << ' ' << p.outline.size();
+        for (const Vec3d& c : p.outline)
+            for (double x : c) writeDouble(obj << ' ', x);
+        obj << "\n";
+        // A polygon merged from several coplanar faces lists them all (its name is the first's).
+        if (p.faces.size() > 1) {
+            obj << "#@faces " << pi << ' ' << p.faces.size();
+            for (int f : p.faces) obj << ' ' << f;
+            obj << "\n";
+        }
+        for (int hidden = 0; hidden < 2; ++hidden) {
+            bool any = false;
+            for (int t = p.firstTriangle; t < p.firstTriangle + p.triangleCount; ++t) {
+                const MeshTriangle& tri = mesh.triangles[t];
+                if (tri.hidden != bool(hidden)) continue;
+                if (!any) {
+                    obj << "#@hidden " << hidden << "\n";
+                    obj << "g " << objName(p.name) << (hidden ? "_hidden" : "") << "\n";
+                    obj << "usemtl " << objName(mesh.materials[p.material].name) << "\n";
+                    any = true;
+                }
+                wrote();
+                obj << "f " << tri.node[0] + 1 << ' ' << tri.node[1] + 1 << ' ' << tri.node[2] + 1
+                    << "\n";
+            }
+        }
+    }
+    // A curve vertex is written as the first node of that vertex on the curve's polygon.
+    std::map<std::pair<int, int>, int> nodeOf;  // (polygon, vertex) -> node
+    for (size_t i = 0; i < mesh.nodes.size(); ++i)
+        nodeOf.emplace(std::make_pair(mesh.nodes[i].polygon, mesh.nodes[i].vertex), int(i));
+    for (EdgeType type : {EdgeType::D0, EdgeType::EV, EdgeType::VE, EdgeType::EEE}) {
+        bool any = false;
+        for (const auto& c : mesh.curves) {
+            if (c.type != type) continue;
+            if (!any) {
+                obj << "g " << edgeTypeName(type) << "\n";
+                any = true;
+            }
+            wrote();
+            const CurveGenerators& g = c.gen;
+            obj << "#@curve polygon " << c.receiver << " light " << g.light << " light_vertex "
+                << g.lightVertex << " light_edge " << g.lightEdge << " occluder " << g.occluder
+                << " occluder_vertex " << g.occluderVertex << " occluder_edge " << g.occluderEdge;
+            // EEE curves name their second occluder edge; other lines keep the seven keys.
+            if (g.occluderEdge2 >= 0) obj << " occluder_edge2 " << g.occluderEdge2;
+            if (g.occluderEdge3 >= 0) obj << " occluder_edge3 " << g.occluderEdge3;
+            obj << "\n";
+            obj << "l";
+            for (int v : c.vertices) obj << ' ' << nodeOf.at({c.receiver, v}) + 1;
+            obj << "\n";
+        }
+    }
+
+    const MeshStats& st = mesh.stats;
+    nlohmann::ordered_json j;
+    j["format"] = "dmesh-mesh-1";
+    j["counts"] = {{"polygons", st.polygons},         {"receivers", st.receivers},
+                   {"lights", st.lights},             {"vertices", st.vertices},
+                   {"nodes", st.nodes},               {"triangles", st.triangles},
+                   {"hidden_triangles", st.hiddenTriangles},
+                   {"occluder_candidates", st.occluderCandidates},
+                   {"eee_triples_considered", st.eeeConsidered},
+                   {"eee_triples_kept", st.eeeKept},
+                   {"eee_occluder_triples_considered", st.eeeOccluderConsidered},
+                   {"eee_occluder_triples_kept", st.eeeOccluderKept},
+                   {"t_junctions", st.tJunctions},    {"sync_rounds", st.syncRounds},
+                   {"curve_segments", st.curveSegments}, {"threads", st.threads}};
+    j["curves"] = {{"d0", st.curvesD0}, {"ev", st.curvesEV}, {"ve", st.curvesVE},
+                   {"eee", st.curvesEEE}, {"ev_occluder", st.curvesEVOccluder},
+                   {"ev_face_plane", st.curvesFacePlane},
+                   {"eee_occluder", st.curvesEEEOccluder},
+                   {"ev_ve_length", st.curveLengthTotal},
+                   {"hidden_length_removed", st.curveLengthRemoved}};
+    if (inv) {
+        j["invariants"] = {{"ok", inv->ok()},
+                           {"area_mismatches", inv->areaMismatches},
+                           {"curves_not_on_edges", inv->curvesNotOnEdges},
+                           {"degenerate_triangles", inv->degenerateTriangles},
+                           {"t_junctions", inv->tJunctions},
+                           {"small_angle_triangles", inv->smallAngleTriangles},
+                           {"small_angle_excused", inv->smallAngleExcused},
+                           {"visible_triangles", inv->visibleTriangles},
+                           {"min_angle_degrees", inv->minAngleDegrees}};
+    }
+    // Formatting the OBJ is the write stage; the JSON itself and the renames take a few
+    // milliseconds more.
+    const double secondsWrite =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    j["seconds"] = {{"load", st.secondsLoad},
+                    {"exact_scene", st.secondsExactScene},
+                    {"contacts", st.secondsContacts},
+                    {"events", st.secondsEvents},
+                    {"clipping", st.secondsClipping},
+                    {"triangulation", st.secondsTriangulation},
+                    {"refinement", st.secondsRefinement},
+                    {"exchange", st.secondsExchange},
+                    {"invariants", st.secondsInvariants},
+                    {"nodes", st.secondsNodes},
+                    {"write", secondsWrite}};
+    if (st.secondsTotal > 0) j["seconds"]["command"] = st.secondsTotal + secondsWrite;
+    if (extra.is_object())
+        for (auto& [k, v] : extra.items()) {
+            if (v.is_object() && j.contains(k) && j[k].is_object())
+                for (auto& [k2, v2] : v.items()) j[k][k2] = v2;  // merge, key by key
+            else
+                j[k] = v;
+        }
+    js << j.dump(2) << "\n";
+    files.commit();
+}
+
+void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
+                  const MeshInvariants* inv, const ProgressFn& progress) {
+    writeMeshObj(mesh, objPath, inv, nlohmann::ordered_json::object(), progress);
+}
+
+}  // namespace dmesh

@@ -1,0 +1,92 @@
+#include "study/leak_compare.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace dmesh {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagnostics& diag,
+                           const std::function<void(const std::string&)>& log,
+                           const ProgressFn& progress) {
+    CompareResult r;
+    auto say = [&](const std::string& s) {
+        if (log) log(s);
+    };
+    auto t0 = Clock::now();
+    {
+        RefinableMesh rm(scene, opt.mesh, diag, progress);
+        r.discontinuity = rm.plain(progress);
+        if (opt.adaptiveFactor > 0) {
+            AdaptiveOptions ao;
+            ao.targetNodes = std::lround(opt.adaptiveFactor * double(r.discontinuity.nodes.size()));
+            ao.threads = opt.solve.threads;
+            r.discontinuity = refineByError(rm, ao, diag, &r.adaptive, progress);
+        }
+    }
+    r.discontinuityEntry.name = "discontinuity";
+    r.discontinuityEntry.secondsMesh = since(t0);
+    t0 = Clock::now();
+    r.discontinuitySolution = solveRadiosity(r.discontinuity, opt.solve, diag, progress);
+    r.discontinuityEntry.secondsSolve = since(t0);
+    r.discontinuityEntry.nodes = long(r.discontinuity.nodes.size());
+    r.discontinuityEntry.triangles = long(r.discontinuity.triangles.size());
+    char buf[300];
+    std::snprintf(buf, sizeof buf, "discontinuity mesh: %ld nodes, %ld triangles (%.2f s + solve %.2f s)",
+                  r.discontinuityEntry.nodes, r.discontinuityEntry.triangles,
+                  r.discontinuityEntry.secondsMesh, r.discontinuityEntry.secondsSolve);
+    say(buf);
+
+    std::vector<DiscontinuityMesh> uniforms;
+    std::vector<Solution> uniformSolutions;
+    for (double budget : opt.budgets) {
+        CompareEntry e;
+        char name[64];
+        std::snprintf(name, sizeof name, budget == 1 ? "uniform" : "uniform x%g", budget);
+        e.name = name;
+        e.budget = budget;
+        t0 = Clock::now();
+        UniformMeshOptions uo;
+        uo.targetNodes = std::max(1L, std::lround(budget * r.discontinuityEntry.nodes));
+        DiscontinuityMesh u = uniformMesh(scene, uo, diag);
+        e.secondsMesh = since(t0);
+        t0 = Clock::now();
+        if (progress) progress("uniform mesh", 1.0);
+        Solution s = solveRadiosity(u, opt.solve, diag, progress);
+        e.secondsSolve = since(t0);
+        e.nodes = long(u.nodes.size());
+        e.triangles = long(u.triangles.size());
+        std::snprintf(buf, sizeof buf, "%s mesh: %ld nodes, %ld triangles (%.2f s + solve %.2f s)",
+                      e.name.c_str(), e.nodes, e.triangles, e.secondsMesh, e.secondsSolve);
+        say(buf);
+        r.uniformEntries.push_back(e);
+        uniforms.push_back(std::move(u));
+        uniformSolutions.push_back(std::move(s));
+    }
+    // The samples: at least the per-element minimum of the finer mesh at the first budget.
+    long elements = r.discontinuityEntry.triangles;
+    if (!r.uniformEntries.empty()) elements = std::max(elements, r.uniformEntries[0].triangles);
+    t0 = Clock::now();
+    r.reference = referenceSamples(r.discontinuity, r.discontinuitySolution,
+                                   opt.solve.maxBounces > 0, elements, opt.metrics);
+    std::snprintf(buf, sizeof buf, "reference: %zu samples, %lld exact direct-light evaluations (%.2f s)",
+                  r.reference.samples.size(), (long long)r.reference.backprojections, since(t0));
+    say(buf);
+    r.discontinuityEntry.metrics =
+        measureMesh(r.discontinuity, r.discontinuitySolution.radiosity, r.reference, opt.metrics);
+    for (size_t i = 0; i < uniforms.size(); ++i)
+        r.uniformEntries[i].metrics =
+            measureMesh(uniforms[i], uniformSolutions[i].radiosity, r.reference, opt.metrics);
+    if (!uniforms.empty()) {
+        r.uniform = std::move(uniforms[0]);
+        r.uniformSolution = std::move(uniformSolutions[0]);
+    }
+    return r;
+}
+
+}  // namespace dmesh

@@ -1,0 +1,92 @@
+// Renders a solved discontinuity mesh with Embree primary rays: shaded (linear
+// reconstruction), flat (constant per element), wire (mesh edges coloured by discontinuity
+// type), reference (exact direct light per sample plus the solution's indirect light) and error
+// (false colour of the relative difference between shaded and reference).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "viewer/camera.h"
+#include "viewer/image.h"
+
+namespace dmesh {
+
+enum class RenderMode { Shaded, Flat, Wire, Reference, Error };
+
+/// "shaded", "flat", ...; parseRenderMode returns false for an unknown name.
+const char* renderModeName(RenderMode m);
+bool parseRenderMode(const std::string& name, RenderMode& mode);
+
+/// Colours of the wire overlay (display values in [0, 1]), documented in the README.
+Rgb overlayColour(EdgeType type);
+
+/// False colour of |shaded - reference| / reference (luminance; reference values below 1% of the
+/// image's 99th percentile count as that), `scale` at the top of the colour bar, with the bar
+/// in the bottom-left corner when `legend`. Both images linear and of the same size.
+Image errorImage(const Image& shaded, const Image& reference, double scale, bool legend = true);
+
+/// Options of a rendering.
+struct RenderOptions {
+    RenderMode mode = RenderMode::Shaded;
+    int samples = 4;           ///< per pixel, stratified (rounded up to a square)
+    double lineWidth = 1.5;    ///< wire mode: width of mesh edges, in pixels
+    bool legend = true;        ///< wire and error modes: draw the legend / colour bar
+    double errorScale = 0.1;   ///< error mode: relative error shown as the top of the colour bar
+    bool autoExposure = true;  ///< wire mode: pick the exposure from the shaded image
+    double exposure = 0;       ///< stops, used by wire mode when autoExposure is off
+    int threads = 0;           ///< 0: all cores; the image does not depend on it
+    uint64_t seed = 1;
+    std::function<void(double)> progress;  ///< fraction of rows done (from any thread, throttled)
+};
+
+/// Counts and time of a rendering.
+struct RenderStats {
+    int64_t primaryRays = 0;
+    int64_t backprojections = 0;  ///< reference and error modes: exact direct-light evaluations
+    double seconds = 0;
+    double exposure = 0;          ///< stops used for the display (wire, and suggested for PNG)
+    double backFaceFraction = 0;  ///< of the samples that hit something, those on a back face
+                                  ///< (most of them: the camera is inside an object)
+};
+
+/// A solved mesh prepared for rendering (Embree scene of its visible triangles, reconstruction,
+/// occluders and lights for the reference). Keeps references to `mesh` and the value arrays.
+class SceneView {
+public:
+    /// `radiosity` and `irradiance` are per node (Solution or SolutionFile).
+    SceneView(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
+              const std::vector<Vec3d>& irradiance);
+    ~SceneView();
+    SceneView(const SceneView&) = delete;
+    SceneView& operator=(const SceneView&) = delete;
+
+    /// Renders. Shaded, flat and reference give linear radiance (W sr^-1 m^-2); wire and error
+    /// give display values in [0, 1] (write them with exposure 0). Background is black.
+    /// `shadedOut` and `referenceOut` receive the linear images computed on the way (the error
+    /// mode computes both; the others leave the one they do not need black).
+    Image render(const Camera& camera, const RenderOptions& options, RenderStats* stats = nullptr,
+                 Image* shadedOut = nullptr, Image* referenceOut = nullptr) const;
+
+    /// The mesh triangle seen through the centre of pixel (x, y), or -1.
+    int triangleAt(const Camera& camera, int x, int y) const;
+
+    /// Exposure (stops) that maps the 99th percentile of the brightest channel over pixels
+    /// showing receivers (not lights) to 0.9.
+    double autoExposure(const Image& linear, const Camera& camera) const;
+
+    /// Overlay type of edge k (corner k to k+1) of triangle t: the curve it lies on (D0 before
+    /// EV/VE before EEE; a D0 curve, being a contact, on both polygons that meet along it),
+    /// else boundary or refinement.
+    EdgeType overlayType(int triangle, int edge) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dmesh
