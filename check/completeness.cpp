@@ -11,8 +11,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "core/geometry.h"
 #include "check/structure.h"
+#include "core/geometry.h"
 
 // Recall. Segments are drawn on every receiver (end points uniform in its outline, the whole
 // segment at least marginRel of its diameter inside), sampled evenly, and the structure of every

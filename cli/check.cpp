@@ -7,13 +7,13 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "io/scene_obj.h"
-#include "cli_common.h"
-#include "options.h"
-#include "mesher/mesher.h"
-#include "core/scene.h"
 #include "check/completeness.h"
+#include "cli_common.h"
+#include "core/scene.h"
 #include "io/mesh_obj_reader.h"
+#include "io/scene_obj.h"
+#include "mesher/mesher.h"
+#include "options.h"
 
 namespace dmesh::cli {
 
@@ -197,8 +197,7 @@ Command addCheckCommand(CLI::App& dmesh) {
         ->group(oracle);
     addNumber(app, "--samples", c.samples, "N", "samples per segment", wholeIn(2, 100000000))
         ->group(oracle);
-    addNumber(app, "--seed", c.seed, "S", "seed of the segments", wholeIn(0, 2e9))
-        ->group(oracle);
+    addNumber(app, "--seed", c.seed, "S", "seed of the segments", wholeIn(0, 2e9))->group(oracle);
     addNumber(app, "--list", c.maxListed, "N",
               "list at most N missed changes and N spurious edges per type, with coordinates",
               wholeIn(0, 1000000))

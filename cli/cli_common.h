@@ -8,22 +8,22 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <condition_variable>
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "exit_codes.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/mesh.h"
+#include "exit_codes.h"
 #include "mesher/mesher.h"
 #include "viewer/camera.h"
 
@@ -66,7 +66,7 @@ inline std::vector<std::string>& createdOutputs() {
 /// shortly after the limit, which removes the partial output and ends the process with the same
 /// message and exit code.
 class Progress {
-public:
+  public:
     explicit Progress(bool quiet)
         : quiet_(quiet), tty_(!quiet && ::isatty(2)), start_(std::chrono::steady_clock::now()) {}
     Progress(const Progress&) = delete;
@@ -132,7 +132,7 @@ public:
     }
     bool quiet() const { return quiet_; }
 
-private:
+  private:
     std::string limitMessage(const std::string& stage) const {
         char limit[32];
         std::snprintf(limit, sizeof limit, "%g", limit_);
@@ -150,7 +150,7 @@ private:
     std::mutex stageMutex_;
     std::string stage_ = "start-up";  ///< the last stage reported
     std::mutex drawing_;
-    double drawn_ = -1;               ///< when the bar was last drawn
+    double drawn_ = -1;                ///< when the bar was last drawn
     const char* drawnName_ = nullptr;  ///< the stage it showed
     std::mutex watch_;
     std::condition_variable disarmed_;
@@ -182,8 +182,7 @@ inline void checkWritableFolder(const std::filesystem::path& folder, const std::
                           " does not exist");
     if (!fs::is_directory(st))
         throw OutputError("cannot write " + target + ": " + shown.string() + " is not a folder");
-    const std::string probe =
-        (shown / (".dmesh-probe-" + std::to_string(::getpid()))).string();
+    const std::string probe = (shown / (".dmesh-probe-" + std::to_string(::getpid()))).string();
     const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
     if (fd < 0)
         throw OutputError("cannot write " + target + ": folder " + shown.string() +
@@ -198,8 +197,7 @@ inline void checkOutputFiles(const std::vector<std::string>& files) {
     namespace fs = std::filesystem;
     for (const std::string& f : files) {
         std::error_code ec;
-        if (fs::is_directory(f, ec))
-            throw OutputError("cannot write " + f + ": it is a folder");
+        if (fs::is_directory(f, ec)) throw OutputError("cannot write " + f + ": it is a folder");
         checkWritableFolder(fs::path(f).parent_path(), f);
     }
 }
@@ -215,7 +213,7 @@ inline std::string withExtension(const std::string& path, const char* ext) {
 /// nothing behind: unless commit() was called, the destructor removes the files that this run
 /// created (those named through file() that did not exist before) and the folders it created.
 class OutputFolder {
-public:
+  public:
     explicit OutputFolder(const std::string& dir) : dir_(dir) {
         namespace fs = std::filesystem;
         std::error_code ec;
@@ -252,8 +250,8 @@ public:
                 missing.push_back(p);
             for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
                 if (!fs::create_directory(*it, ec) && ec)
-                    throw OutputError("cannot write " + dir_ + ": cannot create " +
-                                      it->string() + ": " + ec.message());
+                    throw OutputError("cannot write " + dir_ + ": cannot create " + it->string() +
+                                      ": " + ec.message());
                 created_.push_back(*it);
                 std::lock_guard<std::mutex> lock(outputMutex());
                 createdOutputs().push_back(it->string());
@@ -277,7 +275,7 @@ public:
     }
     const std::string& path() const { return dir_; }
 
-private:
+  private:
     std::string dir_;
     std::vector<std::filesystem::path> created_;
     std::vector<std::string> fresh_;  ///< files that did not exist before this run

@@ -8,13 +8,13 @@
 #include <memory>
 #include <sstream>
 
-#include "io/scene_obj.h"
 #include "cli_common.h"
-#include "options.h"
 #include "core/atomic_file.h"
+#include "io/scene_obj.h"
+#include "options.h"
+#include "study/leak_compare.h"
 #include "viewer/camera.h"
 #include "viewer/image.h"
-#include "study/leak_compare.h"
 #include "viewer/renderer.h"
 
 namespace dmesh::cli {
@@ -34,7 +34,8 @@ void drawLine(Image& img, double x0, double y0, double x1, double y1, Rgb c, int
     const int steps = int(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
     for (int s = 0; s <= steps; ++s) {
         const double t = double(s) / steps;
-        fillRect(img, int(x0 + t * (x1 - x0)) - width / 2, int(y0 + t * (y1 - y0)) - width / 2, width, width, c);
+        fillRect(img, int(x0 + t * (x1 - x0)) - width / 2, int(y0 + t * (y1 - y0)) - width / 2,
+                 width, width, c);
     }
 }
 
@@ -51,12 +52,18 @@ Image errorPlot(const CompareResult& r, const std::string& title) {
         ymin = std::min(ymin, y), ymax = std::max(ymax, y);
     }
     const double lx0 = std::floor(std::log10(xmin)), lx1 = std::ceil(std::log10(xmax) + 1e-9);
-    const double ly0 = std::floor(std::log10(std::max(ymin, 1e-12))), ly1 = std::ceil(std::log10(std::max(ymax, 1e-12)) + 1e-9);
-    auto X = [&](double x) { return left + (std::log10(x) - lx0) / std::max(1e-9, lx1 - lx0) * (W - left - right); };
-    auto Y = [&](double y) {
-        return H - bottom - (std::log10(std::max(y, 1e-12)) - ly0) / std::max(1e-9, ly1 - ly0) * (H - top - bottom);
+    const double ly0 = std::floor(std::log10(std::max(ymin, 1e-12))),
+                 ly1 = std::ceil(std::log10(std::max(ymax, 1e-12)) + 1e-9);
+    auto X = [&](double x) {
+        return left + (std::log10(x) - lx0) / std::max(1e-9, lx1 - lx0) * (W - left - right);
     };
-    const Rgb black{0, 0, 0}, grey{0.8f, 0.8f, 0.8f}, blue{0.1f, 0.3f, 0.9f}, red{0.85f, 0.1f, 0.1f};
+    auto Y = [&](double y) {
+        return H - bottom -
+               (std::log10(std::max(y, 1e-12)) - ly0) / std::max(1e-9, ly1 - ly0) *
+                   (H - top - bottom);
+    };
+    const Rgb black{0, 0, 0}, grey{0.8f, 0.8f, 0.8f}, blue{0.1f, 0.3f, 0.9f},
+        red{0.85f, 0.1f, 0.1f};
     for (double e = lx0; e <= lx1 + 1e-9; ++e) {
         drawLine(img, X(std::pow(10, e)), top, X(std::pow(10, e)), H - bottom, grey, 1);
         char b[16];
@@ -72,7 +79,8 @@ Image errorPlot(const CompareResult& r, const std::string& title) {
     drawLine(img, left, H - bottom, W - right, H - bottom, black, 1);
     drawLine(img, left, top, left, H - bottom, black, 1);
     for (size_t i = 0; i + 1 < pts.size(); ++i)
-        drawLine(img, X(pts[i].first), Y(pts[i].second), X(pts[i + 1].first), Y(pts[i + 1].second), blue, 2);
+        drawLine(img, X(pts[i].first), Y(pts[i].second), X(pts[i + 1].first), Y(pts[i + 1].second),
+                 blue, 2);
     for (const auto& [x, y] : pts) fillRect(img, int(X(x)) - 4, int(Y(y)) - 4, 9, 9, blue);
     fillRect(img, int(X(d.nodes)) - 5, int(Y(d.metrics.all.l1)) - 5, 11, 11, red);
     drawText(img, left, 4, title, black, 2);
@@ -88,12 +96,22 @@ Image errorPlot(const CompareResult& r, const std::string& title) {
 nlohmann::ordered_json figuresJson(const CompareEntry& e) {
     const auto& a = e.metrics.all;
     const auto& b = e.metrics.d0Band;
-    return {{"nodes", e.nodes}, {"triangles", e.triangles}, {"budget", e.budget},
-            {"seconds", e.secondsMesh + e.secondsSolve}, {"seconds_mesh", e.secondsMesh},
-            {"seconds_solve", e.secondsSolve}, {"l1", a.l1}, {"rms", a.rms}, {"max", a.max},
-            {"light_leak", a.lightLeak}, {"shadow_leak", a.shadowLeak},
-            {"d0_band", {{"l1", b.l1}, {"light_leak", b.lightLeak}, {"shadow_leak", b.shadowLeak},
-                         {"samples", e.metrics.d0BandSamples}}}};
+    return {{"nodes", e.nodes},
+            {"triangles", e.triangles},
+            {"budget", e.budget},
+            {"seconds", e.secondsMesh + e.secondsSolve},
+            {"seconds_mesh", e.secondsMesh},
+            {"seconds_solve", e.secondsSolve},
+            {"l1", a.l1},
+            {"rms", a.rms},
+            {"max", a.max},
+            {"light_leak", a.lightLeak},
+            {"shadow_leak", a.shadowLeak},
+            {"d0_band",
+             {{"l1", b.l1},
+              {"light_leak", b.lightLeak},
+              {"shadow_leak", b.shadowLeak},
+              {"samples", e.metrics.d0BandSamples}}}};
 }
 
 std::string fmt(double v) {
@@ -165,7 +183,8 @@ void runCompare(CompareArgs& a) {
        << (opt.adaptiveFactor > 0 ? "discontinuity mesh refined a posteriori, " : "")
        << (opt.solve.maxBounces > 0 ? "with interreflection" : "direct light only") << ", "
        << r.reference.samples.size() << " reference samples.\n\n";
-    md << "| mesh | nodes | triangles | seconds | L1 | RMS | max | light leak | shadow leak | D0 band L1 | D0 band light leak | D0 band shadow leak |\n";
+    md << "| mesh | nodes | triangles | seconds | L1 | RMS | max | light leak | shadow leak | D0 "
+          "band L1 | D0 band light leak | D0 band shadow leak |\n";
     md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     auto row = [&](const CompareEntry& e) {
         const auto& a = e.metrics.all;
@@ -173,14 +192,17 @@ void runCompare(CompareArgs& a) {
         md << "| " << e.name << " | " << e.nodes << " | " << e.triangles << " | "
            << fmt(e.secondsMesh + e.secondsSolve) << " | " << fmt(a.l1) << " | " << fmt(a.rms)
            << " | " << fmt(a.max) << " | " << fmt(a.lightLeak) << " | " << fmt(a.shadowLeak)
-           << " | " << fmt(b.l1) << " | " << fmt(b.lightLeak) << " | " << fmt(b.shadowLeak) << " |\n";
+           << " | " << fmt(b.l1) << " | " << fmt(b.lightLeak) << " | " << fmt(b.shadowLeak)
+           << " |\n";
     };
     for (const auto& e : r.uniformEntries) row(e);
     row(d);
-    md << "| uniform / discontinuity | " << ratio(u.nodes, d.nodes) << " | " << ratio(u.triangles, d.triangles)
-       << " | " << ratio(u.secondsMesh + u.secondsSolve, d.secondsMesh + d.secondsSolve) << " | "
-       << ratio(u.metrics.all.l1, d.metrics.all.l1) << " | " << ratio(u.metrics.all.rms, d.metrics.all.rms)
-       << " | " << ratio(u.metrics.all.max, d.metrics.all.max) << " | "
+    md << "| uniform / discontinuity | " << ratio(u.nodes, d.nodes) << " | "
+       << ratio(u.triangles, d.triangles) << " | "
+       << ratio(u.secondsMesh + u.secondsSolve, d.secondsMesh + d.secondsSolve) << " | "
+       << ratio(u.metrics.all.l1, d.metrics.all.l1) << " | "
+       << ratio(u.metrics.all.rms, d.metrics.all.rms) << " | "
+       << ratio(u.metrics.all.max, d.metrics.all.max) << " | "
        << ratio(u.metrics.all.lightLeak, d.metrics.all.lightLeak) << " | "
        << ratio(u.metrics.all.shadowLeak, d.metrics.all.shadowLeak) << " | "
        << ratio(u.metrics.d0Band.l1, d.metrics.d0Band.l1) << " | "
@@ -205,7 +227,8 @@ void runCompare(CompareArgs& a) {
     }
 
     // Images: uniform | discontinuity | reference, wireframes below; error maps on one scale.
-    const SceneView dview(r.discontinuity, r.discontinuitySolution.radiosity, r.discontinuitySolution.irradiance);
+    const SceneView dview(r.discontinuity, r.discontinuitySolution.radiosity,
+                          r.discontinuitySolution.irradiance);
     const SceneView uview(r.uniform, r.uniformSolution.radiosity, r.uniformSolution.irradiance);
     RenderOptions ro;
     ro.samples = spp;
@@ -236,20 +259,25 @@ void runCompare(CompareArgs& a) {
     const int sc = std::max(1, (std::min(W, H) + 300) / 600);
     char label[160];
     std::snprintf(label, sizeof label, "uniform, %ld nodes", u.nodes);
-    fillRect(side, 0, H - textHeight(sc) - 6 * sc, textWidth(label, sc) + 8 * sc, textHeight(sc) + 6 * sc, {0, 0, 0});
+    fillRect(side, 0, H - textHeight(sc) - 6 * sc, textWidth(label, sc) + 8 * sc,
+             textHeight(sc) + 6 * sc, {0, 0, 0});
     drawText(side, 4 * sc, H - textHeight(sc) - 3 * sc, label, {1, 1, 1}, sc);
     std::snprintf(label, sizeof label, "discontinuity, %ld nodes", d.nodes);
-    fillRect(side, W, H - textHeight(sc) - 6 * sc, textWidth(label, sc) + 8 * sc, textHeight(sc) + 6 * sc, {0, 0, 0});
+    fillRect(side, W, H - textHeight(sc) - 6 * sc, textWidth(label, sc) + 8 * sc,
+             textHeight(sc) + 6 * sc, {0, 0, 0});
     drawText(side, W + 4 * sc, H - textHeight(sc) - 3 * sc, label, {1, 1, 1}, sc);
-    const char* refLabel = opt.solve.maxBounces > 0 ? "reference: exact direct + indirect" : "reference: exact direct";
-    fillRect(side, 2 * W, H - textHeight(sc) - 6 * sc, textWidth(refLabel, sc) + 8 * sc, textHeight(sc) + 6 * sc, {0, 0, 0});
+    const char* refLabel =
+        opt.solve.maxBounces > 0 ? "reference: exact direct + indirect" : "reference: exact direct";
+    fillRect(side, 2 * W, H - textHeight(sc) - 6 * sc, textWidth(refLabel, sc) + 8 * sc,
+             textHeight(sc) + 6 * sc, {0, 0, 0});
     drawText(side, 2 * W + 4 * sc, H - textHeight(sc) - 3 * sc, refLabel, {1, 1, 1}, sc);
     writeImage(file("side-by-side.png"), side);
     writeImage(file("error-uniform.png"), uErr);
     writeImage(file("error-discontinuity.png"), dErr);
     if (r.uniformEntries.size() > 1)
         writeImage(file("error-vs-nodes.png"), errorPlot(r, fs::path(input).stem().string()));
-    j["seconds_total"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tAll).count();
+    j["seconds_total"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - tAll).count();
     AtomicFiles files;
     files.open(file("compare.json")) << j.dump(2) << "\n";
     files.open(file("compare.md")) << md.str();
@@ -285,16 +313,16 @@ Command addCompareCommand(CLI::App& dmesh) {
               "result's node count",
               atLeast(1))
         ->group(kGroupMeshing);
-    addFlag(app, "--no-adaptive", "the discontinuity mesh as dmesh mesh makes it",
-            [&opt] { opt.adaptiveFactor = 0; })
-        ->group(kGroupMeshing);
+    addFlag(app, "--no-adaptive", "the discontinuity mesh as dmesh mesh makes it", [&opt] {
+        opt.adaptiveFactor = 0;
+    })->group(kGroupMeshing);
     const char* solver = "Solver and measures";
     addNumber(app, "--bounces", opt.solve.maxBounces, "N",
               "gathering iterations at most; 0: direct light only", wholeIn(0, 100000))
         ->group(solver);
-    addFlag(app, "--sweep", "also uniform meshes at 4 and 16 times the node budget",
-            [a] { a->sweep = true; })
-        ->group(solver);
+    addFlag(app, "--sweep", "also uniform meshes at 4 and 16 times the node budget", [a] {
+        a->sweep = true;
+    })->group(solver);
     addNumber(app, "--samples", a->samples, "N",
               "about N reference samples (default: at least " +
                   std::to_string(opt.metrics.minSamples) + " and " +

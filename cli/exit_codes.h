@@ -25,14 +25,18 @@ struct ExitCodeInfo {
 /// Every code main() can return, in order, with its meaning for the help texts.
 inline constexpr ExitCodeInfo kExitCodes[] = {
     {kExitOk, "success"},
-    {kExitUsage, "bad command line: an unknown command or option, a bad value (including an "
-                 "unusable camera given as options)"},
-    {kExitInput, "bad input: unreadable or malformed scene, mesh, solution or camera file, or a "
-                 "scene with no light"},
-    {kExitOutput, "an output file could not be written (checked before any work starts; "
-                  "nothing partial is left behind)"},
-    {kExitLimit, "a resource bound was reached (--max-curves, --max-vertices, --time-limit, out "
-                 "of memory)"},
+    {kExitUsage,
+     "bad command line: an unknown command or option, a bad value (including an "
+     "unusable camera given as options)"},
+    {kExitInput,
+     "bad input: unreadable or malformed scene, mesh, solution or camera file, or a "
+     "scene with no light"},
+    {kExitOutput,
+     "an output file could not be written (checked before any work starts; "
+     "nothing partial is left behind)"},
+    {kExitLimit,
+     "a resource bound was reached (--max-curves, --max-vertices, --time-limit, out "
+     "of memory)"},
     {kExitInternal, "internal error (a bug in dmesh: please report it with the scene)"},
 };
 

@@ -15,15 +15,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/mesh_obj_writer.h"
-#include "io/scene_obj.h"
-#include "mesher/mesher.h"
+#include "cli_common.h"
 #include "core/scene.h"
 #include "io/mesh_obj_reader.h"
-#include "solver/radiosity.h"
+#include "io/mesh_obj_writer.h"
+#include "io/scene_obj.h"
 #include "io/solution_ply.h"
-#include "cli_common.h"
+#include "mesher/mesher.h"
 #include "options.h"
+#include "solver/radiosity.h"
 
 namespace dmesh::cli {
 const char* kVersion = "0.1.0";
@@ -66,8 +66,8 @@ void runMesh(MeshArgs& a) {
     const double tLoad = std::chrono::duration<double>(Clock::now() - t0).count();
     {
         char buf[160];
-        std::snprintf(buf, sizeof buf, "load   %zu faces, %zu vertices, %.2f s",
-                      scene.faces.size(), scene.positions.size(), tLoad);
+        std::snprintf(buf, sizeof buf, "load   %zu faces, %zu vertices, %.2f s", scene.faces.size(),
+                      scene.positions.size(), tLoad);
         progress.line(buf);
     }
     progress.line("mesh   curves, triangulation, refinement");
@@ -86,10 +86,10 @@ void runMesh(MeshArgs& a) {
                       "triangulation %.2f, refinement %.2f, exchange %.2f, invariants %.2f, "
                       "nodes %.2f",
                       st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE, st.curvesEEE,
-                      st.curveLengthRemoved, st.curveLengthTotal, st.vertices,
-                      st.nodes, st.triangles, st.secondsExactScene, st.secondsContacts,
-                      st.secondsEvents, st.secondsTriangulation, st.secondsRefinement,
-                      st.secondsExchange, st.secondsInvariants, st.secondsNodes);
+                      st.curveLengthRemoved, st.curveLengthTotal, st.vertices, st.nodes,
+                      st.triangles, st.secondsExactScene, st.secondsContacts, st.secondsEvents,
+                      st.secondsTriangulation, st.secondsRefinement, st.secondsExchange,
+                      st.secondsInvariants, st.secondsNodes);
         progress.line(buf);
     }
     if (opt.checkInvariants && !inv.ok()) {
@@ -192,8 +192,9 @@ void runSolve(SolveArgs& a) {
             std::chrono::duration<double>(Clock::now() - tBench).count();
         extra["raw_rays_per_second"] = raw;
         extra["gather_to_raw_ratio"] = raw > 0 ? gatherRate / raw : 0.0;
-        std::snprintf(buf, sizeof buf, "bench  raw Embree occlusion %.3g rays/s; gather at %.2f of it",
-                      raw, raw > 0 ? gatherRate / raw : 0);
+        std::snprintf(buf, sizeof buf,
+                      "bench  raw Embree occlusion %.3g rays/s; gather at %.2f of it", raw,
+                      raw > 0 ? gatherRate / raw : 0);
         progress.line(buf);
     }
     t0 = Clock::now();
@@ -303,7 +304,8 @@ void rejectExtras(const CLI::App& app, const std::string& command) {
     if (extra.empty()) return;
     const std::string& x = extra.front();
     const std::string see = " (see dmesh " + (command.empty() ? "" : command + " ") + "--help)";
-    if (x.size() > 1 && x[0] == '-' && !readNumber(x)) throw UsageError("unknown option " + x + see);
+    if (x.size() > 1 && x[0] == '-' && !readNumber(x))
+        throw UsageError("unknown option " + x + see);
     if (command.empty()) throw UsageError("unknown command '" + x + "'" + see);
     throw UsageError("unexpected argument '" + x + "'" + see);
 }
@@ -312,9 +314,9 @@ void rejectExtras(const CLI::App& app, const std::string& command) {
 
 int main(int argc, char** argv) {
     try {
-        CLI::App app("dmesh " + std::string(kVersion) +
-                         ": exact discontinuity meshing for radiosity",
-                     "dmesh");
+        CLI::App app(
+            "dmesh " + std::string(kVersion) + ": exact discontinuity meshing for radiosity",
+            "dmesh");
         app.formatter(std::make_shared<HelpFormatter>());
         app.set_help_flag("-h,--help", "print this help and exit");
         app.footer(exitCodesHelp());

@@ -116,7 +116,7 @@ inline CLI::Option* addFlag(CLI::App* app, const std::string& names, const std::
 /// description wrapped paragraph by paragraph, and in the list of commands only the first
 /// line of each description.
 class HelpFormatter : public CLI::Formatter {
-public:
+  public:
     static constexpr size_t kWidth = 92, kColumn = 28;
     HelpFormatter() { column_width(kColumn); }
 
@@ -219,8 +219,7 @@ struct Limits {
 };
 inline void addLimits(CLI::App* app, Limits& limits, const std::string& threadsDesc) {
     addNumber(app, "--time-limit", limits.timeLimit, "S",
-              "stop (exit code 4) when a stage is still running after S seconds", positive(),
-              false)
+              "stop (exit code 4) when a stage is still running after S seconds", positive(), false)
         ->group(kGroupLimits);
     addNumber(app, "--threads", limits.threads, "N", threadsDesc + ", 0 for every core",
               wholeIn(0, 4096))
@@ -335,8 +334,7 @@ inline void addCameraOptions(CLI::App* app, CameraArgs& cam) {
            "--fov", [&cam](const double& v) { cam.fov = v; },
            "vertical field of view in degrees (default " + showNumber(d.fovDegrees) + ")")
         ->type_name("DEG")
-        ->check(CLI::Validator(
-            [](std::string& s) { return numberProblem(s, anyNumber()); }, ""))
+        ->check(CLI::Validator([](std::string& s) { return numberProblem(s, anyNumber()); }, ""))
         ->group(kGroupCamera);
     app->add_option_function<std::string>(
            "--size", [&cam](const std::string& s) { cam.size = readSize(s); },
@@ -345,9 +343,9 @@ inline void addCameraOptions(CLI::App* app, CameraArgs& cam) {
         ->type_name("WxH")
         ->check(CLI::Validator(
             [](std::string& s) {
-                return readSize(s) ? std::string()
-                                   : "expects WxH, each a whole number in [1, 16384], got '" +
-                                         s + "'";
+                return readSize(s)
+                           ? std::string()
+                           : "expects WxH, each a whole number in [1, 16384], got '" + s + "'";
             },
             ""))
         ->group(kGroupCamera);
@@ -371,14 +369,13 @@ inline void addRenderOptions(CLI::App* app, ViewArgs& v, bool all) {
            "PNG exposure in stops (default: the 99th percentile of the lit receivers maps to "
            "0.9)")
         ->type_name("STOPS")
-        ->check(CLI::Validator(
-            [](std::string& s) { return numberProblem(s, anyNumber()); }, ""))
+        ->check(CLI::Validator([](std::string& s) { return numberProblem(s, anyNumber()); }, ""))
         ->group(kGroupRendering);
-    addNumber(app, "--line-width", v.render.lineWidth, "PX", "wire mode: line width",
-              positive())
+    addNumber(app, "--line-width", v.render.lineWidth, "PX", "wire mode: line width", positive())
         ->group(kGroupRendering);
-    addFlag(app, "--no-legend", "no legend or colour bar", [&v] { v.render.legend = false; })
-        ->group(kGroupRendering);
+    addFlag(app, "--no-legend", "no legend or colour bar", [&v] {
+        v.render.legend = false;
+    })->group(kGroupRendering);
 }
 
 }  // namespace dmesh::cli

@@ -7,18 +7,18 @@
 #include <iostream>
 #include <memory>
 
-#include "io/mesh_obj_writer.h"
-#include "io/scene_obj.h"
 #include "cli_common.h"
-#include "options.h"
 #include "core/atomic_file.h"
-#include "mesher/mesher.h"
-#include "solver/backprojection.h"
 #include "core/geometry.h"
 #include "io/mesh_obj_reader.h"
-#include "solver/radiosity.h"
+#include "io/mesh_obj_writer.h"
+#include "io/scene_obj.h"
 #include "io/solution_ply.h"
+#include "mesher/mesher.h"
+#include "options.h"
 #include "pipeline/adaptive_mesh.h"
+#include "solver/backprojection.h"
+#include "solver/radiosity.h"
 #include "viewer/camera.h"
 #include "viewer/renderer.h"
 
@@ -29,7 +29,9 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 bool displayMode(RenderMode m) { return m == RenderMode::Wire || m == RenderMode::Error; }
 
@@ -73,20 +75,24 @@ std::string statsLine(const char* what, const std::string& path, const RenderSta
     std::snprintf(buf, sizeof buf, "view   %-9s %s: %.2f s, %lld rays (%.3g rays/s)%s", what,
                   path.c_str(), st.seconds, (long long)st.primaryRays,
                   st.seconds > 0 ? st.primaryRays / st.seconds : 0.0,
-                  st.backprojections ? (", " + std::to_string(st.backprojections) + " backprojections").c_str() : "");
+                  st.backprojections
+                      ? (", " + std::to_string(st.backprojections) + " backprojections").c_str()
+                      : "");
     return buf;
 }
 
 nlohmann::ordered_json renderJson(const RenderStats& st) {
-    return {{"seconds", st.seconds}, {"primary_rays", st.primaryRays},
+    return {{"seconds", st.seconds},
+            {"primary_rays", st.primaryRays},
             {"rays_per_second", st.seconds > 0 ? st.primaryRays / st.seconds : 0.0},
-            {"backprojections", st.backprojections}, {"exposure_stops", st.exposure}};
+            {"backprojections", st.backprojections},
+            {"exposure_stops", st.exposure}};
 }
 
 }  // namespace
 
 Camera CameraArgs::resolve(const std::string& sceneDir, const DiscontinuityMesh* mesh,
-                      std::string& where) const {
+                           std::string& where) const {
     Camera c;
     bool fromOptions = false;
     if (!file.empty()) {
@@ -148,22 +154,24 @@ void runView(ViewCommandArgs& a) {
     const SolutionFile sol = readSolutionPly(input);
     if (meshPath.empty()) {
         if (sol.mesh.empty())
-            throw SolutionFileError({input, 0}, "the solution does not name its mesh: give --mesh MESH.obj");
+            throw SolutionFileError({input, 0},
+                                    "the solution does not name its mesh: give --mesh MESH.obj");
         const fs::path m(sol.mesh);
         meshPath = m.is_absolute() ? m.string() : (fs::path(input).parent_path() / m).string();
     }
     const DiscontinuityMesh mesh =
         readMeshObj(meshPath, diag, [&](double f) { progress.stage("read", f); });
     if (mesh.nodes.size() != sol.radiosity.size() || mesh.triangles.size() != sol.triangles.size())
-        throw SolutionFileError({input, 0}, "the solution has " + std::to_string(sol.radiosity.size()) +
-                                         " nodes and " + std::to_string(sol.triangles.size()) +
-                                         " triangles, but " + meshPath + " has " +
-                                         std::to_string(mesh.nodes.size()) + " and " +
-                                         std::to_string(mesh.triangles.size()));
+        throw SolutionFileError(
+            {input, 0}, "the solution has " + std::to_string(sol.radiosity.size()) + " nodes and " +
+                            std::to_string(sol.triangles.size()) + " triangles, but " + meshPath +
+                            " has " + std::to_string(mesh.nodes.size()) + " and " +
+                            std::to_string(mesh.triangles.size()));
     for (size_t t = 0; t < mesh.triangles.size(); ++t)
         if (mesh.triangles[t].node != sol.triangles[t])
-            throw SolutionFileError({input, 0}, "the solution's triangle " + std::to_string(t) +
-                                             " differs from the mesh's: not the mesh it solves");
+            throw SolutionFileError({input, 0},
+                                    "the solution's triangle " + std::to_string(t) +
+                                        " differs from the mesh's: not the mesh it solves");
     // The scene folder (for camera.json) from the mesh's JSON report.
     std::string sceneDir;
     {
@@ -259,7 +267,8 @@ void runRun(RunArgs& a) {
         AdaptiveOptions ao;
         ao.targetNodes = std::lround(adaptive * double(mesh.nodes.size()));
         ao.threads = solveOpt.threads;
-        progress.line("mesh   a posteriori refinement to " + std::to_string(ao.targetNodes) + " nodes");
+        progress.line("mesh   a posteriori refinement to " + std::to_string(ao.targetNodes) +
+                      " nodes");
         mesh = refineByError(refinable, ao, diag, &adaptiveStats, stage);
     }
     auto tStep = Clock::now();
@@ -281,24 +290,38 @@ void runRun(RunArgs& a) {
     const double tMesh = since(t0);
     const MeshStats& ms = mesh.stats;
     char buf[400];
-    std::snprintf(buf, sizeof buf, "mesh   %d polygons, curves d0 %d ev %d ve %d, %d nodes, %d triangles (%.2f s)",
-                  ms.polygons, ms.curvesD0, ms.curvesEV, ms.curvesVE, ms.nodes, ms.triangles, tMesh);
+    std::snprintf(buf, sizeof buf,
+                  "mesh   %d polygons, curves d0 %d ev %d ve %d, %d nodes, %d triangles (%.2f s)",
+                  ms.polygons, ms.curvesD0, ms.curvesEV, ms.curvesVE, ms.nodes, ms.triangles,
+                  tMesh);
     progress.line(buf);
     // Every second of the mesh stage is in one of its steps.
-    const nlohmann::ordered_json meshSteps = {
-        {"exact_scene", first.secondsExactScene}, {"contacts", first.secondsContacts},
-        {"events", first.secondsEvents},          {"triangulation", first.secondsTriangulation},
-        {"refinement", first.secondsRefinement},  {"exchange", first.secondsExchange},
-        {"nodes", first.secondsNodes},            {"adaptive", adaptiveStats.seconds},
-        {"invariants", tInvariants},              {"write", tMeshWrite}};
-    report["mesh"] = {{"seconds", tMesh}, {"seconds_load", tLoad}, {"steps", meshSteps},
-                      {"polygons", ms.polygons},
-                      {"curves", {{"d0", ms.curvesD0}, {"ev", ms.curvesEV}, {"ve", ms.curvesVE}, {"eee", ms.curvesEEE}}},
-                      {"vertices", ms.vertices}, {"nodes", ms.nodes}, {"triangles", ms.triangles},
-                      {"max_edge_rel", meshOpt.maxEdgeRelative},
-                      {"adaptive", {{"factor", adaptive}, {"rounds", adaptiveStats.rounds},
-                                    {"inserted", adaptiveStats.inserted},
-                                    {"seconds", adaptiveStats.seconds}}}};
+    const nlohmann::ordered_json meshSteps = {{"exact_scene", first.secondsExactScene},
+                                              {"contacts", first.secondsContacts},
+                                              {"events", first.secondsEvents},
+                                              {"triangulation", first.secondsTriangulation},
+                                              {"refinement", first.secondsRefinement},
+                                              {"exchange", first.secondsExchange},
+                                              {"nodes", first.secondsNodes},
+                                              {"adaptive", adaptiveStats.seconds},
+                                              {"invariants", tInvariants},
+                                              {"write", tMeshWrite}};
+    report["mesh"] = {
+        {"seconds", tMesh},
+        {"seconds_load", tLoad},
+        {"steps", meshSteps},
+        {"polygons", ms.polygons},
+        {"curves",
+         {{"d0", ms.curvesD0}, {"ev", ms.curvesEV}, {"ve", ms.curvesVE}, {"eee", ms.curvesEEE}}},
+        {"vertices", ms.vertices},
+        {"nodes", ms.nodes},
+        {"triangles", ms.triangles},
+        {"max_edge_rel", meshOpt.maxEdgeRelative},
+        {"adaptive",
+         {{"factor", adaptive},
+          {"rounds", adaptiveStats.rounds},
+          {"inserted", adaptiveStats.inserted},
+          {"seconds", adaptiveStats.seconds}}}};
 
     t0 = Clock::now();
     progress.line("solve  direct light, form factors, gathering");
@@ -310,21 +333,29 @@ void runRun(RunArgs& a) {
     writeSolution(mesh, sol, solveOpt, file("solved.ply"), "mesh.obj");
     const double tSolveWrite = since(tStep);
     const double tSolve = since(t0);
-    std::snprintf(buf, sizeof buf, "solve  %d nodes, %d patches, %lld rays, %d iterations%s (%.2f s)",
-                  ss.nodes, ss.patches, (long long)(ss.gatherRays + ss.directRays), ss.iterations,
+    std::snprintf(buf, sizeof buf,
+                  "solve  %d nodes, %d patches, %lld rays, %d iterations%s (%.2f s)", ss.nodes,
+                  ss.patches, (long long)(ss.gatherRays + ss.directRays), ss.iterations,
                   ss.converged ? "" : " (not converged)", tSolve);
     progress.line(buf);
-    const nlohmann::ordered_json solveSteps = {
-        {"setup", ss.secondsSetup},           {"direct", ss.secondsDirect},
-        {"form_factors", ss.secondsFormFactors}, {"iterations", ss.secondsIterations},
-        {"write", tSolveWrite}};
-    report["solve"] = {{"seconds", tSolve}, {"steps", solveSteps},
+    const nlohmann::ordered_json solveSteps = {{"setup", ss.secondsSetup},
+                                               {"direct", ss.secondsDirect},
+                                               {"form_factors", ss.secondsFormFactors},
+                                               {"iterations", ss.secondsIterations},
+                                               {"write", tSolveWrite}};
+    report["solve"] = {{"seconds", tSolve},
+                       {"steps", solveSteps},
                        {"seconds_direct", ss.secondsDirect},
                        {"seconds_form_factors", ss.secondsFormFactors},
-                       {"seconds_iterations", ss.secondsIterations}, {"nodes", ss.nodes},
-                       {"patches", ss.patches}, {"pairs", ss.pairs}, {"rays", ss.gatherRays + ss.directRays},
-                       {"iterations", ss.iterations}, {"converged", ss.converged},
-                       {"bounces", solveOpt.maxBounces}, {"emitted_w", ss.emittedPower},
+                       {"seconds_iterations", ss.secondsIterations},
+                       {"nodes", ss.nodes},
+                       {"patches", ss.patches},
+                       {"pairs", ss.pairs},
+                       {"rays", ss.gatherRays + ss.directRays},
+                       {"iterations", ss.iterations},
+                       {"converged", ss.converged},
+                       {"bounces", solveOpt.maxBounces},
+                       {"emitted_w", ss.emittedPower},
                        {"radiosity_w", ss.radiosityPower}};
 
     t0 = Clock::now();
@@ -352,7 +383,8 @@ void runRun(RunArgs& a) {
     warnBackFaces(shaded, where, diag);
     views["shaded"] = renderJson(shaded);
     progress.line(statsLine("shaded", file("shaded.png"), shaded));
-    const std::optional<double> exposure = viewArgs.exposure ? viewArgs.exposure : std::optional<double>(shaded.exposure);
+    const std::optional<double> exposure =
+        viewArgs.exposure ? viewArgs.exposure : std::optional<double>(shaded.exposure);
     {
         ro.mode = RenderMode::Wire;
         double written = 0;
@@ -384,13 +416,18 @@ void runRun(RunArgs& a) {
         progress.line(statsLine("error", file("error.png"), st));
     }
     const double tView = since(t0);
-    report["view"] = {{"seconds", tView},
-                      {"steps",
-                       {{"setup", tViewSetup}, {"render", tRender}, {"write", tImageWrite}}},
-                      {"camera_from", where},
-                      {"camera", {{"eye", cam.eye}, {"target", cam.target}, {"up", cam.up},
-                                  {"fov", cam.fovDegrees}, {"size", {cam.width, cam.height}}}},
-                      {"samples_per_pixel", ro.samples}, {"modes", views}};
+    report["view"] = {
+        {"seconds", tView},
+        {"steps", {{"setup", tViewSetup}, {"render", tRender}, {"write", tImageWrite}}},
+        {"camera_from", where},
+        {"camera",
+         {{"eye", cam.eye},
+          {"target", cam.target},
+          {"up", cam.up},
+          {"fov", cam.fovDegrees},
+          {"size", {cam.width, cam.height}}}},
+        {"samples_per_pixel", ro.samples},
+        {"modes", views}};
     // The stages of the whole run; what is left of seconds_total is the set-up before the load
     // (options, camera, output folder checks) and this report: milliseconds.
     report["seconds"] = {{"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}};
@@ -458,8 +495,8 @@ Command addRunCommand(CLI::App& dmesh) {
     addNumber(app, "--bounces", a->solveOpt.maxBounces, "N",
               "gathering iterations at most; 0: direct light only", wholeIn(0, 100000))
         ->group(solver);
-    addNumber(app, "--gather-rays", a->solveOpt.gatherRays, "N",
-              "shadow rays per node and patch", wholeIn(1, 1 << 16))
+    addNumber(app, "--gather-rays", a->solveOpt.gatherRays, "N", "shadow rays per node and patch",
+              wholeIn(1, 1 << 16))
         ->group(solver);
     addNumber(app, "--patch-size-rel", a->solveOpt.patchSizeRel, "F",
               "longest source-patch edge relative to the scene's diagonal", positive())

@@ -25,15 +25,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using text::kSpace;
 using text::joinArguments;
+using text::kSpace;
 using text::parseDouble;
 using text::parseInt;
 using text::readWholeFile;
 
 /// Cuts a text into lines (without "\n" or "\r\n"; a UTF-8 BOM is skipped), one at a time.
 class Lines {
-public:
+  public:
     explicit Lines(std::string_view text) : rest_(text) {
         if (rest_.substr(0, 3) == "\xEF\xBB\xBF") rest_.remove_prefix(3);
     }
@@ -52,7 +52,7 @@ public:
         return true;
     }
 
-private:
+  private:
     std::string_view rest_;
     int line_ = 0;
     bool done_ = false;
@@ -86,7 +86,7 @@ struct PositionHash {
 };
 
 class MeshObjReader {
-public:
+  public:
     MeshObjReader(const std::string& path, Diagnostics& diag,
                   const std::function<void(double)>& progress)
         : path_(path), diag_(diag), progress_(progress) {}
@@ -96,8 +96,9 @@ public:
         if (!readWholeFile(path_, text, error)) throw MeshFileError({path_, 0}, error);
         const size_t nul = text.find('\0');
         if (nul != std::string::npos)
-            throw MeshFileError({path_, int(std::count(text.begin(), text.begin() + nul, '\n')) + 1},
-                             "binary data, not a dmesh mesh export");
+            throw MeshFileError(
+                {path_, int(std::count(text.begin(), text.begin() + nul, '\n')) + 1},
+                "binary data, not a dmesh mesh export");
         nodePos_.reserve(text.size() / 64);
         nodeLine_.reserve(text.size() / 64);
         Lines lines(text);
@@ -113,7 +114,7 @@ public:
         return std::move(mesh_);
     }
 
-private:
+  private:
     [[noreturn]] void fail(const std::string& message) const {
         throw MeshFileError({path_, line_}, message);
     }
@@ -151,7 +152,7 @@ private:
         const std::string_view key = tok_[0];
         if (pendingCurve_ && key != "l")
             throw MeshFileError({path_, pendingCurveLine_},
-                             "#@curve line is not followed by its `l` line");
+                                "#@curve line is not followed by its `l` line");
         const bool afterHidden = groupAllowed_;
         groupAllowed_ = false;
         if (key == "v") {
@@ -196,8 +197,8 @@ private:
     void requireOutline() const {
         if (!hasOutline_)
             throw MeshFileError({path_, polygonLine_},
-                             "polygon " + std::to_string(current_) +
-                                 " has no #@outline line after its #@polygon line");
+                                "polygon " + std::to_string(current_) +
+                                    " has no #@outline line after its #@polygon line");
     }
 
     /// Ends the open polygon block (at the next #@polygon, the curves, or the end of the file).
@@ -329,8 +330,9 @@ private:
 
     void useMaterial() {
         if (current_ < 0 && mesh_.polygons.empty())
-            fail("not a dmesh mesh export: usemtl before any #@polygon line; mesh the scene "
-                 "with `dmesh mesh` first");
+            fail(
+                "not a dmesh mesh export: usemtl before any #@polygon line; mesh the scene "
+                "with `dmesh mesh` first");
         if (current_ < 0) fail("usemtl outside a polygon block (no #@polygon line before it)");
         requireOutline();
         if (tok_.size() < 2) fail("usemtl without a material name");
@@ -351,8 +353,9 @@ private:
     void face() {
         if (current_ < 0) {
             if (mesh_.polygons.empty())
-                fail("not a dmesh mesh export: faces must follow a #@polygon line; mesh the "
-                     "scene with `dmesh mesh` first");
+                fail(
+                    "not a dmesh mesh export: faces must follow a #@polygon line; mesh the "
+                    "scene with `dmesh mesh` first");
             fail("face outside a polygon block: a polygon's faces must follow its #@polygon line");
         }
         requireOutline();
@@ -382,23 +385,25 @@ private:
 
     void curve() {
         if (!inCurves_) fail("#@curve outside a curve group (g d0, g ev, g ve or g eee)");
-        static const char* kKeys[7] = {"polygon",  "light",    "light_vertex",   "light_edge",
+        static const char* kKeys[7] = {"polygon",  "light",           "light_vertex", "light_edge",
                                        "occluder", "occluder_vertex", "occluder_edge"};
         // EEE curves add "occluder_edge2 G" (their second occluder edge).
         // Three-occluder EEE curves add "occluder_edge3 H" after it.
-        bool ok = tok_.size() == 15 || (tok_.size() == 17 && tok_[15] == "occluder_edge2") ||
-                  (tok_.size() == 19 && tok_[15] == "occluder_edge2" &&
-                   tok_[17] == "occluder_edge3");
+        bool ok =
+            tok_.size() == 15 || (tok_.size() == 17 && tok_[15] == "occluder_edge2") ||
+            (tok_.size() == 19 && tok_[15] == "occluder_edge2" && tok_[17] == "occluder_edge3");
         for (int k = 0; ok && k < 7; ++k) ok = tok_[1 + 2 * k] == kKeys[k];
         if (!ok)
-            fail("malformed #@curve line: expected '#@curve polygon P light L light_vertex V "
-                 "light_edge E occluder O occluder_vertex W occluder_edge F [occluder_edge2 G "
-                 "[occluder_edge3 H]]'");
+            fail(
+                "malformed #@curve line: expected '#@curve polygon P light L light_vertex V "
+                "light_edge E occluder O occluder_vertex W occluder_edge F [occluder_edge2 G "
+                "[occluder_edge3 H]]'");
         int v[7];
         for (int k = 0; k < 7; ++k) {
             v[k] = integer(tok_[2 + 2 * k], "#@curve");
-            if (v[k] < -1) fail(std::string("#@curve ") + kKeys[k] + " " + str(tok_[2 + 2 * k]) +
-                                " is invalid (-1 or an index)");
+            if (v[k] < -1)
+                fail(std::string("#@curve ") + kKeys[k] + " " + str(tok_[2 + 2 * k]) +
+                     " is invalid (-1 or an index)");
         }
         const int count = int(mesh_.polygons.size());
         const std::string polygons = " (" + std::to_string(count) + " polygons)";
@@ -469,8 +474,8 @@ private:
                 mesh_.materials.push_back(Material{mname, {0.5, 0.5, 0.5}, {0, 0, 0}});
                 auto [it, fresh] = materialByName_.try_emplace(mname, current);
                 if (!fresh)
-                    diag_.warn({path, number}, "material '" + mname +
-                                                   "' defined again; usemtl names the first");
+                    diag_.warn({path, number},
+                               "material '" + mname + "' defined again; usemtl names the first");
             } else if (tokens[0] == "Kd" || tokens[0] == "Ke") {
                 const bool kd = tokens[0] == "Kd";
                 if (current < 0) fail(str(tokens[0]) + " before any newmtl line");
@@ -499,12 +504,12 @@ private:
     void finish() {
         if (pendingCurve_)
             throw MeshFileError({path_, pendingCurveLine_},
-                             "#@curve line is not followed by its `l` line");
+                                "#@curve line is not followed by its `l` line");
         closePolygon();
         if (mesh_.polygons.empty())
             throw MeshFileError({path_, 0},
-                             "not a dmesh mesh export: no #@polygon line; mesh the scene with "
-                             "`dmesh mesh` first");
+                                "not a dmesh mesh export: no #@polygon line; mesh the scene with "
+                                "`dmesh mesh` first");
         if (mesh_.materials.empty()) mesh_.materials.push_back(Material{"default", {}, {}});
 
         // Vertices: one per distinct position, in order of first use.
@@ -520,8 +525,10 @@ private:
         }
         if (unused > 0)
             diag_.warn({path_, nodeLine_[firstUnused]},
-                       std::to_string(unused) + " node(s) not used by any triangle (the first is "
-                       "node " + std::to_string(firstUnused + 1) + ")");
+                       std::to_string(unused) +
+                           " node(s) not used by any triangle (the first is "
+                           "node " +
+                           std::to_string(firstUnused + 1) + ")");
         for (MeshCurve& c : mesh_.curves)
             for (int& v : c.vertices) v = mesh_.nodes[v].vertex;
 
@@ -544,11 +551,11 @@ private:
             const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
             if (!std::isfinite(len))  // corners beyond ~1e76: inf area, NaN normal
                 throw MeshFileError({path_, outlineLines_[p]},
-                                 "outline of polygon " + std::to_string(p) +
-                                     " is too large: its normal and area overflow a double");
+                                    "outline of polygon " + std::to_string(p) +
+                                        " is too large: its normal and area overflow a double");
             if (!(len > 0))
                 throw MeshFileError({path_, outlineLines_[p]},
-                                 "outline of polygon " + std::to_string(p) + " has zero area");
+                                    "outline of polygon " + std::to_string(p) + " has zero area");
             poly.normal = {n[0] / len, n[1] / len, n[2] / len};
             poly.area = 0.5 * len;
         }
@@ -565,11 +572,20 @@ private:
                                                [](const MeshTriangle& t) { return t.hidden; }));
         for (const MeshCurve& c : mesh_.curves) {
             switch (c.type) {
-                case EdgeType::D0: ++st.curvesD0; break;
-                case EdgeType::EV: ++st.curvesEV; break;
-                case EdgeType::VE: ++st.curvesVE; break;
-                case EdgeType::EEE: ++st.curvesEEE; break;
-                default: break;
+                case EdgeType::D0:
+                    ++st.curvesD0;
+                    break;
+                case EdgeType::EV:
+                    ++st.curvesEV;
+                    break;
+                case EdgeType::VE:
+                    ++st.curvesVE;
+                    break;
+                case EdgeType::EEE:
+                    ++st.curvesEEE;
+                    break;
+                default:
+                    break;
             }
         }
     }
@@ -634,18 +650,18 @@ private:
     int line_ = 0;
     std::vector<std::string_view> tok_;
     DiscontinuityMesh mesh_;
-    std::vector<Vec3d> nodePos_;    ///< position of each `v`
-    std::vector<int> nodeLine_;     ///< its line
-    std::vector<int> nodePolygon_;  ///< polygon of the triangles using it, -1 so far
+    std::vector<Vec3d> nodePos_;                 ///< position of each `v`
+    std::vector<int> nodeLine_;                  ///< its line
+    std::vector<int> nodePolygon_;               ///< polygon of the triangles using it, -1 so far
     std::map<std::string, int> materialByName_;  ///< first definition of each name
     std::vector<std::string> mtlFiles_;
     std::set<std::string> warned_;
-    std::vector<int> outlineLines_;  ///< per polygon
-    int current_ = -1;               ///< polygon of the open block, -1 outside one
+    std::vector<int> outlineLines_;                ///< per polygon
+    int current_ = -1;                             ///< polygon of the open block, -1 outside one
     const std::function<void(double)>& progress_;  ///< fraction of the text read
-    int polygonLine_ = 0;            ///< its #@polygon line
+    int polygonLine_ = 0;                          ///< its #@polygon line
     bool hasOutline_ = false;
-    bool hasFaces_ = false;          ///< the open block had its #@faces line
+    bool hasFaces_ = false;  ///< the open block had its #@faces line
     bool hidden_ = false;
     bool groupAllowed_ = false;  ///< the previous statement was #@hidden
     int materialLine_ = 0;       ///< the open polygon's usemtl line, 0 before it

@@ -29,8 +29,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using text::kSpace;
 using text::joinArguments;
+using text::kSpace;
 using text::parseDouble;
 using text::parseInt;
 using text::readWholeFile;
@@ -62,11 +62,11 @@ struct TextLine {
 /// The logical lines of a text, without their "\n" or "\r\n" ends and without a UTF-8 BOM.
 /// Throws SceneError for binary data or UTF-16 text (which is mostly NUL bytes to a byte
 /// reader), naming the first offending line. `joined` keeps the storage of continued lines.
-std::vector<TextLine> splitLines(const std::string& file, std::string_view text,
-                                 const char* what, std::vector<std::string>& joined) {
+std::vector<TextLine> splitLines(const std::string& file, std::string_view text, const char* what,
+                                 std::vector<std::string>& joined) {
     if (text.substr(0, 2) == "\xFE\xFF" || text.substr(0, 2) == "\xFF\xFE")
-        throw SceneError({file, 1}, std::string("UTF-16 text; dmesh reads ASCII or UTF-8 ") +
-                                        what + " files: save it as UTF-8");
+        throw SceneError({file, 1}, std::string("UTF-16 text; dmesh reads ASCII or UTF-8 ") + what +
+                                        " files: save it as UTF-8");
     if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
     std::vector<std::string_view> physical;
     while (!text.empty()) {
@@ -79,8 +79,8 @@ std::vector<TextLine> splitLines(const std::string& file, std::string_view text,
     }
     for (size_t i = 0; i < physical.size(); ++i)
         if (isBinaryLine(physical[i]))
-            throw SceneError({file, int(i + 1)}, std::string("binary data, not an ") + what +
-                                                     " file");
+            throw SceneError({file, int(i + 1)},
+                             std::string("binary data, not an ") + what + " file");
     // A line continues when its last character before white space and comment is `\`.
     auto continues = [](std::string_view line, std::string_view& body) {
         body = withoutComment(line);
@@ -159,7 +159,7 @@ std::vector<int> cycleKey(const std::vector<int>& cycle) {
 /// extensions, ...) describes appearance that a diffuse radiosity solution has no use for and
 /// is skipped without a word: real exporters write a dozen of them per material.
 class MtlReader {
-public:
+  public:
     MtlReader(Diagnostics& diag, std::map<std::string, int>& byName,
               std::vector<Material>& materials)
         : diag_(diag), byName_(byName), materials_(materials) {}
@@ -200,14 +200,14 @@ public:
                 for (size_t k = 1; k < tokens.size(); ++k) {
                     double& v = value[k - 1];
                     if (!parseDouble(tokens[k], v))
-                        throw SceneError(where, what + ": '" + std::string(tokens[k]) +
-                                                    "' is not a number");
+                        throw SceneError(
+                            where, what + ": '" + std::string(tokens[k]) + "' is not a number");
                     if (!std::isfinite(v))
-                        throw SceneError(where, what + " " + std::string(tokens[k]) +
-                                                    " is not finite");
+                        throw SceneError(where,
+                                         what + " " + std::string(tokens[k]) + " is not finite");
                     if (v < 0)
-                        throw SceneError(where, what + " " + std::string(tokens[k]) +
-                                                    " is negative");
+                        throw SceneError(where,
+                                         what + " " + std::string(tokens[k]) + " is negative");
                     v += 0.0;  // no -0
                     // Exporters write Kd 1.2 for "very bright"; a surface cannot reflect more
                     // than it receives, and the interreflection would not converge.
@@ -224,7 +224,7 @@ public:
         }
     }
 
-private:
+  private:
     Diagnostics& diag_;
     std::map<std::string, int>& byName_;
     std::vector<Material>& materials_;
@@ -234,7 +234,7 @@ private:
 /// error and warning must name `file:line`, and tinyobj reports no line for most problems
 /// (it reads "v 1 abc 2" as a vertex and skips bad indices).
 class ObjReader {
-public:
+  public:
     ObjReader(const std::string& path, Diagnostics& diag, const LoadOptions& options)
         : diag(diag), options(options) {
         scene.path = path;
@@ -254,9 +254,8 @@ public:
         }
         if (scene.faces.empty())
             throw SceneError({scene.path, 0},
-                             droppedFaces > 0
-                                 ? "no faces left (" + std::to_string(droppedFaces) +
-                                       " dropped: see the warnings)"
+                             droppedFaces > 0 ? "no faces left (" + std::to_string(droppedFaces) +
+                                                    " dropped: see the warnings)"
                              : sawLinesOrPoints ? "no faces (its `l` lines and `p` points have no "
                                                   "area to mesh)"
                                                 : "no faces");
@@ -264,14 +263,14 @@ public:
         return std::move(scene);
     }
 
-private:
+  private:
     void readStatement(const std::vector<std::string_view>& tokens, std::string_view line,
                        const SourceLocation& where) {
         static const std::set<std::string_view> kIgnored = {
             // Texture coordinates, normals, parameter-space vertices, smoothing and merging
             // groups, and rendering attributes: nothing a diffuse solution uses.
-            "vt", "vn", "vp", "s", "mg", "usemap", "maplib", "lod", "bevel", "c_interp",
-            "d_interp", "shadow_obj", "trace_obj", "ctech", "stech"};
+            "vt",    "vn",       "vp",       "s",          "mg",        "usemap", "maplib", "lod",
+            "bevel", "c_interp", "d_interp", "shadow_obj", "trace_obj", "ctech",  "stech"};
         const std::string_view keyword = tokens[0];
         if (keyword == "v") {
             readVertex(tokens, where);
@@ -307,11 +306,11 @@ private:
         for (size_t k = 1; k < tokens.size(); ++k) {
             double value;
             if (!parseDouble(tokens[k], value))
-                throw SceneError(where, "malformed vertex: '" + std::string(tokens[k]) +
-                                            "' is not a number");
+                throw SceneError(
+                    where, "malformed vertex: '" + std::string(tokens[k]) + "' is not a number");
             if (!std::isfinite(value))
-                throw SceneError(where, "non-finite vertex coordinate '" +
-                                            std::string(tokens[k]) + "'");
+                throw SceneError(where,
+                                 "non-finite vertex coordinate '" + std::string(tokens[k]) + "'");
             if (k <= 3) p[k - 1] = value + 0.0;  // + 0.0 turns -0.0 into 0.0
         }
         auto [it, isNew] = weld.try_emplace(p, static_cast<int>(scene.positions.size()));
@@ -330,8 +329,8 @@ private:
             size_t slash2 = rest.find('/');
             parts[1] = rest.substr(0, slash2);
             int unused;
-            wellFormed = parts[1].empty() ? slash2 != std::string_view::npos
-                                          : parseInt(parts[1], unused);
+            wellFormed =
+                parts[1].empty() ? slash2 != std::string_view::npos : parseInt(parts[1], unused);
             if (slash2 != std::string_view::npos)
                 wellFormed = wellFormed && parseInt(rest.substr(slash2 + 1), unused);
         }
@@ -343,8 +342,8 @@ private:
         if (index == 0)
             throw SceneError(where, "vertex index 0 is invalid: indices start at 1" + defined);
         if (index > count || index < -count)
-            throw SceneError(where, "vertex index " + std::to_string(index) +
-                                        " is out of range" + defined);
+            throw SceneError(
+                where, "vertex index " + std::to_string(index) + " is out of range" + defined);
         return objToWelded[index > 0 ? index - 1 : count + index];
     }
 
@@ -370,9 +369,10 @@ private:
             const size_t period = cyclePeriod(cycle);
             if (period == cycle.size()) {
                 ++droppedFaces;
-                diag.warn(where, "face is not a simple polygon (it passes through a vertex more "
-                                 "than once, as a polygon with a hole or a figure eight does): "
-                                 "dropped; split it into simple faces");
+                diag.warn(where,
+                          "face is not a simple polygon (it passes through a vertex more "
+                          "than once, as a polygon with a hole or a figure eight does): "
+                          "dropped; split it into simple faces");
                 return;
             }
             diag.warn(where, "face goes around its vertices " +
@@ -469,8 +469,7 @@ private:
             if (it != materialByName.end())
                 index[i] = it->second;
             else
-                diag.warn(usedMaterials[i].second, "unknown material '" +
-                                                       usedMaterials[i].first +
+                diag.warn(usedMaterials[i].second, "unknown material '" + usedMaterials[i].first +
                                                        "', default material used");
         }
         for (Face& f : scene.faces) f.material = f.material < 0 ? 0 : index[f.material];
@@ -479,8 +478,8 @@ private:
     Diagnostics& diag;
     const LoadOptions& options;
     Scene scene;
-    std::map<Vec3d, int> weld;                  ///< coordinates -> welded index
-    std::vector<int> objToWelded;               ///< OBJ vertex (0-based) -> welded index
+    std::map<Vec3d, int> weld;     ///< coordinates -> welded index
+    std::vector<int> objToWelded;  ///< OBJ vertex (0-based) -> welded index
     /// cycleKey -> the kept faces with those vertices (one per usemtl material)
     std::map<std::vector<int>, std::vector<int>> facesByCycle;
     std::map<std::string, int> materialByName;  ///< MTL materials only, not "default"

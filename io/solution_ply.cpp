@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -16,7 +17,6 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-#include <sys/stat.h>
 
 #include "core/atomic_file.h"
 #include "core/srgb.h"
@@ -49,7 +49,7 @@ std::string singleWord(const std::string& s) {
 /// Collects output in a buffer and hands it to the stream in large blocks: one write call per
 /// megabyte instead of one per value keeps 400k-node files well under a second.
 class BlockWriter {
-public:
+  public:
     explicit BlockWriter(std::ostream& os) : os_(os) { buf_.reserve(kBlock + 256); }
     ~BlockWriter() { flush(); }
 
@@ -102,7 +102,7 @@ public:
         buf_.clear();
     }
 
-private:
+  private:
     static constexpr size_t kBlock = size_t(1) << 20;
     void maybeFlush() {
         if (buf_.size() >= kBlock) flush();
@@ -150,8 +150,8 @@ void checkConsistent(const DiscontinuityMesh& mesh, const Solution& solution) {
     if (solution.radiosity.size() != n || solution.irradiance.size() != n)
         throw std::logic_error("writeSolution: the solution has " +
                                std::to_string(solution.radiosity.size()) + " radiosities and " +
-                               std::to_string(solution.irradiance.size()) +
-                               " irradiances for " + std::to_string(n) + " nodes");
+                               std::to_string(solution.irradiance.size()) + " irradiances for " +
+                               std::to_string(n) + " nodes");
     if (n > size_t(std::numeric_limits<int32_t>::max()))
         throw std::logic_error("writeSolution: too many nodes for a PLY int index");
     for (const MeshNode& node : mesh.nodes)
@@ -207,8 +207,9 @@ void writeColourObj(std::ostream& os, const DiscontinuityMesh& mesh, const Solut
     BlockWriter w(os);
     w.text("# dmesh solution " + singleWord(meshName) + ": " + std::to_string(mesh.nodes.size()) +
            " nodes, " + std::to_string(mesh.triangles.size()) + " triangles\n");
-    w.text("# vertex colours: sRGB(clamp(k * B / pi, 0, 1)), the 99th percentile of visible "
-           "receiver radiance at 1\n");
+    w.text(
+        "# vertex colours: sRGB(clamp(k * B / pi, 0, 1)), the 99th percentile of visible "
+        "receiver radiance at 1\n");
     w.text("# exposure ");
     w.real(k, std::chars_format::general, 9);
     w.ch('\n');
@@ -266,9 +267,12 @@ void writeReport(std::ostream& os, const DiscontinuityMesh& mesh, const Solution
     nlohmann::ordered_json j;
     j["format"] = "dmesh-solution-1";
     j["mesh"] = meshName;
-    j["counts"] = {{"nodes", mesh.nodes.size()},       {"triangles", mesh.triangles.size()},
-                   {"polygons", mesh.polygons.size()}, {"lights", lights},
-                   {"patches", st.patches},            {"pairs", st.pairs}};
+    j["counts"] = {{"nodes", mesh.nodes.size()},
+                   {"triangles", mesh.triangles.size()},
+                   {"polygons", mesh.polygons.size()},
+                   {"lights", lights},
+                   {"patches", st.patches},
+                   {"pairs", st.pairs}};
     const double raysPerSecond =
         st.secondsFormFactors > 0 ? double(st.gatherRays) / st.secondsFormFactors : 0.0;
     j["rays"] = {{"direct", st.directRays},
@@ -350,17 +354,17 @@ void checkProperties(const std::string& path, const HeaderElement& e,
                      const std::vector<std::string>& expected, int nextLine) {
     for (size_t i = 0; i < expected.size(); ++i) {
         if (i >= e.properties.size())
-            throw SolutionFileError({path, nextLine}, "element " + e.name + ": missing '" +
-                                                   expected[i] + "'");
+            throw SolutionFileError({path, nextLine},
+                                    "element " + e.name + ": missing '" + expected[i] + "'");
         if (e.properties[i].text != expected[i])
             throw SolutionFileError({path, e.properties[i].line},
-                             "element " + e.name + ": expected '" + expected[i] + "', found '" +
-                                 e.properties[i].text + "'");
+                                    "element " + e.name + ": expected '" + expected[i] +
+                                        "', found '" + e.properties[i].text + "'");
     }
     if (e.properties.size() > expected.size())
-        throw SolutionFileError({path, e.properties[expected.size()].line},
-                         "element " + e.name + ": unexpected '" +
-                             e.properties[expected.size()].text + "'");
+        throw SolutionFileError(
+            {path, e.properties[expected.size()].line},
+            "element " + e.name + ": unexpected '" + e.properties[expected.size()].text + "'");
 }
 
 }  // namespace
@@ -390,7 +394,8 @@ void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
 
 SolutionFile readSolutionPly(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw SolutionFileError({path, 0}, std::string("cannot open: ") + std::strerror(errno));
+    if (!in)
+        throw SolutionFileError({path, 0}, std::string("cannot open: ") + std::strerror(errno));
 
     // Header: ASCII lines up to "end_header".
     std::vector<HeaderElement> elements;
@@ -402,15 +407,17 @@ SolutionFile readSolutionPly(const std::string& path) {
         if (!line.empty() && line.back() == '\r') line.pop_back();
         const std::vector<std::string> w = words(line);
         if (lineNo == 1) {
-            if (w.size() != 1 || w[0] != "ply") throw SolutionFileError({path, 1}, "not a PLY file");
+            if (w.size() != 1 || w[0] != "ply")
+                throw SolutionFileError({path, 1}, "not a PLY file");
             continue;
         }
         if (lineNo == 2) {
             if (w.size() != 3 || w[0] != "format")
                 throw SolutionFileError({path, 2}, "expected 'format binary_little_endian 1.0'");
             if (w[1] != "binary_little_endian" || w[2] != "1.0")
-                throw SolutionFileError({path, 2}, "format " + w[1] + " " + w[2] +
-                                                " is not supported (binary_little_endian 1.0)");
+                throw SolutionFileError(
+                    {path, 2},
+                    "format " + w[1] + " " + w[2] + " is not supported (binary_little_endian 1.0)");
             continue;
         }
         if (w.empty()) throw SolutionFileError({path, lineNo}, "empty header line");
@@ -424,7 +431,8 @@ SolutionFile readSolutionPly(const std::string& path) {
             break;
         }
         if (w[0] == "element") {
-            if (w.size() != 3) throw SolutionFileError({path, lineNo}, "expected 'element NAME COUNT'");
+            if (w.size() != 3)
+                throw SolutionFileError({path, lineNo}, "expected 'element NAME COUNT'");
             HeaderElement e;
             e.name = w[1];
             e.line = lineNo;
@@ -452,30 +460,29 @@ SolutionFile readSolutionPly(const std::string& path) {
     // The layout writeSolution writes, exactly.
     if (elements.empty() || elements[0].name != "vertex")
         throw SolutionFileError({path, elements.empty() ? endLine : elements[0].line},
-                         "missing element vertex (the first element)");
+                                "missing element vertex (the first element)");
     if (elements.size() < 2 || elements[1].name != "face")
         throw SolutionFileError({path, elements.size() < 2 ? endLine : elements[1].line},
-                         "missing element face (after element vertex)");
+                                "missing element face (after element vertex)");
     if (elements.size() > 2)
         throw SolutionFileError({path, elements[2].line}, "unexpected element " + elements[2].name);
     const HeaderElement& ve = elements[0];
     const HeaderElement& fe = elements[1];
-    checkProperties(path, ve,
-                    {"property float x", "property float y", "property float z",
-                     "property float radiosity_r", "property float radiosity_g",
-                     "property float radiosity_b", "property float irradiance_r",
-                     "property float irradiance_g", "property float irradiance_b"},
-                    fe.line);
-    checkProperties(path, fe,
-                    {"property list uchar int vertex_indices", "property int polygon",
-                     "property uchar hidden"},
-                    endLine);
+    checkProperties(
+        path, ve,
+        {"property float x", "property float y", "property float z", "property float radiosity_r",
+         "property float radiosity_g", "property float radiosity_b", "property float irradiance_r",
+         "property float irradiance_g", "property float irradiance_b"},
+        fe.line);
+    checkProperties(
+        path, fe,
+        {"property list uchar int vertex_indices", "property int polygon", "property uchar hidden"},
+        endLine);
     if (ve.count > uint64_t(std::numeric_limits<int32_t>::max()) ||
         fe.count > uint64_t(std::numeric_limits<int32_t>::max()))
-        throw SolutionFileError({path, ve.count > uint64_t(std::numeric_limits<int32_t>::max())
-                                    ? ve.line
-                                    : fe.line},
-                         "element count too large");
+        throw SolutionFileError(
+            {path, ve.count > uint64_t(std::numeric_limits<int32_t>::max()) ? ve.line : fe.line},
+            "element count too large");
 
     // Body: every face has 3 corners, so its size is known before reading it; the check comes
     // first so that a corrupt count cannot make us allocate gigabytes.
@@ -488,13 +495,13 @@ SolutionFile readSolutionPly(const std::string& path) {
     const uint64_t available = uint64_t(fileEnd - bodyStart);
     const uint64_t expected = ve.count * kVertexBytes + fe.count * kFaceBytes;
     if (available < expected)
-        throw SolutionFileError({path, 0}, "truncated: " + std::to_string(ve.count) + " vertices and " +
-                                        std::to_string(fe.count) + " faces need " +
-                                        std::to_string(expected) + " bytes after the header, " +
-                                        std::to_string(available) + " found");
+        throw SolutionFileError(
+            {path, 0}, "truncated: " + std::to_string(ve.count) + " vertices and " +
+                           std::to_string(fe.count) + " faces need " + std::to_string(expected) +
+                           " bytes after the header, " + std::to_string(available) + " found");
     if (available > expected)
         throw SolutionFileError({path, 0}, std::to_string(available - expected) +
-                                        " unexpected bytes after the last face");
+                                               " unexpected bytes after the last face");
     std::vector<unsigned char> body(expected);
     if (expected > 0 && !in.read(reinterpret_cast<char*>(body.data()), std::streamsize(expected)))
         throw SolutionFileError({path, 0}, "truncated: the binary body could not be read");
@@ -519,24 +526,25 @@ SolutionFile readSolutionPly(const std::string& path) {
     for (size_t i = 0; i < nf; ++i, p += kFaceBytes) {
         if (p[0] != 3)
             throw SolutionFileError({path, 0}, "face " + std::to_string(i) + " has " +
-                                            std::to_string(int(p[0])) +
-                                            " vertices, expected 3");
+                                                   std::to_string(int(p[0])) +
+                                                   " vertices, expected 3");
         for (int c = 0; c < 3; ++c) {
             const int32_t v = leInt(p + 1 + 4 * c);
             if (v < 0 || uint64_t(v) >= ve.count)
                 throw SolutionFileError({path, 0}, "face " + std::to_string(i) + ": vertex index " +
-                                                std::to_string(v) + " out of range [0, " +
-                                                std::to_string(ve.count) + ")");
+                                                       std::to_string(v) + " out of range [0, " +
+                                                       std::to_string(ve.count) + ")");
             s.triangles[i][c] = v;
         }
         s.polygon[i] = leInt(p + 13);
         if (s.polygon[i] < 0)
             throw SolutionFileError({path, 0}, "face " + std::to_string(i) + ": negative polygon " +
-                                            std::to_string(s.polygon[i]));
+                                                   std::to_string(s.polygon[i]));
         s.hidden[i] = p[17];
         if (s.hidden[i] > 1)
             throw SolutionFileError({path, 0}, "face " + std::to_string(i) + ": hidden is " +
-                                            std::to_string(int(s.hidden[i])) + ", not 0 or 1");
+                                                   std::to_string(int(s.hidden[i])) +
+                                                   ", not 0 or 1");
     }
     return s;
 }

@@ -45,9 +45,8 @@ void eeeCurves(const EventContext& context, int receiver, int light,
 /// occluderEdge2, occluderEdge3 in order from the light, occluder = a polygon of occluderEdge.
 /// Polyline vertices are R(t) exactly (on the quadric of the three edges).
 void eeeOccluderCurves(const EventContext& context, int receiver, int light,
-                       const std::vector<std::pair<int, int>>& edges,
-                       const EventOptions& options, EventCounters& counters,
-                       std::vector<Curve>& out);
+                       const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
+                       EventCounters& counters, std::vector<Curve>& out);
 
 /// R(t): the point of `plane` on the line through q1 + t (q2 - q1) that meets the lines a1b1 and
 /// a2b2, exactly; nullopt where that line is not unique or is parallel to the plane.

@@ -58,9 +58,11 @@ int findRoot(std::vector<int>& parent, int x) {
 /// The pieces of one merge group (one oriented plane, one material) and the combinatorics of
 /// their union: which piece lies across each directed edge.
 class Group {
-public:
+  public:
     Group(const ExactScene& es, const std::vector<Piece>& pieces, std::vector<int> members)
-        : es_(es), pieces_(pieces), members_(std::move(members)),
+        : es_(es),
+          pieces_(pieces),
+          members_(std::move(members)),
           proj_(pieces[members_.front()].plane) {
         for (int p : members_) {
             const auto& v = pieces_[p].vertices;
@@ -94,7 +96,7 @@ public:
         }
         std::map<int, int> next;
         for (const auto& [e, c] : count) {
-            if (count.count({e.second, e.first})) continue;  // inside the union
+            if (count.count({e.second, e.first})) continue;                    // inside the union
             if (!next.emplace(e.first, e.second).second) return std::nullopt;  // pinched
         }
         int start = -1;
@@ -170,7 +172,8 @@ public:
                 if (runs != 1) continue;
                 // Edges first .. first+k-1 are shared; vertices first+k+1 .. first-1 must be new.
                 bool fresh = true;
-                for (size_t j = k + 1; j < n && fresh; ++j) fresh = uses.count(v[(first + j) % n]) == 0;
+                for (size_t j = k + 1; j < n && fresh; ++j)
+                    fresh = uses.count(v[(first + j) % n]) == 0;
                 if (fresh) join(f);
             }
             std::sort(regions[r].begin(), regions[r].end());
@@ -204,7 +207,7 @@ public:
 
     const std::vector<int>& members() const { return members_; }
 
-private:
+  private:
     const ExactScene& es_;
     const std::vector<Piece>& pieces_;
     std::vector<int> members_;  ///< ascending
@@ -266,8 +269,9 @@ bool mergeRound(const ExactScene& es, std::vector<Piece>& pieces) {
                     int samePlane = 0;  // a third piece of this plane here: they overlap
                     if (list.size() > 2)
                         for (const auto& [r, dir] : list)
-                            samePlane += r == list[i].first ||
-                                         sameOrientedPlane(es, p, pieces[r], edge.first, edge.second);
+                            samePlane +=
+                                r == list[i].first ||
+                                sameOrientedPlane(es, p, pieces[r], edge.first, edge.second);
                     if (list.size() > 2 && samePlane != 2) continue;
                     parent[findRoot(parent, list[i].first)] = findRoot(parent, list[j].first);
                     any = true;
@@ -328,7 +332,8 @@ bool removeStraight(const ExactScene& es, std::vector<Piece>& pieces) {
         }
     std::set<int> straight;
     for (const auto& [v, nb] : neighbours)
-        if (nb.size() == 2 && between(es.points[*nb.begin()], es.points[v], es.points[*nb.rbegin()]))
+        if (nb.size() == 2 &&
+            between(es.points[*nb.begin()], es.points[v], es.points[*nb.rbegin()]))
             straight.insert(v);
     if (straight.empty()) return false;
     for (Piece& pc : pieces) {
@@ -454,7 +459,8 @@ ExactScene buildExactScene(const Scene& scene, Diagnostics& diag,
     // Flat edges: two polygons of one oriented plane on opposite sides (they run along the edge
     // in opposite directions).
     auto forward = [&](const Polygon& poly, int eid) {
-        const size_t i = size_t(std::find(poly.edges.begin(), poly.edges.end(), eid) - poly.edges.begin());
+        const size_t i =
+            size_t(std::find(poly.edges.begin(), poly.edges.end(), eid) - poly.edges.begin());
         return poly.vertices[i] == es.edges[eid].a;
     };
     for (size_t e = 0; e < es.edges.size(); ++e) {
@@ -470,8 +476,9 @@ ExactScene buildExactScene(const Scene& scene, Diagnostics& diag,
         for (int eid : es.vertexEdges[v])
             if (!es.edges[eid].flat)
                 ends.push_back(es.edges[eid].a == int(v) ? es.edges[eid].b : es.edges[eid].a);
-        es.corner[v] = !(ends.empty() ||
-                         (ends.size() == 2 && between(es.points[ends[0]], es.points[v], es.points[ends[1]])));
+        es.corner[v] =
+            !(ends.empty() ||
+              (ends.size() == 2 && between(es.points[ends[0]], es.points[v], es.points[ends[1]])));
     }
 
     std::vector<Box3> boxes;

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "core/bvh.h"
-#include "kernel.h"
 #include "core/scene.h"
+#include "kernel.h"
 
 namespace dmesh::exact {
 
@@ -16,12 +16,12 @@ namespace dmesh::exact {
 /// of edge-adjacent, exactly coplanar pieces of one material and orientation (a triangulated
 /// wall is one polygon). Always simple (one outline ring, no holes); possibly non-convex.
 struct Polygon {
-    int face = -1;              ///< the first input face it comes from (Scene::faces): its name
-    std::vector<int> faces;     ///< every input face merged into it, ascending (faces[0] == face)
-    std::vector<int> vertices;  ///< ids into ExactScene::points, counter-clockwise from the front
-    std::vector<int> edges;     ///< edges[i] joins vertices[i] and vertices[i+1]
-    Plane3 plane;               ///< oriented: the positive side is the front
-    PlaneProjection proj;       ///< exact 2D chart of the plane
+    int face = -1;                ///< the first input face it comes from (Scene::faces): its name
+    std::vector<int> faces;       ///< every input face merged into it, ascending (faces[0] == face)
+    std::vector<int> vertices;    ///< ids into ExactScene::points, counter-clockwise from the front
+    std::vector<int> edges;       ///< edges[i] joins vertices[i] and vertices[i+1]
+    Plane3 plane;                 ///< oriented: the positive side is the front
+    PlaneProjection proj;         ///< exact 2D chart of the plane
     std::vector<Point2> outline;  ///< projected vertices (counter-clockwise in the chart)
     int material = 0;
     bool light = false;
@@ -30,8 +30,8 @@ struct Polygon {
 
 /// An undirected edge between two welded vertices, with the polygons that use it.
 struct Edge {
-    int a = -1, b = -1;          ///< vertex ids, a < b
-    std::vector<int> polygons;   ///< polygons having this edge (1 = free edge)
+    int a = -1, b = -1;         ///< vertex ids, a < b
+    std::vector<int> polygons;  ///< polygons having this edge (1 = free edge)
     /// Exactly two polygons of one oriented plane, on either side of the edge (a cut between
     /// the pieces of a holed surface, or between two materials): no fold of the surface, so
     /// never a silhouette and no generator of events. Decided exactly.
@@ -51,8 +51,8 @@ struct ExactScene {
     /// generate VE and occluder-occluder events (a vertex inside a straight edge does not change
     /// what is seen). Exact.
     std::vector<char> corner;
-    std::vector<int> lights;                    ///< polygon ids of the lights
-    BoxTree tree;                               ///< over polygon boxes
+    std::vector<int> lights;  ///< polygon ids of the lights
+    BoxTree tree;             ///< over polygon boxes
     Box3 bounds;
 
     std::string polygonName(int p) const;
@@ -91,8 +91,6 @@ inline bool ringCorner(const ExactScene& s, const Polygon& poly, size_t i) {
 }
 
 /// Sign of the exact signed distance of p to the polygon's plane (+1 front, 0 on, -1 behind).
-inline int side(const Polygon& poly, const Point3& p) {
-    return int(poly.plane.oriented_side(p));
-}
+inline int side(const Polygon& poly, const Point3& p) { return int(poly.plane.oriented_side(p)); }
 
 }  // namespace dmesh::exact

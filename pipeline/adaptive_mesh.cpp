@@ -9,8 +9,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "solver/backprojection.h"
 #include "core/geometry.h"
+#include "solver/backprojection.h"
 
 namespace dmesh {
 
@@ -38,38 +38,44 @@ DiscontinuityMesh refineByError(RefinableMesh& rm, const AdaptiveOptions& opt, D
         std::vector<double> err(mesh.triangles.size(), 0);
         std::vector<Vec3d> centre(mesh.triangles.size());
         arena.execute([&] {
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangles.size(), 256),
-                              [&](const tbb::blocked_range<size_t>& r) {
-                report("", 0.5);  // from a worker: a throw cancels the loop
-                for (size_t t = r.begin(); t < r.end(); ++t) {
-                    const auto& tri = mesh.triangles[t];
-                    if (tri.hidden) continue;
-                    const Vec3d& a = mesh.vertices[mesh.nodes[tri.node[0]].vertex];
-                    const Vec3d& b = mesh.vertices[mesh.nodes[tri.node[1]].vertex];
-                    const Vec3d& c = mesh.vertices[mesh.nodes[tri.node[2]].vertex];
-                    const double area = 0.5 * norm(cross(sub(b, a), sub(c, a)));
-                    if (!(area > 0)) continue;
-                    centre[t] = mul(add(add(a, b), c), 1.0 / 3);
-                    const MeshPolygon& poly = mesh.polygons[tri.polygon];
-                    Vec3d e{0, 0, 0};
-                    for (const auto& l : lights) {
-                        if (l.polygon == tri.polygon) continue;
-                        e = madd(e, l.radiance, M_PI * visibleFormFactor(centre[t], poly.normal, tri.polygon, l, occ));
+            tbb::parallel_for(
+                tbb::blocked_range<size_t>(0, mesh.triangles.size(), 256),
+                [&](const tbb::blocked_range<size_t>& r) {
+                    report("", 0.5);  // from a worker: a throw cancels the loop
+                    for (size_t t = r.begin(); t < r.end(); ++t) {
+                        const auto& tri = mesh.triangles[t];
+                        if (tri.hidden) continue;
+                        const Vec3d& a = mesh.vertices[mesh.nodes[tri.node[0]].vertex];
+                        const Vec3d& b = mesh.vertices[mesh.nodes[tri.node[1]].vertex];
+                        const Vec3d& c = mesh.vertices[mesh.nodes[tri.node[2]].vertex];
+                        const double area = 0.5 * norm(cross(sub(b, a), sub(c, a)));
+                        if (!(area > 0)) continue;
+                        centre[t] = mul(add(add(a, b), c), 1.0 / 3);
+                        const MeshPolygon& poly = mesh.polygons[tri.polygon];
+                        Vec3d e{0, 0, 0};
+                        for (const auto& l : lights) {
+                            if (l.polygon == tri.polygon) continue;
+                            e = madd(e, l.radiance,
+                                     M_PI * visibleFormFactor(centre[t], poly.normal, tri.polygon,
+                                                              l, occ));
+                        }
+                        double interp = 0;
+                        for (int k = 0; k < 3; ++k)
+                            interp += lum(direct.irradiance[tri.node[k]]) / 3;
+                        err[t] = std::abs(lum(e) - interp) * area;
                     }
-                    double interp = 0;
-                    for (int k = 0; k < 3; ++k) interp += lum(direct.irradiance[tri.node[k]]) / 3;
-                    err[t] = std::abs(lum(e) - interp) * area;
-                }
-            });
+                });
         });
         st.estimatedError.push_back(std::accumulate(err.begin(), err.end(), 0.0));
         const long room = opt.targetNodes - long(mesh.nodes.size());
-        const long count = std::min<long>(room, std::max<long>(1, long(opt.growth * mesh.triangles.size())));
+        const long count =
+            std::min<long>(room, std::max<long>(1, long(opt.growth * mesh.triangles.size())));
         std::vector<int> order(mesh.triangles.size());
         std::iota(order.begin(), order.end(), 0);
         const long take = std::min<long>(count, long(order.size()));
-        std::partial_sort(order.begin(), order.begin() + take, order.end(),
-                          [&](int x, int y) { return err[x] > err[y] || (err[x] == err[y] && x < y); });
+        std::partial_sort(order.begin(), order.begin() + take, order.end(), [&](int x, int y) {
+            return err[x] > err[y] || (err[x] == err[y] && x < y);
+        });
         std::vector<std::pair<int, Vec3d>> points;
         for (long i = 0; i < take && err[order[i]] > 0; ++i)
             points.push_back({mesh.triangles[order[i]].polygon, centre[order[i]]});

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "solver/form_factor.h"
 #include "core/geometry.h"
+#include "solver/form_factor.h"
 
 namespace dmesh {
 
@@ -96,7 +96,8 @@ Poly2 clipLine(const Poly2& poly, const Vec2& a, const Vec2& b, double sign) {
         const double sq = side(q);
         if ((sp > 0) != (sq > 0) && sp != sq) {
             const double t = sp / (sp - sq);
-            if (sp > 0 || sq > 0) out.push_back({p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])});
+            if (sp > 0 || sq > 0)
+                out.push_back({p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])});
         }
         if (sq > 0) out.push_back(q);
         sp = sq;
@@ -114,7 +115,9 @@ struct Box2 {
             y1 = std::max(y1, v[1]);
         }
     }
-    bool overlaps(const Box2& b) const { return !(b.x0 >= x1 || b.x1 <= x0 || b.y0 >= y1 || b.y1 <= y0); }
+    bool overlaps(const Box2& b) const {
+        return !(b.x0 >= x1 || b.x1 <= x0 || b.y0 >= y1 || b.y1 <= y0);
+    }
 };
 
 /// Appends the convex pieces of v minus the convex, counter-clockwise polygon c to `out`.
@@ -141,7 +144,8 @@ void clipPlane(std::vector<Vec3d>& poly, const Vec3d& x, const Vec3d& s, std::ve
         const double dq = dot(s, sub(q, x));
         if ((dp > 0) != (dq > 0)) {
             const double t = dp / (dp - dq);
-            tmp.push_back({p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])});
+            tmp.push_back(
+                {p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])});
         }
         if (dq > 0) tmp.push_back(q);
         dp = dq;

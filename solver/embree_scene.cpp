@@ -15,7 +15,8 @@ namespace {
 
 void errorCallback(void* userPtr, RTCError code, const char* message) {
     auto* last = static_cast<std::string*>(userPtr);
-    *last = std::string("Embree error ") + std::to_string(int(code)) + ": " + (message ? message : "");
+    *last =
+        std::string("Embree error ") + std::to_string(int(code)) + ": " + (message ? message : "");
 }
 
 }  // namespace
@@ -44,10 +45,12 @@ EmbreeScene::EmbreeScene(const std::vector<Vec3d>& vertices,
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
     if (!triangles.empty()) {
         RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertices.size()));
-        auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangles.size()));
+        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                               RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                               vertices.size()));
+        auto* ib = static_cast<unsigned*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(unsigned), triangles.size()));
         impl_->check("Embree geometry buffers");
         for (size_t i = 0; i < vertices.size(); ++i)
             for (int k = 0; k < 3; ++k) vb[3 * i + k] = float(vertices[i][k]);

@@ -26,7 +26,9 @@ inline double fastAtan2(double y, double x) {
     }
     const double z = t * t;
     double r = base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
-                        3.33329491539e-1) * z * t + t);
+                        3.33329491539e-1) *
+                           z * t +
+                       t);
     if (swap) r = M_PI / 2 - r;
     if (x < 0) r = M_PI - r;
     return r;
@@ -49,7 +51,8 @@ std::vector<Vec3d> clipToFront(const std::vector<Vec3d>& polygon, const Vec3d& x
         if (dp > 0) out.push_back(p);
         if ((dp > 0) != (dq > 0)) {
             const double t = dp / (dp - dq);
-            out.push_back({p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])});
+            out.push_back(
+                {p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])});
         }
     }
     return out.size() >= 3 ? out : std::vector<Vec3d>{};
@@ -74,7 +77,8 @@ double lambertFormFactor(const Vec3d& x, const Vec3d& n, const std::vector<Vec3d
 
 double pointPolygonFormFactorSmall(const Vec3d& x, const Vec3d& n, const Vec3d* corners,
                                    int count) {
-    if (count > 8) return pointPolygonFormFactor(x, n, std::vector<Vec3d>(corners, corners + count));
+    if (count > 8)
+        return pointPolygonFormFactor(x, n, std::vector<Vec3d>(corners, corners + count));
     // The same clipping as clipToFront, on the stack; R_i = P_i - x directly.
     double scale = 0;
     Vec3d r[8];

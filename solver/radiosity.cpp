@@ -12,10 +12,10 @@
 #include <cmath>
 #include <mutex>
 
+#include "core/geometry.h"
 #include "solver/backprojection.h"
 #include "solver/embree_scene.h"
 #include "solver/form_factor.h"
-#include "core/geometry.h"
 #include "solver/reconstruction.h"
 
 namespace dmesh {
@@ -77,7 +77,8 @@ Vec3d samplePatch(const Patch& p, double s, double t, double& jacobian) {
         return {a * c[0][0] + b * c[1][0] + g * c[2][0], a * c[0][1] + b * c[1][1] + g * c[2][1],
                 a * c[0][2] + b * c[1][2] + g * c[2][2]};
     }
-    jacobian = (1 - t) * ((1 - s) * p.jac[0] + s * p.jac[1]) + t * ((1 - s) * p.jac[2] + s * p.jac[3]);
+    jacobian =
+        (1 - t) * ((1 - s) * p.jac[0] + s * p.jac[1]) + t * ((1 - s) * p.jac[2] + s * p.jac[3]);
     const double st = s * t;
     return {c[0][0] + s * p.u[0] + t * p.v[0] + st * p.w[0],
             c[0][1] + s * p.u[1] + t * p.v[1] + st * p.w[1],
@@ -86,7 +87,8 @@ Vec3d samplePatch(const Patch& p, double s, double t, double& jacobian) {
 
 /// Splits a polygon into patches whose edges are at most `size` long: convex quads into a grid
 /// of quads, other polygons into triangles (ear clipping) subdivided regularly.
-void subdivide(const std::vector<Vec3d>& outline, int polygon, double size, std::vector<Patch>& out) {
+void subdivide(const std::vector<Vec3d>& outline, int polygon, double size,
+               std::vector<Patch>& out) {
     const Vec3d n = newellNormal(outline);
     if (norm(n) == 0) return;
     auto cells = [&](double len) { return std::max(1, int(std::ceil(len / size - 1e-9))); };
@@ -105,7 +107,8 @@ void subdivide(const std::vector<Vec3d>& outline, int polygon, double size, std:
         };
         for (int j = 0; j < nv; ++j)
             for (int i = 0; i < nu; ++i)
-                out.push_back(makePatch({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, polygon));
+                out.push_back(
+                    makePatch({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, polygon));
         return;
     }
     for (const auto& tri : triangulate(outline, n)) {
@@ -120,7 +123,8 @@ void subdivide(const std::vector<Vec3d>& outline, int polygon, double size, std:
             for (int i = 0; i + j < k; ++i) {
                 out.push_back(makePatch({at(i, j), at(i + 1, j), at(i, j + 1)}, polygon));
                 if (i + j + 1 < k)
-                    out.push_back(makePatch({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, polygon));
+                    out.push_back(
+                        makePatch({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, polygon));
             }
     }
 }
@@ -234,8 +238,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
     const TriangleSoup soup = polygonTriangles(mesh);
     const EmbreeScene embree(soup.vertices, soup.triangles);
 
-    const double patchSize = options.patchSize > 0 ? options.patchSize
-                                                   : options.patchSizeRel * diagonal;
+    const double patchSize =
+        options.patchSize > 0 ? options.patchSize : options.patchSizeRel * diagonal;
     std::vector<Patch> patches;
     std::vector<int> polyPatchStart(mesh.polygons.size() + 1, 0);
     for (size_t p = 0; p < mesh.polygons.size(); ++p) {
@@ -269,7 +273,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             for (int a = 0; a < k; ++a)
                 for (int b = 0; b < k; ++b) {
                     PatchSample& ps = samples[j * kk + a * k + b];
-                    ps.pos = samplePatch(patches[j], (a + rng.uniform()) / k, (b + rng.uniform()) / k, ps.jac);
+                    ps.pos = samplePatch(patches[j], (a + rng.uniform()) / k,
+                                         (b + rng.uniform()) / k, ps.jac);
                     const auto loc = locator.locate(patches[j].polygon, ps.pos, 1e-7);
                     if (loc && !mesh.triangles[loc->triangle].hidden) {
                         ps.tri = loc->triangle;
@@ -291,8 +296,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
         for (const auto& piece : lights[l].convex) {
             const Vec3d n = newellNormal(piece);
             for (const auto& t : triangulate(piece, n))
-                lightPieces[l].push_back(makePatch({piece[t[0]], piece[t[1]], piece[t[2]]},
-                                                   lights[l].polygon));
+                lightPieces[l].push_back(
+                    makePatch({piece[t[0]], piece[t[1]], piece[t[2]]}, lights[l].polygon));
         }
     {
         Progress prog(progress, "direct light", nNodes);
@@ -317,11 +322,13 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                         if (fu <= 0) continue;
                         const Vec3d& o = rayOrigin[i];
                         double wSum = 0, wVis = 0;
-                        SplitMix64 rng = SplitMix64::stream(options.seed, uint64_t(i), uint64_t(l) + 0x5bd1e995ull);
+                        SplitMix64 rng = SplitMix64::stream(options.seed, uint64_t(i),
+                                                            uint64_t(l) + 0x5bd1e995ull);
                         rng.next();
                         for (const Patch& piece : lightPieces[l]) {
-                            const int want = std::max(1, int(std::lround(options.directRays * piece.area / light.area)));
-                            const int k = std::max(1, int(std::ceil(std::sqrt(double(want)))));
+                            const int want = std::max(
+                                1, int(std::lround(options.directRays * piece.area / light.area)));
+                            const int kPiece = std::max(1, int(std::ceil(std::sqrt(double(want)))));
                             int batch = 0;
                             std::vector<double> w;
                             w.reserve(16);
@@ -336,11 +343,11 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                                 batch = 0;
                                 w.clear();
                             };
-                            for (int a = 0; a < k; ++a)
-                                for (int b = 0; b < k; ++b) {
+                            for (int a = 0; a < kPiece; ++a)
+                                for (int b = 0; b < kPiece; ++b) {
                                     double jac;
-                                    const Vec3d q = samplePatch(piece, (a + rng.uniform()) / k,
-                                                                (b + rng.uniform()) / k, jac);
+                                    const Vec3d q = samplePatch(piece, (a + rng.uniform()) / kPiece,
+                                                                (b + rng.uniform()) / kPiece, jac);
                                     const Vec3d d = sub(q, x);
                                     const double r2 = dot(d, d);
                                     const double cx = dot(n, d), cl = -dot(light.normal, d);
@@ -443,8 +450,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                     // scenes most candidate patches are hidden.
                     if (!(pd.wVis > 0)) continue;
                     const Patch& p = patches[pd.patch];
-                    const double fu = pointPolygonFormFactorSmall(x, n, p.corners.data(),
-                                                                  int(p.corners.size()));
+                    const double fu =
+                        pointPolygonFormFactorSmall(x, n, p.corners.data(), int(p.corners.size()));
                     if (!(fu * pd.wVis / pd.wSum > 1e-12)) continue;
                     ++pairCount[i];
                     formFactorSum[i] += fu * pd.wVis / pd.wSum;
@@ -505,7 +512,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             sampleValue[s] = madd(v, reflected[tn[2]], ps.b2);
         }
         double bMax = 0;
-        for (int i = 0; i < nNodes; ++i) bMax = std::max(bMax, maxComponent(add(reflected[i], emitted[i])));
+        for (int i = 0; i < nNodes; ++i)
+            bMax = std::max(bMax, maxComponent(add(reflected[i], emitted[i])));
         const double floor = 1e-6 * bMax;
         std::vector<double> change(nNodes, 0);
         parallelChunks(arena, nNodes, 1024, [&](int begin, int end) {
@@ -542,7 +550,8 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
     }
     if (options.maxBounces == 0) st.converged = true;
     sol.radiosity.resize(nNodes);
-    for (int i = 0; i < nNodes; ++i) sol.radiosity[i] = nodeVisible[i] ? add(reflected[i], emitted[i]) : Vec3d{0, 0, 0};
+    for (int i = 0; i < nNodes; ++i)
+        sol.radiosity[i] = nodeVisible[i] ? add(reflected[i], emitted[i]) : Vec3d{0, 0, 0};
 
     // --- Energy balance --------------------------------------------------------------------------
     for (const auto& l : lights) st.emittedPower = madd(st.emittedPower, l.radiance, M_PI * l.area);
@@ -564,16 +573,16 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
         bool white = false;
         for (const MeshPolygon& p : mesh.polygons)
             if (!p.light)
-                for (double k : mesh.materials[p.material].kd) white |= k >= 1;
+                for (double kd : mesh.materials[p.material].kd) white |= kd >= 1;
         diag.warn({"", 0},
-                  std::string(diverged ? "gathering diverged" : "gathering stopped") +
-                      " after " + std::to_string(st.iterations) +
-                      " iterations with a relative change of " +
+                  std::string(diverged ? "gathering diverged" : "gathering stopped") + " after " +
+                      std::to_string(st.iterations) + " iterations with a relative change of " +
                       std::to_string(st.residuals.empty() ? 0 : st.residuals.back()) +
                       " (tolerance " + std::to_string(options.tolerance) + "; " +
                       (white ? "some receivers have Kd 1 and reflect all the light they receive, "
                                "so in a closed scene interreflection does not converge: the "
-                               "result holds " + std::to_string(st.iterations) +
+                               "result holds " +
+                                   std::to_string(st.iterations) +
                                    " bounces; lower Kd below 1 for a converged solution"
                              : "raise --bounces") +
                       ")");
@@ -592,8 +601,9 @@ double rawOcclusionRaysPerSecond(const DiscontinuityMesh& mesh, int64_t rays, in
     std::vector<Patch> targets;
     for (size_t t = 0; t < soup.triangles.size(); ++t) {
         const auto& tri = soup.triangles[t];
-        targets.push_back(makePatch(
-            {soup.vertices[tri[0]], soup.vertices[tri[1]], soup.vertices[tri[2]]}, soup.polygon[t]));
+        targets.push_back(
+            makePatch({soup.vertices[tri[0]], soup.vertices[tri[1]], soup.vertices[tri[2]]},
+                      soup.polygon[t]));
     }
     if (targets.empty() || mesh.nodes.empty() || rays <= 0) return 0;
     const EmbreeScene embree(soup.vertices, soup.triangles);
@@ -605,29 +615,30 @@ double rawOcclusionRaysPerSecond(const DiscontinuityMesh& mesh, int64_t rays, in
     std::atomic<int64_t> blocked{0};
     const auto t0 = Clock::now();
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int64_t>(0, packets, 256),
-                          [&](const tbb::blocked_range<int64_t>& r) {
-            Vec3d from[16], to[16];
-            bool hit[16];
-            int64_t b = 0;
-            for (int64_t k = r.begin(); k < r.end(); ++k) {
-                SplitMix64 rng = SplitMix64::stream(seed, uint64_t(k), 0x1234567ull);
-                rng.next();
-                const int node = int(rng.next() % mesh.nodes.size());
-                const Patch& target = targets[rng.next() % targets.size()];
-                const Vec3d o = madd(mesh.vertices[mesh.nodes[node].vertex],
-                                     mesh.polygons[mesh.nodes[node].polygon].normal, offset);
-                for (int i = 0; i < 16; ++i) {
-                    double jac;
-                    from[i] = o;
-                    to[i] = madd(samplePatch(target, rng.uniform(), rng.uniform(), jac),
-                                 target.normal, offset);
+        tbb::parallel_for(
+            tbb::blocked_range<int64_t>(0, packets, 256),
+            [&](const tbb::blocked_range<int64_t>& r) {
+                Vec3d from[16], to[16];
+                bool hit[16];
+                int64_t b = 0;
+                for (int64_t k = r.begin(); k < r.end(); ++k) {
+                    SplitMix64 rng = SplitMix64::stream(seed, uint64_t(k), 0x1234567ull);
+                    rng.next();
+                    const int node = int(rng.next() % mesh.nodes.size());
+                    const Patch& target = targets[rng.next() % targets.size()];
+                    const Vec3d o = madd(mesh.vertices[mesh.nodes[node].vertex],
+                                         mesh.polygons[mesh.nodes[node].polygon].normal, offset);
+                    for (int i = 0; i < 16; ++i) {
+                        double jac;
+                        from[i] = o;
+                        to[i] = madd(samplePatch(target, rng.uniform(), rng.uniform(), jac),
+                                     target.normal, offset);
+                    }
+                    embree.occluded16(16, from, to, 0, 0, hit);
+                    for (int i = 0; i < 16; ++i) b += hit[i];
                 }
-                embree.occluded16(16, from, to, 0, 0, hit);
-                for (int i = 0; i < 16; ++i) b += hit[i];
-            }
-            blocked += b;
-        });
+                blocked += b;
+            });
     });
     const double s = secondsSince(t0);
     return s > 0 ? double(packets * 16) / s : 0;

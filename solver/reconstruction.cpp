@@ -58,7 +58,8 @@ Reconstruction::Reconstruction(const DiscontinuityMesh& mesh, const std::vector<
                     cells[size_t(j) * g.nu + i].push_back(t);
         }
         g.start.assign(cells.size() + 1, 0);
-        for (size_t c = 0; c < cells.size(); ++c) g.start[c + 1] = g.start[c] + int(cells[c].size());
+        for (size_t c = 0; c < cells.size(); ++c)
+            g.start[c + 1] = g.start[c] + int(cells[c].size());
         g.items.reserve(g.start.back());
         for (const auto& c : cells) g.items.insert(g.items.end(), c.begin(), c.end());
     }
@@ -84,7 +85,8 @@ std::optional<MeshLocation> Reconstruction::locate(int polygon, const Vec3d& p,
     const Vec3d& n = poly.normal;
     const double tol = tolerance * g.size;
     // Off the plane by more than the tolerance: not on this polygon.
-    const Vec3d& any = mesh_.vertices[mesh_.nodes[mesh_.triangles[poly.firstTriangle].node[0]].vertex];
+    const Vec3d& any =
+        mesh_.vertices[mesh_.nodes[mesh_.triangles[poly.firstTriangle].node[0]].vertex];
     if (std::abs(dot(n, sub(p, any))) > tol) return std::nullopt;
     const int i = int(std::floor((p[g.axisU] - g.u0) / g.cell));
     const int j = int(std::floor((p[g.axisV] - g.v0) / g.cell));

@@ -8,7 +8,9 @@ namespace dmesh {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
 }  // namespace
 
 CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagnostics& diag,
@@ -37,7 +39,8 @@ CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagno
     r.discontinuityEntry.nodes = long(r.discontinuity.nodes.size());
     r.discontinuityEntry.triangles = long(r.discontinuity.triangles.size());
     char buf[300];
-    std::snprintf(buf, sizeof buf, "discontinuity mesh: %ld nodes, %ld triangles (%.2f s + solve %.2f s)",
+    std::snprintf(buf, sizeof buf,
+                  "discontinuity mesh: %ld nodes, %ld triangles (%.2f s + solve %.2f s)",
                   r.discontinuityEntry.nodes, r.discontinuityEntry.triangles,
                   r.discontinuityEntry.secondsMesh, r.discontinuityEntry.secondsSolve);
     say(buf);
@@ -74,7 +77,8 @@ CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagno
     t0 = Clock::now();
     r.reference = referenceSamples(r.discontinuity, r.discontinuitySolution,
                                    opt.solve.maxBounces > 0, elements, opt.metrics);
-    std::snprintf(buf, sizeof buf, "reference: %zu samples, %lld exact direct-light evaluations (%.2f s)",
+    std::snprintf(buf, sizeof buf,
+                  "reference: %zu samples, %lld exact direct-light evaluations (%.2f s)",
                   r.reference.samples.size(), (long long)r.reference.backprojections, since(t0));
     say(buf);
     r.discontinuityEntry.metrics =

@@ -10,8 +10,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "solver/backprojection.h"
 #include "core/geometry.h"
+#include "solver/backprojection.h"
 #include "solver/reconstruction.h"
 
 namespace dmesh {
@@ -41,14 +41,16 @@ ReferenceSamples referenceSamples(const DiscontinuityMesh& mesh, const Solution&
     for (const auto& p : mesh.polygons)
         if (!p.light && p.outline.size() >= 3) total += polygonArea(p.outline);
     if (!(total > 0)) return out;
-    const long wanted = std::min(opt.maxSamples, std::max(opt.minSamples, long(opt.samplesPerElement) * elements));
+    const long wanted =
+        std::min(opt.maxSamples, std::max(opt.minSamples, long(opt.samplesPerElement) * elements));
     // Stratified samples on each receiver's triangles (ear clipping of the outline).
     std::vector<double> diameter(mesh.polygons.size(), 0);
     for (size_t pi = 0; pi < mesh.polygons.size(); ++pi) {
         const MeshPolygon& poly = mesh.polygons[pi];
         if (poly.light || poly.outline.size() < 3) continue;
         for (const auto& a : poly.outline)
-            for (const auto& b : poly.outline) diameter[pi] = std::max(diameter[pi], norm(sub(a, b)));
+            for (const auto& b : poly.outline)
+                diameter[pi] = std::max(diameter[pi], norm(sub(a, b)));
         const auto tris = triangulate(poly.outline, poly.normal);
         for (size_t ti = 0; ti < tris.size(); ++ti) {
             const Vec3d& a = poly.outline[tris[ti][0]];
@@ -58,7 +60,8 @@ ReferenceSamples referenceSamples(const DiscontinuityMesh& mesh, const Solution&
             if (!(area > 0)) continue;
             const long n = std::max(1L, std::lround(wanted * area / total));
             const int k = std::max(1, int(std::ceil(std::sqrt(double(n)))));
-            SplitMix64 rng{SplitMix64::mix(opt.seed * 1000003ull + pi * 7919ull + ti + SplitMix64::kGolden)};
+            SplitMix64 rng{
+                SplitMix64::mix(opt.seed * 1000003ull + pi * 7919ull + ti + SplitMix64::kGolden)};
             for (int i = 0; i < k; ++i)
                 for (int j = 0; j < k; ++j) {
                     const double s = (i + rng.uniform()) / k, t = (j + rng.uniform()) / k;
@@ -87,51 +90,54 @@ ReferenceSamples referenceSamples(const DiscontinuityMesh& mesh, const Solution&
     std::atomic<int64_t> bps{0};
     tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, out.samples.size(), 256),
-                          [&](const tbb::blocked_range<size_t>& r) {
-            if (opt.progress) opt.progress("reference", double(r.begin()) / out.samples.size());
-            int64_t local = 0;
-            for (size_t i = r.begin(); i < r.end(); ++i) {
-                auto& s = out.samples[i];
-                const MeshPolygon& poly = mesh.polygons[s.polygon];
-                const Material& mat = mesh.materials[poly.material];
-                Vec3d e{0, 0, 0};
-                bool facing = false, all = true;
-                for (const auto& l : lights) {
-                    const double fu = unoccludedFormFactor(s.position, poly.normal, l);
-                    if (!(fu > 0)) continue;
-                    facing = true;
-                    const double fv = visibleFormFactor(s.position, poly.normal, s.polygon, l, occluders);
-                    ++local;
-                    if (fu - fv > 1e-9 * fu) all = false;
-                    e = madd(e, l.radiance, M_PI * fv);
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, out.samples.size(), 256),
+            [&](const tbb::blocked_range<size_t>& r) {
+                if (opt.progress) opt.progress("reference", double(r.begin()) / out.samples.size());
+                int64_t local = 0;
+                for (size_t i = r.begin(); i < r.end(); ++i) {
+                    auto& s = out.samples[i];
+                    const MeshPolygon& poly = mesh.polygons[s.polygon];
+                    const Material& mat = mesh.materials[poly.material];
+                    Vec3d e{0, 0, 0};
+                    bool facing = false, all = true;
+                    for (const auto& l : lights) {
+                        const double fu = unoccludedFormFactor(s.position, poly.normal, l);
+                        if (!(fu > 0)) continue;
+                        facing = true;
+                        const double fv =
+                            visibleFormFactor(s.position, poly.normal, s.polygon, l, occluders);
+                        ++local;
+                        if (fu - fv > 1e-9 * fu) all = false;
+                        e = madd(e, l.radiance, M_PI * fv);
+                    }
+                    s.fullyLit = facing && all;
+                    Vec3d b;
+                    for (int c = 0; c < 3; ++c) b[c] = M_PI * mat.ke[c] + mat.kd[c] * e[c];
+                    if (withIndirect) {
+                        if (const auto v = indirectRec.at(s.polygon, s.position)) b = add(b, *v);
+                    }
+                    s.reference = lum(b);
+                    directLum[i] = lum(e);
+                    // The D0 band: distance to this receiver's D0 curves.
+                    const double band = opt.d0BandRel * diameter[s.polygon];
+                    for (const auto& c : mesh.curves) {
+                        if (c.type != EdgeType::D0 || c.receiver != s.polygon || s.d0Band) continue;
+                        for (size_t k = 0; k + 1 < c.vertices.size(); ++k)
+                            if (segmentDistance(s.position, mesh.vertices[c.vertices[k]],
+                                                mesh.vertices[c.vertices[k + 1]]) < band) {
+                                s.d0Band = true;
+                                break;
+                            }
+                    }
                 }
-                s.fullyLit = facing && all;
-                Vec3d b;
-                for (int c = 0; c < 3; ++c) b[c] = M_PI * mat.ke[c] + mat.kd[c] * e[c];
-                if (withIndirect) {
-                    if (const auto v = indirectRec.at(s.polygon, s.position)) b = add(b, *v);
-                }
-                s.reference = lum(b);
-                directLum[i] = lum(e);
-                // The D0 band: distance to this receiver's D0 curves.
-                const double band = opt.d0BandRel * diameter[s.polygon];
-                for (const auto& c : mesh.curves) {
-                    if (c.type != EdgeType::D0 || c.receiver != s.polygon || s.d0Band) continue;
-                    for (size_t k = 0; k + 1 < c.vertices.size(); ++k)
-                        if (segmentDistance(s.position, mesh.vertices[c.vertices[k]],
-                                            mesh.vertices[c.vertices[k + 1]]) < band) {
-                            s.d0Band = true;
-                            break;
-                        }
-                }
-            }
-            bps += local;
-        });
+                bps += local;
+            });
     });
     std::vector<double> maxDirect(mesh.polygons.size(), 0);
     for (size_t i = 0; i < out.samples.size(); ++i)
-        maxDirect[out.samples[i].polygon] = std::max(maxDirect[out.samples[i].polygon], directLum[i]);
+        maxDirect[out.samples[i].polygon] =
+            std::max(maxDirect[out.samples[i].polygon], directLum[i]);
     for (size_t i = 0; i < out.samples.size(); ++i)
         out.samples[i].dark = directLum[i] < opt.darkFraction * maxDirect[out.samples[i].polygon];
     out.backprojections = bps;
@@ -149,13 +155,14 @@ MeshMetrics measureMesh(const DiscontinuityMesh& mesh, const std::vector<Vec3d>&
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, ref.samples.size(), 1024),
                           [&](const tbb::blocked_range<size_t>& r) {
-            if (opt.progress) opt.progress("measure", double(r.begin()) / ref.samples.size());
-            for (size_t i = r.begin(); i < r.end(); ++i) {
-                const auto& s = ref.samples[i];
-                const auto v = rec.at(s.polygon, s.position);
-                value[i] = v ? lum(*v) : 0;
-            }
-        });
+                              if (opt.progress)
+                                  opt.progress("measure", double(r.begin()) / ref.samples.size());
+                              for (size_t i = r.begin(); i < r.end(); ++i) {
+                                  const auto& s = ref.samples[i];
+                                  const auto v = rec.at(s.polygon, s.position);
+                                  value[i] = v ? lum(*v) : 0;
+                              }
+                          });
     });
     // Serial sums in sample order: the figures do not depend on the thread count.
     struct Acc {

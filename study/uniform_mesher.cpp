@@ -59,7 +59,7 @@ struct GridPolygon {
     Vec3d normal{0, 0, 0};
     double area = 0;
     Vec3d u{0, 0, 0}, v{0, 0, 0};
-    std::vector<P2> q;                    ///< the corners in the frame
+    std::vector<P2> q;                     ///< the corners in the frame
     std::vector<std::vector<int>> convex;  ///< convex pieces (corner indices, counter-clockwise)
     double perimeter = 0;
 };
@@ -267,7 +267,7 @@ struct PairHash {
 /// and centred on multiples of 4 tol (grid points fall in the middle of one), so a point needs
 /// the neighbouring bucket only when it lies within tol of a bucket's edge.
 class Welder {
-public:
+  public:
     Welder(LocalMesh& mesh, double tol, long& nodeBudget)
         : mesh_(mesh), tol_(tol), width_(4 * tol), budget_(nodeBudget) {}
 
@@ -304,7 +304,7 @@ public:
         return id;
     }
 
-private:
+  private:
     LocalMesh& mesh_;
     double tol_, width_;
     long& budget_;
@@ -338,8 +338,7 @@ void triangulateCell(const std::vector<ClipPt>& pts, double tol,
             const double l = std::hypot(pc.x - pa.x, pc.y - pa.y);
             for (int j = 0; j < m && ear < 0; ++j) {
                 const int p = ring[j];
-                if (p != a && p != b && p != c && std::abs(cross2(pa, P(p), pc)) > tol * l)
-                    ear = i;
+                if (p != a && p != b && p != c && std::abs(cross2(pa, P(p), pc)) > tol * l) ear = i;
             }
         }
         if (ear < 0) return;  // only a sliver of height below tol is left
@@ -587,8 +586,7 @@ DiscontinuityMesh uniformMesh(const Scene& scene, const UniformMeshOptions& opti
                              std::to_string(kUniformMaxNodes) + " nodes");
     }
     DiscontinuityMesh out = assemble(scene, polys, h);
-    out.stats.secondsTriangulation =
-        std::chrono::duration<double>(Clock::now() - t0).count();
+    out.stats.secondsTriangulation = std::chrono::duration<double>(Clock::now() - t0).count();
     return out;
 }
 

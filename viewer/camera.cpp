@@ -44,7 +44,8 @@ Camera readCameraJson(const std::string& path) {
     Camera c;
     auto vec = [&](const char* key, Vec3d& out, bool required) {
         if (!j.contains(key)) {
-            if (required) throw CameraError({path, 0}, std::string("camera has no \"") + key + "\"");
+            if (required)
+                throw CameraError({path, 0}, std::string("camera has no \"") + key + "\"");
             return;
         }
         const auto& a = j[key];
@@ -62,7 +63,8 @@ Camera readCameraJson(const std::string& path) {
     }
     if (j.contains("size")) {
         const auto& s = j["size"];
-        if (!s.is_array() || s.size() != 2 || !s[0].is_number_integer() || !s[1].is_number_integer())
+        if (!s.is_array() || s.size() != 2 || !s[0].is_number_integer() ||
+            !s[1].is_number_integer())
             throw CameraError({path, 0}, "camera \"size\" must be [width, height] in pixels");
         c.width = s[0].get<int>();
         c.height = s[1].get<int>();
@@ -87,8 +89,7 @@ Camera frameBox(const Vec3d& lo, const Vec3d& hi, int width, int height) {
     return c;
 }
 
-CameraFrame::CameraFrame(const Camera& c)
-    : eye(c.eye), width(c.width), height(c.height) {
+CameraFrame::CameraFrame(const Camera& c) : eye(c.eye), width(c.width), height(c.height) {
     forward = normalize(sub(c.target, c.eye));
     right = normalize(cross(forward, c.up));
     up = cross(right, forward);

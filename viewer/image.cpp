@@ -257,8 +257,8 @@ void pngChunk(std::string& out, const char* type, const std::string& data) {
     const size_t start = out.size();
     out.append(type, 4);
     out += data;
-    const uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(out.data() + start),
-                            uInt(out.size() - start));
+    const uLong crc =
+        crc32(0L, reinterpret_cast<const Bytef*>(out.data() + start), uInt(out.size() - start));
     putBigEndian32(out, std::uint32_t(crc));
 }
 
@@ -391,10 +391,10 @@ void writeImage(const std::string& path, const Image& image, const ToneMap& tone
     const fs::path target(path);
     const std::string ext = lowerExtension(target);
     if (ext != ".exr" && ext != ".png")
-        throw OutputError("cannot write " + path + ": unsupported image format " +
-                          (ext.empty() ? "(no extension)"
-                                       : "\"" + target.extension().string() + "\"") +
-                          " (use .png or .exr)");
+        throw OutputError(
+            "cannot write " + path + ": unsupported image format " +
+            (ext.empty() ? "(no extension)" : "\"" + target.extension().string() + "\"") +
+            " (use .png or .exr)");
     if (image.width <= 0 || image.height <= 0 ||
         image.pixels.size() != size_t(image.width) * image.height)
         throw OutputError("cannot write " + path + ": empty or inconsistent image");
@@ -411,8 +411,8 @@ void writeImage(const std::string& path, const Image& image, const ToneMap& tone
                     std::lround(255.0f * srgbEncode(clamp01(image.pixels[i][c] * gain))));
         bytes = encodePng(image.width, image.height, rgb);
     }
-    TempFile temp((target.parent_path() / ("." + target.filename().string() + ".tmp" +
-                                           std::to_string(::getpid()) + ext))
+    TempFile temp((target.parent_path() /
+                   ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + ext))
                       .string());
     auto fail = [&](const char* reason) {
         return OutputError("cannot write " + path + ": " + reason);
@@ -421,8 +421,7 @@ void writeImage(const std::string& path, const Image& image, const ToneMap& tone
     if (!file) throw fail(std::strerror(errno));
     const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
     const int writeErrno = errno;
-    if (std::fclose(file) != 0 || !written)
-        throw fail(std::strerror(written ? errno : writeErrno));
+    if (std::fclose(file) != 0 || !written) throw fail(std::strerror(written ? errno : writeErrno));
     if (!temp.moveTo(path)) throw fail(std::strerror(errno));
 }
 
@@ -465,9 +464,9 @@ Rgb falseColour(double t) {
     // matplotlib's "inferno" at 8 evenly spaced points (sRGB codes), with the first made pure
     // black. Interpolating the codes (as matplotlib does) and then decoding to linear keeps the
     // look of inferno once the image is written sRGB-encoded; the luminance increases strictly.
-    static const float kStops[8][3] = {
-        {0x00, 0x00, 0x00}, {0x28, 0x0b, 0x54}, {0x65, 0x15, 0x6e}, {0x9f, 0x2a, 0x63},
-        {0xd4, 0x48, 0x42}, {0xf5, 0x7d, 0x15}, {0xfa, 0xc1, 0x27}, {0xfc, 0xff, 0xa4}};
+    static const float kStops[8][3] = {{0x00, 0x00, 0x00}, {0x28, 0x0b, 0x54}, {0x65, 0x15, 0x6e},
+                                       {0x9f, 0x2a, 0x63}, {0xd4, 0x48, 0x42}, {0xf5, 0x7d, 0x15},
+                                       {0xfa, 0xc1, 0x27}, {0xfc, 0xff, 0xa4}};
     const double s = (std::isnan(t) ? 0.0 : std::clamp(t, 0.0, 1.0)) * 7;
     const int k = std::min(int(s), 6);
     const float f = float(s - k);

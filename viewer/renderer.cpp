@@ -13,9 +13,9 @@
 #include <map>
 #include <mutex>
 
+#include "core/geometry.h"
 #include "solver/backprojection.h"
 #include "solver/embree_scene.h"
-#include "core/geometry.h"
 #include "solver/reconstruction.h"
 
 namespace dmesh {
@@ -24,11 +24,16 @@ using namespace geo;
 
 const char* renderModeName(RenderMode m) {
     switch (m) {
-        case RenderMode::Shaded: return "shaded";
-        case RenderMode::Flat: return "flat";
-        case RenderMode::Wire: return "wire";
-        case RenderMode::Reference: return "reference";
-        case RenderMode::Error: return "error";
+        case RenderMode::Shaded:
+            return "shaded";
+        case RenderMode::Flat:
+            return "flat";
+        case RenderMode::Wire:
+            return "wire";
+        case RenderMode::Reference:
+            return "reference";
+        case RenderMode::Error:
+            return "error";
     }
     return "?";
 }
@@ -45,12 +50,17 @@ bool parseRenderMode(const std::string& name, RenderMode& mode) {
 
 Rgb overlayColour(EdgeType type) {
     switch (type) {
-        case EdgeType::D0: return {1.0f, 0.0f, 1.0f};        // magenta
+        case EdgeType::D0:
+            return {1.0f, 0.0f, 1.0f};  // magenta
         case EdgeType::EV:
-        case EdgeType::VE: return {1.0f, 0.85f, 0.0f};       // yellow
-        case EdgeType::EEE: return {0.0f, 0.9f, 1.0f};       // cyan
-        case EdgeType::Boundary: return {1.0f, 1.0f, 1.0f};  // white
-        case EdgeType::Refinement: return {0.35f, 0.35f, 0.35f};
+        case EdgeType::VE:
+            return {1.0f, 0.85f, 0.0f};  // yellow
+        case EdgeType::EEE:
+            return {0.0f, 0.9f, 1.0f};  // cyan
+        case EdgeType::Boundary:
+            return {1.0f, 1.0f, 1.0f};  // white
+        case EdgeType::Refinement:
+            return {0.35f, 0.35f, 0.35f};
     }
     return {1, 1, 1};
 }
@@ -86,8 +96,13 @@ struct SceneView::Impl {
     double sceneScale = 1;
 
     Impl(const DiscontinuityMesh& m, const std::vector<Vec3d>& b, const std::vector<Vec3d>& e)
-        : mesh(m), radiosity(b), irradiance(e), linear(m, b, ReconstructionMode::Linear),
-          constant(m, b, ReconstructionMode::Constant), occluders(m), lights(meshLights(m)) {
+        : mesh(m),
+          radiosity(b),
+          irradiance(e),
+          linear(m, b, ReconstructionMode::Linear),
+          constant(m, b, ReconstructionMode::Constant),
+          occluders(m),
+          lights(meshLights(m)) {
         std::vector<Vec3d> pos(m.nodes.size());
         for (size_t i = 0; i < m.nodes.size(); ++i) pos[i] = m.vertices[m.nodes[i].vertex];
         std::vector<std::array<int, 3>> tris;
@@ -122,11 +137,12 @@ struct SceneView::Impl {
         for (size_t t = 0; t < m.triangles.size(); ++t) {
             const auto& tri = m.triangles[t];
             for (int k = 0; k < 3; ++k) {
-                const int va = m.nodes[tri.node[k]].vertex, vb = m.nodes[tri.node[(k + 1) % 3]].vertex;
+                const int va = m.nodes[tri.node[k]].vertex,
+                          vb = m.nodes[tri.node[(k + 1) % 3]].vertex;
                 const int lo = std::min(va, vb), hi = std::max(va, vb);
                 auto it = curveEdge.find({-1, lo, hi});
                 if (it == curveEdge.end()) it = curveEdge.find({tri.polygon, lo, hi});
-                overlay[t][k] = it != curveEdge.end() ? it->second
+                overlay[t][k] = it != curveEdge.end()               ? it->second
                                 : tri.edge[k] == EdgeType::Boundary ? EdgeType::Boundary
                                                                     : EdgeType::Refinement;
             }
@@ -174,7 +190,9 @@ SceneView::SceneView(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& ra
 
 SceneView::~SceneView() = default;
 
-EdgeType SceneView::overlayType(int triangle, int edge) const { return impl_->overlay[triangle][edge]; }
+EdgeType SceneView::overlayType(int triangle, int edge) const {
+    return impl_->overlay[triangle][edge];
+}
 
 int SceneView::triangleAt(const Camera& camera, int x, int y) const {
     const CameraFrame f(camera);
@@ -303,17 +321,22 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                             if (!front) continue;
                             // 1: receivers only so far; 2: a light is in the pixel
                             uint8_t& m = receiverMask[size_t(y) * W + x];
-                            m = s.mesh.polygons[s.mesh.triangles[tri].polygon].light ? 2 : (m == 2 ? 2 : 1);
+                            m = s.mesh.polygons[s.mesh.triangles[tri].polygon].light
+                                    ? 2
+                                    : (m == 2 ? 2 : 1);
                             if (wantShaded) {
                                 const Reconstruction& rec =
                                     opt.mode == RenderMode::Flat ? s.constant : s.linear;
                                 sumS = add(sumS, mul(rec.at(tri, b1, b2), 1 / M_PI));
                             }
-                            if (wantReference) sumR = add(sumR, s.reference(tri, b1, b2, p, localBps));
+                            if (wantReference)
+                                sumR = add(sumR, s.reference(tri, b1, b2, p, localBps));
                         }
                     const double inv = 1.0 / (k * k);
-                    shaded.at(x, y) = {float(sumS[0] * inv), float(sumS[1] * inv), float(sumS[2] * inv)};
-                    ref.at(x, y) = {float(sumR[0] * inv), float(sumR[1] * inv), float(sumR[2] * inv)};
+                    shaded.at(x, y) = {float(sumS[0] * inv), float(sumS[1] * inv),
+                                       float(sumS[2] * inv)};
+                    ref.at(x, y) = {float(sumR[0] * inv), float(sumR[1] * inv),
+                                    float(sumR[2] * inv)};
                 }
             }
             rays += localRays;
@@ -345,23 +368,32 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                     Vec3d p;
                     bool front;
                     const double px = x + 0.5, py = y + 0.5;
-                    if (!s.trace(frame.eye, frame.direction(px, py), tri, b1, b2, p, front)) continue;
+                    if (!s.trace(frame.eye, frame.direction(px, py), tri, b1, b2, p, front))
+                        continue;
                     const auto& t = s.mesh.triangles[tri];
                     std::optional<std::array<double, 2>> q[3];
-                    for (int c = 0; c < 3; ++c) q[c] = frame.project(s.mesh.vertices[s.mesh.nodes[t.node[c]].vertex]);
+                    for (int c = 0; c < 3; ++c)
+                        q[c] = frame.project(s.mesh.vertices[s.mesh.nodes[t.node[c]].vertex]);
                     int best = -1;
                     for (int e = 0; e < 3; ++e) {
                         if (!q[e] || !q[(e + 1) % 3]) continue;
-                        if (segmentDistance(px, py, *q[e], *q[(e + 1) % 3]) > 0.5 * opt.lineWidth) continue;
-                        if (best < 0 || int(s.overlay[tri][e]) > int(s.overlay[tri][best])) best = e;
+                        if (segmentDistance(px, py, *q[e], *q[(e + 1) % 3]) > 0.5 * opt.lineWidth)
+                            continue;
+                        if (best < 0 || int(s.overlay[tri][e]) > int(s.overlay[tri][best]))
+                            best = e;
                     }
                     if (best >= 0) out.at(x, y) = overlayColour(s.overlay[tri][best]);
                 }
             if (opt.legend) {
                 const int sc = std::max(1, (std::min(W, H) + 300) / 600);
-                const struct { const char* label; EdgeType type; } items[] = {
-                    {"D0 (contact)", EdgeType::D0}, {"EV/VE", EdgeType::EV}, {"EEE", EdgeType::EEE},
-                    {"boundary", EdgeType::Boundary}, {"refinement", EdgeType::Refinement}};
+                const struct {
+                    const char* label;
+                    EdgeType type;
+                } items[] = {{"D0 (contact)", EdgeType::D0},
+                             {"EV/VE", EdgeType::EV},
+                             {"EEE", EdgeType::EEE},
+                             {"boundary", EdgeType::Boundary},
+                             {"refinement", EdgeType::Refinement}};
                 const int line = textHeight(sc) + 3 * sc;
                 int wmax = 0;
                 for (const auto& it : items) wmax = std::max(wmax, textWidth(it.label, sc));
@@ -386,7 +418,8 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
         const int64_t hits = frontHits + backHits;
         stats->backFaceFraction = hits > 0 ? double(backHits) / double(hits) : 0;
         stats->exposure = exposure;
-        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        stats->seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     return out;
 }

@@ -14,17 +14,19 @@ JOBS="${JOBS:-1}"
 command -v "$CXX" >/dev/null || { echo "build.sh: $CXX not found (apt-get install -y clang libclang-rt-14-dev)" >&2; exit 1; }
 
 san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-common=(-std=c++17 -O1 -g $san -I"$root" -I"$root/tests/fuzz"
+rooms=(); for r in core io mesher solver; do rooms+=(-I"$root/$r/include"); done
+common=(-std=c++17 -O1 -g $san "${rooms[@]}" -I"$root" -I"$root/tests/fuzz"
         -DBOOST_ALL_NO_LIB -DCGAL_USE_GMPXX=1 -frounding-math
         -Wall -Wextra -Wno-unused-parameter)
 
 # source -> object (project code and the harnesses: -fsanitize=fuzzer-no-link adds coverage)
 declare -A objOf
-sources=(mesher/scene_loader.cpp mesher/exact_scene.cpp mesher/critical_curves.cpp
-         mesher/receiver_mesh.cpp mesher/mesher.cpp mesher/mesh_export.cpp solver/mesh_reader.cpp
+sources=(io/scene_obj.cpp core/text_file.cpp mesher/exact_scene.cpp mesher/critical_curves.cpp
+         mesher/event_context.cpp mesher/eee_curves.cpp mesher/receiver_mesh.cpp mesher/mesher.cpp
+         io/mesh_obj_writer.cpp io/mesh_obj_reader.cpp
          tests/fuzz/fuzz_scene_loader.cpp
          tests/fuzz/fuzz_mesh_reader.cpp tests/fuzz/fuzz_mesher.cpp)
-headers=("$root"/mesher/*.h "$root"/solver/mesh_reader.h "$root"/tests/fuzz/*.h)
+headers=("$root"/mesher/*.h "$root"/*/include/*/*.h "$root"/tests/fuzz/*.h)
 pids=()
 for src in "${sources[@]}"; do
     obj="$out/obj/$(echo "$src" | tr / _).o"
@@ -51,11 +53,12 @@ link() {  # target objects... (libs); relinked only when an object is newer
     echo "linking $target"
     nice -n 10 "$CXX" $san -fsanitize=fuzzer "$@" -o "$out/$target"
 }
-loader=("${objOf[mesher/scene_loader.cpp]}")
+loader=("${objOf[io/scene_obj.cpp]}" "${objOf[core/text_file.cpp]}")
 link fuzz_scene_loader "${objOf[tests/fuzz/fuzz_scene_loader.cpp]}" "${loader[@]}"
-link fuzz_mesh_reader "${objOf[tests/fuzz/fuzz_mesh_reader.cpp]}" "${objOf[solver/mesh_reader.cpp]}" "${loader[@]}"
+link fuzz_mesh_reader "${objOf[tests/fuzz/fuzz_mesh_reader.cpp]}" "${objOf[io/mesh_obj_reader.cpp]}" "${loader[@]}"
 link fuzz_mesher "${objOf[tests/fuzz/fuzz_mesher.cpp]}" "${objOf[mesher/exact_scene.cpp]}" \
-    "${objOf[mesher/critical_curves.cpp]}" "${objOf[mesher/receiver_mesh.cpp]}" \
-    "${objOf[mesher/mesher.cpp]}" "${objOf[mesher/mesh_export.cpp]}" "${loader[@]}" \
+    "${objOf[mesher/critical_curves.cpp]}" "${objOf[mesher/event_context.cpp]}" \
+    "${objOf[mesher/eee_curves.cpp]}" "${objOf[mesher/receiver_mesh.cpp]}" \
+    "${objOf[mesher/mesher.cpp]}" "${objOf[io/mesh_obj_writer.cpp]}" "${loader[@]}" -ltbb \
     -lmpfr -lgmpxx -lgmp
 echo "built into $out"

@@ -78,7 +78,8 @@ bool acceptable(const std::vector<IVec>& pts) {
     for (size_t i = 0; i < n; ++i) {
         const P2 &a = q[i], &b = q[(i + 1) % n], &c = q[(i + 2) % n];
         // adjacent edges ab, bc: collinear and turning back = overlap
-        if (orient(a, b, c) == 0 && (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]) < 0)
+        if (orient(a, b, c) == 0 &&
+            (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]) < 0)
             return false;
         for (size_t j = i + 2; j < n; ++j) {
             if ((j + 1) % n == i) continue;  // adjacent (wrap-around)
@@ -154,7 +155,8 @@ bool decode(const uint8_t* data, size_t size, dmesh::Scene& scene) {
 
 void dump(const dmesh::Scene& scene, const std::string& objPath) {
     std::string base = objPath;
-    if (base.size() > 4 && base.compare(base.size() - 4, 4, ".obj") == 0) base.resize(base.size() - 4);
+    if (base.size() > 4 && base.compare(base.size() - 4, 4, ".obj") == 0)
+        base.resize(base.size() - 4);
     const std::string mtlPath = base + ".mtl";
     const std::string mtlName = mtlPath.substr(mtlPath.find_last_of('/') + 1);
     std::FILE* m = std::fopen(mtlPath.c_str(), "w");
@@ -166,7 +168,8 @@ void dump(const dmesh::Scene& scene, const std::string& objPath) {
     std::fprintf(m, "newmtl light\nKd 0 0 0\nKe 1 1 1\n");
     std::fprintf(o, "# decoded by tests/fuzz/fuzz_mesher (receivers: default material)\n");
     std::fprintf(o, "mtllib %s\n", mtlName.c_str());
-    for (const auto& p : scene.positions) std::fprintf(o, "v %.17g %.17g %.17g\n", p[0], p[1], p[2]);
+    for (const auto& p : scene.positions)
+        std::fprintf(o, "v %.17g %.17g %.17g\n", p[0], p[1], p[2]);
     for (const auto& f : scene.faces) {
         if (f.material == 1) std::fprintf(o, "usemtl light\n");
         std::fprintf(o, "g %s\nf", f.group.c_str());

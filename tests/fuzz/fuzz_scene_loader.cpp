@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <exception>
 
-#include "io/scene_obj.h"
-#include "fuzz_common.h"
 #include "core/scene.h"
+#include "fuzz_common.h"
+#include "io/scene_obj.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string obj = dmesh::fuzz::writeObjAndMtl(data, size, "scene.obj", "scene.mtl");

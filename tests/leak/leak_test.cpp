@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "io/scene_obj.h"
 #include "core/scene.h"
+#include "io/scene_obj.h"
 #include "study/leak_compare.h"
 
 using namespace dmesh;
@@ -39,12 +39,13 @@ TEST_CASE("discontinuity meshes do not leak where uniform meshes do", "[leak]") 
             const auto& d = r.discontinuityEntry;
             const auto& u = r.uniformEntries.at(0);
             const auto& u4 = r.uniformEntries.at(1);
-            INFO(name << (bounces ? ", with interreflection" : ", direct light only") << ": nodes DM "
-                      << d.nodes << ", uniform " << u.nodes << ", uniform x4 " << u4.nodes
-                      << "; L1 " << d.metrics.all.l1 << " / " << u.metrics.all.l1 << " / "
-                      << u4.metrics.all.l1 << "; light leak " << d.metrics.all.lightLeak << " / "
-                      << u.metrics.all.lightLeak << "; shadow leak " << d.metrics.all.shadowLeak
-                      << " / " << u.metrics.all.shadowLeak << "; samples " << r.reference.samples.size());
+            INFO(name << (bounces ? ", with interreflection" : ", direct light only")
+                      << ": nodes DM " << d.nodes << ", uniform " << u.nodes << ", uniform x4 "
+                      << u4.nodes << "; L1 " << d.metrics.all.l1 << " / " << u.metrics.all.l1
+                      << " / " << u4.metrics.all.l1 << "; light leak " << d.metrics.all.lightLeak
+                      << " / " << u.metrics.all.lightLeak << "; shadow leak "
+                      << d.metrics.all.shadowLeak << " / " << u.metrics.all.shadowLeak
+                      << "; samples " << r.reference.samples.size());
             // An equal budget: the uniform mesh's node count is within 5% of the DM's.
             CHECK(std::abs(double(u.nodes) - d.nodes) <= 0.05 * d.nodes);
             CHECK(r.reference.samples.size() >= 1000000);
@@ -64,8 +65,7 @@ TEST_CASE("discontinuity meshes do not leak where uniform meshes do", "[leak]") 
             // the uniform band's shadow leak is 0.162 at 3,259 nodes and 0.0055 at 3,047, where
             // its light leak is 0.017 and 0.195; the DM's is 5.2e-4 and 1e-4 at both budgets).
             CHECK(atMost(d.metrics.d0Band.shadowLeak + d.metrics.d0Band.lightLeak,
-                         u.metrics.d0Band.shadowLeak + u.metrics.d0Band.lightLeak, 1.0 / 20,
-                         1e-4));
+                         u.metrics.d0Band.shadowLeak + u.metrics.d0Band.lightLeak, 1.0 / 20, 1e-4));
             CHECK(d.metrics.all.l1 <= u.metrics.all.l1 / 5);
             CHECK(d.metrics.all.l1 < u4.metrics.all.l1);
         }

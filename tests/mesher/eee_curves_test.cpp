@@ -54,7 +54,9 @@ double quadricDistance(const std::array<Segment3, 3>& lines, const std::array<do
 }
 
 std::array<Segment3, 3> generators(const ExactScene& s, const CurveGenerators& g) {
-    auto seg = [&](int eid) { return Segment3(s.points[s.edges[eid].a], s.points[s.edges[eid].b]); };
+    auto seg = [&](int eid) {
+        return Segment3(s.points[s.edges[eid].a], s.points[s.edges[eid].b]);
+    };
     return {seg(g.lightEdge), seg(g.occluderEdge), seg(g.occluderEdge2)};
 }
 
@@ -178,7 +180,7 @@ TEST_CASE("eeePoint is on the line through the light edge point and both occlude
           "[mesher][exact]") {
     // Light edge along x at y = 4, two skew edges below; the floor y = 0.
     const Point3 q1(-1, 4, -1), q2(1, 4, -1);
-    const Point3 a1(-1.5, 2, 0.25), b1(1.5, 2, 0.25);   // along x
+    const Point3 a1(-1.5, 2, 0.25), b1(1.5, 2, 0.25);    // along x
     const Point3 a2(-0.25, 3, -1.5), b2(-0.25, 3, 1.5);  // along z
     const Plane3 floor(Point3(0, 0, 0), Vector3(0, 1, 0));
     const FT t = FT(3) / 8;
@@ -214,33 +216,34 @@ TEST_CASE("overlapping-shadows: occluder-occluder EV curves bound the overlap of
         const Point3& a = s.points[e.a];
         const Point3& b = s.points[e.b];
         // The vertex and the edge belong to different plates.
-        const int faceW = s.polygons[s.edges[s.vertexEdges[c.gen.occluderVertex][0]].polygons[0]].face;
+        const int faceW =
+            s.polygons[s.edges[s.vertexEdges[c.gen.occluderVertex][0]].polygons[0]].face;
         CHECK(scene.faces[faceW].group != scene.faces[s.polygons[c.gen.occluder].face].group);
         REQUIRE(c.points.size() >= 2);
         // By hand, at the midpoint X of each piece: X is in the plane (w, a, b); the line X-w
         // meets the segment ab and the light polygon, with w between X and the light.
         for (size_t i = 0; i + 1 < c.points.size(); ++i) {
-        const Point3 x = fp.proj.lift(CGAL::midpoint(c.points[i], c.points[i + 1]));
-        CHECK(CGAL::coplanar(x, w, a, b));
-        const auto hitLight = CGAL::intersection(Line3(x, w), lp.plane);
-        REQUIRE(bool(hitLight));
-        const Point3* q = boost::get<Point3>(&*hitLight);
-        REQUIRE(q);
-        CHECK(CGAL::bounded_side_2(lp.outline.begin(), lp.outline.end(), lp.proj.project(*q), K()) !=
-              CGAL::ON_UNBOUNDED_SIDE);
-        const auto hitEdge = CGAL::intersection(Segment3(x, *q), Segment3(a, b));
-        CHECK(bool(hitEdge));
-        CHECK(Segment3(x, *q).has_on(w));
+            const Point3 x = fp.proj.lift(CGAL::midpoint(c.points[i], c.points[i + 1]));
+            CHECK(CGAL::coplanar(x, w, a, b));
+            const auto hitLight = CGAL::intersection(Line3(x, w), lp.plane);
+            REQUIRE(bool(hitLight));
+            const Point3* q = boost::get<Point3>(&*hitLight);
+            REQUIRE(q);
+            CHECK(CGAL::bounded_side_2(lp.outline.begin(), lp.outline.end(), lp.proj.project(*q),
+                                       K()) != CGAL::ON_UNBOUNDED_SIDE);
+            const auto hitEdge = CGAL::intersection(Segment3(x, *q), Segment3(a, b));
+            CHECK(bool(hitEdge));
+            CHECK(Segment3(x, *q).has_on(w));
         }
     }
     CHECK(count == m->stats.curvesEVOccluder);
     CHECK(count == 8);
 }
 
-TEST_CASE("EEE pruning: no triple is computed without two occluders in one shadow",
-          "[mesher]") {
+TEST_CASE("EEE pruning: no triple is computed without two occluders in one shadow", "[mesher]") {
     Diagnostics diag;
-    const auto cube = exact::meshExact(loadScene(scenePath("cube-on-floor"), diag), MeshOptions{}, diag);
+    const auto cube =
+        exact::meshExact(loadScene(scenePath("cube-on-floor"), diag), MeshOptions{}, diag);
     CHECK(cube->stats.eeeConsidered == 0);  // one convex occluder: pruned before exact work
     CHECK(cube->stats.curvesEEE == 0);
     CHECK(cube->stats.curvesEVOccluder == 0);
@@ -325,7 +328,9 @@ TEST_CASE("three bars: EEE curves of three occluder edges lie exactly on their q
         for (int p : s.edges[eid].polygons) return scene.faces[s.polygons[p].face].group;
         return std::string();
     };
-    auto seg = [&](int eid) { return Segment3(s.points[s.edges[eid].a], s.points[s.edges[eid].b]); };
+    auto seg = [&](int eid) {
+        return Segment3(s.points[s.edges[eid].a], s.points[s.edges[eid].b]);
+    };
     auto check = [&](const CurveGenerators& g) {
         REQUIRE(g.light == light);
         CHECK(g.lightEdge == -1);
@@ -385,8 +390,8 @@ TEST_CASE("three bars: EEE curves of three occluder edges lie exactly on their q
         const std::array<Segment3, 3> lines{seg(c.gen.occluderEdge), seg(c.gen.occluderEdge2),
                                             seg(c.gen.occluderEdge3)};
         for (const auto& p : c.points)
-            worst = std::max(worst, quadricDistance(lines, toDouble(fp.proj.lift(p)),
-                                                    fp.proj.dropAxis));
+            worst = std::max(worst,
+                             quadricDistance(lines, toDouble(fp.proj.lift(p)), fp.proj.dropAxis));
     }
     CHECK(meshed > 0);
     CHECK(meshed == m->stats.curvesEEEOccluder);

@@ -114,9 +114,17 @@ TEST_CASE("filtered segment-polygon crossings agree with the exact test", "[mesh
             const bool exact = crossesExactly(s.polygons[c], a, b);
             crossings += exact;
             switch (crossesFiltered(cx.filter(int(c)), ia, ib)) {
-                case Decided::No: ++decided; wrong += exact; break;
-                case Decided::Yes: ++decided; wrong += !exact; break;
-                case Decided::Unknown: ++unknown; break;
+                case Decided::No:
+                    ++decided;
+                    wrong += exact;
+                    break;
+                case Decided::Yes:
+                    ++decided;
+                    wrong += !exact;
+                    break;
+                case Decided::Unknown:
+                    ++unknown;
+                    break;
             }
         }
     }
@@ -162,7 +170,8 @@ TEST_CASE("box tree segment traversal visits every box the slab test accepts", "
     CHECK(hits > 200);
     // Stops at the first hit.
     int calls = 0;
-    CHECK(tree.anyOnSegment({-10, -10, -10}, {10, 10, 10}, 1e-9, [&](int) { return ++calls == 2; }));
+    CHECK(
+        tree.anyOnSegment({-10, -10, -10}, {10, 10, 10}, 1e-9, [&](int) { return ++calls == 2; }));
     CHECK(calls == 2);
 }
 

@@ -66,8 +66,8 @@ std::string writeScene(const fs::path& dir, const Scene& scene, const std::vecto
         mtl << "newmtl m" << m << "\nKd " << number(mat.kd[0]) << ' ' << number(mat.kd[1]) << ' '
             << number(mat.kd[2]) << "\n";
         if (mat.emits())
-            mtl << "Ke " << number(mat.ke[0]) << ' ' << number(mat.ke[1]) << ' ' << number(mat.ke[2])
-                << "\n";
+            mtl << "Ke " << number(mat.ke[0]) << ' ' << number(mat.ke[1]) << ' '
+                << number(mat.ke[2]) << "\n";
     }
     const fs::path objPath = dir / "scene.obj";
     std::ofstream obj(objPath);
@@ -112,7 +112,8 @@ std::vector<OutFace> triangulated(const Scene& scene, Split how) {
             continue;
         }
         if (how == Split::Rotated) std::rotate(ring.begin(), ring.begin() + 1, ring.end());
-        for (size_t i = 1; i + 1 < ring.size(); ++i) out.push_back({int(f), {ring[0], ring[i], ring[i + 1]}});
+        for (size_t i = 1; i + 1 < ring.size(); ++i)
+            out.push_back({int(f), {ring[0], ring[i], ring[i + 1]}});
     }
     return out;
 }
@@ -130,8 +131,8 @@ bool sameRing(const std::vector<Vec3d>& a, const std::vector<Vec3d>& b) {
 
 /// Total curve length per type (scene units, from the exported doubles).
 std::map<EdgeType, double> curveLengths(const DiscontinuityMesh& m) {
-    std::map<EdgeType, double> len{{EdgeType::D0, 0}, {EdgeType::EV, 0}, {EdgeType::VE, 0},
-                                   {EdgeType::EEE, 0}};
+    std::map<EdgeType, double> len{
+        {EdgeType::D0, 0}, {EdgeType::EV, 0}, {EdgeType::VE, 0}, {EdgeType::EEE, 0}};
     for (const MeshCurve& c : m.curves)
         for (size_t i = 0; i + 1 < c.vertices.size(); ++i) {
             const Vec3d& a = m.vertices[c.vertices[i]];
@@ -187,10 +188,11 @@ TEST_CASE("triangulated scenes mesh as their polygons: same curves, about the sa
         CHECK(sameRing(tris.polygons[p].outline, quads.polygons[p].outline));
         // A planar face came back as its triangles, merged; a non-planar one as the mesher's fan.
         const int source = quads.polygons[p].face;
-        const size_t pieces = planar(scene, scene.faces[source])
-                                  ? size_t(std::count_if(faces.begin(), faces.end(),
-                                                         [&](const OutFace& f) { return f.source == source; }))
-                                  : 1;
+        const size_t pieces =
+            planar(scene, scene.faces[source])
+                ? size_t(std::count_if(faces.begin(), faces.end(),
+                                       [&](const OutFace& f) { return f.source == source; }))
+                : 1;
         CHECK(tris.polygons[p].faces.size() == pieces);
     }
     const auto lq = curveLengths(quads), lt = curveLengths(tris);
@@ -263,15 +265,16 @@ const char* kMtl =
 /// plate that casts a shadow on both, lit from above. `left` and `right` are the two floor faces.
 std::string twoQuadScene(const TempDir& dir, const std::string& left, const std::string& right) {
     dir.write("s.mtl", kMtl);
-    return dir.write("s.obj", "mtllib s.mtl\n"
-                              "v -2 0 -1\nv -2 0 1\nv 0 0 1\nv 0 0 -1\nv 2 0 1\nv 2 0 -1\n" +
-                                  left + right +
-                                  "g plate\nusemtl white\n"
-                                  "v -1 1 -0.5\nv -1 1 0.5\nv 1 1 0.5\nv 1 1 -0.5\n"
-                                  "f 7 8 9 10\n"
-                                  "g light\nusemtl light\n"
-                                  "v -0.5 3 -0.5\nv 0.5 3 -0.5\nv 0.5 3 0.5\nv -0.5 3 0.5\n"
-                                  "f 11 12 13 14\n");
+    return dir.write("s.obj",
+                     "mtllib s.mtl\n"
+                     "v -2 0 -1\nv -2 0 1\nv 0 0 1\nv 0 0 -1\nv 2 0 1\nv 2 0 -1\n" +
+                         left + right +
+                         "g plate\nusemtl white\n"
+                         "v -1 1 -0.5\nv -1 1 0.5\nv 1 1 0.5\nv 1 1 -0.5\n"
+                         "f 7 8 9 10\n"
+                         "g light\nusemtl light\n"
+                         "v -0.5 3 -0.5\nv 0.5 3 -0.5\nv 0.5 3 0.5\nv -0.5 3 0.5\n"
+                         "f 11 12 13 14\n");
 }
 
 }  // namespace
@@ -281,9 +284,9 @@ TEST_CASE("coplanar faces of different materials or opposite orientations are no
     TempDir tmp;
     Diagnostics diag;
     // One material: one floor polygon (the shared edge x = 0 disappears).
-    const Scene same = loadScene(
-        twoQuadScene(tmp, "g floor\nusemtl white\nf 1 2 3 4\n", "g floor2\nusemtl white\nf 4 3 5 6\n"),
-        diag);
+    const Scene same = loadScene(twoQuadScene(tmp, "g floor\nusemtl white\nf 1 2 3 4\n",
+                                              "g floor2\nusemtl white\nf 4 3 5 6\n"),
+                                 diag);
     auto one = exact::meshExact(same, MeshOptions{}, diag);
     REQUIRE(one->scene.polygons.size() == 3);
     CHECK(one->scene.polygons[0].faces == std::vector<int>{0, 1});
@@ -291,9 +294,9 @@ TEST_CASE("coplanar faces of different materials or opposite orientations are no
     CHECK(one->scene.polygonName(0) == "floor");
 
     // Two materials: two polygons; their shared edge is flat (no silhouette, no generator).
-    const Scene two = loadScene(
-        twoQuadScene(tmp, "g floor\nusemtl white\nf 1 2 3 4\n", "g floor2\nusemtl red\nf 4 3 5 6\n"),
-        diag);
+    const Scene two = loadScene(twoQuadScene(tmp, "g floor\nusemtl white\nf 1 2 3 4\n",
+                                             "g floor2\nusemtl red\nf 4 3 5 6\n"),
+                                diag);
     auto split = exact::meshExact(two, MeshOptions{}, diag);
     REQUIRE(split->scene.polygons.size() == 4);
     const exact::ExactScene& s = split->scene;
@@ -322,9 +325,9 @@ TEST_CASE("coplanar faces of different materials or opposite orientations are no
     CHECK(l1.at(EdgeType::VE) > 0);
 
     // Opposite orientations (the right square faces down): not merged, and the edge is not flat.
-    const Scene flipped = loadScene(
-        twoQuadScene(tmp, "g floor\nusemtl white\nf 1 2 3 4\n", "g floor2\nusemtl white\nf 4 6 5 3\n"),
-        diag);
+    const Scene flipped = loadScene(twoQuadScene(tmp, "g floor\nusemtl white\nf 1 2 3 4\n",
+                                                 "g floor2\nusemtl white\nf 4 6 5 3\n"),
+                                    diag);
     auto opp = exact::meshExact(flipped, MeshOptions{}, diag);
     REQUIRE(opp->scene.polygons.size() == 4);
     int flatOpp = 0;
@@ -332,7 +335,8 @@ TEST_CASE("coplanar faces of different materials or opposite orientations are no
     CHECK(flatOpp == 0);
 }
 
-TEST_CASE("a triangulated floor with a hole is cut into two hole-free polygons", "[mesher][merge]") {
+TEST_CASE("a triangulated floor with a hole is cut into two hole-free polygons",
+          "[mesher][merge]") {
     // A 3 x 3 floor of unit cells, each split into two triangles, without the centre cell, where
     // a pillar stands; lit from above. The ring of 16 triangles is one surface with a hole: it
     // becomes two simple polygons joined by flat cut edges.
@@ -340,7 +344,8 @@ TEST_CASE("a triangulated floor with a hole is cut into two hole-free polygons",
     tmp.write("s.mtl", kMtl);
     std::string obj = "mtllib s.mtl\n";
     for (int j = 0; j <= 3; ++j)
-        for (int i = 0; i <= 3; ++i) obj += "v " + std::to_string(i - 1.5) + " 0 " + std::to_string(j - 1.5) + "\n";
+        for (int i = 0; i <= 3; ++i)
+            obj += "v " + std::to_string(i - 1.5) + " 0 " + std::to_string(j - 1.5) + "\n";
     auto id = [](int i, int j) { return std::to_string(1 + i + 4 * j); };
     obj += "g floor\nusemtl white\n";
     for (int j = 0; j < 3; ++j)
@@ -350,12 +355,13 @@ TEST_CASE("a triangulated floor with a hole is cut into two hole-free polygons",
             obj += "f " + id(i, j) + " " + id(i, j + 1) + " " + id(i + 1, j + 1) + "\n";
             obj += "f " + id(i, j) + " " + id(i + 1, j + 1) + " " + id(i + 1, j) + "\n";
         }
-    obj += "g pillar\nusemtl white\n"
-           "v -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 0 0.5\nv -0.5 0 0.5\n"
-           "v -0.5 1 -0.5\nv 0.5 1 -0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\n"
-           "f 21 24 23 22\nf 17 21 22 18\nf 20 19 23 24\nf 17 20 24 21\nf 18 22 23 19\n"
-           "g light\nusemtl light\nv -0.5 3 -0.5\nv 0.5 3 -0.5\nv 0.5 3 0.5\nv -0.5 3 0.5\n"
-           "f 25 26 27 28\n";
+    obj +=
+        "g pillar\nusemtl white\n"
+        "v -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 0 0.5\nv -0.5 0 0.5\n"
+        "v -0.5 1 -0.5\nv 0.5 1 -0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\n"
+        "f 21 24 23 22\nf 17 21 22 18\nf 20 19 23 24\nf 17 20 24 21\nf 18 22 23 19\n"
+        "g light\nusemtl light\nv -0.5 3 -0.5\nv 0.5 3 -0.5\nv 0.5 3 0.5\nv -0.5 3 0.5\n"
+        "f 25 26 27 28\n";
     Diagnostics diag;
     const Scene scene = loadScene(tmp.write("s.obj", obj), diag);
     REQUIRE(scene.faces.size() == 16 + 5 + 1);
@@ -385,9 +391,10 @@ TEST_CASE("a triangulated floor with a hole is cut into two hole-free polygons",
     CHECK(mesh.stats.curvesEV > 0);
 }
 
-TEST_CASE("faces that touch at a vertex only, or meet at a T-junction, merge only where they "
-          "share an edge",
-          "[mesher][merge]") {
+TEST_CASE(
+    "faces that touch at a vertex only, or meet at a T-junction, merge only where they "
+    "share an edge",
+    "[mesher][merge]") {
     TempDir tmp;
     tmp.write("s.mtl", kMtl);
     const std::string light =
@@ -395,17 +402,21 @@ TEST_CASE("faces that touch at a vertex only, or meet at a T-junction, merge onl
     Diagnostics diag;
     // Two squares touching at the origin: two polygons.
     const Scene corner = loadScene(
-        tmp.write("c.obj", "mtllib s.mtl\nv -1 0 -1\nv -1 0 0\nv 0 0 0\nv 0 0 -1\nv 0 0 1\nv 1 0 1\nv 1 0 0\n"
-                           "g floor\nusemtl white\nf 1 2 3 4\nf 3 5 6 7\n" +
-                               light + "f 8 9 10 11\n"),
+        tmp.write(
+            "c.obj",
+            "mtllib s.mtl\nv -1 0 -1\nv -1 0 0\nv 0 0 0\nv 0 0 -1\nv 0 0 1\nv 1 0 1\nv 1 0 0\n"
+            "g floor\nusemtl white\nf 1 2 3 4\nf 3 5 6 7\n" +
+                light + "f 8 9 10 11\n"),
         diag);
     CHECK(exact::buildExactScene(corner, diag).polygons.size() == 3);
     // A T-junction: the right square's left side has a vertex at (0, 0, 0) that the left square
     // lacks. That vertex is straight (no other edge there), so it goes, and the squares merge.
     const Scene tee = loadScene(
-        tmp.write("t.obj", "mtllib s.mtl\nv -2 0 -1\nv -2 0 1\nv 0 0 1\nv 0 0 -1\nv 2 0 1\nv 2 0 -1\nv 0 0 0\n"
-                           "g floor\nusemtl white\nf 1 2 3 4\nf 4 7 3 5 6\n" +
-                               light + "f 8 9 10 11\n"),
+        tmp.write(
+            "t.obj",
+            "mtllib s.mtl\nv -2 0 -1\nv -2 0 1\nv 0 0 1\nv 0 0 -1\nv 2 0 1\nv 2 0 -1\nv 0 0 0\n"
+            "g floor\nusemtl white\nf 1 2 3 4\nf 4 7 3 5 6\n" +
+                light + "f 8 9 10 11\n"),
         diag);
     const exact::ExactScene s = exact::buildExactScene(tee, diag);
     REQUIRE(s.polygons.size() == 2);
@@ -421,9 +432,10 @@ TEST_CASE("the fan of a non-planar face merges back where its triangles are copl
     tmp.write("s.mtl", kMtl);
     Diagnostics diag;
     const Scene scene = loadScene(
-        tmp.write("f.obj", "mtllib s.mtl\nv 0 0 0\nv 0 0 2\nv 2 0 2\nv 2 0 0\nv -1 1 -1\n"
-                           "g bent\nusemtl white\nf 1 2 3 4 5\n"
-                           "g light\nusemtl light\nv 0 3 0\nv 1 3 0\nv 1 3 1\nv 0 3 1\nf 6 7 8 9\n"),
+        tmp.write("f.obj",
+                  "mtllib s.mtl\nv 0 0 0\nv 0 0 2\nv 2 0 2\nv 2 0 0\nv -1 1 -1\n"
+                  "g bent\nusemtl white\nf 1 2 3 4 5\n"
+                  "g light\nusemtl light\nv 0 3 0\nv 1 3 0\nv 1 3 1\nv 0 3 1\nf 6 7 8 9\n"),
         diag);
     const exact::ExactScene s = exact::buildExactScene(scene, diag);
     REQUIRE(s.polygons.size() == 3);

@@ -52,8 +52,7 @@ int polygonNamed(const exact::ExactMeshing& m, const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("cube on floor: four D0 segments form the footprint, its inside is hidden",
-          "[mesher]") {
+TEST_CASE("cube on floor: four D0 segments form the footprint, its inside is hidden", "[mesher]") {
     Diagnostics diag;
     Scene scene = loadScene(scenePath("cube-on-floor"), diag);
     MeshOptions opt;
@@ -104,8 +103,8 @@ TEST_CASE("cube on floor: four D0 segments form the footprint, its inside is hid
     int hidden = 0, inside = 0;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
         if (!f->info().inReceiver) continue;
-        const exact::Point3 c = proj.lift(CGAL::centroid(
-            f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
+        const exact::Point3 c = proj.lift(
+            CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
         const bool in = CGAL::abs(c.x()) < exact::FT(0.5) && CGAL::abs(c.z()) < exact::FT(0.5);
         inside += in;
         hidden += f->info().hidden;
@@ -151,12 +150,13 @@ TEST_CASE("cube on floor: the mesh is cracked along D0 curves", "[mesher]") {
     CHECK(d0Interior >= 4);
 }
 
-TEST_CASE("every shipped scene: exact areas, curves on edges, no degenerate triangle, no "
-          "T-junction, angle bound",
-          "[mesher]") {
-    const std::string name = GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100",
-                                      "wall-light-leak", "panel-shadow-leak", "eee-bars",
-                                      "overlapping-shadows", "table");
+TEST_CASE(
+    "every shipped scene: exact areas, curves on edges, no degenerate triangle, no "
+    "T-junction, angle bound",
+    "[mesher]") {
+    const std::string name =
+        GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100", "wall-light-leak",
+                 "panel-shadow-leak", "eee-bars", "overlapping-shadows", "table");
     INFO(name);
     Diagnostics diag;
     Scene scene = loadScene(scenePath(name), diag);
@@ -178,8 +178,10 @@ TEST_CASE("every shipped scene: exact areas, curves on edges, no degenerate tria
         const Vec3d& a = mesh.vertices[mesh.nodes[t.node[0]].vertex];
         const Vec3d& b = mesh.vertices[mesh.nodes[t.node[1]].vertex];
         const Vec3d& c = mesh.vertices[mesh.nodes[t.node[2]].vertex];
-        const Vec3d u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        const Vec3d n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        const Vec3d u{b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+            v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        const Vec3d n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                      u[0] * v[1] - u[1] * v[0]};
         const Vec3d& fn = mesh.polygons[t.polygon].normal;
         // Counter-clockwise from the front: the geometric normal agrees with the polygon's.
         CHECK(n[0] * fn[0] + n[1] * fn[1] + n[2] * fn[2] > 0);
@@ -192,7 +194,8 @@ TEST_CASE("every shipped scene: exact areas, curves on edges, no degenerate tria
             const Vec3d& a = mesh.vertices[mesh.nodes[tr.node[0]].vertex];
             const Vec3d& b = mesh.vertices[mesh.nodes[tr.node[1]].vertex];
             const Vec3d& c = mesh.vertices[mesh.nodes[tr.node[2]].vertex];
-            const Vec3d u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            const Vec3d u{b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
             sum += 0.5 * std::sqrt(std::pow(u[1] * v[2] - u[2] * v[1], 2) +
                                    std::pow(u[2] * v[0] - u[0] * v[2], 2) +
                                    std::pow(u[0] * v[1] - u[1] * v[0], 2));
@@ -201,9 +204,10 @@ TEST_CASE("every shipped scene: exact areas, curves on edges, no degenerate tria
     }
 }
 
-TEST_CASE("Cornell box: non-planar left wall split with a warning at its line; light D0 on the "
-          "ceiling",
-          "[mesher]") {
+TEST_CASE(
+    "Cornell box: non-planar left wall split with a warning at its line; light D0 on the "
+    "ceiling",
+    "[mesher]") {
     Diagnostics diag;
     Scene scene = loadScene(scenePath("cornell-box"), diag);
     auto m = exact::meshExact(scene, MeshOptions{}, diag);
@@ -224,8 +228,7 @@ TEST_CASE("Cornell box: non-planar left wall split with a warning at its line; l
     CHECK(floorD0 == 8);
 }
 
-TEST_CASE("export: OBJ, MTL and JSON are written, load back, and are deterministic",
-          "[mesher]") {
+TEST_CASE("export: OBJ, MTL and JSON are written, load back, and are deterministic", "[mesher]") {
     TempDir tmp;
     Diagnostics diag;
     Scene scene = loadScene(scenePath("cornell-box"), diag);
@@ -294,9 +297,9 @@ TEST_CASE("every stage reports progress and stops when the callback throws", "[m
         CHECK(f >= 0);
         CHECK(f <= 1);
     });
-    const std::vector<std::string> stages = {"exact scene", "contacts",   "events",
+    const std::vector<std::string> stages = {"exact scene",   "contacts",   "events",
                                              "triangulation", "refinement", "exchange",
-                                             "invariants",  "nodes"};
+                                             "invariants",    "nodes"};
     for (const std::string& s : stages) {
         INFO(s);
         CHECK(reports[s] >= 1);
@@ -305,9 +308,9 @@ TEST_CASE("every stage reports progress and stops when the callback throws", "[m
     CHECK(reports.size() == stages.size());
     // The stages' seconds are all reported (and none is negative).
     const MeshStats& st = mesh.stats;
-    for (double t : {st.secondsExactScene, st.secondsContacts, st.secondsEvents,
-                     st.secondsTriangulation, st.secondsRefinement, st.secondsExchange,
-                     st.secondsInvariants, st.secondsNodes})
+    for (double t :
+         {st.secondsExactScene, st.secondsContacts, st.secondsEvents, st.secondsTriangulation,
+          st.secondsRefinement, st.secondsExchange, st.secondsInvariants, st.secondsNodes})
         CHECK(t >= 0);
     CHECK(st.secondsInvariants > 0);
     CHECK(st.secondsNodes > 0);
@@ -337,14 +340,13 @@ TEST_CASE("every stage reports progress and stops when the callback throws", "[m
     });
     CHECK(writes == int((mesh.nodes.size() + mesh.triangles.size() + mesh.curves.size()) / 4096));
     const std::string json = readFile(tmp.path / "m.json");
-    for (const char* key : {"\"load\"", "\"exchange\"", "\"invariants\"", "\"nodes\"",
-                            "\"write\""})
+    for (const char* key : {"\"load\"", "\"exchange\"", "\"invariants\"", "\"nodes\"", "\"write\""})
         CHECK(json.find(key) != std::string::npos);
     fs::remove_all(tmp.path);
     fs::create_directories(tmp.path);
-    CHECK_THROWS_AS(writeMeshObj(mesh, out, &inv,
-                                 [&](const char*, double) { throw LimitError("stop"); }),
-                    LimitError);
+    CHECK_THROWS_AS(
+        writeMeshObj(mesh, out, &inv, [&](const char*, double) { throw LimitError("stop"); }),
+        LimitError);
     CHECK(fs::is_empty(tmp.path));
 }
 
@@ -418,15 +420,14 @@ TEST_CASE("refinement reports progress inside a polygon and a throwing callback 
     // Progress (and so --time-limit) is reported inside each polygon's refinement, every 256
     // steps, not only between polygons: a fine size bound makes each polygon take thousands.
     Diagnostics diag;
-    Scene scene = loadScene(
-        std::string(DMESH_FIXTURES_DIR) + "/fuzz/refine-hang-exact-bit-growth.obj", diag);
+    Scene scene =
+        loadScene(std::string(DMESH_FIXTURES_DIR) + "/fuzz/refine-hang-exact-bit-growth.obj", diag);
     MeshOptions opt;
     opt.maxEdgeRelative = 0.01;
     int refinementReports = 0;
-    DiscontinuityMesh mesh =
-        meshScene(scene, opt, diag, nullptr, [&](const char* stage, double) {
-            if (std::string(stage) == "refinement") ++refinementReports;
-        });
+    DiscontinuityMesh mesh = meshScene(scene, opt, diag, nullptr, [&](const char* stage, double) {
+        if (std::string(stage) == "refinement") ++refinementReports;
+    });
     CHECK(refinementReports > int(mesh.polygons.size()) + 2);
     // A callback that throws from its second call on, as the CLI's time limit does, stops the
     // refinement there: each thread stops at its next report, long before the end.
@@ -472,10 +473,12 @@ TEST_CASE("a light's own plane cutting a receiver is a D1 curve", "[mesher][exac
     }
     CHECK(horizons == 1);
     // The cube-on-floor receivers are all below its light: no such curve.
-    const auto cube = exact::meshExact(loadScene(scenePath("cube-on-floor"), diag), MeshOptions{}, diag);
+    const auto cube =
+        exact::meshExact(loadScene(scenePath("cube-on-floor"), diag), MeshOptions{}, diag);
     int none = 0;
     for (const auto& rmesh : cube->meshes)
-        for (const auto& c : rmesh->curves()) none += c.type == EdgeType::EV && c.gen.lightVertex == -1 && c.gen.occluder == -1;
+        for (const auto& c : rmesh->curves())
+            none += c.type == EdgeType::EV && c.gen.lightVertex == -1 && c.gen.occluder == -1;
     CHECK(none == 0);
 }
 
@@ -518,7 +521,8 @@ TEST_CASE("points inserted after meshing keep every exact invariant", "[mesher][
     CHECK(inv.areaMismatches == 0);
 }
 
-TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the mesh", "[mesher][exact]") {
+TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the mesh",
+          "[mesher][exact]") {
     Diagnostics diag;
     const Scene scene =
         loadScene(std::string(DMESH_FIXTURES_DIR) + "/visibility/hidden-shadow.obj", diag);
@@ -543,8 +547,8 @@ TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the 
     double removedOff = 0, removedOn = 0;
     const auto off = curvesOf(false, removedOff);
     const auto on = curvesOf(true, removedOn);
-    CHECK(off.first > 0);       // without clipping the small square's curves are there
-    CHECK(on.first == 0);       // with it, none of them
+    CHECK(off.first > 0);            // without clipping the small square's curves are there
+    CHECK(on.first == 0);            // with it, none of them
     CHECK(on.second == off.second);  // the plate's own shadow boundaries stay
     CHECK(on.second > 0);
     CHECK(removedOff == 0);
@@ -557,9 +561,9 @@ TEST_CASE("mesh size follows the curves: no refinement cascade", "[mesher][size]
     // computed. Delaunay refinement that makes every constrained segment conforming first
     // (CGAL's Delaunay_mesher_2) went far past it where curves nearly coincide: boxes-100 had
     // 122,284 vertices.
-    const std::string name = GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100",
-                                      "wall-light-leak", "panel-shadow-leak", "eee-bars",
-                                      "overlapping-shadows", "table");
+    const std::string name =
+        GENERATE(as<std::string>{}, "cube-on-floor", "cornell-box", "boxes-100", "wall-light-leak",
+                 "panel-shadow-leak", "eee-bars", "overlapping-shadows", "table");
     INFO(name);
     Diagnostics diag;
     Scene scene = loadScene(scenePath(name), diag);

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <string>
 
-#include "io/scene_obj.h"
 #include "core/scene.h"
+#include "io/scene_obj.h"
 
 namespace fs = std::filesystem;
 using namespace dmesh;
@@ -23,9 +23,8 @@ struct TempDir {
     fs::path path;
     TempDir() {
         static int counter = 0;
-        path = fs::temp_directory_path() /
-               ("dmesh-scene-loader-test-" + std::to_string(getpid()) + "-" +
-                std::to_string(counter++));
+        path = fs::temp_directory_path() / ("dmesh-scene-loader-test-" + std::to_string(getpid()) +
+                                            "-" + std::to_string(counter++));
         fs::remove_all(path);
         fs::create_directories(path);
     }
@@ -116,8 +115,10 @@ TEST_CASE("loader rejects files without faces", "[scene]") {
 
 TEST_CASE("loader rejects binary data with its line", "[scene]") {
     TempDir dir;
-    requireError(dir.write("elf.obj", std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10)), 1,
-                 "binary data, not an OBJ file");
+    requireError(dir.write("elf.obj", std::string("\x7f"
+                                                  "ELF\x02\x01\x01\0\0\0",
+                                                  10)),
+                 1, "binary data, not an OBJ file");
     const char nul[] = "v 0 0 0\nv 1 0 0\nv 0 1\0 0\n";
     requireError(dir.write("nul.obj", std::string(nul, sizeof nul - 1)), 3,
                  "binary data, not an OBJ file");
@@ -182,16 +183,19 @@ TEST_CASE("loader accepts Kd in [0, 1] and clamps Kd above 1 with one warning", 
     CHECK(kd(4) == Vec3d{0.25, 0.25, 0.25});
     CHECK(scene.materials[scene.faces[4].material].ke == Vec3d{1e300, 2, 0});  // doubles
     REQUIRE(diag.warnings.size() == 2);
-    CHECK(diag.warnings[0] == mtl + ":6: warning: material 'bright': Kd 1.2 0.5 3 is above 1: "
-                                    "clamped to 1");
-    CHECK(diag.warnings[1] == mtl + ":8: warning: material 'grey': Kd 1.5 is above 1: clamped "
-                                    "to 1");
+    CHECK(diag.warnings[0] == mtl +
+                                  ":6: warning: material 'bright': Kd 1.2 0.5 3 is above 1: "
+                                  "clamped to 1");
+    CHECK(diag.warnings[1] == mtl +
+                                  ":8: warning: material 'grey': Kd 1.5 is above 1: clamped "
+                                  "to 1");
     CHECK(printed == diag.warnings);  // printed once each
     // The same MTL named twice is read once: no second warning.
     Diagnostics again;
-    loadScene(dir.write("k2.obj", "mtllib k.mtl\nmtllib k.mtl k.mtl\nv 0 0 0\nv 1 0 0\n"
-                                  "v 0 1 0\nv 0 0 1\nusemtl lamp\nf 1 2 3\nusemtl bright\n"
-                                  "f 1 2 4\n"),
+    loadScene(dir.write("k2.obj",
+                        "mtllib k.mtl\nmtllib k.mtl k.mtl\nv 0 0 0\nv 1 0 0\n"
+                        "v 0 1 0\nv 0 0 1\nusemtl lamp\nf 1 2 3\nusemtl bright\n"
+                        "f 1 2 4\n"),
               again);
     CHECK(again.warnings.size() == 2);
 }
@@ -275,8 +279,8 @@ TEST_CASE("loader keeps object and group names", "[scene]") {
     std::string path = dir.write("names.obj",
                                  "mtllib l.mtl\nusemtl light\n"
                                  "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
-                                 "f 1 2 3\n"           // face0: no names
-                                 "o box\nf 1 2 4\n"    // box
+                                 "f 1 2 3\n"              // face0: no names
+                                 "o box\nf 1 2 4\n"       // box
                                  "g lid  top\nf 1 3 4\n"  // group with two names
                                  "o other\nf 2 3 4\n");   // `o` ends the group
     Diagnostics diag;
@@ -357,14 +361,14 @@ TEST_CASE("loader drops duplicate and degenerate faces with a warning", "[scene]
     std::string path = dir.write("dup.obj",
                                  "mtllib l.mtl\nusemtl light\n"
                                  "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
-                                 "f 1 2 3 4\n"     // line 7: kept
-                                 "f 3 4 1 2\n"     // rotation of line 7
-                                 "f 4 3 2 1\n"     // reversed
-                                 "v 1 1 0\n"       // welds with vertex 3
-                                 "f 1 2 5 4\n"     // same vertices after welding
-                                 "f 1 1 2 2 3 1\n" // collapses to 1 2 3: kept
-                                 "f 1 2 2 1\n"     // collapses to 1 2: degenerate
-                                 "f 1 2 5\n");     // duplicate of line 12 after welding
+                                 "f 1 2 3 4\n"      // line 7: kept
+                                 "f 3 4 1 2\n"      // rotation of line 7
+                                 "f 4 3 2 1\n"      // reversed
+                                 "v 1 1 0\n"        // welds with vertex 3
+                                 "f 1 2 5 4\n"      // same vertices after welding
+                                 "f 1 1 2 2 3 1\n"  // collapses to 1 2 3: kept
+                                 "f 1 2 2 1\n"      // collapses to 1 2: degenerate
+                                 "f 1 2 5\n");      // duplicate of line 12 after welding
     Diagnostics diag;
     Scene scene = loadScene(path, diag);
     REQUIRE(scene.faces.size() == 2);
@@ -376,14 +380,15 @@ TEST_CASE("loader drops duplicate and degenerate faces with a warning", "[scene]
         CHECK(countWarnings(diag, ":" + std::to_string(line) +
                                       ": warning: duplicate face (same vertices as the face at "
                                       "line 7) dropped") == 1);
-    CHECK(countWarnings(diag, ":13: warning: degenerate face (fewer than 3 distinct vertices) "
-                              "dropped") == 1);
-    CHECK(countWarnings(diag, ":14: warning: duplicate face (same vertices as the face at line "
-                              "12) dropped") == 1);
+    CHECK(countWarnings(diag,
+                        ":13: warning: degenerate face (fewer than 3 distinct vertices) "
+                        "dropped") == 1);
+    CHECK(countWarnings(diag,
+                        ":14: warning: duplicate face (same vertices as the face at line "
+                        "12) dropped") == 1);
 }
 
-TEST_CASE("loader keeps a repeated face of another material: two surfaces in contact",
-          "[scene]") {
+TEST_CASE("loader keeps a repeated face of another material: two surfaces in contact", "[scene]") {
     // A box's bottom on a floor, or a light set into a ceiling, meshed alike in a mesh export:
     // the same vertices, either way round, with another material.
     TempDir dir;
@@ -393,7 +398,7 @@ TEST_CASE("loader keeps a repeated face of another material: two surfaces in con
                                  "v 0 0 0\nv 1 0 0\nv 1 1 0\n"
                                  "usemtl white\nf 1 2 3\n"    // line 6: kept
                                  "usemtl light\nf 3 2 1\n"    // line 8: other material: kept
-                                 "f 2 3 1\n"                   // line 9: repeats line 8
+                                 "f 2 3 1\n"                  // line 9: repeats line 8
                                  "usemtl white\nf 3 1 2\n"    // line 11: repeats line 6
                                  "v 0 0 1\nf 1 2 4\n"         // line 13: other vertices
                                  "usemtl light\nf 2 4 1\n");  // line 15: other material: kept
@@ -406,10 +411,12 @@ TEST_CASE("loader keeps a repeated face of another material: two surfaces in con
     CHECK(scene.faces[3].where.line == 15);
     CHECK(scene.faces[0].material != scene.faces[1].material);
     REQUIRE(diag.warnings.size() == 2);
-    CHECK(countWarnings(diag, ":9: warning: duplicate face (same vertices as the face at line 8) "
-                              "dropped") == 1);
-    CHECK(countWarnings(diag, ":11: warning: duplicate face (same vertices as the face at line "
-                              "6) dropped") == 1);
+    CHECK(countWarnings(diag,
+                        ":9: warning: duplicate face (same vertices as the face at line 8) "
+                        "dropped") == 1);
+    CHECK(countWarnings(diag,
+                        ":11: warning: duplicate face (same vertices as the face at line "
+                        "6) dropped") == 1);
 }
 
 TEST_CASE("loader ignores known keywords and warns once per unknown one", "[scene]") {
@@ -485,8 +492,9 @@ TEST_CASE("loader reads the OBJ that Blender, 3ds Max and Maya write", "[scene]"
     Diagnostics diag;
     const Scene scene = loadScene(dir + "room.obj", diag);
     REQUIRE(diag.warnings.size() == 1);
-    CHECK(diag.warnings[0] == dir + "max.mtl:8: warning: material 'wire_028089177': Kd 1.2 0.5 "
-                                    "0.25 is above 1: clamped to 1");
+    CHECK(diag.warnings[0] == dir +
+                                  "max.mtl:8: warning: material 'wire_028089177': Kd 1.2 0.5 "
+                                  "0.25 is above 1: clamped to 1");
     REQUIRE(scene.positions.size() == 21);
     REQUIRE(scene.faces.size() == 9);
     REQUIRE(scene.materials.size() == 5);  // default, Floor, White, wire_028089177, lambert2SG
@@ -501,16 +509,15 @@ TEST_CASE("loader reads the OBJ that Blender, 3ds Max and Maya write", "[scene]"
         const char* name;
         const char* material;
     };
-    const std::vector<Expected> expected = {
-        {17, {0, 1, 3, 2}, "Floor", "Floor"},
-        {52, {4, 5, 6, 7}, "Box001", "wire_028089177"},
-        {53, {8, 11, 10, 9}, "Box001", "wire_028089177"},
-        {54, {4, 8, 9, 5}, "Box001", "wire_028089177"},
-        {55, {7, 6, 10, 11}, "Box001", "wire_028089177"},
-        {56, {4, 7, 11, 8}, "Box001", "wire_028089177"},
-        {57, {5, 9, 10, 6}, "Box001", "wire_028089177"},
-        {70, {12, 13, 14, 15}, "pPlane1", "lambert2SG"},
-        {79, {16, 17, 18, 19, 20}, "W\xc3\xa4ll", "White"}};
+    const std::vector<Expected> expected = {{17, {0, 1, 3, 2}, "Floor", "Floor"},
+                                            {52, {4, 5, 6, 7}, "Box001", "wire_028089177"},
+                                            {53, {8, 11, 10, 9}, "Box001", "wire_028089177"},
+                                            {54, {4, 8, 9, 5}, "Box001", "wire_028089177"},
+                                            {55, {7, 6, 10, 11}, "Box001", "wire_028089177"},
+                                            {56, {4, 7, 11, 8}, "Box001", "wire_028089177"},
+                                            {57, {5, 9, 10, 6}, "Box001", "wire_028089177"},
+                                            {70, {12, 13, 14, 15}, "pPlane1", "lambert2SG"},
+                                            {79, {16, 17, 18, 19, 20}, "W\xc3\xa4ll", "White"}};
     for (size_t f = 0; f < expected.size(); ++f) {
         INFO("face " << f);
         CHECK(scene.faces[f].where.line == expected[f].line);
@@ -567,9 +574,14 @@ TEST_CASE("loader joins lines continued with a backslash", "[scene]") {
 TEST_CASE("loader names UTF-16 files as such", "[scene]") {
     TempDir dir;
     // "v" in UTF-16 big and little endian, as Windows tools save "Unicode" text.
-    requireError(dir.write("be.obj", std::string("\xFE\xFF\0v\0 \0" "0", 8)), 1,
-                 "UTF-16 text; dmesh reads ASCII or UTF-8 OBJ files: save it as UTF-8");
-    requireError(dir.write("le.obj", std::string("\xFF\xFEv\0 \0" "0\0", 8)), 1, "UTF-16 text");
+    requireError(dir.write("be.obj", std::string("\xFE\xFF\0v\0 \0"
+                                                 "0",
+                                                 8)),
+                 1, "UTF-16 text; dmesh reads ASCII or UTF-8 OBJ files: save it as UTF-8");
+    requireError(dir.write("le.obj", std::string("\xFF\xFEv\0 \0"
+                                                 "0\0",
+                                                 8)),
+                 1, "UTF-16 text");
     dir.write("u.mtl", std::string("\xFF\xFEn\0e\0", 6));
     requireError(dir.write("u.obj", "mtllib u.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), 1,
                  "UTF-16 text; dmesh reads ASCII or UTF-8 MTL files");
@@ -651,21 +663,23 @@ TEST_CASE("loader keeps a face written around twice once and drops other non-sim
           "[scene]") {
     TempDir dir;
     dir.write("l.mtl", kLightMtl);
-    const std::string v = "mtllib l.mtl\nusemtl light\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
-                          "v -1 -1 0\nv -1 0 0\n";
+    const std::string v =
+        "mtllib l.mtl\nusemtl light\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+        "v -1 -1 0\nv -1 0 0\n";
     // A square written around three times (assimp's box_longline.obj does this 117 times).
     Diagnostics diag;
     const Scene scene = loadScene(dir.write("a.obj", v + "f 1 2 3 4 1 2 3 4 1 2 3 4\n"), diag);
     REQUIRE(scene.faces.size() == 1);
     CHECK(scene.faces[0].vertices == std::vector<int>{0, 1, 2, 3});
     REQUIRE(diag.warnings.size() == 1);
-    CHECK(diag.warnings[0] ==
-          (dir.path / "a.obj").string() + ":9: warning: face goes around its vertices 3 times: "
-                                          "kept once");
+    CHECK(diag.warnings[0] == (dir.path / "a.obj").string() +
+                                  ":9: warning: face goes around its vertices 3 times: "
+                                  "kept once");
     // A figure eight through vertex 1, and a square with a hole joined by a bridge edge (as
     // assimp's concave_polygon.obj): neither has one orientation. Dropped, the rest kept.
-    const std::string hole = "v 0.25 0.25 0\nv 0.25 0.75 0\nv 0.75 0.75 0\nv 0.75 0.25 0\n"
-                             "f 1 2 3 4 1 7 8 9 10 7\n";
+    const std::string hole =
+        "v 0.25 0.25 0\nv 0.25 0.75 0\nv 0.75 0.75 0\nv 0.75 0.25 0\n"
+        "f 1 2 3 4 1 7 8 9 10 7\n";
     Diagnostics diag2;
     const Scene b = loadScene(dir.write("b.obj", v + "f 1 2 3 1 5 6\nf 5 6 1\n" + hole), diag2);
     REQUIRE(b.faces.size() == 1);

@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
-#include "io/scene_obj.h"
 #include "core/geometry.h"
+#include "io/scene_obj.h"
 #include "mesher/mesher.h"
 #include "study/uniform_mesher.h"
 
@@ -45,15 +45,15 @@ double perimeter(const MeshPolygon& p) {
 
 /// What every uniform mesh must satisfy, per polygon; counts the failures.
 struct Checks {
-    int areaMismatches = 0;       ///< triangle areas do not sum to the polygon's (1e-9 rel.)
-    int wrongOrientation = 0;     ///< triangle normal . polygon normal <= 0
-    int degenerate = 0;           ///< zero-area triangle or a repeated node
-    int foreignNodes = 0;         ///< a triangle corner whose node belongs to another polygon
-    int boundaryMismatches = 0;   ///< Boundary edge lengths do not sum to the perimeter
-    int edgeTypeErrors = 0;       ///< Boundary on a shared edge, Refinement on a lone one
-    int overusedEdges = 0;        ///< an edge of three or more triangles of the polygon
-    int missingCorners = 0;       ///< an outline corner that is no node's vertex
-    int hidden = 0;               ///< hidden triangles (there must be none)
+    int areaMismatches = 0;      ///< triangle areas do not sum to the polygon's (1e-9 rel.)
+    int wrongOrientation = 0;    ///< triangle normal . polygon normal <= 0
+    int degenerate = 0;          ///< zero-area triangle or a repeated node
+    int foreignNodes = 0;        ///< a triangle corner whose node belongs to another polygon
+    int boundaryMismatches = 0;  ///< Boundary edge lengths do not sum to the perimeter
+    int edgeTypeErrors = 0;      ///< Boundary on a shared edge, Refinement on a lone one
+    int overusedEdges = 0;       ///< an edge of three or more triangles of the polygon
+    int missingCorners = 0;      ///< an outline corner that is no node's vertex
+    int hidden = 0;              ///< hidden triangles (there must be none)
 };
 
 Checks check(const DiscontinuityMesh& m) {
@@ -142,8 +142,7 @@ DiscontinuityMesh meshFile(const std::string& path, const UniformMeshOptions& op
 
 }  // namespace
 
-TEST_CASE("uniform mesh covers every polygon of every shipped scene exactly",
-          "[mesher][uniform]") {
+TEST_CASE("uniform mesh covers every polygon of every shipped scene exactly", "[mesher][uniform]") {
     for (const char* name :
          {"cube-on-floor", "cornell-box", "boxes-100", "wall-light-leak", "panel-shadow-leak"}) {
         for (long target : {5000L, 50000L}) {

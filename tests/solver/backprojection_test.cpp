@@ -6,9 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include "core/geometry.h"
 #include "solver/backprojection.h"
 #include "solver/form_factor.h"
-#include "core/geometry.h"
 
 using namespace dmesh;
 using namespace dmesh::geo;
@@ -75,8 +75,9 @@ double bruteForce(const DiscontinuityMesh& mesh, const Vec3d& x, const Vec3d& n,
                 for (const auto& tri : triangulate(o, on)) {
                     bool inside = true;
                     for (int k = 0; k < 3 && inside; ++k)
-                        inside = dot(cross(sub(o[tri[(k + 1) % 3]], o[tri[k]]), sub(hit, o[tri[k]])),
-                                     on) >= 0;
+                        inside =
+                            dot(cross(sub(o[tri[(k + 1) % 3]], o[tri[k]]), sub(hit, o[tri[k]])),
+                                on) >= 0;
                     blocked |= inside;
                 }
             }
@@ -96,7 +97,8 @@ TEST_CASE("backprojection without occluders is the unoccluded form factor", "[so
     CHECK(b.ff({0, 0, 0}, {0, 0, -1}) == 0.0);
 }
 
-TEST_CASE("an occluder edge exactly over the point hides exactly half the light", "[solver][exact]") {
+TEST_CASE("an occluder edge exactly over the point hides exactly half the light",
+          "[solver][exact]") {
     Bare b;
     const double full = b.ff({0, 0, 0});
     b.rect(0, 3, -3, 3, 0.5);  // its edge x = 0 passes over the point
@@ -119,9 +121,9 @@ TEST_CASE("projections with edges on the light's edges", "[solver][exact]") {
         CHECK(std::abs(b.ff({0, 0, 0}) - 0.75 * full) < 1e-12);
     }
     SECTION("two quadrants from two occluders at different heights, overlapping in projection") {
-        b.rect(0, 0.25, 0, 0.25, 0.5);     // projects to [0,1/2]^2
-        b.rect(0, 0.125, 0, 0.25, 0.25);   // projects to [0,1/2] x [0,1]: clipped to the light
-        b.rect(-0.1, 0, 0, 0.1, 0.2);      // projects to [-1/2,0] x [0,1/2]
+        b.rect(0, 0.25, 0, 0.25, 0.5);    // projects to [0,1/2]^2
+        b.rect(0, 0.125, 0, 0.25, 0.25);  // projects to [0,1/2] x [0,1]: clipped to the light
+        b.rect(-0.1, 0, 0, 0.1, 0.2);     // projects to [-1/2,0] x [0,1/2]
         CHECK(std::abs(b.ff({0, 0, 0}) - 0.5 * full) < 1e-12);
     }
     SECTION("occluders beyond the light, below the point, or in the light's plane do nothing") {
@@ -150,8 +152,12 @@ TEST_CASE("backprojection agrees with brute-force integration under overlapping 
             }
         }
         // An L-shaped (non-convex) occluder as one polygon.
-        b.add({{-0.3, -0.3, 0.6}, {0.0, -0.3, 0.6}, {0.0, -0.15, 0.6}, {-0.15, -0.15, 0.6},
-               {-0.15, 0.0, 0.6}, {-0.3, 0.0, 0.6}});
+        b.add({{-0.3, -0.3, 0.6},
+               {0.0, -0.3, 0.6},
+               {0.0, -0.15, 0.6},
+               {-0.15, -0.15, 0.6},
+               {-0.15, 0.0, 0.6},
+               {-0.3, 0.0, 0.6}});
         const Vec3d x{0.05 * trial - 0.1, 0.03, 0};
         const Vec3d n = normalize(Vec3d{0.1 * (trial % 3), 0, 1});
         const double exact = b.ff(x, n);

@@ -4,15 +4,15 @@
 //
 // The thresholds, recall >= 0.99 and precision >= 0.95 for every type that occurs, are
 // asserted on cube-on-floor, cornell-box, eee-bars, overlapping-shadows and table.
-#include "io/scene_obj.h"
 #include "check/completeness.h"
+#include "io/scene_obj.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
 
-#include "mesher/mesher.h"
 #include "core/scene.h"
+#include "mesher/mesher.h"
 
 using namespace dmesh;
 using R = CompletenessReport;

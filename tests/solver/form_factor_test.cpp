@@ -33,7 +33,8 @@ TEST_CASE("point-to-polygon form factors equal the analytic values", "[solver]")
     double quarters = 0;
     for (double sx : {-0.5, 0.0})
         for (double sy : {-0.5, 0.0})
-            quarters += pointPolygonFormFactor(origin, up, squareFacingDown(sx, sx + 0.5, sy, sy + 0.5, 1));
+            quarters +=
+                pointPolygonFormFactor(origin, up, squareFacingDown(sx, sx + 0.5, sy, sy + 0.5, 1));
     CHECK(quarters == Approx(0.2394565).margin(1e-6));
 }
 
@@ -70,8 +71,7 @@ double squareToPolygon(const std::vector<Vec3d>& target, int n) {
 
 TEST_CASE("integrated point factors reproduce Howell's area-to-area factors", "[solver]") {
     // C-11, X = Y = 1: parallel, directly opposed unit squares at distance 1.
-    CHECK(squareToPolygon(squareFacingDown(0, 1, 0, 1, 1), 64) ==
-          Approx(0.199825).epsilon(0.005));
+    CHECK(squareToPolygon(squareFacingDown(0, 1, 0, 1, 1), 64) == Approx(0.199825).epsilon(0.005));
     // C-11, X = 1, Y = 2: opposed 1 x 2 rectangles at distance 1 (receiver 1 x 2 as well).
     {
         const auto target = squareFacingDown(0, 1, 0, 2, 1);
@@ -88,7 +88,8 @@ TEST_CASE("integrated point factors reproduce Howell's area-to-area factors", "[
 }
 
 TEST_CASE("the gather's fast form factor equals the general one to 2e-7", "[solver]") {
-    const std::vector<Vec3d> quad{{-0.3, -0.2, 0.7}, {0.9, -0.4, 1.1}, {1.0, 0.8, 0.4}, {-0.2, 0.6, -0.3}};
+    const std::vector<Vec3d> quad{
+        {-0.3, -0.2, 0.7}, {0.9, -0.4, 1.1}, {1.0, 0.8, 0.4}, {-0.2, 0.6, -0.3}};
     for (double tilt : {0.0, 0.4, 1.2, 2.0}) {
         const Vec3d n{std::sin(tilt), 0, std::cos(tilt)};
         for (double x0 : {-0.5, 0.0, 0.3}) {

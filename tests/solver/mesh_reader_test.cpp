@@ -11,11 +11,11 @@
 #include <map>
 #include <sstream>
 
+#include "core/scene.h"
+#include "io/mesh_obj_reader.h"
 #include "io/mesh_obj_writer.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "core/scene.h"
-#include "io/mesh_obj_reader.h"
 
 namespace fs = std::filesystem;
 using namespace dmesh;
@@ -89,8 +89,8 @@ void checkRoundTrip(const std::string& name) {
     REQUIRE(b.materials.size() == a.materials.size());
     int materialMismatches = 0;
     for (size_t i = 0; i < a.materials.size(); ++i)
-        materialMismatches += a.materials[i].kd != b.materials[i].kd ||
-                              a.materials[i].ke != b.materials[i].ke;
+        materialMismatches +=
+            a.materials[i].kd != b.materials[i].kd || a.materials[i].ke != b.materials[i].ke;
     CHECK(materialMismatches == 0);
 
     // Nodes: count, position and polygon; vertices: the same distinct positions.
@@ -158,12 +158,11 @@ void checkRoundTrip(const std::string& name) {
     int curveMismatches = 0;
     for (size_t i = 0; i < ca.size(); ++i) {
         const MeshCurve &x = ca[i], &y = b.curves[i];
-        bool same = x.type == y.type && x.receiver == y.receiver &&
-                    x.gen.light == y.gen.light && x.gen.lightVertex == y.gen.lightVertex &&
-                    x.gen.lightEdge == y.gen.lightEdge && x.gen.occluder == y.gen.occluder &&
-                    x.gen.occluderVertex == y.gen.occluderVertex &&
-                    x.gen.occluderEdge == y.gen.occluderEdge &&
-                    x.vertices.size() == y.vertices.size();
+        bool same =
+            x.type == y.type && x.receiver == y.receiver && x.gen.light == y.gen.light &&
+            x.gen.lightVertex == y.gen.lightVertex && x.gen.lightEdge == y.gen.lightEdge &&
+            x.gen.occluder == y.gen.occluder && x.gen.occluderVertex == y.gen.occluderVertex &&
+            x.gen.occluderEdge == y.gen.occluderEdge && x.vertices.size() == y.vertices.size();
         for (size_t k = 0; same && k < x.vertices.size(); ++k)
             same = a.vertices[x.vertices[k]] == b.vertices[y.vertices[k]];
         curveMismatches += !same;
@@ -206,8 +205,8 @@ TEST_CASE("mesh export round trip: a mesh export meshed again, every polygon mer
     // dmesh's export of cube-on-floor as a scene: each polygon of the new mesh is the union of
     // the exported triangles of one polygon, listed in its #@faces line.
     Diagnostics diag;
-    const DiscontinuityMesh first = meshScene(loadScene(scenePath("cube-on-floor"), diag),
-                                              MeshOptions{}, diag);
+    const DiscontinuityMesh first =
+        meshScene(loadScene(scenePath("cube-on-floor"), diag), MeshOptions{}, diag);
     TempDir tmp;
     const std::string scene = (tmp.path / "scene.obj").string();
     writeMeshObj(first, scene, nullptr);
@@ -286,15 +285,15 @@ TEST_CASE("bad mesh exports are rejected with file:line", "[solver][mesh_reader]
         {"index-zero.obj", "index-zero.obj:17:", "node index 0 is invalid"},
         {"index-negative.obj", "index-negative.obj:17:", "relative (negative) node index"},
         {"face-quad.obj", "face-quad.obj:17:", "triangles only"},
-        {"face-before-polygon.obj", "face-before-polygon.obj:12:",
-         "faces must follow a #@polygon line"},
+        {"face-before-polygon.obj",
+         "face-before-polygon.obj:12:", "faces must follow a #@polygon line"},
         {"no-outline.obj", "no-outline.obj:12:", "no #@outline line"},
         {"outline-two-corners.obj", "outline-two-corners.obj:13:", "needs at least 3"},
         {"unknown-material.obj", "unknown-material.obj:16:", "usemtl 'marble'"},
-        {"curve-bad-polygon.obj", "curve-bad-polygon.obj:29:",
-         "curve on polygon 5, which does not exist"},
-        {"node-two-polygons.obj", "node-two-polygons.obj:27:",
-         "node 3 is used by polygon 0 and polygon 1"},
+        {"curve-bad-polygon.obj",
+         "curve-bad-polygon.obj:29:", "curve on polygon 5, which does not exist"},
+        {"node-two-polygons.obj",
+         "node-two-polygons.obj:27:", "node 3 is used by polygon 0 and polygon 1"},
         {"missing-mtl.obj", "missing-mtl.obj:2:", "cannot open"},
         {"bad-kd.obj", "bad-kd.mtl:2:", "malformed number 'abc'"},
         {"curve-without-l.obj", "curve-without-l.obj:29:", "not followed by its `l` line"},
@@ -311,8 +310,7 @@ TEST_CASE("bad mesh exports are rejected with file:line", "[solver][mesh_reader]
     CHECK_THROWS_WITH(readMeshObj(scenePath("cube-on-floor"), diag),
                       Catch::Contains("cube-on-floor.obj:6: not a dmesh mesh export") &&
                           Catch::Contains("mesh the scene with `dmesh mesh` first"));
-    CHECK_THAT(readError("does-not-exist.obj"),
-               Catch::Contains("does-not-exist.obj: cannot open"));
+    CHECK_THAT(readError("does-not-exist.obj"), Catch::Contains("does-not-exist.obj: cannot open"));
 }
 
 TEST_CASE("the mesh's MTL may have Kd 1, not above", "[solver][mesh_reader]") {

@@ -11,11 +11,11 @@
 #include <set>
 #include <string>
 
+#include "core/geometry.h"
+#include "core/scene.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "core/scene.h"
 #include "solver/backprojection.h"
-#include "core/geometry.h"
 #include "solver/radiosity.h"
 
 using namespace dmesh;
@@ -66,13 +66,11 @@ int polygonNamed(const DiscontinuityMesh& m, const std::string& name) {
     return -1;
 }
 
-const char* kLightMtl =
-    "newmtl grey\nKd 0.5 0.5 0.5\n\nnewmtl light\nKd 0 0 0\nKe 1 1 1\n";
+const char* kLightMtl = "newmtl grey\nKd 0.5 0.5 0.5\n\nnewmtl light\nKd 0 0 0\nKe 1 1 1\n";
 
 }  // namespace
 
-TEST_CASE("node-to-light factors integrated over the mesh give Howell's area factors",
-          "[solver]") {
+TEST_CASE("node-to-light factors integrated over the mesh give Howell's area factors", "[solver]") {
     SolveOptions opt;
     opt.maxBounces = 0;
     Diagnostics diag;
@@ -115,8 +113,9 @@ TEST_CASE("closed box of reflectance 0.5 with one emitting face: power = emitted
         "g wall_y1\nusemtl grey\nf 4 3 7 8\n"
         "g wall_x0\nusemtl grey\nf 1 4 8 5\n"
         "g wall_x1\nusemtl grey\nf 2 6 7 3\n";
-    const auto m = meshFile(writeScene(obj, "newmtl grey\nKd 0.5 0.5 0.5\n\n"
-                                            "newmtl light\nKd 0.5 0.5 0.5\nKe 1 1 1\n"));
+    const auto m = meshFile(writeScene(obj,
+                                       "newmtl grey\nKd 0.5 0.5 0.5\n\n"
+                                       "newmtl light\nKd 0.5 0.5 0.5\nKe 1 1 1\n"));
     Diagnostics diag;
     SolveOptions opt;
     const Solution s = solveRadiosity(m, opt, diag);
@@ -125,7 +124,8 @@ TEST_CASE("closed box of reflectance 0.5 with one emitting face: power = emitted
     // Seen from inside a closed box, the patches cover the whole hemisphere of every node,
     // also at the edges and corners (shadow rays must not hit the walls they start or end on).
     CHECK(st.formFactorSumMin == Approx(1).epsilon(2e-3));
-    CHECK(st.formFactorSumMax == Approx(1).epsilon(2e-3));    CHECK(st.emittedPower[0] == Approx(M_PI).epsilon(1e-12));
+    CHECK(st.formFactorSumMax == Approx(1).epsilon(2e-3));
+    CHECK(st.emittedPower[0] == Approx(M_PI).epsilon(1e-12));
     // Every emitted watt lands inside the box: the exact direct light integrates to it.
     CHECK(st.directPower[0] == Approx(M_PI).epsilon(0.01));
     CHECK(st.radiosityPower[0] == Approx(st.emittedPower[0] / (1 - 0.5)).epsilon(0.01));
@@ -135,8 +135,7 @@ TEST_CASE("closed box of reflectance 0.5 with one emitting face: power = emitted
     CHECK(st.residuals.back() < opt.tolerance);
 }
 
-TEST_CASE("closed box of reflectance 1: gathering stops at --bounces with a warning",
-          "[solver]") {
+TEST_CASE("closed box of reflectance 1: gathering stops at --bounces with a warning", "[solver]") {
     // Kd 1 is accepted from real models; in a closed box no light is ever absorbed, each bounce
     // adds about what the first did, and the iteration cannot converge. It must stop at the
     // bound, finite, and say why.
@@ -148,8 +147,9 @@ TEST_CASE("closed box of reflectance 1: gathering stops at --bounces with a warn
         "g wall_y1\nusemtl white\nf 4 3 7 8\n"
         "g wall_x0\nusemtl white\nf 1 4 8 5\n"
         "g wall_x1\nusemtl white\nf 2 6 7 3\n";
-    const auto m = meshFile(writeScene(obj, "newmtl white\nKd 1 1 1\n\n"
-                                            "newmtl light\nKd 1 1 1\nKe 1 1 1\n"),
+    const auto m = meshFile(writeScene(obj,
+                                       "newmtl white\nKd 1 1 1\n\n"
+                                       "newmtl light\nKd 1 1 1\nKe 1 1 1\n"),
                             0.1);
     Diagnostics diag;
     SolveOptions opt;
@@ -251,7 +251,8 @@ TEST_CASE("exact and sampled direct light agree on the Cornell box", "[solver]")
         // level with the light (the top of the walls) get ~1e-7 either way.
         if (std::abs(ea - eb) > 0.125 * unocc + 1e-6 * maxE) {
             ++outliers;
-            UNSCOPED_INFO("node " << i << " " << m.polygons[m.nodes[i].polygon].name << " exact " << ea << " sampled " << eb << " unoccluded " << unocc);
+            UNSCOPED_INFO("node " << i << " " << m.polygons[m.nodes[i].polygon].name << " exact "
+                                  << ea << " sampled " << eb << " unoccluded " << unocc);
         }
         sumDiff += std::abs(ea - eb);
         sumE += ea;
@@ -277,11 +278,10 @@ TEST_CASE("the solution does not depend on the number of threads", "[solver]") {
     CHECK(a.stats.gatherRays == b.stats.gatherRays);
 }
 
-
 TEST_CASE("degenerate configurations solve to finite, non-negative values", "[solver]") {
-    for (const char* name : {"penetrate", "facetoface", "boxinbox", "lighttouch", "collinear",
-                             "vertexinlight", "coplanaroverlap", "planethroughlight", "vertexonly",
-                             "bigcoords"}) {
+    for (const char* name :
+         {"penetrate", "facetoface", "boxinbox", "lighttouch", "collinear", "vertexinlight",
+          "coplanaroverlap", "planethroughlight", "vertexonly", "bigcoords"}) {
         INFO(name);
         const auto m = meshFile(std::string(DMESH_FIXTURES_DIR) + "/degenerate/" + name + ".obj");
         Diagnostics diag;
@@ -293,7 +293,8 @@ TEST_CASE("degenerate configurations solve to finite, non-negative values", "[so
             for (double v : b) bad += !(std::isfinite(v) && v >= 0);
         CHECK(bad == 0);
         CHECK(s.stats.radiosityPower[0] > 0);
-        // Nothing reflects more than it receives: radiosity power <= emitted / (1 - rho), rho <= 0.5.
+        // Nothing reflects more than it receives: radiosity power <= emitted / (1 - rho), rho <=
+        // 0.5.
         CHECK(s.stats.radiosityPower[0] <= 2 * s.stats.emittedPower[0] * 1.01);
     }
 }

@@ -4,10 +4,10 @@
 
 #include <random>
 
+#include "core/geometry.h"
+#include "core/scene.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "core/scene.h"
-#include "core/geometry.h"
 #include "solver/reconstruction.h"
 
 using namespace dmesh;

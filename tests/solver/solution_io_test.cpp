@@ -47,8 +47,9 @@ DiscontinuityMesh syntheticMesh() {
     DiscontinuityMesh m;
     m.materials = {Material{"white", {0.7, 0.7, 0.7}, {0, 0, 0}},
                    Material{"light", {0, 0, 0}, {10, 9, 8}}};
-    m.vertices = {{0.1, 0.2, 1.0 / 3.0},     {1.7, -0.3, 2.0 / 7.0}, {1e-7, 3.14159265358979, -2.5},
-                  {-1e5 / 3.0, 0.001, 42.0}, {0.333333333333, 0.5, 0.6}, {-0.0, 1e-30, 7.77777777}};
+    m.vertices = {{0.1, 0.2, 1.0 / 3.0},          {1.7, -0.3, 2.0 / 7.0},
+                  {1e-7, 3.14159265358979, -2.5}, {-1e5 / 3.0, 0.001, 42.0},
+                  {0.333333333333, 0.5, 0.6},     {-0.0, 1e-30, 7.77777777}};
     const int nodeVertex[7] = {0, 1, 2, 5, 3, 4, 5};
     const int nodePolygon[7] = {0, 0, 0, 0, 1, 1, 1};
     for (int i = 0; i < 7; ++i) m.nodes.push_back({nodeVertex[i], nodePolygon[i]});
@@ -80,11 +81,16 @@ DiscontinuityMesh syntheticMesh() {
 /// must not set the exposure.
 Solution syntheticSolution() {
     Solution s;
-    s.radiosity = {{0.1, 0.2, 0.3},   {0.5, 2.0, 1.0},    {1.0 / 3.0, 0.0, 1e-9},
+    s.radiosity = {{0.1, 0.2, 0.3},    {0.5, 2.0, 1.0},     {1.0 / 3.0, 0.0, 1e-9},
                    {50.0, 60.0, 70.0}, {100.1, 90.2, 80.3}, {100.4, 90.5, 80.6},
                    {100.7, 90.8, 80.9}};
-    s.irradiance = {{0.11, 0.22, 0.33}, {0.7, 2.5, 1.4}, {0.4, 1e-12, 2e-9}, {0, 0, 0},
-                    {1.0 / 7.0, 2.0 / 7.0, 3.0 / 7.0}, {5e10, -1.0 / 3.0, 0.0}, {9, 8, 7}};
+    s.irradiance = {{0.11, 0.22, 0.33},
+                    {0.7, 2.5, 1.4},
+                    {0.4, 1e-12, 2e-9},
+                    {0, 0, 0},
+                    {1.0 / 7.0, 2.0 / 7.0, 3.0 / 7.0},
+                    {5e10, -1.0 / 3.0, 0.0},
+                    {9, 8, 7}};
     s.evalPoint.assign(7, Vec3d{0, 0, 0});
     SolveStats& st = s.stats;
     st.nodes = 7;
@@ -286,8 +292,8 @@ TEST_CASE("solution JSON report holds counts, rays, options and the extra member
     CHECK(j["options"]["direct"] == "sampled");
     CHECK(j["options"]["direct_rays"] == 64);
     CHECK(j["options"]["seed"].get<uint64_t>() == 1234567890123ull);
-    for (const char* k : {"gather_rays", "patch_size_rel", "patch_size", "max_bounces",
-                          "tolerance", "threads"})
+    for (const char* k :
+         {"gather_rays", "patch_size_rel", "patch_size", "max_bounces", "tolerance", "threads"})
         CHECK(j["options"].contains(k));
     CHECK(j["seconds"]["form_factors"].get<double>() == 2.0);
     CHECK(j["seconds"]["total"].get<double>() == 2.4);

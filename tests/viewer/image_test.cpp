@@ -57,8 +57,8 @@ float luminance(const Rgb& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f
 /// A small image whose values cover 0, tiny, mid, 1 and beyond, different in each channel.
 Image testImage() {
     Image image(7, 5);
-    const float values[] = {0.0f, 1e-6f, 0.0031308f, 0.01f, 0.18f,  0.2140f, 0.5f,
-                            0.73f, 0.999f, 1.0f,     1.5f,  3.75f, 1000.0f, 65504.0f};
+    const float values[] = {0.0f,  1e-6f,  0.0031308f, 0.01f, 0.18f, 0.2140f, 0.5f,
+                            0.73f, 0.999f, 1.0f,       1.5f,  3.75f, 1000.0f, 65504.0f};
     int k = 0;
     for (Rgb& p : image.pixels)
         for (float& v : p) {
@@ -276,7 +276,7 @@ TEST_CASE("drawText draws exactly the ink of the glyph", "[viewer]") {
         for (int y = 3; y < 7; ++y)
             for (int x = 2; x < 5; ++x) expected += one[y][x] == '#';
         CHECK(countInk(image, ink) == expected);
-        CHECK(image.at(0, 3) == ink);  // the foot's middle, glyph (2, 6)
+        CHECK(image.at(0, 3) == ink);                 // the foot's middle, glyph (2, 6)
         drawText(image, -1998, 3, "111", ink, 1000);  // the stem's top on (2..3, 3..4)
         drawText(image, 1 << 30, 1 << 30, "1", ink, 1 << 20);
         drawText(image, -(1 << 30), 0, "11111111", ink, 1 << 20);

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <fstream>
 
+#include "core/scene.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "core/scene.h"
 #include "solver/backprojection.h"
 #include "solver/form_factor.h"
 #include "solver/radiosity.h"
@@ -100,7 +100,8 @@ TEST_CASE("the wire overlay colours a D0 edge of the cube's footprint", "[viewer
     const CameraFrame frame(cam);
     // Points of the footprint's edges that face the camera (z = 1/2 and x = 1/2, on the floor).
     int checked = 0;
-    for (const Vec3d& p : std::vector<Vec3d>{{-0.2, 0, 0.5}, {0.1, 0, 0.5}, {0.5, 0, 0.2}, {0.5, 0, -0.3}}) {
+    for (const Vec3d& p :
+         std::vector<Vec3d>{{-0.2, 0, 0.5}, {0.1, 0, 0.5}, {0.5, 0, 0.2}, {0.5, 0, -0.3}}) {
         const auto q = frame.project(p);
         REQUIRE(q);
         const int x = int((*q)[0]), y = int((*q)[1]);
@@ -134,7 +135,8 @@ TEST_CASE("cameras: problems are named, files are checked", "[viewer]") {
     REQUIRE(mkdtemp(dir));
     const std::string bad = std::string(dir) + "/camera.json";
     std::ofstream(bad) << "{\"eye\": [0, 0, 1], \"target\": [0, 0, 1]}";
-    CHECK_THROWS_WITH(readCameraJson(bad), Catch::Contains("camera.json") && Catch::Contains("same point"));
+    CHECK_THROWS_WITH(readCameraJson(bad),
+                      Catch::Contains("camera.json") && Catch::Contains("same point"));
     std::ofstream(bad) << "{\"eye\": [0, 0], \"target\": [0, 0, 1]}";
     CHECK_THROWS_WITH(readCameraJson(bad), Catch::Contains("\"eye\" must be [x, y, z]"));
     std::ofstream(bad) << "{\"eye\": [0, 0, ";
@@ -183,6 +185,7 @@ TEST_CASE("shaded against reference on the discontinuity mesh: small error", "[v
     opt.mode = RenderMode::Flat;
     const Image flat = view.render(cam, opt);
     double diffFlat = 0;
-    for (size_t i = 0; i < ref.pixels.size(); ++i) diffFlat += std::abs(flat.pixels[i][1] - ref.pixels[i][1]);
+    for (size_t i = 0; i < ref.pixels.size(); ++i)
+        diffFlat += std::abs(flat.pixels[i][1] - ref.pixels[i][1]);
     CHECK(diffFlat > diff);
 }

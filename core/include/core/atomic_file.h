@@ -1,6 +1,7 @@
 // Output files that appear whole or not at all: written under a temporary name, then renamed.
 #pragma once
 
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -9,7 +10,6 @@
 #include <mutex>
 #include <set>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "core/error.h"
@@ -32,7 +32,7 @@ inline std::set<std::string>& pendingOutputs() {
 
 /// A group of output files committed together: if any write fails, none of them appears.
 class AtomicFiles {
-public:
+  public:
     AtomicFiles() = default;
     AtomicFiles(const AtomicFiles&) = delete;
     AtomicFiles& operator=(const AtomicFiles&) = delete;
@@ -78,7 +78,7 @@ public:
         files_.clear();
     }
 
-private:
+  private:
     struct File {
         std::string path, temp;
         std::unique_ptr<std::ofstream> stream;

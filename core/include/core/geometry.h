@@ -16,7 +16,9 @@ inline Vec3d mul(const Vec3d& a, double s) { return {a[0] * s, a[1] * s, a[2] * 
 inline Vec3d madd(const Vec3d& a, const Vec3d& b, double s) {
     return {a[0] + b[0] * s, a[1] + b[1] * s, a[2] + b[2] * s};
 }
-inline double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline double dot(const Vec3d& a, const Vec3d& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 inline Vec3d cross(const Vec3d& a, const Vec3d& b) {
     return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
@@ -105,7 +107,8 @@ inline std::vector<std::array<int, 3>> triangulate(const std::vector<Vec3d>& p, 
             break;
         }
         if (!clipped) {  // not simple or numerically degenerate: fall back to a fan
-            for (int i = 1; i + 1 < int(idx.size()); ++i) out.push_back({idx[0], idx[i], idx[i + 1]});
+            for (int i = 1; i + 1 < int(idx.size()); ++i)
+                out.push_back({idx[0], idx[i], idx[i + 1]});
             return out;
         }
         ++guard;

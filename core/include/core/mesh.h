@@ -54,25 +54,25 @@ struct MeshCurve {
 
 /// One meshed polygon of the scene (a receiver, or a light: lights are meshed, not lit).
 struct MeshPolygon {
-    int face = -1;             ///< input face (Scene::faces); the first one of a merged polygon
-    std::vector<int> faces;    ///< every input face merged into it, ascending (faces[0] == face)
-    std::string name;          ///< group or object name of the face
-    int material = 0;          ///< index into DiscontinuityMesh::materials
+    int face = -1;           ///< input face (Scene::faces); the first one of a merged polygon
+    std::vector<int> faces;  ///< every input face merged into it, ascending (faces[0] == face)
+    std::string name;        ///< group or object name of the face
+    int material = 0;        ///< index into DiscontinuityMesh::materials
     bool light = false;
-    Vec3d normal{0, 0, 0};     ///< unit front normal
-    double area = 0;           ///< polygon area
+    Vec3d normal{0, 0, 0};       ///< unit front normal
+    double area = 0;             ///< polygon area
     std::vector<Vec3d> outline;  ///< the polygon's corners (input doubles), counter-clockwise
                                  ///< from the front; occluders and patches are built from it
-    int firstTriangle = 0;     ///< triangles [firstTriangle, firstTriangle + triangleCount)
+    int firstTriangle = 0;       ///< triangles [firstTriangle, firstTriangle + triangleCount)
     int triangleCount = 0;
 };
 
 /// A triangle; corners are nodes (cracked along D0 curves), counter-clockwise from the front.
 struct MeshTriangle {
-    std::array<int, 3> node{};               ///< indices into DiscontinuityMesh::nodes
-    std::array<EdgeType, 3> edge{};          ///< edge i joins corner i and corner (i+1)%3
-    int polygon = -1;                        ///< index into DiscontinuityMesh::polygons
-    bool hidden = false;                     ///< covered by a coplanar polygon in contact
+    std::array<int, 3> node{};       ///< indices into DiscontinuityMesh::nodes
+    std::array<EdgeType, 3> edge{};  ///< edge i joins corner i and corner (i+1)%3
+    int polygon = -1;                ///< index into DiscontinuityMesh::polygons
+    bool hidden = false;             ///< covered by a coplanar polygon in contact
 };
 
 /// A node: one value of the solution. Several nodes share a vertex where the mesh is cracked.
@@ -85,21 +85,21 @@ struct MeshNode {
 struct MeshStats {
     int polygons = 0, receivers = 0, lights = 0;
     int curvesD0 = 0, curvesEV = 0, curvesVE = 0, curvesEEE = 0;
-    int occluderCandidates = 0;   ///< (light, receiver, occluder) triples after shaft culling
-    int curvesEVOccluder = 0;     ///< of curvesEV, occluder vertex x occluder edge
-    int curvesEEEOccluder = 0;    ///< of curvesEEE, three occluder edges (no light edge)
-    int curvesFacePlane = 0;      ///< of curvesEV, traces of occluder face planes (face edge-on)
-    long eeeConsidered = 0;       ///< (light edge, edge, edge) triples computed exactly, after
-                                  ///< silhouette and shadow-box pruning, over receivers
-    long eeeKept = 0;             ///< ... of which gave an EEE curve (before visibility clipping)
+    int occluderCandidates = 0;  ///< (light, receiver, occluder) triples after shaft culling
+    int curvesEVOccluder = 0;    ///< of curvesEV, occluder vertex x occluder edge
+    int curvesEEEOccluder = 0;   ///< of curvesEEE, three occluder edges (no light edge)
+    int curvesFacePlane = 0;     ///< of curvesEV, traces of occluder face planes (face edge-on)
+    long eeeConsidered = 0;      ///< (light edge, edge, edge) triples computed exactly, after
+                                 ///< silhouette and shadow-box pruning, over receivers
+    long eeeKept = 0;            ///< ... of which gave an EEE curve (before visibility clipping)
     long eeeOccluderConsidered = 0;  ///< (occluder edge x3) triples computed exactly, after pruning
     long eeeOccluderKept = 0;        ///< ... of which gave an EEE curve (before clipping)
     int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
-    int threads = 1;              ///< threads the mesher ran on
-    long curveSegments = 0;       ///< polyline segments of the curves as computed (after
-                                  ///< visibility clipping, before the triangulation splits them)
-    int tJunctions = 0;           ///< must be 0
-    int syncRounds = 0;           ///< rounds of the final vertex exchange along shared edges
+    int threads = 1;                ///< threads the mesher ran on
+    long curveSegments = 0;         ///< polyline segments of the curves as computed (after
+                                    ///< visibility clipping, before the triangulation splits them)
+    int tJunctions = 0;             ///< must be 0
+    int syncRounds = 0;             ///< rounds of the final vertex exchange along shared edges
     double curveLengthTotal = 0;    ///< EV/VE/EEE curve length before visibility clipping
     double curveLengthRemoved = 0;  ///< ... of which hidden (generators not visible), dropped
     /// Seconds per stage, in the order they run: every second of `dmesh mesh` is in one of
@@ -127,15 +127,15 @@ struct DiscontinuityMesh {
 
 /// Exact invariants of a mesh, checked before export (all must be zero / true).
 struct MeshInvariants {
-    int areaMismatches = 0;         ///< receivers whose triangles do not cover the polygon exactly
-    int curvesNotOnEdges = 0;       ///< curve pieces that are not mesh edges
-    int degenerateTriangles = 0;    ///< zero-area (collinear) triangles
-    int tJunctions = 0;             ///< vertices inside an edge of another receiver they share
-    int smallAngleTriangles = 0;    ///< visible triangles below the angle bound
-    int smallAngleExcused = 0;      ///< ... of which touch a small input angle or a vertex
-                                    ///< forced by a touching polygon
-    int visibleTriangles = 0;       ///< triangles inside receivers and not hidden
-    double minAngleDegrees = 180;   ///< smallest angle over visible triangles
+    int areaMismatches = 0;        ///< receivers whose triangles do not cover the polygon exactly
+    int curvesNotOnEdges = 0;      ///< curve pieces that are not mesh edges
+    int degenerateTriangles = 0;   ///< zero-area (collinear) triangles
+    int tJunctions = 0;            ///< vertices inside an edge of another receiver they share
+    int smallAngleTriangles = 0;   ///< visible triangles below the angle bound
+    int smallAngleExcused = 0;     ///< ... of which touch a small input angle or a vertex
+                                   ///< forced by a touching polygon
+    int visibleTriangles = 0;      ///< triangles inside receivers and not hidden
+    double minAngleDegrees = 180;  ///< smallest angle over visible triangles
     /// The exact invariants (the angle bound is a quality target, reported separately).
     bool ok() const {
         return areaMismatches == 0 && curvesNotOnEdges == 0 && degenerateTriangles == 0 &&

@@ -43,13 +43,14 @@ struct SolutionFile {
     std::vector<Vec3d> radiosity;   ///< per node
     std::vector<Vec3d> irradiance;  ///< per node
     std::vector<std::array<int, 3>> triangles;
-    std::vector<int> polygon;       ///< per triangle
-    std::vector<uint8_t> hidden;    ///< per triangle
+    std::vector<int> polygon;     ///< per triangle
+    std::vector<uint8_t> hidden;  ///< per triangle
 };
 
-/// Reads a PLY written by writeSolution (exactly that layout). Throws SolutionFileError ("file:line" of
-/// the header line, or the file alone for the binary body) when the file is missing, not such a
-/// PLY, truncated or longer, or has a face that is not a triangle of existing vertices.
+/// Reads a PLY written by writeSolution (exactly that layout). Throws SolutionFileError
+/// ("file:line" of the header line, or the file alone for the binary body) when the file is
+/// missing, not such a PLY, truncated or longer, or has a face that is not a triangle of existing
+/// vertices.
 SolutionFile readSolutionPly(const std::string& path);
 
 }  // namespace dmesh

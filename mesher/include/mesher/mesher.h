@@ -14,23 +14,23 @@ namespace dmesh {
 
 /// Options of `dmesh mesh`.
 struct MeshOptions {
-    double maxEdge = 0;              ///< longest mesh edge (scene units); 0: maxEdgeRelative
-    double maxEdgeRelative = 0.05;   ///< longest edge as a fraction of the scene's diagonal
-    double minAngleDegrees = 20.0;   ///< smallest triangle angle (Delaunay refinement, <= 20.7)
-    bool refine = true;              ///< quality refinement; off: the bare constrained mesh
+    double maxEdge = 0;             ///< longest mesh edge (scene units); 0: maxEdgeRelative
+    double maxEdgeRelative = 0.05;  ///< longest edge as a fraction of the scene's diagonal
+    double minAngleDegrees = 20.0;  ///< smallest triangle angle (Delaunay refinement, <= 20.7)
+    bool refine = true;             ///< quality refinement; off: the bare constrained mesh
     /// Size floor of the angle refinement, as a fraction of the longest edge: triangles whose
     /// shortest edge is shorter are not split for their angle (see RefineCriteria::minFeature)
     double minFeatureRelative = 0.0625;
-    int maxSyncRounds = 3;           ///< rounds of vertex exchange along shared edges
-    long maxCurves = 2000000;        ///< stop with an error past this many curves
-    long maxVertices = 20000000;     ///< stop with an error past this many mesh vertices
-    bool checkInvariants = true;     ///< verify the mesh invariants (exactly) before returning
-    int threads = 0;                 ///< threads for the receivers; 0: every core
-    bool curves = true;              ///< compute curves; off: outlines only (for size
-                                     ///< comparisons: the same receivers with no curves)
-    bool clipHidden = true;          ///< drop EV/VE/EEE curve pieces whose generators are hidden
-    double eeeTolerance = 1e-3;      ///< largest chordal deviation of an EEE polyline from its
-                                     ///< conic, relative to the receiver's bounding-box diagonal
+    int maxSyncRounds = 3;        ///< rounds of vertex exchange along shared edges
+    long maxCurves = 2000000;     ///< stop with an error past this many curves
+    long maxVertices = 20000000;  ///< stop with an error past this many mesh vertices
+    bool checkInvariants = true;  ///< verify the mesh invariants (exactly) before returning
+    int threads = 0;              ///< threads for the receivers; 0: every core
+    bool curves = true;           ///< compute curves; off: outlines only (for size
+                                  ///< comparisons: the same receivers with no curves)
+    bool clipHidden = true;       ///< drop EV/VE/EEE curve pieces whose generators are hidden
+    double eeeTolerance = 1e-3;   ///< largest chordal deviation of an EEE polyline from its
+                                  ///< conic, relative to the receiver's bounding-box diagonal
 };
 
 /// Meshes every polygon of the scene along its discontinuity curves. Throws LimitError when a
@@ -46,7 +46,7 @@ std::vector<MeshPolygon> scenePolygons(const Scene& scene, Diagnostics& diag);
 /// A discontinuity mesh kept in exact form, so that points can be added after a first solve
 /// (a posteriori refinement). Polygon indices are those of the plain mesh.
 class RefinableMesh {
-public:
+  public:
     /// Meshes like meshScene (curves, triangulation, refinement, vertex exchange).
     RefinableMesh(const Scene& scene, const MeshOptions& options, Diagnostics& diag,
                   const ProgressFn& progress = {});
@@ -58,8 +58,7 @@ public:
     DiscontinuityMesh plain(const ProgressFn& progress = {}) const;
 
     /// The exact invariants of the current state.
-    MeshInvariants invariants(double minAngleDegrees = 20.0,
-                              const ProgressFn& progress = {}) const;
+    MeshInvariants invariants(double minAngleDegrees = 20.0, const ProgressFn& progress = {}) const;
 
     /// Inserts each (polygon, point): the point, taken exactly and projected along the polygon's
     /// dropped axis onto its plane, if it falls strictly inside a visible triangle; others are
@@ -67,7 +66,7 @@ public:
     /// how many were inserted.
     int insertPoints(const std::vector<std::pair<int, Vec3d>>& points);
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

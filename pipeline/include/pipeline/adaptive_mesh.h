@@ -11,9 +11,9 @@
 namespace dmesh {
 
 struct AdaptiveOptions {
-    long targetNodes = 0;    ///< stop at this many nodes (0: no a posteriori refinement)
-    int maxRounds = 12;      ///< rounds of (direct light, estimate, insert) at most
-    double growth = 0.35;    ///< at most this fraction of the triangle count inserted a round
+    long targetNodes = 0;  ///< stop at this many nodes (0: no a posteriori refinement)
+    int maxRounds = 12;    ///< rounds of (direct light, estimate, insert) at most
+    double growth = 0.35;  ///< at most this fraction of the triangle count inserted a round
     int threads = 0;
 };
 

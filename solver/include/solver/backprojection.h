@@ -12,24 +12,11 @@
 
 namespace dmesh {
 
-    void add(const Vec3d& p) {
-        for (int k = 0; k < 3; ++k) {
-            lo[k] = p[k] < lo[k] ? p[k] : lo[k];
-            hi[k] = p[k] > hi[k] ? p[k] : hi[k];
-        }
-    }
-    bool overlaps(const Box3& b) const {
-        for (int k = 0; k < 3; ++k)
-            if (b.lo[k] > hi[k] || b.hi[k] < lo[k]) return false;
-        return true;
-    }
-};
-
 /// The scene's polygons as convex pieces (non-convex outlines are ear-clipped) in a bounding
 /// volume hierarchy: the candidate occluders of a shaft come from a box query, never from a
 /// loop over every polygon.
 class OccluderSet {
-public:
+  public:
     struct Piece {
         std::vector<Vec3d> corners;  ///< convex, counter-clockwise from the front
         int polygon = -1;            ///< index into DiscontinuityMesh::polygons
@@ -45,18 +32,18 @@ public:
         tree_.visit(box, f);
     }
 
-private:
+  private:
     std::vector<Piece> pieces_;
     BoxTree tree_;
 };
 
 /// A light of the mesh, ready for backprojection.
 struct LightSource {
-    int polygon = -1;                       ///< index into DiscontinuityMesh::polygons
-    std::vector<std::vector<Vec3d>> convex; ///< convex pieces of its outline (front: emitting)
-    Vec3d normal{0, 0, 0};                  ///< unit front normal
-    Vec3d origin{0, 0, 0};                  ///< a point of its plane
-    Vec3d radiance{0, 0, 0};                ///< L_e per RGB channel (W sr^-1 m^-2)
+    int polygon = -1;                        ///< index into DiscontinuityMesh::polygons
+    std::vector<std::vector<Vec3d>> convex;  ///< convex pieces of its outline (front: emitting)
+    Vec3d normal{0, 0, 0};                   ///< unit front normal
+    Vec3d origin{0, 0, 0};                   ///< a point of its plane
+    Vec3d radiance{0, 0, 0};                 ///< L_e per RGB channel (W sr^-1 m^-2)
     double area = 0;
 };
 

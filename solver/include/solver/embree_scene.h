@@ -23,15 +23,16 @@ TriangleSoup polygonTriangles(const DiscontinuityMesh& mesh);
 struct RayHit {
     bool hit = false;
     int triangle = -1;
-    double t = 0;          ///< distance along the (unit) ray direction
-    double b1 = 0, b2 = 0; ///< barycentrics of corners 1 and 2 (corner 0 gets 1 - b1 - b2)
+    double t = 0;           ///< distance along the (unit) ray direction
+    double b1 = 0, b2 = 0;  ///< barycentrics of corners 1 and 2 (corner 0 gets 1 - b1 - b2)
 };
 
 /// A static triangle scene in Embree (single precision inside Embree). Thread-safe queries.
 class EmbreeScene {
-public:
+  public:
     /// Builds the scene; throws std::runtime_error with Embree's message on failure.
-    EmbreeScene(const std::vector<Vec3d>& vertices, const std::vector<std::array<int, 3>>& triangles);
+    EmbreeScene(const std::vector<Vec3d>& vertices,
+                const std::vector<std::array<int, 3>>& triangles);
     ~EmbreeScene();
     EmbreeScene(EmbreeScene&&) noexcept;
     EmbreeScene& operator=(EmbreeScene&&) noexcept;
@@ -51,7 +52,7 @@ public:
 
     int triangleCount() const { return triangles_; }
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
     int triangles_ = 0;

@@ -21,25 +21,25 @@ enum class DirectMethod {
 /// Options of the solver, with their defaults.
 struct SolveOptions {
     DirectMethod direct = DirectMethod::Exact;
-    int directRays = 256;        ///< sampled direct light: shadow rays per node and light
-    int gatherRays = 16;         ///< shadow rays per (node, patch) pair (rounded up to a square)
-    double patchSizeRel = 0.1;   ///< longest source-patch edge, relative to the scene diagonal
-    double patchSize = 0;        ///< longest source-patch edge in scene units (> 0 overrides)
-    int maxBounces = 100;        ///< gathering iterations at most; 0 gives direct light only
-    double tolerance = 1e-4;     ///< stop when the largest relative change of a node is below
-    int threads = 0;             ///< worker threads (0: all cores); results do not depend on it
-    uint64_t seed = 1;           ///< of the stratified jitter (per node and patch, not per thread)
+    int directRays = 256;       ///< sampled direct light: shadow rays per node and light
+    int gatherRays = 16;        ///< shadow rays per (node, patch) pair (rounded up to a square)
+    double patchSizeRel = 0.1;  ///< longest source-patch edge, relative to the scene diagonal
+    double patchSize = 0;       ///< longest source-patch edge in scene units (> 0 overrides)
+    int maxBounces = 100;       ///< gathering iterations at most; 0 gives direct light only
+    double tolerance = 1e-4;    ///< stop when the largest relative change of a node is below
+    int threads = 0;            ///< worker threads (0: all cores); results do not depend on it
+    uint64_t seed = 1;          ///< of the stratified jitter (per node and patch, not per thread)
 };
 
 /// Counts, timings and the energy balance of a solve.
 struct SolveStats {
     int nodes = 0, triangles = 0, polygons = 0, lights = 0, patches = 0;
-    int64_t pairs = 0;              ///< (node, patch) pairs with a non-zero form factor
-    int64_t directRays = 0;         ///< shadow rays cast for sampled direct light
-    int64_t gatherRays = 0;         ///< shadow rays cast for the gather's visibility
-    int64_t occluderTests = 0;      ///< exact direct light: occluder polygons projected
-    double formFactorSumMin = 0;    ///< over nodes, of the sum of node-to-patch form factors
-    double formFactorSumMean = 0;   ///< (with visibility): 1 for a node inside a closed box
+    int64_t pairs = 0;             ///< (node, patch) pairs with a non-zero form factor
+    int64_t directRays = 0;        ///< shadow rays cast for sampled direct light
+    int64_t gatherRays = 0;        ///< shadow rays cast for the gather's visibility
+    int64_t occluderTests = 0;     ///< exact direct light: occluder polygons projected
+    double formFactorSumMin = 0;   ///< over nodes, of the sum of node-to-patch form factors
+    double formFactorSumMean = 0;  ///< (with visibility): 1 for a node inside a closed box
     double formFactorSumMax = 0;
     int iterations = 0;             ///< gathering iterations done
     bool converged = false;         ///< the last change was below the tolerance

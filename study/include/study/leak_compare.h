@@ -7,25 +7,25 @@
 #include <vector>
 
 #include "mesher/mesher.h"
-#include "study/uniform_mesher.h"
 #include "pipeline/adaptive_mesh.h"
-#include "study/leak_metrics.h"
 #include "solver/radiosity.h"
+#include "study/leak_metrics.h"
+#include "study/uniform_mesher.h"
 
 namespace dmesh {
 
 struct CompareOptions {
-    MeshOptions mesh;            ///< the discontinuity mesh
-    double adaptiveFactor = 0;   ///< > 0: refine it a posteriori to this multiple of its nodes
-    SolveOptions solve;          ///< both solves
+    MeshOptions mesh;           ///< the discontinuity mesh
+    double adaptiveFactor = 0;  ///< > 0: refine it a posteriori to this multiple of its nodes
+    SolveOptions solve;         ///< both solves
     MetricOptions metrics;
     std::vector<double> budgets{1.0};  ///< uniform meshes at these multiples of the DM's nodes
 };
 
 /// One mesh of the comparison and its figures.
 struct CompareEntry {
-    std::string name;      ///< "discontinuity" or "uniform" (xN for the sweep)
-    double budget = 1;     ///< multiple of the discontinuity mesh's node count
+    std::string name;   ///< "discontinuity" or "uniform" (xN for the sweep)
+    double budget = 1;  ///< multiple of the discontinuity mesh's node count
     long nodes = 0, triangles = 0;
     double secondsMesh = 0, secondsSolve = 0;
     MeshMetrics metrics;

@@ -16,12 +16,12 @@ namespace dmesh {
 
 /// Options of the metrics.
 struct MetricOptions {
-    long minSamples = 1000000;     ///< at least this many samples in all
-    int samplesPerElement = 100;   ///< ... and at least this many per triangle of the finer mesh
-    long maxSamples = 8000000;     ///< but never more (large scenes; the count is reported)
-    double d0BandRel = 0.02;       ///< half-width of the D0 band, relative to the receiver's diameter
-    double darkFraction = 0.01;    ///< "dark": exact direct light below this fraction of the
-                                   ///< receiver's maximum (umbrae and hidden regions)
+    long minSamples = 1000000;    ///< at least this many samples in all
+    int samplesPerElement = 100;  ///< ... and at least this many per triangle of the finer mesh
+    long maxSamples = 8000000;    ///< but never more (large scenes; the count is reported)
+    double d0BandRel = 0.02;     ///< half-width of the D0 band, relative to the receiver's diameter
+    double darkFraction = 0.01;  ///< "dark": exact direct light below this fraction of the
+                                 ///< receiver's maximum (umbrae and hidden regions)
     int threads = 0;
     uint64_t seed = 7;
     /// Called from the worker threads with the fraction of samples done (stages "reference"
@@ -64,7 +64,7 @@ struct ErrorFigures {
 
 struct MeshMetrics {
     ErrorFigures all;
-    ErrorFigures d0Band;   ///< the same, every integral restricted to the D0 band
+    ErrorFigures d0Band;  ///< the same, every integral restricted to the D0 band
     long samples = 0, d0BandSamples = 0;
     double seconds = 0;
 };
