@@ -187,12 +187,12 @@ void runCompare(CompareArgs& a) {
           "band L1 | D0 band light leak | D0 band shadow leak |\n";
     md << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     auto row = [&](const CompareEntry& e) {
-        const auto& a = e.metrics.all;
-        const auto& b = e.metrics.d0Band;
+        const auto& all = e.metrics.all;
+        const auto& band = e.metrics.d0Band;
         md << "| " << e.name << " | " << e.nodes << " | " << e.triangles << " | "
-           << fmt(e.secondsMesh + e.secondsSolve) << " | " << fmt(a.l1) << " | " << fmt(a.rms)
-           << " | " << fmt(a.max) << " | " << fmt(a.lightLeak) << " | " << fmt(a.shadowLeak)
-           << " | " << fmt(b.l1) << " | " << fmt(b.lightLeak) << " | " << fmt(b.shadowLeak)
+           << fmt(e.secondsMesh + e.secondsSolve) << " | " << fmt(all.l1) << " | " << fmt(all.rms)
+           << " | " << fmt(all.max) << " | " << fmt(all.lightLeak) << " | " << fmt(all.shadowLeak)
+           << " | " << fmt(band.l1) << " | " << fmt(band.lightLeak) << " | " << fmt(band.shadowLeak)
            << " |\n";
     };
     for (const auto& e : r.uniformEntries) row(e);

@@ -99,16 +99,16 @@ std::vector<TextLine> splitLines(const std::string& file, std::string_view text,
             lines.push_back({physical[i], first});
             continue;
         }
-        std::string text(body);
-        text += ' ';
+        std::string merged(body);
+        merged += ' ';
         while (++i < physical.size()) {  // a `\` on the very last line continues nothing
             if (!continues(physical[i], body)) {
-                text += physical[i];
+                merged += physical[i];
                 break;
             }
-            (text += body) += ' ';
+            (merged += body) += ' ';
         }
-        joined.push_back(std::move(text));
+        joined.push_back(std::move(merged));
         lines.push_back({joined.back(), first});
     }
     return lines;
@@ -235,8 +235,8 @@ class MtlReader {
 /// (it reads "v 1 abc 2" as a vertex and skips bad indices).
 class ObjReader {
   public:
-    ObjReader(const std::string& path, Diagnostics& diag, const LoadOptions& options)
-        : diag(diag), options(options) {
+    ObjReader(const std::string& path, Diagnostics& diagnostics, const LoadOptions& loadOptions)
+        : diag(diagnostics), options(loadOptions) {
         scene.path = path;
         scene.materials.push_back(Material{"default", {0.5, 0.5, 0.5}, {0, 0, 0}});
     }

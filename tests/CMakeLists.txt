@@ -32,6 +32,8 @@ target_link_libraries(mesher_test PRIVATE dmesh_mesher dmesh_io CGAL::CGAL TBB::
 # White-box: these tests include the mesher's internal headers (mesher/kernel.h, ...), which no
 # room can see; only this target opts in.
 target_include_directories(mesher_test PRIVATE ${PROJECT_SOURCE_DIR})
+# GCC 12 sees CGAL's constrained-face code, inlined here, use an index it cannot prove set.
+target_compile_options(mesher_test PRIVATE -Wno-maybe-uninitialized)
 target_compile_definitions(mesher_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(mesher_test PROPERTIES LABELS fast)
