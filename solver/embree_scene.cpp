@@ -1,4 +1,6 @@
-#include "embree_scene.h"
+#include "solver/embree_scene.h"
+
+#include "core/geometry.h"
 
 #include <embree3/rtcore.h>
 
@@ -13,7 +15,8 @@ namespace {
 
 void errorCallback(void* userPtr, RTCError code, const char* message) {
     auto* last = static_cast<std::string*>(userPtr);
-    *last = std::string("Embree error ") + std::to_string(int(code)) + ": " + (message ? message : "");
+    *last =
+        std::string("Embree error ") + std::to_string(int(code)) + ": " + (message ? message : "");
 }
 
 }  // namespace
@@ -42,10 +45,12 @@ EmbreeScene::EmbreeScene(const std::vector<Vec3d>& vertices,
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
     if (!triangles.empty()) {
         RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertices.size()));
-        auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangles.size()));
+        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                               RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                               vertices.size()));
+        auto* ib = static_cast<unsigned*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(unsigned), triangles.size()));
         impl_->check("Embree geometry buffers");
         for (size_t i = 0; i < vertices.size(); ++i)
             for (int k = 0; k < 3; ++k) vb[3 * i + k] = float(vertices[i][k]);
@@ -155,6 +160,21 @@ RayHit EmbreeScene::intersect(const Vec3d& origin, const Vec3d& dir, double tnea
     out.b1 = rh.hit.u;
     out.b2 = rh.hit.v;
     return out;
+}
+
+TriangleSoup polygonTriangles(const DiscontinuityMesh& mesh) {
+    TriangleSoup soup;
+    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
+        const auto& outline = mesh.polygons[p].outline;
+        if (outline.size() < 3) continue;
+        const int base = int(soup.vertices.size());
+        soup.vertices.insert(soup.vertices.end(), outline.begin(), outline.end());
+        for (const auto& t : geo::triangulate(outline, geo::newellNormal(outline))) {
+            soup.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+            soup.polygon.push_back(int(p));
+        }
+    }
+    return soup;
 }
 
 }  // namespace dmesh

@@ -1,4 +1,5 @@
-#include "form_factor.h"
+#include "solver/form_factor.h"
+#include "core/geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,12 +8,10 @@ namespace dmesh {
 
 namespace {
 
-Vec3d sub(const Vec3d& a, const Vec3d& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3d cross(const Vec3d& a, const Vec3d& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double norm(const Vec3d& a) { return std::sqrt(dot(a, a)); }
+using geo::cross;
+using geo::dot;
+using geo::norm;
+using geo::sub;
 
 /// atan2(y, x) for y >= 0, to about 1e-7 relative (Cephes' atanf polynomial after reduction to
 /// |t| <= tan(pi/8)); ~3x faster than the library's double atan2.
@@ -27,7 +26,9 @@ inline double fastAtan2(double y, double x) {
     }
     const double z = t * t;
     double r = base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
-                        3.33329491539e-1) * z * t + t);
+                        3.33329491539e-1) *
+                           z * t +
+                       t);
     if (swap) r = M_PI / 2 - r;
     if (x < 0) r = M_PI - r;
     return r;
@@ -50,7 +51,8 @@ std::vector<Vec3d> clipToFront(const std::vector<Vec3d>& polygon, const Vec3d& x
         if (dp > 0) out.push_back(p);
         if ((dp > 0) != (dq > 0)) {
             const double t = dp / (dp - dq);
-            out.push_back({p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])});
+            out.push_back(
+                {p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])});
         }
     }
     return out.size() >= 3 ? out : std::vector<Vec3d>{};
@@ -75,7 +77,8 @@ double lambertFormFactor(const Vec3d& x, const Vec3d& n, const std::vector<Vec3d
 
 double pointPolygonFormFactorSmall(const Vec3d& x, const Vec3d& n, const Vec3d* corners,
                                    int count) {
-    if (count > 8) return pointPolygonFormFactor(x, n, std::vector<Vec3d>(corners, corners + count));
+    if (count > 8)
+        return pointPolygonFormFactor(x, n, std::vector<Vec3d>(corners, corners + count));
     // The same clipping as clipToFront, on the stack; R_i = P_i - x directly.
     double scale = 0;
     Vec3d r[8];

@@ -8,12 +8,19 @@
 #include <set>
 #include <string>
 
+#include "core/geometry.h"
+#include "io/scene_obj.h"
 #include "mesher/mesher.h"
-#include "mesher/uniform_mesher.h"
+#include "study/uniform_mesher.h"
 
 using namespace dmesh;
 
 namespace {
+
+using geo::cross;
+using geo::dot;
+using geo::norm;
+using geo::sub;
 
 std::string scenePath(const std::string& name) {
     return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
@@ -21,13 +28,6 @@ std::string scenePath(const std::string& name) {
 std::string fixture(const std::string& name) {
     return std::string(DMESH_FIXTURES_DIR) + "/uniform/" + name;
 }
-
-Vec3d sub(const Vec3d& a, const Vec3d& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3d cross(const Vec3d& a, const Vec3d& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const Vec3d& a) { return std::sqrt(dot(a, a)); }
 
 const Vec3d& corner(const DiscontinuityMesh& m, const MeshTriangle& t, int c) {
     return m.vertices[m.nodes[t.node[c]].vertex];
@@ -45,15 +45,15 @@ double perimeter(const MeshPolygon& p) {
 
 /// What every uniform mesh must satisfy, per polygon; counts the failures.
 struct Checks {
-    int areaMismatches = 0;       ///< triangle areas do not sum to the polygon's (1e-9 rel.)
-    int wrongOrientation = 0;     ///< triangle normal . polygon normal <= 0
-    int degenerate = 0;           ///< zero-area triangle or a repeated node
-    int foreignNodes = 0;         ///< a triangle corner whose node belongs to another polygon
-    int boundaryMismatches = 0;   ///< Boundary edge lengths do not sum to the perimeter
-    int edgeTypeErrors = 0;       ///< Boundary on a shared edge, Refinement on a lone one
-    int overusedEdges = 0;        ///< an edge of three or more triangles of the polygon
-    int missingCorners = 0;       ///< an outline corner that is no node's vertex
-    int hidden = 0;               ///< hidden triangles (there must be none)
+    int areaMismatches = 0;      ///< triangle areas do not sum to the polygon's (1e-9 rel.)
+    int wrongOrientation = 0;    ///< triangle normal . polygon normal <= 0
+    int degenerate = 0;          ///< zero-area triangle or a repeated node
+    int foreignNodes = 0;        ///< a triangle corner whose node belongs to another polygon
+    int boundaryMismatches = 0;  ///< Boundary edge lengths do not sum to the perimeter
+    int edgeTypeErrors = 0;      ///< Boundary on a shared edge, Refinement on a lone one
+    int overusedEdges = 0;       ///< an edge of three or more triangles of the polygon
+    int missingCorners = 0;      ///< an outline corner that is no node's vertex
+    int hidden = 0;              ///< hidden triangles (there must be none)
 };
 
 Checks check(const DiscontinuityMesh& m) {
@@ -142,8 +142,7 @@ DiscontinuityMesh meshFile(const std::string& path, const UniformMeshOptions& op
 
 }  // namespace
 
-TEST_CASE("uniform mesh covers every polygon of every shipped scene exactly",
-          "[mesher][uniform]") {
+TEST_CASE("uniform mesh covers every polygon of every shipped scene exactly", "[mesher][uniform]") {
     for (const char* name :
          {"cube-on-floor", "cornell-box", "boxes-100", "wall-light-leak", "panel-shadow-leak"}) {
         for (long target : {5000L, 50000L}) {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "mesher/error.h"
+#include "core/error.h"
 
 namespace fs = std::filesystem;
 using namespace dmesh;
@@ -57,8 +57,8 @@ float luminance(const Rgb& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f
 /// A small image whose values cover 0, tiny, mid, 1 and beyond, different in each channel.
 Image testImage() {
     Image image(7, 5);
-    const float values[] = {0.0f, 1e-6f, 0.0031308f, 0.01f, 0.18f,  0.2140f, 0.5f,
-                            0.73f, 0.999f, 1.0f,     1.5f,  3.75f, 1000.0f, 65504.0f};
+    const float values[] = {0.0f,  1e-6f,  0.0031308f, 0.01f, 0.18f, 0.2140f, 0.5f,
+                            0.73f, 0.999f, 1.0f,       1.5f,  3.75f, 1000.0f, 65504.0f};
     int k = 0;
     for (Rgb& p : image.pixels)
         for (float& v : p) {
@@ -203,20 +203,20 @@ TEST_CASE("writeImage throws OutputError and leaves nothing behind", "[viewer]")
     CHECK(dir.entries().empty());
 }
 
-TEST_CASE("readImage throws SceneError naming the path", "[viewer]") {
+TEST_CASE("readImage throws ImageFileError naming the path", "[viewer]") {
     TempDir dir;
     const std::string missing = dir.file("missing.png");
-    CHECK_THROWS_AS(readImage(missing), SceneError);
+    CHECK_THROWS_AS(readImage(missing), ImageFileError);
     CHECK_THROWS_WITH(readImage(missing), Catch::StartsWith(missing + ": cannot read image: "));
     try {
         readImage(missing);
-    } catch (const SceneError& e) {
+    } catch (const ImageFileError& e) {
         CHECK(e.where().file == missing);
         CHECK(e.where().line == 0);
     }
     const std::string garbage = dir.file("garbage.png");
     std::ofstream(garbage) << "not an image\n";
-    CHECK_THROWS_AS(readImage(garbage), SceneError);
+    CHECK_THROWS_AS(readImage(garbage), ImageFileError);
 }
 
 TEST_CASE("exposeForDisplay scales and clamps", "[viewer]") {
@@ -276,7 +276,7 @@ TEST_CASE("drawText draws exactly the ink of the glyph", "[viewer]") {
         for (int y = 3; y < 7; ++y)
             for (int x = 2; x < 5; ++x) expected += one[y][x] == '#';
         CHECK(countInk(image, ink) == expected);
-        CHECK(image.at(0, 3) == ink);  // the foot's middle, glyph (2, 6)
+        CHECK(image.at(0, 3) == ink);                 // the foot's middle, glyph (2, 6)
         drawText(image, -1998, 3, "111", ink, 1000);  // the stem's top on (2..3, 3..4)
         drawText(image, 1 << 30, 1 << 30, "1", ink, 1 << 20);
         drawText(image, -(1 << 30), 0, "11111111", ink, 1 << 20);
