@@ -360,7 +360,7 @@ for name, obj, faces in plan:
         j0 = ok[0]["json"]
         for x in ok:
             for k in x["json"].get("seconds", {}):
-                if k not in step_keys:
+                if k not in step_keys and k != "load":  # the "load s" column already
                     step_keys.append(k)
         r["seconds"] = {k: median([num(x["json"].get("seconds", {}).get(k)) for x in ok])
                         for k in step_keys}
@@ -375,8 +375,7 @@ for name, obj, faces in plan:
         tri = num(counts.get("triangles"))
         r["bound"] = 2 * t_nc + 30 * segs if t_nc is not None and segs is not None else None
         r["bound_ratio"] = tri / r["bound"] if r["bound"] and tri is not None else None
-        th = j0.get("threads", j0.get("options", {}).get("threads")
-                    if isinstance(j0.get("options"), dict) else None)
+        th = counts.get("threads", j0.get("threads"))
         r["threads"] = th if th is not None else (thread_args.split()[-1] if thread_args
                                                   else None)
     else:
