@@ -1351,10 +1351,17 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                 if (o3 * o4 == CGAL::POSITIVE) continue;
                 // p or q on the other segment: the point where they meet is that end.
                 if (o3 == CGAL::COLLINEAR || o4 == CGAL::COLLINEAR) continue;
+                // An end of the other curve on this segment: one point object, often found
+                // from both segments at it, kept once (cheap identity, not an exact test).
+                auto addEnd = [&](const Point2& x) {
+                    for (const Point2& y : cuts)
+                        if (CGAL::identical(x, y)) return;
+                    cuts.push_back(x);
+                };
                 if (o1 == CGAL::COLLINEAR)
-                    cuts.push_back(o.a);
+                    addEnd(o.a);
                 else if (o2 == CGAL::COLLINEAR)
-                    cuts.push_back(o.b);
+                    addEnd(o.b);
                 else {
                     auto inter = CGAL::intersection(Line2(p, q), Line2(o.a, o.b));
                     if (const Point2* x = inter ? boost::get<Point2>(&*inter) : nullptr)
@@ -1362,9 +1369,14 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                 }
             }
             std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
-                return CGAL::compare_distance_to_point(p, a, b) == CGAL::SMALLER;
+                return !CGAL::identical(a, b) &&
+                       CGAL::compare_distance_to_point(p, a, b) == CGAL::SMALLER;
             });
-            cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+            cuts.erase(std::unique(cuts.begin(), cuts.end(),
+                                   [](const Point2& a, const Point2& b) {
+                                       return CGAL::identical(a, b) || a == b;
+                                   }),
+                       cuts.end());
             for (size_t k = 0; k + 1 < cuts.size(); ++k) {
                 const Point2 mid = CGAL::midpoint(cuts[k], cuts[k + 1]);
                 const Point3 m = rec.proj.lift(mid);
