@@ -510,7 +510,11 @@ void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, cons
     const Line3* line = boost::get<Line3>(&*inter);
     if (!line) return;
     ++counters.wedges;
-    const Point3 p3 = line->point(0);
+    // Through the apex when the apex lies on the receiver (an occluder standing on it): the
+    // cone's planes then bound the line exactly at parameter 0, with no exact comparison.
+    const Point3 p3 = rec.plane.oriented_side(apex) == CGAL::ON_ORIENTED_BOUNDARY
+                          ? apex
+                          : line->point(0);
     const Vector3 d3 = line->to_vector();
     Range r;
     for (const auto& [c, o] : halfspaces) r.require((p3 - o) * c, d3 * c);
