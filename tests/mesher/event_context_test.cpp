@@ -2,7 +2,11 @@
 // vertices, segment-polygon crossings, the box tree's segment traversal, and the poll hook.
 #include <catch2/catch.hpp>
 
+#include <tbb/task_arena.h>
+
 #include <algorithm>
+#include <atomic>
+#include <functional>
 #include <random>
 #include <stdexcept>
 
@@ -188,9 +192,11 @@ TEST_CASE("the poll hook reaches inside the events and the clipping of one recei
             floor = int(p);
     REQUIRE(floor >= 0);
     REQUIRE(s.lights.size() == 1);
-    int polls = 0;
+    // Atomic: the clipping of one receiver runs its curves in parallel, so the hook is called
+    // from several threads (as the command line's is, through a mutex).
+    std::atomic<int> polls{0};
     const std::function<void()> stop = [&] {
-        if (++polls == 3) throw std::runtime_error("time limit");
+        if (++polls >= 3) throw std::runtime_error("time limit");
     };
     EventCounters counters;
     EventOptions options;
@@ -204,5 +210,7 @@ TEST_CASE("the poll hook reaches inside the events and the clipping of one recei
     polls = 0;
     double removed = 0, total = 0;
     CHECK_THROWS_AS(clipHiddenCurves(cx, floor, curves, removed, total, &stop), std::runtime_error);
-    CHECK(polls == 3);
+    // Each thread stops at its first poll after the third: one more poll per other thread.
+    CHECK(polls >= 3);
+    CHECK(polls <= 2 + int(tbb::this_task_arena::max_concurrency()));
 }
