@@ -296,5 +296,6 @@ Command addViewCommand(CLI::App& dmesh);     // view.cpp
 Command addRunCommand(CLI::App& dmesh);      // view.cpp
 Command addCompareCommand(CLI::App& dmesh);  // compare.cpp
 Command addCheckCommand(CLI::App& dmesh);    // check.cpp
+Command addExportCommand(CLI::App& dmesh);   // export.cpp
 
 }  // namespace dmesh::cli

@@ -324,9 +324,9 @@ int main(int argc, char** argv) {
         app.require_subcommand(0, 1);
         app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
         app.set_version_flag("--version", "dmesh " + std::string(kVersion), "print the version");
-        std::vector<Command> commands = {addMeshCommand(app),    addSolveCommand(app),
-                                         addViewCommand(app),    addRunCommand(app),
-                                         addCompareCommand(app), addCheckCommand(app)};
+        std::vector<Command> commands = {
+            addMeshCommand(app),    addSolveCommand(app), addViewCommand(app),  addRunCommand(app),
+            addCompareCommand(app), addCheckCommand(app), addExportCommand(app)};
         CLI::App* help = app.add_subcommand("help", "this text, or a command's options");
         for (const Command& c : commands) c.app->group("Commands");
         help->group("Commands");

@@ -10,6 +10,7 @@
 #include "cli_common.h"
 #include "core/atomic_file.h"
 #include "core/geometry.h"
+#include "io/gltf_writer.h"
 #include "io/mesh_obj_reader.h"
 #include "io/mesh_obj_writer.h"
 #include "io/scene_obj.h"
@@ -416,6 +417,8 @@ void runRun(RunArgs& a) {
         progress.line(statsLine("error", file("error.png"), st));
     }
     const double tView = since(t0);
+    // The baked glTF, at the PNGs' exposure.
+    writeGltf(mesh, sol.radiosity, *exposure, file("scene.glb"));
     report["view"] = {
         {"seconds", tView},
         {"steps", {{"setup", tViewSetup}, {"render", tRender}, {"write", tImageWrite}}},
@@ -482,7 +485,8 @@ Command addRunCommand(CLI::App& dmesh) {
         "mesh, solve and render in one go\n"
         "Meshes, solves and renders a scene in one process. Writes into OUTDIR: mesh.obj (.mtl, "
         ".json), solved.ply (.obj, .json), shaded.png, shaded.exr, wire.png, reference.png, "
-        "error.png and report.json (counts, seconds and settings of every stage, the version).");
+        "error.png, scene.glb (baked glTF) and report.json (counts, seconds and settings of every "
+        "stage, the version).");
     addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
     addMeshOptions(app, a->meshOpt);

@@ -75,6 +75,21 @@ add_test(NAME cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES TIMEOUT 300 LABELS slow)
 
+# The baked glTF export (dmesh run's scene.glb, dmesh export): contents against the solution,
+# then the Khronos glTF validator (pinned npm package installed into build/npm by .ci/setup.sh;
+# nothing is downloaded at test time) on the files it leaves: 0 errors, 0 warnings.
+add_test(NAME gltf_export
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gltf/gltf_test.sh $<TARGET_FILE:dmesh>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/gltf-test)
+set_tests_properties(gltf_export PROPERTIES TIMEOUT 300 LABELS slow FIXTURES_SETUP gltf_files)
+add_test(NAME gltf_validator
+         COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/gltf/validate.js
+                 ${CMAKE_BINARY_DIR}/npm/node_modules/gltf-validator
+                 ${CMAKE_BINARY_DIR}/gltf-test/run/scene.glb
+                 ${CMAKE_BINARY_DIR}/gltf-test/export.glb ${CMAKE_BINARY_DIR}/gltf-test/exposed.glb)
+set_tests_properties(gltf_validator PROPERTIES TIMEOUT 120 LABELS fast
+                     FIXTURES_REQUIRED gltf_files)
+
 # Cross-check against Mitsuba 3 (pinned, pip-installed into a venv in the build tree;
 # fails, never skips, when pip cannot install it). See tests/mitsuba/README.md.
 add_test(NAME mitsuba_crosscheck

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The room graph, checked on the sources: each room may include its own headers and those of the
-# rooms listed for it (lower layers), nothing else; only the mesher may include CGAL. The build
+# rooms listed for it (lower layers), nothing else; only the mesher may include CGAL, and only
+# io/gltf_writer.cpp includes tiny_gltf.h (one translation unit sees the glTF library). The build
 # enforces the other half (a room's internal headers are not on anyone else's include path).
 # Usage: check_layering.sh SOURCE_DIR
 set -euo pipefail
@@ -30,6 +31,10 @@ for room in "${!allowed[@]}"; do
     done < <(sed -n 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"\([^"]*\/[^"]*\)".*/\1/p' "$file")
     if [[ $room != mesher ]] && grep -Eq '^[[:space:]]*#[[:space:]]*include[[:space:]]*<CGAL/' "$file"; then
       echo "$file: includes CGAL: only the mesher may"
+      status=1
+    fi
+    if [[ $file != io/gltf_writer.cpp ]] && grep -Eq '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]tiny_gltf' "$file"; then
+      echo "$file: includes tiny_gltf.h: only io/gltf_writer.cpp may"
       status=1
     fi
   done < <(find "$room" \( -name '*.cpp' -o -name '*.h' \) -print0)
