@@ -267,7 +267,7 @@ run "$work/h" --help
 exit_block "$out" >"$work/exit-codes"
 listed=$(awk '$1 ~ /^[0-9]+$/ { print $1 }' "$work/exit-codes" | sort -n | tr '\n' ' ')
 reason=""
-for cmd in mesh solve view run compare check help; do
+for cmd in mesh solve view run compare check export help; do
   run "$work/h" "$cmd" --help
   if [[ $rc -ne 0 ]]; then
     reason+="dmesh $cmd --help: exit $rc; "
@@ -474,7 +474,7 @@ dr="$work/runout"
 run "$work/r" run "$cube" -q --size 96x64 --spp 1 -o "$dr"
 missing_files=""
 for f in mesh.obj mesh.mtl mesh.json solved.ply solved.obj solved.json shaded.png shaded.exr \
-         wire.png reference.png error.png report.json; do
+         wire.png reference.png error.png scene.glb report.json; do
   [[ -s "$dr/$f" ]] || missing_files="$missing_files $f"
 done
 if [[ $rc -ne 0 ]]; then
