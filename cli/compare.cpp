@@ -107,10 +107,12 @@ nlohmann::ordered_json figuresJson(const CompareEntry& e) {
             {"max", a.max},
             {"light_leak", a.lightLeak},
             {"shadow_leak", a.shadowLeak},
+            {"lit_undershoot", a.litUndershoot},
             {"d0_band",
              {{"l1", b.l1},
               {"light_leak", b.lightLeak},
               {"shadow_leak", b.shadowLeak},
+              {"lit_undershoot", b.litUndershoot},
               {"samples", e.metrics.d0BandSamples}}}};
 }
 
@@ -218,6 +220,7 @@ void runCompare(CompareArgs& a) {
     j["samples"] = r.reference.samples.size();
     j["seconds_reference"] = r.reference.seconds;
     j["d0_band_rel"] = opt.metrics.d0BandRel;
+    j["shadow_band"] = r.reference.shadowBand;
     j["discontinuity"] = figuresJson(d);
     j["uniform"] = figuresJson(u);
     if (r.uniformEntries.size() > 1) {

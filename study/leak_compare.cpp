@@ -56,7 +56,7 @@ CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagno
         t0 = Clock::now();
         UniformMeshOptions uo;
         uo.targetNodes = std::max(1L, std::lround(budget * r.discontinuityEntry.nodes));
-        DiscontinuityMesh u = uniformMesh(scene, uo, diag);
+        DiscontinuityMesh u = uniformMesh(scene, uo, diag, &e.elementSize);
         e.secondsMesh = since(t0);
         t0 = Clock::now();
         if (progress) progress("uniform mesh", 1.0);
@@ -81,6 +81,9 @@ CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagno
                   "reference: %zu samples, %lld exact direct-light evaluations (%.2f s)",
                   r.reference.samples.size(), (long long)r.reference.backprojections, since(t0));
     say(buf);
+    // The shadow leak band: one element of the uniform mesh at the first budget.
+    if (!r.uniformEntries.empty())
+        markShadowBand(r.reference, r.uniformEntries[0].elementSize, opt.metrics);
     r.discontinuityEntry.metrics =
         measureMesh(r.discontinuity, r.discontinuitySolution.radiosity, r.reference, opt.metrics);
     for (size_t i = 0; i < uniforms.size(); ++i)

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <unordered_map>
 
 #include "core/geometry.h"
 #include "solver/backprojection.h"
@@ -145,6 +146,63 @@ ReferenceSamples referenceSamples(const DiscontinuityMesh& mesh, const Solution&
     return out;
 }
 
+void markShadowBand(ReferenceSamples& ref, double h, const MetricOptions& opt) {
+    ref.shadowBand = h;
+    for (auto& s : ref.samples) s.nearShadow = false;
+    if (!(h > 0)) return;
+    // The samples that are not fully lit, hashed by (receiver, cell of size h).
+    struct Key {
+        int polygon;
+        int64_t x, y, z;
+        bool operator==(const Key& o) const {
+            return polygon == o.polygon && x == o.x && y == o.y && z == o.z;
+        }
+    };
+    struct KeyHash {
+        size_t operator()(const Key& k) const {
+            uint64_t v = SplitMix64::mix(uint64_t(k.polygon) + SplitMix64::kGolden);
+            v = SplitMix64::mix(v ^ uint64_t(k.x));
+            v = SplitMix64::mix(v ^ uint64_t(k.y));
+            return size_t(SplitMix64::mix(v ^ uint64_t(k.z)));
+        }
+    };
+    auto cell = [h](double c) { return int64_t(std::floor(c / h)); };
+    std::unordered_map<Key, std::vector<Vec3d>, KeyHash> shade;
+    for (const auto& s : ref.samples)
+        if (!s.fullyLit)
+            shade[{s.polygon, cell(s.position[0]), cell(s.position[1]), cell(s.position[2])}]
+                .push_back(s.position);
+    const double h2 = h * h;
+    tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, ref.samples.size(), 1024),
+            [&](const tbb::blocked_range<size_t>& r) {
+                for (size_t i = r.begin(); i < r.end(); ++i) {
+                    auto& s = ref.samples[i];
+                    if (!s.fullyLit) continue;
+                    const int64_t cx = cell(s.position[0]), cy = cell(s.position[1]),
+                                  cz = cell(s.position[2]);
+                    bool near = false;
+                    for (int64_t dx = -1; dx <= 1 && !near; ++dx)
+                        for (int64_t dy = -1; dy <= 1 && !near; ++dy)
+                            for (int64_t dz = -1; dz <= 1 && !near; ++dz) {
+                                const auto it = shade.find({s.polygon, cx + dx, cy + dy, cz + dz});
+                                if (it == shade.end()) continue;
+                                for (const Vec3d& q : it->second) {
+                                    const Vec3d d = sub(q, s.position);
+                                    if (dot(d, d) < h2) {
+                                        near = true;
+                                        break;
+                                    }
+                                }
+                            }
+                    s.nearShadow = near;
+                }
+            });
+    });
+}
+
 MeshMetrics measureMesh(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
                         const ReferenceSamples& ref, const MetricOptions& opt) {
     const auto t0 = Clock::now();
@@ -166,7 +224,8 @@ MeshMetrics measureMesh(const DiscontinuityMesh& mesh, const std::vector<Vec3d>&
     });
     // Serial sums in sample order: the figures do not depend on the thread count.
     struct Acc {
-        double w = 0, ref = 0, abs = 0, sq = 0, maxErr = 0, maxRef = 0, light = 0, shadow = 0;
+        double w = 0, ref = 0, abs = 0, sq = 0, maxErr = 0, maxRef = 0, light = 0, shadow = 0,
+               undershoot = 0;
         long n = 0;
         void add(const ReferenceSamples::Sample& s, double v) {
             const double d = v - s.reference;
@@ -177,7 +236,8 @@ MeshMetrics measureMesh(const DiscontinuityMesh& mesh, const std::vector<Vec3d>&
             maxErr = std::max(maxErr, std::abs(d));
             maxRef = std::max(maxRef, s.reference);
             if (s.dark && d > 0) light += s.weight * d;
-            if (s.fullyLit && d < 0) shadow -= s.weight * d;
+            if (s.fullyLit && d < 0) undershoot -= s.weight * d;
+            if (s.nearShadow && d < 0) shadow -= s.weight * d;
             ++n;
         }
         ErrorFigures figures() const {
@@ -188,6 +248,7 @@ MeshMetrics measureMesh(const DiscontinuityMesh& mesh, const std::vector<Vec3d>&
             f.max = maxRef > 0 ? maxErr / maxRef : 0;
             f.lightLeak = light / ref;
             f.shadowLeak = shadow / ref;
+            f.litUndershoot = undershoot / ref;
             return f;
         }
     } all, band;

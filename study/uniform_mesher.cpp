@@ -558,7 +558,7 @@ double searchSpacing(const std::vector<GridPolygon>& polys, long target) {
 }  // namespace
 
 DiscontinuityMesh uniformMesh(const Scene& scene, const UniformMeshOptions& options,
-                              Diagnostics& diag) {
+                              Diagnostics& diag, double* elementSize) {
     const auto t0 = Clock::now();
     if (!(options.elementSize >= 0) || std::isinf(options.elementSize))
         throw LimitError("uniform mesh: the element size must be finite and positive (" +
@@ -585,6 +585,7 @@ DiscontinuityMesh uniformMesh(const Scene& scene, const UniformMeshOptions& opti
             throw LimitError("uniform mesh: element size " + fmt(h) + " gives more than " +
                              std::to_string(kUniformMaxNodes) + " nodes");
     }
+    if (elementSize) *elementSize = h;
     DiscontinuityMesh out = assemble(scene, polys, h);
     out.stats.secondsTriangulation = std::chrono::duration<double>(Clock::now() - t0).count();
     return out;

@@ -45,25 +45,28 @@ TEST_CASE("discontinuity meshes do not leak where uniform meshes do", "[leak]") 
                       << " / " << u4.metrics.all.l1 << "; light leak " << d.metrics.all.lightLeak
                       << " / " << u.metrics.all.lightLeak << "; shadow leak "
                       << d.metrics.all.shadowLeak << " / " << u.metrics.all.shadowLeak
+                      << "; lit undershoot " << d.metrics.all.litUndershoot << " / "
+                      << u.metrics.all.litUndershoot << "; shadow band " << r.reference.shadowBand
                       << "; samples " << r.reference.samples.size());
+            WARN("figures: " << name << " bounces " << bounces << " shadow leak DM "
+                             << d.metrics.all.shadowLeak << " uniform " << u.metrics.all.shadowLeak
+                             << " lit undershoot DM " << d.metrics.all.litUndershoot << " uniform "
+                             << u.metrics.all.litUndershoot << " h " << r.reference.shadowBand);
             // An equal budget: the uniform mesh's node count is within 5% of the DM's.
             CHECK(std::abs(double(u.nodes) - d.nodes) <= 0.05 * d.nodes);
             CHECK(r.reference.samples.size() >= 1000000);
             CHECK(atMost(d.metrics.all.lightLeak, u.metrics.all.lightLeak, 1.0 / 20, 1e-4));
-            // Shadow leak as defined (too dark where every light is fully visible) is, on these
-            // scenes, mostly the undershoot of linear interpolation in smooth, concave lit
-            // regions, not leaking shadow: on the Cornell box (direct light) the uniform mesh's
-            // figure falls 4.5x and 4.0x for each 4x nodes (4.3e-4, 9.5e-5, 2.4e-5), as h^2
-            // does, where a leak band would fall 2x. The discontinuity mesh spends nodes on its
-            // curves, so at an equal budget its smooth regions are coarser: its overall shadow
-            // leak is between about 1/20 and 1.7 times the uniform one's (above it on the Cornell
-            // box with interreflection), so it is reported, not asserted. Around the contacts, in
-            // the D0 band, the discontinuity mesh's leak is at most 1/20 of the uniform
-            // one's, counting leaks both ways: a uniform grid line that straddles a D0 curve
-            // leaks light or shadow depending on which side of it the grid's nodes fall, so
-            // either figure alone depends on the grid's alignment (cube-on-floor, direct light:
-            // the uniform band's shadow leak is 0.162 at 3,259 nodes and 0.0055 at 3,047, where
-            // its light leak is 0.017 and 0.195; the DM's is 5.2e-4 and 1e-4 at both budgets).
+            // Shadow leak: too dark where every light is fully visible, within one uniform
+            // element of a point where one is not, the band where a mesh that does not follow the
+            // shadow boundaries spreads the shadow. The lit undershoot (the same, anywhere fully
+            // lit) is reported, not asserted: in smooth lit regions it is the undershoot of
+            // linear interpolation, which falls as h^2 and which no mesh removes at an equal
+            // budget (the DM spends its nodes on its curves, so its smooth regions are coarser).
+            CHECK(atMost(d.metrics.all.shadowLeak, u.metrics.all.shadowLeak, 1.0 / 20, 1e-4));
+            // Around the contacts, in the D0 band, the discontinuity mesh's leak is at most 1/20
+            // of the uniform one's, counting leaks both ways: a uniform grid line that straddles
+            // a D0 curve leaks light or shadow depending on which side of it the grid's nodes
+            // fall, so either figure alone depends on the grid's alignment.
             CHECK(atMost(d.metrics.d0Band.shadowLeak + d.metrics.d0Band.lightLeak,
                          u.metrics.d0Band.shadowLeak + u.metrics.d0Band.lightLeak, 1.0 / 20, 1e-4));
             CHECK(d.metrics.all.l1 <= u.metrics.all.l1 / 5);

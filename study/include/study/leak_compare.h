@@ -28,6 +28,7 @@ struct CompareEntry {
     double budget = 1;  ///< multiple of the discontinuity mesh's node count
     long nodes = 0, triangles = 0;
     double secondsMesh = 0, secondsSolve = 0;
+    double elementSize = 0;  ///< uniform meshes: the grid spacing h
     MeshMetrics metrics;
 };
 
@@ -40,7 +41,8 @@ struct CompareResult {
     std::vector<CompareEntry> uniformEntries;  ///< one per budget, in order
 };
 
-/// Meshes `scene` both ways, solves both, and measures both against the reference. `log` gets
+/// Meshes `scene` both ways, solves both, and measures both against the reference (the shadow
+/// leak band is one element size of the uniform mesh at the first budget wide). `log` gets
 /// a line per step; `progress` the stages of the mesher and the solver (it may throw to stop).
 CompareResult compareScene(const Scene& scene, const CompareOptions& options, Diagnostics& diag,
                            const std::function<void(const std::string&)>& log = {},

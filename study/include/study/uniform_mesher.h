@@ -34,8 +34,9 @@ constexpr long kUniformMaxNodes = 50000000;
 /// elementSize 0, h is searched so that the node count is within 5% of targetNodes. Throws
 /// LimitError when both options are 0, when elementSize is negative or not finite, when targetNodes
 /// is below 3 per polygon or cannot be reached within 5%, or past kUniformMaxNodes nodes.
-/// stats.secondsTriangulation holds the time of the whole call.
+/// stats.secondsTriangulation holds the time of the whole call. `elementSize`, when given,
+/// receives the spacing h used.
 DiscontinuityMesh uniformMesh(const Scene& scene, const UniformMeshOptions& options,
-                              Diagnostics& diag);
+                              Diagnostics& diag, double* elementSize = nullptr);
 
 }  // namespace dmesh
