@@ -62,6 +62,8 @@ TEST_CASE("discontinuity meshes do not leak where uniform meshes do", "[leak]") 
             // lit) is reported, not asserted: in smooth lit regions it is the undershoot of
             // linear interpolation, which falls as h^2 and which no mesh removes at an equal
             // budget (the DM spends its nodes on its curves, so its smooth regions are coarser).
+            // Measured: 24x (cube-on-floor) to 280x (panel-shadow-leak) lower; on the Cornell box,
+            // whose shadows are soft, 5x and 10x, both below the 1e-4 floor.
             CHECK(atMost(d.metrics.all.shadowLeak, u.metrics.all.shadowLeak, 1.0 / 20, 1e-4));
             // Around the contacts, in the D0 band, the discontinuity mesh's leak is at most 1/20
             // of the uniform one's, counting leaks both ways: a uniform grid line that straddles
