@@ -9,6 +9,3 @@ dmesh_room(dmesh_mesher
   mesher.cpp
 )
 target_link_libraries(dmesh_mesher PUBLIC dmesh_core PRIVATE CGAL::CGAL TBB::tbb)
-# critical_curves.cpp is being reworked for speed elsewhere and keeps its inner names for now:
-# only -Wshadow is off, and only for this file (see tests/rules/check_format.sh for its format).
-set_source_files_properties(critical_curves.cpp PROPERTIES COMPILE_OPTIONS -Wno-shadow)

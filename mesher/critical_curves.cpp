@@ -127,8 +127,8 @@ std::vector<std::pair<Point3, Point3>> facePlaneChords(const ExactScene& s, cons
     Range front;
     const Vector3 nr = rec.plane.orthogonal_vector();
     front.require((lp - rec.plane.point()) * nr, ld * nr);
-    for (const auto& [u0, u1] :
-         intersect(clipLineToPolygon(lit.outline, lit.proj.project(lp), lit.proj.project(ld)), front))
+    for (const auto& [u0, u1] : intersect(
+             clipLineToPolygon(lit.outline, lit.proj.project(lp), lit.proj.project(ld)), front))
         chords.emplace_back(lp + u0 * ld, lp + u1 * ld);
     return chords;
 }
@@ -209,7 +209,7 @@ std::optional<Point2> facePlanePoint(const Polygon& f, const Point3& x,
 /// A section of a polygon with a face's plane, in the face's chart, with its interval bounds.
 struct FaceSection {
     Point2 s0, s1;
-    CGAL::Simple_cartesian<Iv>::Point_2 a0, a1;  ///< approximations of s0, s1 (enclosing them)
+    CGAL::Simple_cartesian<Iv>::Point_2 a0, a1;       ///< approximations of s0, s1 (enclosing them)
     bool onChordLine0 = false, onChordLine1 = false;  ///< s0, s1 in the light's plane
     int id0 = -1, id1 = -1;  ///< keys of s0, s1: equal keys are equal points (sections that meet)
 };
@@ -235,7 +235,7 @@ std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box
     };
     struct Crossing {
         Point3 x;
-        FT u;  ///< position along the line
+        FT u;                     ///< position along the line
         std::pair<int, int> key;  ///< (vertex, -1) or (edge's lower vertex, upper vertex)
     };
     for (int c : s.tree.query(box)) {
@@ -261,15 +261,15 @@ std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box
                 const Point3& pb = s.points[vb];
                 const FT ha = fa * pa.x() + fb * pa.y() + fc * pa.z() + fd;
                 const FT hb = fa * pb.x() + fb * pb.y() + fc * pb.z() + fd;
-                xs.push_back({pa + (ha / (ha - hb)) * (pb - pa), FT(0),
+                xs.push_back({pa + (ha / (ha - hb)) * (pb - pa),
+                              FT(0),
                               {std::min(va, vb), std::max(va, vb)}});
             }
         }
         if (xs.size() < 2) continue;
         for (Crossing& x : xs) x.u = (x.x - xs[0].x) * d3;
-        std::sort(xs.begin(), xs.end(), [](const Crossing& a, const Crossing& b) {
-            return a.u < b.u;
-        });
+        std::sort(xs.begin(), xs.end(),
+                  [](const Crossing& a, const Crossing& b) { return a.u < b.u; });
         xs.erase(std::unique(xs.begin(), xs.end(),
                              [](const Crossing& a, const Crossing& b) {
                                  return a.key == b.key || a.u == b.u;
@@ -341,8 +341,8 @@ std::vector<OverlapVertex> overlapWithSides(const Polygon& f, const std::array<P
             if (o[j] != CGAL::RIGHT_TURN) next.push_back(poly[j]);
             if (o[j] * o[k] == CGAL::NEGATIVE) {
                 const FT op = orient2(a, b, poly[j].p), oq = orient2(a, b, poly[k].p);
-                next.push_back({poly[j].p + (op / (op - oq)) * (poly[k].p - poly[j].p),
-                                i == 1 ? -1 : i});
+                next.push_back(
+                    {poly[j].p + (op / (op - oq)) * (poly[k].p - poly[j].p), i == 1 ? -1 : i});
             }
         }
         std::swap(poly, next);
@@ -379,10 +379,10 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
         const bool swapped = turn == CGAL::RIGHT_TURN;
         const std::array<Point2, 3> tri{m2, swapped ? b2 : a2, swapped ? a2 : b2};
         // The chord parameter of a point made on side 0 (m to tri[1]) or side 2 (tri[2] to m).
-        const FT t1(swapped ? 1 : 0), t2(swapped ? 0 : 1);
+        const FT tEnd1(swapped ? 1 : 0), tEnd2(swapped ? 0 : 1);
         auto paramOf = [&](const Point2& p, int side) -> FT {
-            if (side == 0) return t1;
-            if (side == 2) return t2;
+            if (side == 0) return tEnd1;
+            if (side == 2) return tEnd2;
             return chordParameter(m2, p, a2, b2);
         };
         const auto poly = overlapWithSides(f, tri);
@@ -432,12 +432,10 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
                 const Point2& ta = tri[i];
                 const Point2& tb = tri[(i + 1) % 3];
                 // The chord's side: the section's ends on the chord's line are known.
-                const CGAL::Orientation o0 = i == 1 && sec.onChordLine0
-                                                 ? CGAL::COLLINEAR
-                                                 : CGAL::orientation(ta, tb, s0);
-                const CGAL::Orientation o1 = i == 1 && sec.onChordLine1
-                                                 ? CGAL::COLLINEAR
-                                                 : CGAL::orientation(ta, tb, s1);
+                const CGAL::Orientation o0 =
+                    i == 1 && sec.onChordLine0 ? CGAL::COLLINEAR : CGAL::orientation(ta, tb, s0);
+                const CGAL::Orientation o1 =
+                    i == 1 && sec.onChordLine1 ? CGAL::COLLINEAR : CGAL::orientation(ta, tb, s1);
                 if (o0 != CGAL::RIGHT_TURN && o1 != CGAL::RIGHT_TURN) continue;  // inside
                 if (o0 != CGAL::LEFT_TURN && o1 != CGAL::LEFT_TURN) {
                     empty = true;  // outside, or touching at one end only
@@ -460,10 +458,10 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
             if (empty || !(lo < hi)) continue;
             // Seen edge-on from m: a cover of zero width, which cannot change the outcome.
             if (CGAL::orientation(s0, s1, m2) == CGAL::COLLINEAR) continue;
-            const FT t0 = loSide == -1 ? chordParameter(m2, s0, a2, b2)
+            const FT t0 = loSide == -1  ? chordParameter(m2, s0, a2, b2)
                           : loSide == 1 ? chordParameter(m2, s0 + lo * (s1 - s0), a2, b2)
                                         : paramOf(s0, loSide);
-            const FT t1 = hiSide == -1 ? chordParameter(m2, s1, a2, b2)
+            const FT t1 = hiSide == -1  ? chordParameter(m2, s1, a2, b2)
                           : hiSide == 1 ? chordParameter(m2, s0 + hi * (s1 - s0), a2, b2)
                                         : paramOf(s1, hiSide);
             const int id0 = loSide == -1 ? sec.id0 : -1, id1 = hiSide == -1 ? sec.id1 : -1;
@@ -501,8 +499,8 @@ void addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, V
 }
 
 void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, const Vector3& n,
-                const std::vector<HalfSpace>& halfspaces, EdgeType type,
-                const CurveGenerators& gen, EventCounters& counters, std::vector<Curve>& out) {
+                const std::vector<HalfSpace>& halfspaces, EdgeType type, const CurveGenerators& gen,
+                EventCounters& counters, std::vector<Curve>& out) {
     // The wedge lies in plane(apex, n); its trace on the receiver plane is a line.
     if (CGAL::cross_product(n, rec.plane.orthogonal_vector()) == CGAL::NULL_VECTOR) return;
     auto inter = CGAL::intersection(Plane3(apex, n), rec.plane);
@@ -512,9 +510,8 @@ void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, cons
     ++counters.wedges;
     // Through the apex when the apex lies on the receiver (an occluder standing on it): the
     // cone's planes then bound the line exactly at parameter 0, with no exact comparison.
-    const Point3 p3 = rec.plane.oriented_side(apex) == CGAL::ON_ORIENTED_BOUNDARY
-                          ? apex
-                          : line->point(0);
+    const Point3 p3 =
+        rec.plane.oriented_side(apex) == CGAL::ON_ORIENTED_BOUNDARY ? apex : line->point(0);
     const Vector3 d3 = line->to_vector();
     Range r;
     for (const auto& [c, o] : halfspaces) r.require((p3 - o) * c, d3 * c);
@@ -561,8 +558,10 @@ bool HullD::meets(const std::array<double, 3>& a, const std::array<double, 3>& b
         const double fa = pl[0] * a[0] + pl[1] * a[1] + pl[2] * a[2] + pl[3] - 2 * margin;
         const double fb = pl[0] * b[0] + pl[1] * b[1] + pl[2] * b[2] + pl[3] - 2 * margin;
         if (fa > 0 && fb > 0) return false;
-        if (fa > 0) lo = std::max(lo, fa / (fa - fb));
-        else if (fb > 0) hi = std::min(hi, fa / (fa - fb));
+        if (fa > 0)
+            lo = std::max(lo, fa / (fa - fb));
+        else if (fb > 0)
+            hi = std::min(hi, fa / (fa - fb));
         if (hi < lo) return false;
     }
     return true;
@@ -575,7 +574,8 @@ std::vector<std::array<double, 3>> hullPoints(const ExactScene& s, const Polygon
         return pts;
     }
     for (int c = 0; c < 8; ++c)
-        pts.push_back({(c & 1 ? poly.box.hi : poly.box.lo)[0], (c & 2 ? poly.box.hi : poly.box.lo)[1],
+        pts.push_back({(c & 1 ? poly.box.hi : poly.box.lo)[0],
+                       (c & 2 ? poly.box.hi : poly.box.lo)[1],
                        (c & 4 ? poly.box.hi : poly.box.lo)[2]});
     return pts;
 }
@@ -656,7 +656,8 @@ std::vector<Interval> clipLineToPolygon(const std::vector<Point2>& outline, cons
     std::vector<Interval> out;
     for (size_t i = 0; i + 1 < us.size(); ++i) {
         const Point2 mid = p + ((us[i] + us[i + 1]) / 2) * d;
-        if (CGAL::bounded_side_2(outline.begin(), outline.end(), mid, K()) == CGAL::ON_UNBOUNDED_SIDE)
+        if (CGAL::bounded_side_2(outline.begin(), outline.end(), mid, K()) ==
+            CGAL::ON_UNBOUNDED_SIDE)
             continue;
         if (!out.empty() && out.back().second == us[i])
             out.back().second = us[i + 1];
@@ -693,7 +694,8 @@ std::vector<Curve> uniteCollinear(std::vector<Curve> pieces) {
             }
         std::sort(spans.begin(), spans.end());
         bool overlap = false;
-        for (size_t k = 1; k < spans.size() && !overlap; ++k) overlap = spans[k].first < spans[k - 1].second;
+        for (size_t k = 1; k < spans.size() && !overlap; ++k)
+            overlap = spans[k].first < spans[k - 1].second;
         if (!overlap) {
             for (size_t j : line) slots[j].push_back(std::move(pieces[j]));
             continue;
@@ -741,10 +743,10 @@ Contacts contactCurves(const ExactScene& s, int receiver) {
         gen.occluder = oid;
         if (allOnPlane(s, occ, rec.plane)) {
             // Coplanar overlap: the other polygon's edges, clipped to the receiver, bound it.
-            const bool opposite = CGAL::sign(rec.plane.orthogonal_vector() *
-                                             occ.plane.orthogonal_vector()) < 0;
-            const bool onTop = opposite || (occ.light && !rec.light) ||
-                               (occ.light == rec.light && oid < receiver);
+            const bool opposite =
+                CGAL::sign(rec.plane.orthogonal_vector() * occ.plane.orthogonal_vector()) < 0;
+            const bool onTop =
+                opposite || (occ.light && !rec.light) || (occ.light == rec.light && oid < receiver);
             if (onTop) result.coveredBy.push_back(oid);
             for (size_t i = 0; i < occ.vertices.size(); ++i) {
                 const Point3& a = s.points[occ.vertices[i]];
@@ -821,7 +823,8 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
                 const Vector3 d3 = line->to_vector();
                 const Range unbounded;
                 auto pieces = intersect(
-                    clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), unbounded);
+                    clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)),
+                    unbounded);
                 CurveGenerators gen;
                 gen.light = light;
                 emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out);
@@ -866,8 +869,9 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
             }
     }
 
-    auto addWedge = [&](const Point3& apex, const Vector3& n, const std::vector<HalfSpace>& halfspaces,
-                        EdgeType type, const CurveGenerators& gen) {
+    auto addWedge = [&](const Point3& apex, const Vector3& n,
+                        const std::vector<HalfSpace>& halfspaces, EdgeType type,
+                        const CurveGenerators& gen) {
         traceWedge(rec, lit, apex, n, halfspaces, type, gen, counters, out);
     };
 
@@ -956,10 +960,10 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
         // Both generators lie on a line from the light to the receiver: in the hull of both.
         std::vector<std::array<double, 3>> shaftPoints = hullPoints(s, rec);
         shaftPoints.insert(shaftPoints.end(), lightD.begin(), lightD.end());
-        const HullD shaft = HullD::of(shaftPoints, s.bounds.diagonal());
+        const HullD hull = HullD::of(shaftPoints, s.bounds.diagonal());
         std::vector<int> inShaft;
         for (int wid : silVertices)
-            if (shaft.meets(s.pointsD[wid], s.pointsD[wid])) inShaft.push_back(wid);
+            if (hull.meets(s.pointsD[wid], s.pointsD[wid])) inShaft.push_back(wid);
         silVertices = std::move(inShaft);
         std::vector<Box3> vertexShadow, vertexPoint;
         for (int wid : silVertices) {
@@ -974,7 +978,7 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
         std::vector<int> near;
         for (const auto& [eid, oid] : silEdges) {
             const Edge& e = s.edges[eid];
-            if (!shaft.meets(s.pointsD[e.a], s.pointsD[e.b])) continue;
+            if (!hull.meets(s.pointsD[e.a], s.pointsD[e.b])) continue;
             const Point3& a = s.points[e.a];
             const Point3& b = s.points[e.b];
             const Box3 edgeShadow = shadowBox(s, rec, lightD, {s.pointsD[e.a], s.pointsD[e.b]});
@@ -1017,7 +1021,8 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
                     above += sg > 0;
                     below += sg < 0;
                 }
-                if (above == int(lit.vertices.size()) || below == int(lit.vertices.size())) continue;
+                if (above == int(lit.vertices.size()) || below == int(lit.vertices.size()))
+                    continue;
                 auto inter = CGAL::intersection(Plane3(w, n), lit.plane);
                 const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
                 if (!line) continue;
@@ -1093,8 +1098,8 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
         Range r;
         const Vector3 nl = lit.plane.orthogonal_vector();
         r.require((p3 - lit.plane.point()) * nl, d3 * nl);  // in front of the light
-        const auto allowed =
-            intersect(clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
+        const auto allowed = intersect(
+            clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
         if (allowed.empty()) continue;
         ++counters.facePlanes;
         std::vector<FT> us;
@@ -1147,13 +1152,14 @@ namespace {
 /// True when the open segment (a, b) passes through the interior of polygon `poly`.
 bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
     const CGAL::Oriented_side sa = poly.plane.oriented_side(a), sb = poly.plane.oriented_side(b);
-    if (sa == CGAL::ON_ORIENTED_BOUNDARY || sb == CGAL::ON_ORIENTED_BOUNDARY || sa == sb) return false;
+    if (sa == CGAL::ON_ORIENTED_BOUNDARY || sb == CGAL::ON_ORIENTED_BOUNDARY || sa == sb)
+        return false;
     auto inter = CGAL::intersection(poly.plane, Segment3(a, b));
     if (!inter) return false;
     const Point3* p = boost::get<Point3>(&*inter);
     if (!p) return false;
-    return CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), poly.proj.project(*p), K()) ==
-           CGAL::ON_BOUNDED_SIDE;
+    return CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), poly.proj.project(*p),
+                                K()) == CGAL::ON_BOUNDED_SIDE;
 }
 
 /// Whether the segment ab crosses a polygon other than the receiver, the light and the
@@ -1166,8 +1172,8 @@ bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int recei
     std::array<double, 3> da, db;
     double pad = 1e-9 * s.bounds.diagonal();
     int k = 0;
-    for (const auto& [pa, pb] : {std::make_pair(ia.x, ib.x), std::make_pair(ia.y, ib.y),
-                                 std::make_pair(ia.z, ib.z)}) {
+    for (const auto& [pa, pb] :
+         {std::make_pair(ia.x, ib.x), std::make_pair(ia.y, ib.y), std::make_pair(ia.z, ib.z)}) {
         da[k] = 0.5 * (pa.inf() + pa.sup());
         db[k] = 0.5 * (pb.inf() + pb.sup());
         pad = std::max({pad, pa.sup() - pa.inf(), pb.sup() - pb.inf()});
@@ -1179,9 +1185,12 @@ bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int recei
         if (std::find(generators.begin(), generators.end(), c) != generators.end()) return false;
         poller.tick();
         switch (crossesFiltered(cx.filter(c), ia, ib)) {
-            case Decided::No: return false;
-            case Decided::Yes: return true;
-            default: return crossesPolygon(s.polygons[c], a, b);
+            case Decided::No:
+                return false;
+            case Decided::Yes:
+                return true;
+            default:
+                return crossesPolygon(s.polygons[c], a, b);
         }
     });
 }
@@ -1196,7 +1205,8 @@ bool entersCorner(const ExactScene& s, int w, const Point3& m, const Point3& q, 
     std::vector<int> faces;
     for (int eid : s.vertexEdges[w])
         for (int p : s.edges[eid].polygons)
-            if (p != receiver && p != light && std::find(faces.begin(), faces.end(), p) == faces.end())
+            if (p != receiver && p != light &&
+                std::find(faces.begin(), faces.end(), p) == faces.end())
                 faces.push_back(p);
     if (faces.size() < 2) return false;
     auto behindAll = [&](const Point3& x) {
@@ -1262,8 +1272,8 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         const bool ve = c.type == EdgeType::VE && c.gen.lightEdge >= 0 && c.gen.occluderVertex >= 0;
         const bool oo = c.type == EdgeType::EV && c.gen.lightVertex < 0 &&
                         c.gen.occluderVertex >= 0 && c.gen.occluderEdge >= 0;
-        const bool eee = c.type == EdgeType::EEE && c.gen.occluderEdge >= 0 &&
-                         c.gen.occluderEdge2 >= 0;
+        const bool eee =
+            c.type == EdgeType::EEE && c.gen.occluderEdge >= 0 && c.gen.occluderEdge2 >= 0;
         const bool fp = isFacePlane(c);
         if (!ev && !ve && !oo && !eee && !fp) {
             out.push_back(std::move(c));
@@ -1386,13 +1396,14 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                 const Point3 m = rec.proj.lift(mid);
                 bool hidden = false;
                 if (ev) {
-                    hidden = blocked(cx, m, s.points[c.gen.lightVertex], receiver, c.gen.light, generators, poller);
+                    hidden = blocked(cx, m, s.points[c.gen.lightVertex], receiver, c.gen.light,
+                                     generators, poller);
                 } else if (oo) {
                     const Point3& w = s.points[c.gen.occluderVertex];
-                    const auto q = m == w ? std::nullopt : toLight(m, Line3(m, w));
-                    hidden = q && (entersCorner(s, c.gen.occluderVertex, m, *q, receiver,
-                                                c.gen.light) ||
-                                   blocked(cx, m, *q, receiver, c.gen.light, generators, poller));
+                    const auto wq = m == w ? std::nullopt : toLight(m, Line3(m, w));
+                    hidden = wq && (entersCorner(s, c.gen.occluderVertex, m, *wq, receiver,
+                                                 c.gen.light) ||
+                                    blocked(cx, m, *wq, receiver, c.gen.light, generators, poller));
                 } else if (fp) {
                     hidden = facePlaneEventHidden(*face, m, view, poller);
                 } else if (eee) {
@@ -1400,15 +1411,15 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                     // of the conic, so this is the critical line to within the EEE tolerance).
                     const Edge& e1 = s.edges[c.gen.occluderEdge];
                     const Edge& e2 = s.edges[c.gen.occluderEdge2];
-                    std::optional<Point3> q;
+                    std::optional<Point3> eq;
                     if (!CGAL::collinear(m, s.points[e1.a], s.points[e1.b]) &&
                         !CGAL::collinear(m, s.points[e2.a], s.points[e2.b])) {
                         auto inter = CGAL::intersection(Plane3(m, s.points[e1.a], s.points[e1.b]),
                                                         Plane3(m, s.points[e2.a], s.points[e2.b]));
                         const Line3* l = inter ? boost::get<Line3>(&*inter) : nullptr;
-                        if (l) q = toLight(m, *l);
+                        if (l) eq = toLight(m, *l);
                     }
-                    hidden = q && blocked(cx, m, *q, receiver, c.gen.light, generators, poller);
+                    hidden = eq && blocked(cx, m, *eq, receiver, c.gen.light, generators, poller);
                 } else {
                     const Edge& le = s.edges[c.gen.lightEdge];
                     const Point3& w = s.points[c.gen.occluderVertex];

@@ -5,8 +5,8 @@
 #include <functional>
 #include <vector>
 
-#include "exact_scene.h"
 #include "core/mesh.h"
+#include "exact_scene.h"
 
 namespace dmesh::exact {
 
@@ -19,8 +19,8 @@ struct Curve {
 
 /// Contact information of one receiver.
 struct Contacts {
-    std::vector<Curve> curves;     ///< D0 curves (deduplicated, none along the boundary)
-    std::vector<int> coveredBy;    ///< coplanar polygons lying on the receiver's front
+    std::vector<Curve> curves;   ///< D0 curves (deduplicated, none along the boundary)
+    std::vector<int> coveredBy;  ///< coplanar polygons lying on the receiver's front
 };
 
 /// D0 curves of `receiver`: where another polygon touches it (an edge in its plane), crosses it,
@@ -47,8 +47,8 @@ struct EventCounters {
     long eeeKept = 0;        ///< ... of which gave at least one curve piece on the receiver
     long eeeOccluderConsidered = 0;  ///< (occluder edge x3) triples left after pruning, exact
     long eeeOccluderKept = 0;        ///< ... of which gave at least one curve piece
-    long facePlanes = 0;     ///< (occluder face, light) pairs whose face plane meets the receiver
-                             ///< in front of the light, computed exactly
+    long facePlanes = 0;  ///< (occluder face, light) pairs whose face plane meets the receiver
+                          ///< in front of the light, computed exactly
 };
 
 /// Critical curves of `light` on `receiver`, from silhouette generators only, cut by the
@@ -91,9 +91,9 @@ void addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, V
 /// Appends the trace on the receiver of the planar region {x in plane(apex, n) : every
 /// half-space holds, x in front of the light's plane}, clipped to the receiver, as straight
 /// curves of `type`. Nothing when the plane is parallel to the receiver's. Exact.
-void traceWedge(const Polygon& receiver, const Polygon& light, const Point3& apex,
-                const Vector3& n, const std::vector<HalfSpace>& halfspaces, EdgeType type,
-                const CurveGenerators& gen, EventCounters& counters, std::vector<Curve>& out);
+void traceWedge(const Polygon& receiver, const Polygon& light, const Point3& apex, const Vector3& n,
+                const std::vector<HalfSpace>& halfspaces, EdgeType type, const CurveGenerators& gen,
+                EventCounters& counters, std::vector<Curve>& out);
 
 /// The convex hull of a few points as outward face planes, in double with a margin: a
 /// conservative test of whether a segment can meet it (shaft culling of generators: a line from
@@ -144,8 +144,9 @@ bool isFacePlane(const Curve& c);
 /// plane hide all of them (the face and the polygons of its edges are generators). Exact.
 /// `removedLength` and `totalLength` (scene units, in double) add the length of the dropped
 /// pieces and of all EV/VE/EEE curves.
-std::vector<Curve> clipHiddenCurves(const ExactScene& scene, int receiver, std::vector<Curve> curves,
-                                    double& removedLength, double& totalLength);
+std::vector<Curve> clipHiddenCurves(const ExactScene& scene, int receiver,
+                                    std::vector<Curve> curves, double& removedLength,
+                                    double& totalLength);
 
 /// clipHiddenCurves with the scene's per-scene filters built once (see event_context.h), and
 /// `poll` (when set and non-empty) called every few hundred tests, so that a caller can report

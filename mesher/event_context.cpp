@@ -27,8 +27,8 @@ EventContext::EventContext(const ExactScene& s) : scene(s) {
                     found = true;
                 }
         const Point3 &p0 = s.points[f.tri[0]], &p1 = s.points[f.tri[1]], &p2 = s.points[f.tri[2]];
-        f.triSign = int(CGAL::sign(CGAL::cross_product(p1 - p0, p2 - p0) *
-                                   poly.plane.orthogonal_vector()));
+        f.triSign =
+            int(CGAL::sign(CGAL::cross_product(p1 - p0, p2 - p0) * poly.plane.orthogonal_vector()));
         const auto& ap = CGAL::approx(poly.plane);
         f.a = ap.a();
         f.b = ap.b();
@@ -87,7 +87,8 @@ Decided crossesFiltered(const PolygonFilter& f, const IvPoint& a, const IvPoint&
         const auto& p = f.outline[i];
         const auto& q = f.outline[(i + 1) % n];
         // Differences as intervals: a double subtraction would round.
-        const Iv cr = (Iv(q[0]) - Iv(p[0])) * (v - Iv(p[1])) - (Iv(q[1]) - Iv(p[1])) * (u - Iv(p[0]));
+        const Iv cr =
+            (Iv(q[0]) - Iv(p[0])) * (v - Iv(p[1])) - (Iv(q[1]) - Iv(p[1])) * (u - Iv(p[0]));
         if (cr.sup() <= 0) return Decided::No;
         if (!(cr.inf() > 0)) inside = false;
     }

@@ -130,17 +130,23 @@ struct PlaneProjection {
     /// 2D image of a 3D point (exact, linear).
     Point2 project(const Point3& p) const {
         switch (dropAxis) {
-            case 0: return Point2(p.y(), p.z());
-            case 1: return Point2(p.z(), p.x());
-            default: return Point2(p.x(), p.y());
+            case 0:
+                return Point2(p.y(), p.z());
+            case 1:
+                return Point2(p.z(), p.x());
+            default:
+                return Point2(p.x(), p.y());
         }
     }
     /// 2D image of a 3D vector (the linear part of project()).
     Vector2 project(const Vector3& v) const {
         switch (dropAxis) {
-            case 0: return Vector2(v.y(), v.z());
-            case 1: return Vector2(v.z(), v.x());
-            default: return Vector2(v.x(), v.y());
+            case 0:
+                return Vector2(v.y(), v.z());
+            case 1:
+                return Vector2(v.z(), v.x());
+            default:
+                return Vector2(v.x(), v.y());
         }
     }
     /// The point of the plane whose projection is q (exact: solves the plane equation).

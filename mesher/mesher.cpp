@@ -21,12 +21,18 @@ namespace dmesh {
 
 const char* edgeTypeName(EdgeType t) {
     switch (t) {
-        case EdgeType::Refinement: return "refinement";
-        case EdgeType::EV: return "ev";
-        case EdgeType::VE: return "ve";
-        case EdgeType::EEE: return "eee";
-        case EdgeType::D0: return "d0";
-        case EdgeType::Boundary: return "boundary";
+        case EdgeType::Refinement:
+            return "refinement";
+        case EdgeType::EV:
+            return "ev";
+        case EdgeType::VE:
+            return "ve";
+        case EdgeType::EEE:
+            return "eee";
+        case EdgeType::D0:
+            return "d0";
+        case EdgeType::Boundary:
+            return "boundary";
     }
     return "?";
 }
@@ -46,17 +52,18 @@ double secondsSince(Clock::time_point t0) {
 /// loop and reaches the caller.
 template <class Body>
 void forEachItem(int n, Body&& body) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1),
-                      [&](const tbb::blocked_range<int>& range) {
-                          for (int i = range.begin(); i != range.end(); ++i) body(i);
-                      },
-                      tbb::simple_partitioner());
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, n, 1),
+        [&](const tbb::blocked_range<int>& range) {
+            for (int i = range.begin(); i != range.end(); ++i) body(i);
+        },
+        tbb::simple_partitioner());
 }
 
 /// Progress of a stage whose items run in parallel: the callback (which may throw to stop the
 /// run) is called under a lock, with the fraction of items finished.
 class StageProgress {
-public:
+  public:
     StageProgress(const ProgressFn& fn, const char* stage, int items)
         : fn_(fn), stage_(stage), items_(std::max(items, 1)) {}
     /// One more item finished.
@@ -73,7 +80,7 @@ public:
         fn_(stage_, double(done_) / items_);
     }
 
-private:
+  private:
     const ProgressFn& fn_;
     const char* stage_;
     int items_;
@@ -213,7 +220,9 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal,
                 if (orient > 0) continue;
                 auto d2 = [&](int i, int j) {
                     double s = 0;
-                    for (int k = 0; k < 3; ++k) s += (merged[v[i]][k] - merged[v[j]][k]) * (merged[v[i]][k] - merged[v[j]][k]);
+                    for (int k = 0; k < 3; ++k)
+                        s += (merged[v[i]][k] - merged[v[j]][k]) *
+                             (merged[v[i]][k] - merged[v[j]][k]);
                     return s;
                 };
                 int i = 0, j = 1;
@@ -332,7 +341,8 @@ MeshPolygon plainPolygon(const ExactScene& s, int p) {
     mp.normal = {nx / len, ny / len, nz / len};
     const double nk = std::abs(mp.normal[poly.proj.dropAxis]);
     mp.area = std::abs(CGAL::to_double(
-                  CGAL::polygon_area_2(poly.outline.begin(), poly.outline.end(), K()))) / nk;
+                  CGAL::polygon_area_2(poly.outline.begin(), poly.outline.end(), K()))) /
+              nk;
     return mp;
 }
 
@@ -366,7 +376,8 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
     st.polygons = int(s.polygons.size());
     st.lights = int(s.lights.size());
     st.receivers = st.polygons - st.lights;
-    if (s.lights.empty()) throw SceneError({scene.path, 0}, "no light: every emitting face was dropped");
+    if (s.lights.empty())
+        throw SceneError({scene.path, 0}, "no light: every emitting face was dropped");
     // A light that faces away from every receiver lights nothing: say so (not an error).
     for (size_t li = 0; li < s.lights.size(); ++li) {
         if (progress) progress("exact scene", 0.5 + 0.5 * double(li) / double(s.lights.size()));
@@ -393,8 +404,9 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
     long totalCurves = 0;
     auto checkCurves = [&] {
         if (totalCurves > opt.maxCurves)
-            throw LimitError("more than " + std::to_string(opt.maxCurves) +
-                             " discontinuity curves (--max-curves); raise it or simplify the scene");
+            throw LimitError(
+                "more than " + std::to_string(opt.maxCurves) +
+                " discontinuity curves (--max-curves); raise it or simplify the scene");
     };
 
     t0 = Clock::now();
@@ -453,8 +465,8 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
             const auto tClip = Clock::now();
             w.eventSeconds = std::chrono::duration<double>(tClip - tEvents).count();
             if (opt.clipHidden)
-                curves[r] = clipHiddenCurves(eventContext, r, std::move(curves[r]),
-                                             w.lengthRemoved, w.lengthTotal, taskOptions.poll);
+                curves[r] = clipHiddenCurves(eventContext, r, std::move(curves[r]), w.lengthRemoved,
+                                             w.lengthTotal, taskOptions.poll);
             w.clipSeconds = secondsSince(tClip);
             stage.done();
         });
@@ -631,7 +643,8 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
             CdtPlus::Vertex_handle prev;
             for (auto it = cdt.vertices_in_constraint_begin(rm.boundaryConstraint());
                  it != cdt.vertices_in_constraint_end(rm.boundaryConstraint()); ++it) {
-                if (prev != CdtPlus::Vertex_handle() && prev != *it) outline.push_back(key(prev, *it));
+                if (prev != CdtPlus::Vertex_handle() && prev != *it)
+                    outline.push_back(key(prev, *it));
                 prev = *it;
             }
             for (auto e = cdt.finite_edges_begin(); e != cdt.finite_edges_end(); ++e) {
@@ -640,8 +653,8 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
                 const bool inF = f->info().inReceiver;
                 const bool inG = !cdt.is_infinite(g) && g->info().inReceiver;
                 if (inF != inG)
-                    boundary.push_back(key(f->vertex(CdtPlus::cw(e->second)),
-                                           f->vertex(CdtPlus::ccw(e->second))));
+                    boundary.push_back(
+                        key(f->vertex(CdtPlus::cw(e->second)), f->vertex(CdtPlus::ccw(e->second))));
             }
             std::sort(outline.begin(), outline.end());
             std::sort(boundary.begin(), boundary.end());
@@ -780,8 +793,8 @@ void plainPart(const ExactMeshing& m, int r, std::vector<Point3>& points,
     for (size_t fi = 0; fi < faces.size(); ++fi) {
         MeshTriangle t;
         t.hidden = faces[fi]->info().hidden;
-        const std::array<int, 3> order = flip ? std::array<int, 3>{0, 2, 1}
-                                              : std::array<int, 3>{0, 1, 2};
+        const std::array<int, 3> order =
+            flip ? std::array<int, 3>{0, 2, 1} : std::array<int, 3>{0, 1, 2};
         for (int c = 0; c < 3; ++c) {
             t.node[c] = cornerNode[fi][order[c]];
             // The edge from corner c to corner c+1 is opposite the third corner.
@@ -817,7 +830,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress)
     struct Part {
         std::vector<Point3> points;
         std::vector<Vec3d> rounded;
-        std::vector<int> nodeVertex;  ///< local vertex of each local node
+        std::vector<int> nodeVertex;          ///< local vertex of each local node
         std::vector<MeshTriangle> triangles;  ///< nodes local
         std::vector<MeshCurve> curves;        ///< vertices local
     };
@@ -927,8 +940,7 @@ DiscontinuityMesh RefinableMesh::plain(const ProgressFn& progress) const {
     return exact::toPlainMesh(*impl_->m, progress);
 }
 
-MeshInvariants RefinableMesh::invariants(double minAngleDegrees,
-                                         const ProgressFn& progress) const {
+MeshInvariants RefinableMesh::invariants(double minAngleDegrees, const ProgressFn& progress) const {
     return exact::checkInvariants(*impl_->m, minAngleDegrees, progress);
 }
 
@@ -937,7 +949,8 @@ int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points
     std::vector<std::vector<exact::Point2>> perPolygon(m.meshes.size());
     for (const auto& [poly, p] : points) {
         if (poly < 0 || poly >= int(m.meshes.size())) continue;
-        perPolygon[poly].push_back(m.scene.polygons[poly].proj.project(exact::Point3(p[0], p[1], p[2])));
+        perPolygon[poly].push_back(
+            m.scene.polygons[poly].proj.project(exact::Point3(p[0], p[1], p[2])));
     }
     int inserted = 0;
     for (size_t i = 0; i < perPolygon.size(); ++i)

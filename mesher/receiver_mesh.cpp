@@ -26,7 +26,9 @@ Box3 chartBox(const Point2& a, const Point2& b) {
 
 ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
                            std::vector<int> coveredBy)
-    : scene_(scene), polygon_(polygon), cdt_(std::make_unique<CdtPlus>()),
+    : scene_(scene),
+      polygon_(polygon),
+      cdt_(std::make_unique<CdtPlus>()),
       curves_(std::move(curves)) {
     const Polygon& poly = scene.polygons[polygon];
     boundaryId_ = cdt_->insert_constraint(poly.outline.begin(), poly.outline.end(), true);
@@ -55,7 +57,8 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
     d0Endpoints_.erase(std::unique(d0Endpoints_.begin(), d0Endpoints_.end()), d0Endpoints_.end());
     for (int cid : coveredBy) {
         std::vector<Point2> outline;
-        for (int v : scene.polygons[cid].vertices) outline.push_back(poly.proj.project(scene.points[v]));
+        for (int v : scene.polygons[cid].vertices)
+            outline.push_back(poly.proj.project(scene.points[v]));
         if (CGAL::orientation_2(outline.begin(), outline.end(), K()) == CGAL::CLOCKWISE)
             std::reverse(outline.begin(), outline.end());
         covers_.push_back(std::move(outline));
@@ -93,13 +96,14 @@ void ReceiverMesh::markFaces() {
             f->set_in_domain(false);
             continue;
         }
-        const Point2 c = CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(),
-                                        f->vertex(2)->point());
+        const Point2 c =
+            CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
         info.inReceiver = CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), c, K()) ==
                           CGAL::ON_BOUNDED_SIDE;
         if (info.inReceiver)
             for (const auto& cover : covers_)
-                if (CGAL::bounded_side_2(cover.begin(), cover.end(), c, K()) == CGAL::ON_BOUNDED_SIDE) {
+                if (CGAL::bounded_side_2(cover.begin(), cover.end(), c, K()) ==
+                    CGAL::ON_BOUNDED_SIDE) {
                     info.hidden = true;
                     break;
                 }
@@ -146,7 +150,7 @@ TriangleMeasure measure(const Point2& pa, const Point2& pb, const Point2& pc) {
 /// thousands of triangles around a few curves that nearly coincide. Here the work around such
 /// features is bounded by the floor, and the size bound is kept everywhere.
 class Refiner {
-public:
+  public:
     Refiner(CdtPlus& cdt, const RefineCriteria& c, long budget)
         : cdt_(cdt), criteria_(c), budget_(budget) {
         const double deg = std::clamp(c.minAngleDegrees, 0.0, 30.0);
@@ -174,7 +178,7 @@ public:
 
     long steps() const { return steps_; }
 
-private:
+  private:
     using Vertex = CdtPlus::Vertex_handle;
     using FaceH = CdtPlus::Face_handle;
     struct Item {
@@ -314,9 +318,8 @@ private:
             for (const auto& [g, i] : constrained) {
                 const Point2& a = g->vertex(CdtPlus::ccw(i))->point();  // g on the left
                 const Point2& b = g->vertex(CdtPlus::cw(i))->point();
-                const bool encroached =
-                    CGAL::angle(a, c, b) != CGAL::ACUTE ||
-                    (!inside && CGAL::orientation(a, b, c) != CGAL::LEFT_TURN);
+                const bool encroached = CGAL::angle(a, c, b) != CGAL::ACUTE ||
+                                        (!inside && CGAL::orientation(a, b, c) != CGAL::LEFT_TURN);
                 if (!encroached) continue;
                 const double l2 = dist2(approx(a), approx(b));
                 if (l2 > floor2_ && l2 > bestLength2) {

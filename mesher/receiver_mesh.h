@@ -28,7 +28,7 @@ struct RefineCriteria {
 
 /// The triangulation of one polygon with its boundary and curves as constraints.
 class ReceiverMesh {
-public:
+  public:
     using Vertex = CdtPlus::Vertex_handle;
     using FaceH = CdtPlus::Face_handle;
 
@@ -86,7 +86,7 @@ public:
     /// Recomputes inReceiver / hidden of every face from exact point-in-polygon tests.
     void markFaces();
 
-private:
+  private:
     const ExactScene& scene_;
     int polygon_;
     std::unique_ptr<CdtPlus> cdt_;
@@ -96,7 +96,7 @@ private:
     std::map<const void*, EdgeType> constraintType_;
     std::vector<std::vector<Point2>> covers_;  ///< projected outlines of covering polygons
     std::vector<Segment2> shared_;
-    BoxTree sharedTree_;  ///< over the shared segments' boxes (z = 0)
+    BoxTree sharedTree_;               ///< over the shared segments' boxes (z = 0)
     std::vector<Point2> d0Endpoints_;  ///< sorted
     std::vector<Point2> received_;     ///< sorted
 };

@@ -4,20 +4,10 @@
 set -euo pipefail
 cd "$1"
 
-# Formatted separately: these files are being reworked for speed on another branch, and are
-# reformatted when that work lands (a reformat now would conflict with every change there).
-excluded=(
-  mesher/critical_curves.cpp mesher/critical_curves.h mesher/mesher.cpp
-  mesher/receiver_mesh.cpp mesher/receiver_mesh.h mesher/event_context.cpp
-  mesher/event_context.h mesher/eee_curves.cpp mesher/kernel.h
-)
-
 command -v clang-format > /dev/null || { echo "clang-format is not installed"; exit 1; }
 files=()
 while IFS= read -r f; do
-  skip=0
-  for e in "${excluded[@]}"; do [[ $f == "$e" ]] && skip=1; done
-  ((skip)) || files+=("$f")
+  files+=("$f")
 done < <(find core io mesher solver check viewer pipeline study cli tests \
               \( -name '*.cpp' -o -name '*.h' \) -not -path '*/fixtures/*' | sort)
 clang-format --dry-run --Werror "${files[@]}"
