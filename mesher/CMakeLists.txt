@@ -3,6 +3,8 @@
 dmesh_room(dmesh_mesher
   exact_scene.cpp
   critical_curves.cpp
+  contacts.cpp
+  visibility_clipping.cpp
   event_context.cpp
   eee_curves.cpp
   receiver_mesh.cpp

@@ -22,6 +22,7 @@ common=(-std=c++17 -O1 -g $san "${rooms[@]}" -I"$root" -I"$root/tests/fuzz"
 # source -> object (project code and the harnesses: -fsanitize=fuzzer-no-link adds coverage)
 declare -A objOf
 sources=(io/scene_obj.cpp core/text_file.cpp mesher/exact_scene.cpp mesher/critical_curves.cpp
+         mesher/contacts.cpp mesher/visibility_clipping.cpp
          mesher/event_context.cpp mesher/eee_curves.cpp mesher/receiver_mesh.cpp mesher/mesher.cpp
          io/mesh_obj_writer.cpp io/mesh_obj_reader.cpp
          tests/fuzz/fuzz_scene_loader.cpp
@@ -57,7 +58,8 @@ loader=("${objOf[io/scene_obj.cpp]}" "${objOf[core/text_file.cpp]}")
 link fuzz_scene_loader "${objOf[tests/fuzz/fuzz_scene_loader.cpp]}" "${loader[@]}"
 link fuzz_mesh_reader "${objOf[tests/fuzz/fuzz_mesh_reader.cpp]}" "${objOf[io/mesh_obj_reader.cpp]}" "${loader[@]}"
 link fuzz_mesher "${objOf[tests/fuzz/fuzz_mesher.cpp]}" "${objOf[mesher/exact_scene.cpp]}" \
-    "${objOf[mesher/critical_curves.cpp]}" "${objOf[mesher/event_context.cpp]}" \
+    "${objOf[mesher/critical_curves.cpp]}" "${objOf[mesher/contacts.cpp]}" \
+    "${objOf[mesher/visibility_clipping.cpp]}" "${objOf[mesher/event_context.cpp]}" \
     "${objOf[mesher/eee_curves.cpp]}" "${objOf[mesher/receiver_mesh.cpp]}" \
     "${objOf[mesher/mesher.cpp]}" "${objOf[io/mesh_obj_writer.cpp]}" "${loader[@]}" -ltbb \
     -lmpfr -lgmpxx -lgmp

@@ -1,0 +1,631 @@
+// Visibility clipping: the pieces of the critical curves that are really critical (their line
+// to the light is not blocked), with the face-plane visibility test; see critical_curves.h.
+#include <CGAL/FPU.h>
+#include <CGAL/Polygon_2_algorithms.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <iterator>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "critical_curves.h"
+#include "curve_geometry.h"
+#include "eee_curves.h"
+#include "event_context.h"
+
+namespace dmesh::exact {
+
+namespace {
+
+/// A section of a polygon with a face's plane, in the face's chart, with its interval bounds.
+struct FaceSection {
+    Point2 s0, s1;
+    CGAL::Simple_cartesian<Iv>::Point_2 a0, a1;       ///< approximations of s0, s1 (enclosing them)
+    bool onChordLine0 = false, onChordLine1 = false;  ///< s0, s1 in the light's plane
+    int id0 = -1, id1 = -1;  ///< keys of s0, s1: equal keys are equal points (sections that meet)
+};
+
+/// The sections with f's plane of the polygons that may hide face-plane events of f: the pieces
+/// of plane(q) ∩ plane(f) inside q, for the polygons q whose boxes meet `box` other than `skip`,
+/// in increasing polygon id. They do not depend on the receiver point, so one list serves every
+/// piece of a curve (each piece's triangle to the light lies in `box`). Exact.
+std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box3& box,
+                                      const std::vector<int>& skip, const Plane3& lightPlane,
+                                      Poller& poller) {
+    const ExactScene& s = cx.scene;
+    const Polygon& f = s.polygons[fid];
+    const Vector3 nf = f.plane.orthogonal_vector();
+    const FT fa = f.plane.a(), fb = f.plane.b(), fc = f.plane.c(), fd = f.plane.d();
+    std::vector<FaceSection> out;
+    // Section ends are made from the polygon's own vertices (a vertex in f's plane, or the
+    // point of an edge crossing it), so that they are short constructions and the same point
+    // gets the same key on every polygon that shares the vertex or edge.
+    std::map<std::pair<int, int>, int> ids;
+    auto idOf = [&](const std::pair<int, int>& key) {
+        return ids.emplace(key, int(ids.size())).first->second;
+    };
+    struct Crossing {
+        Point3 x;
+        FT u;                     ///< position along the line
+        std::pair<int, int> key;  ///< (vertex, -1) or (edge's lower vertex, upper vertex)
+    };
+    for (int c : s.tree.query(box)) {
+        if (std::find(skip.begin(), skip.end(), c) != skip.end()) continue;
+        poller.tick();
+        // A polygon strictly on one side of f's plane has no section with it (exact, on the
+        // input points, before any construction).
+        if (cx.planeMisses(fid, s.polygons[c])) continue;
+        const Polygon& q = s.polygons[c];
+        const Vector3 d3 = CGAL::cross_product(q.plane.orthogonal_vector(), nf);
+        if (d3 == CGAL::NULL_VECTOR) continue;
+        const size_t n = q.vertices.size();
+        std::vector<CGAL::Oriented_side> sd(n);
+        for (size_t i = 0; i < n; ++i) sd[i] = f.plane.oriented_side(s.points[q.vertices[i]]);
+        std::vector<Crossing> xs;
+        for (size_t i = 0; i < n; ++i) {
+            const int va = q.vertices[i], vb = q.vertices[(i + 1) % n];
+            const Point3& pa = s.points[va];
+            if (sd[i] == CGAL::ON_ORIENTED_BOUNDARY) xs.push_back({pa, FT(0), {va, -1}});
+            const CGAL::Oriented_side sb = sd[(i + 1) % n];
+            if (sd[i] != CGAL::ON_ORIENTED_BOUNDARY && sb != CGAL::ON_ORIENTED_BOUNDARY &&
+                sd[i] != sb) {
+                const Point3& pb = s.points[vb];
+                const FT ha = fa * pa.x() + fb * pa.y() + fc * pa.z() + fd;
+                const FT hb = fa * pb.x() + fb * pb.y() + fc * pb.z() + fd;
+                xs.push_back({pa + (ha / (ha - hb)) * (pb - pa),
+                              FT(0),
+                              {std::min(va, vb), std::max(va, vb)}});
+            }
+        }
+        if (xs.size() < 2) continue;
+        for (Crossing& x : xs) x.u = (x.x - xs[0].x) * d3;
+        std::sort(xs.begin(), xs.end(),
+                  [](const Crossing& a, const Crossing& b) { return a.u < b.u; });
+        xs.erase(std::unique(xs.begin(), xs.end(),
+                             [](const Crossing& a, const Crossing& b) {
+                                 return a.key == b.key || a.u == b.u;
+                             }),
+                 xs.end());
+        // The pieces between consecutive crossings that lie in q, joined where they meet.
+        std::vector<std::pair<size_t, size_t>> pieces;
+        for (size_t i = 0; i + 1 < xs.size(); ++i) {
+            const Point2 mid = q.proj.project(CGAL::midpoint(xs[i].x, xs[i + 1].x));
+            if (CGAL::bounded_side_2(q.outline.begin(), q.outline.end(), mid, K()) ==
+                CGAL::ON_UNBOUNDED_SIDE)
+                continue;
+            if (!pieces.empty() && pieces.back().second == i)
+                pieces.back().second = i + 1;
+            else
+                pieces.emplace_back(i, i + 1);
+        }
+        for (const auto& [i0, i1] : pieces) {
+            const Point3& e0 = xs[i0].x;
+            const Point3& e1 = xs[i1].x;
+            FaceSection sec{f.proj.project(e0), f.proj.project(e1), {}, {}};
+            sec.a0 = CGAL::approx(sec.s0);
+            sec.a1 = CGAL::approx(sec.s1);
+            sec.onChordLine0 = lightPlane.oriented_side(e0) == CGAL::ON_ORIENTED_BOUNDARY;
+            sec.onChordLine1 = lightPlane.oriented_side(e1) == CGAL::ON_ORIENTED_BOUNDARY;
+            sec.id0 = idOf(xs[i0].key);
+            sec.id1 = idOf(xs[i1].key);
+            out.push_back(std::move(sec));
+        }
+    }
+    return out;
+}
+
+/// The chords of a face-plane curve with their ends in f's chart, and the sections that may
+/// hide it, set up once per curve so that the exact values computed for one receiver point are
+/// kept for the next.
+struct FacePlaneView {
+    struct Chord {
+        Point2 a, b;  ///< the chord's ends l1, l2 in f's chart
+    };
+    std::vector<Chord> chords;
+    std::vector<FaceSection> sections;
+};
+
+/// A vertex of the overlap of f with the triangle (m, l1, l2), with the side of the triangle
+/// through m that made it (0: the side from m to tri[1], 2: the side from tri[2] to m, -1: a
+/// vertex of f or a point of the chord). Its direction from m is then exactly that of the
+/// side's chord end, which the sweep uses instead of a construction.
+struct OverlapVertex {
+    Point2 p;
+    int side = -1;
+};
+
+/// faceOverlap on a triangle given in f's chart, counter-clockwise, with each vertex's side.
+/// Signs come from filtered predicates, intersection points are built only at crossings.
+std::vector<OverlapVertex> overlapWithSides(const Polygon& f, const std::array<Point2, 3>& tri) {
+    std::vector<OverlapVertex> poly;
+    poly.reserve(f.outline.size() + 3);
+    for (const Point2& p : f.outline) poly.push_back({p, -1});
+    std::vector<OverlapVertex> next;
+    for (int i = 0; i < 3 && !poly.empty(); ++i) {
+        const Point2& a = tri[i];
+        const Point2& b = tri[(i + 1) % 3];
+        next.clear();
+        std::vector<CGAL::Orientation> o(poly.size());
+        for (size_t j = 0; j < poly.size(); ++j) o[j] = CGAL::orientation(a, b, poly[j].p);
+        for (size_t j = 0; j < poly.size(); ++j) {
+            const size_t k = (j + 1) % poly.size();
+            if (o[j] != CGAL::RIGHT_TURN) next.push_back(poly[j]);
+            if (o[j] * o[k] == CGAL::NEGATIVE) {
+                const FT op = orient2(a, b, poly[j].p), oq = orient2(a, b, poly[k].p);
+                next.push_back(
+                    {poly[j].p + (op / (op - oq)) * (poly[k].p - poly[j].p), i == 1 ? -1 : i});
+            }
+        }
+        std::swap(poly, next);
+    }
+    if (poly.size() < 3) return {};
+    FT area = 0;
+    for (size_t j = 0; j < poly.size(); ++j)
+        area += orient2(poly[0].p, poly[j].p, poly[(j + 1) % poly.size()].p);
+    if (CGAL::sign(area) == CGAL::ZERO) return {};
+    return poly;
+}
+
+/// Visibility of a face-plane event at receiver point m (in plane(f)): whether m is strictly
+/// outside f and, through f, sees a chord (the event exists: see facePlanePoint), and the
+/// sections of the other polygons with f's plane hide every chord point that m sees through f.
+/// The chord points m sees through f form an interval of the chord parameter (the projection
+/// of f's overlap with the triangle from m); it is hidden when the sections, clipped to the
+/// triangle and projected from m the same way, cover it. Exact. Parameters of points on the two
+/// sides through m are the chord ends' (0 or 1) without construction, sections on the chord's
+/// line are known from their set-up, and signs come from filtered predicates, so the exact
+/// fallback runs only at true coincidences.
+bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView& view,
+                          Poller& poller) {
+    const Point2 m2 = f.proj.project(m);
+    if (CGAL::bounded_side_2(f.outline.begin(), f.outline.end(), m2, K()) !=
+        CGAL::ON_UNBOUNDED_SIDE)
+        return false;  // m on f: no event here
+    bool event = false;
+    for (const auto& chord : view.chords) {
+        const Point2& a2 = chord.a;
+        const Point2& b2 = chord.b;
+        const CGAL::Orientation turn = CGAL::orientation(m2, a2, b2);
+        if (turn == CGAL::COLLINEAR) continue;
+        const bool swapped = turn == CGAL::RIGHT_TURN;
+        const std::array<Point2, 3> tri{m2, swapped ? b2 : a2, swapped ? a2 : b2};
+        // The chord parameter of a point made on side 0 (m to tri[1]) or side 2 (tri[2] to m).
+        const FT tEnd1(swapped ? 1 : 0), tEnd2(swapped ? 0 : 1);
+        auto paramOf = [&](const Point2& p, int side) -> FT {
+            if (side == 0) return tEnd1;
+            if (side == 2) return tEnd2;
+            return chordParameter(m2, p, a2, b2);
+        };
+        const auto poly = overlapWithSides(f, tri);
+        if (poly.empty()) continue;
+        event = true;
+        FT tlo = paramOf(poly[0].p, poly[0].side), thi = tlo;
+        for (size_t j = 1; j < poly.size(); ++j) {
+            const FT t = paramOf(poly[j].p, poly[j].side);
+            if (t < tlo) tlo = t;
+            if (thi < t) thi = t;
+        }
+        const std::array<CGAL::Simple_cartesian<Iv>::Point_2, 3> triA{
+            CGAL::approx(tri[0]), CGAL::approx(tri[1]), CGAL::approx(tri[2])};
+        // A cover of the chord parameter, with the class of the section end that bounds it on
+        // each side (-1: a point made by clipping).
+        struct Cover {
+            FT lo, hi;
+            int loId, hiId;
+        };
+        std::vector<Cover> covers;
+        for (const FaceSection& sec : view.sections) {
+            poller.tick();
+            // Along the chord's line: in the light's plane (a ceiling around the light), not
+            // between m and the light.
+            if (sec.onChordLine0 && sec.onChordLine1) continue;
+            // Both ends certainly strictly outside one edge of the triangle: the clip below
+            // would be empty.
+            bool outside = false;
+            {
+                CGAL::Protect_FPU_rounding<true> guard;
+                auto orient = [](const auto& a, const auto& b, const auto& x) {
+                    return (b.x() - a.x()) * (x.y() - a.y()) - (b.y() - a.y()) * (x.x() - a.x());
+                };
+                for (int i = 0; i < 3 && !outside; ++i)
+                    outside = orient(triA[i], triA[(i + 1) % 3], sec.a0).sup() < 0 &&
+                              orient(triA[i], triA[(i + 1) % 3], sec.a1).sup() < 0;
+            }
+            if (outside) continue;
+            // The section s0 + u (s1 - s0), u in [lo, hi], clipped to the triangle; loSide and
+            // hiSide: the side that set each bound (-1: the section's own end).
+            const Point2& s0 = sec.s0;
+            const Point2& s1 = sec.s1;
+            FT lo = 0, hi = 1;
+            int loSide = -1, hiSide = -1;
+            bool empty = false;
+            for (int i = 0; i < 3 && !empty; ++i) {
+                const Point2& ta = tri[i];
+                const Point2& tb = tri[(i + 1) % 3];
+                // The chord's side: the section's ends on the chord's line are known.
+                const CGAL::Orientation o0 =
+                    i == 1 && sec.onChordLine0 ? CGAL::COLLINEAR : CGAL::orientation(ta, tb, s0);
+                const CGAL::Orientation o1 =
+                    i == 1 && sec.onChordLine1 ? CGAL::COLLINEAR : CGAL::orientation(ta, tb, s1);
+                if (o0 != CGAL::RIGHT_TURN && o1 != CGAL::RIGHT_TURN) continue;  // inside
+                if (o0 != CGAL::LEFT_TURN && o1 != CGAL::LEFT_TURN) {
+                    empty = true;  // outside, or touching at one end only
+                    break;
+                }
+                // A strict crossing at u = f0 / (f0 - f1).
+                const FT f0 = i == 1 && sec.onChordLine0 ? FT(0) : orient2(ta, tb, s0);
+                const FT f1 = i == 1 && sec.onChordLine1 ? FT(0) : orient2(ta, tb, s1);
+                const FT u = f0 / (f0 - f1);
+                if (o0 == CGAL::RIGHT_TURN) {  // entering
+                    if (loSide == -1 || lo < u) {
+                        lo = u;
+                        loSide = i;
+                    }
+                } else if (hiSide == -1 || u < hi) {
+                    hi = u;
+                    hiSide = i;
+                }
+            }
+            if (empty || !(lo < hi)) continue;
+            // Seen edge-on from m: a cover of zero width, which cannot change the outcome.
+            if (CGAL::orientation(s0, s1, m2) == CGAL::COLLINEAR) continue;
+            const FT t0 = loSide == -1  ? chordParameter(m2, s0, a2, b2)
+                          : loSide == 1 ? chordParameter(m2, s0 + lo * (s1 - s0), a2, b2)
+                                        : paramOf(s0, loSide);
+            const FT t1 = hiSide == -1  ? chordParameter(m2, s1, a2, b2)
+                          : hiSide == 1 ? chordParameter(m2, s0 + hi * (s1 - s0), a2, b2)
+                                        : paramOf(s1, hiSide);
+            const int id0 = loSide == -1 ? sec.id0 : -1, id1 = hiSide == -1 ? sec.id1 : -1;
+            if (t1 < t0)
+                covers.push_back({t1, t0, id1, id0});
+            else
+                covers.push_back({t0, t1, id0, id1});
+        }
+        // Equal ids: the same point, so the same parameter.
+        auto same = [](int a, int b) { return a >= 0 && a == b; };
+        std::sort(covers.begin(), covers.end(), [&](const Cover& x, const Cover& y) {
+            return !same(x.loId, y.loId) && x.lo < y.lo;
+        });
+        FT reach = tlo;
+        int reachId = -1;
+        for (const Cover& cv : covers) {
+            if (!same(reachId, cv.loId) && reach < cv.lo) break;
+            if (!same(reachId, cv.hiId) && reach < cv.hi) {
+                reach = cv.hi;
+                reachId = cv.hiId;
+            }
+        }
+        if (reach < thi) return false;  // part of the chord is seen through f
+    }
+    return event;
+}
+
+}  // namespace
+
+namespace {
+
+/// True when the open segment (a, b) passes through the interior of polygon `poly`.
+bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
+    const CGAL::Oriented_side sa = poly.plane.oriented_side(a), sb = poly.plane.oriented_side(b);
+    if (sa == CGAL::ON_ORIENTED_BOUNDARY || sb == CGAL::ON_ORIENTED_BOUNDARY || sa == sb)
+        return false;
+    auto inter = CGAL::intersection(poly.plane, Segment3(a, b));
+    if (!inter) return false;
+    const Point3* p = boost::get<Point3>(&*inter);
+    if (!p) return false;
+    return CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), poly.proj.project(*p),
+                                K()) == CGAL::ON_BOUNDED_SIDE;
+}
+
+/// Whether the segment ab crosses a polygon other than the receiver, the light and the
+/// generators. Candidates come from the box tree along the segment (not its box); each is
+/// decided from interval bounds where they suffice, exactly otherwise.
+bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int receiver, int light,
+             const std::vector<int>& generators, Poller& poller) {
+    const ExactScene& s = cx.scene;
+    const IvPoint ia = approxPoint(a), ib = approxPoint(b);
+    std::array<double, 3> da, db;
+    double pad = 1e-9 * s.bounds.diagonal();
+    int k = 0;
+    for (const auto& [pa, pb] :
+         {std::make_pair(ia.x, ib.x), std::make_pair(ia.y, ib.y), std::make_pair(ia.z, ib.z)}) {
+        da[k] = 0.5 * (pa.inf() + pa.sup());
+        db[k] = 0.5 * (pb.inf() + pb.sup());
+        pad = std::max({pad, pa.sup() - pa.inf(), pb.sup() - pb.inf()});
+        ++k;
+    }
+    if (!std::isfinite(pad)) pad = 1e300;  // unbounded intervals: every box is a candidate
+    return s.tree.anyOnSegment(da, db, pad, [&](int c) {
+        if (c == receiver || c == light) return false;
+        if (std::find(generators.begin(), generators.end(), c) != generators.end()) return false;
+        poller.tick();
+        switch (crossesFiltered(cx.filter(c), ia, ib)) {
+            case Decided::No:
+                return false;
+            case Decided::Yes:
+                return true;
+            default:
+                return crossesPolygon(s.polygons[c], a, b);
+        }
+    });
+}
+
+/// Whether the critical line from receiver point m through occluder vertex w to light point q
+/// passes through the occluder's inside at w: m, or q, strictly behind every face at w. Then w
+/// is not a silhouette point of that line (it is seen from inside the solid, e.g. from under a
+/// box through its top corner), and the generator faces, which `blocked` ignores, hide it.
+/// Needs two faces or more at w (a single polygon has no inside).
+bool entersCorner(const ExactScene& s, int w, const Point3& m, const Point3& q, int receiver,
+                  int light) {
+    std::vector<int> faces;
+    for (int eid : s.vertexEdges[w])
+        for (int p : s.edges[eid].polygons)
+            if (p != receiver && p != light &&
+                std::find(faces.begin(), faces.end(), p) == faces.end())
+                faces.push_back(p);
+    if (faces.size() < 2) return false;
+    auto behindAll = [&](const Point3& x) {
+        for (int f : faces)
+            if (side(s.polygons[f], x) >= 0) return false;
+        return true;
+    };
+    return behindAll(m) || behindAll(q);
+}
+
+double length3(const Point3& a, const Point3& b) {
+    return std::sqrt(CGAL::to_double(CGAL::squared_distance(a, b)));
+}
+
+}  // namespace
+
+bool isFacePlane(const Curve& c) {
+    return c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.lightEdge < 0 &&
+           c.gen.occluderVertex < 0 && c.gen.occluder >= 0;
+}
+
+std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vector<Curve> curves,
+                                    double& removedLength, double& totalLength) {
+    const EventContext cx(s);
+    return clipHiddenCurves(cx, receiver, std::move(curves), removedLength, totalLength);
+}
+
+std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::vector<Curve> curves,
+                                    double& removedLength, double& totalLength,
+                                    const std::function<void()>* poll) {
+    const ExactScene& s = cx.scene;
+    const Polygon& rec = s.polygons[receiver];
+    struct Seg {
+        Point2 a, b;
+        CGAL::Bbox_2 box;
+        int curve, index;  ///< the curve and the segment's place along it
+    };
+    std::vector<Seg> all;
+    std::vector<Box3> allBoxes;
+    for (size_t ci = 0; ci < curves.size(); ++ci)
+        for (size_t i = 0; i + 1 < curves[ci].points.size(); ++i) {
+            const auto& c = curves[ci];
+            all.push_back({c.points[i], c.points[i + 1],
+                           c.points[i].bbox() + c.points[i + 1].bbox(), int(ci), int(i)});
+            const CGAL::Bbox_2& b = all.back().box;
+            Box3 b3;
+            b3.lo = {b.xmin(), b.ymin(), 0};
+            b3.hi = {b.xmax(), b.ymax(), 0};
+            allBoxes.push_back(b3);
+        }
+    // The segments that can cross a given one, in their order in `all` (the tree answers in
+    // increasing id), so the cut points are built in the same order as by a scan of `all`.
+    const BoxTree segTree(std::move(allBoxes));
+    // Each curve is clipped on its own (against the segments of all), curves in parallel, and
+    // the pieces are joined in curve order with their lengths summed in that order.
+    const size_t nc = curves.size();
+    std::vector<std::vector<Curve>> outs(nc);
+    std::vector<double> removedOf(nc, 0.0), totalOf(nc, 0.0);
+    auto clipOne = [&](size_t ci, Poller& poller) {
+        std::vector<Curve>& out = outs[ci];
+        auto& c = curves[ci];
+        const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
+        const bool ve = c.type == EdgeType::VE && c.gen.lightEdge >= 0 && c.gen.occluderVertex >= 0;
+        const bool oo = c.type == EdgeType::EV && c.gen.lightVertex < 0 &&
+                        c.gen.occluderVertex >= 0 && c.gen.occluderEdge >= 0;
+        const bool eee =
+            c.type == EdgeType::EEE && c.gen.occluderEdge >= 0 && c.gen.occluderEdge2 >= 0;
+        const bool fp = isFacePlane(c);
+        if (!ev && !ve && !oo && !eee && !fp) {
+            out.push_back(std::move(c));
+            return;
+        }
+        // Polygons allowed on the critical line: those holding the occluder edges or vertex.
+        std::vector<int> generators;
+        if (ev || oo || eee) generators = s.edges[c.gen.occluderEdge].polygons;
+        if (eee)
+            for (int p : s.edges[c.gen.occluderEdge2].polygons) generators.push_back(p);
+        if (eee && c.gen.occluderEdge3 >= 0)
+            for (int p : s.edges[c.gen.occluderEdge3].polygons) generators.push_back(p);
+        if (ve || oo)
+            for (int eid : s.vertexEdges[c.gen.occluderVertex])
+                for (int p : s.edges[eid].polygons) generators.push_back(p);
+        // Face plane: the critical lines lie in the face's plane, along the face and over its
+        // edges, so the face and its neighbours are allowed on them.
+        const Polygon* face = fp ? &s.polygons[c.gen.occluder] : nullptr;
+        std::vector<std::pair<Point3, Point3>> chords;
+        FacePlaneView view;
+        if (fp) {
+            generators.push_back(c.gen.occluder);
+            generators.push_back(receiver);
+            generators.push_back(c.gen.light);
+            for (int eid : face->edges)
+                for (int p : s.edges[eid].polygons) generators.push_back(p);
+            chords = facePlaneChords(s, rec, s.polygons[c.gen.light], *face);
+            // Every piece's triangle to the chords lies in the box of the curve and the chords.
+            Box3 box;
+            auto addApprox = [&](const Point3& p) {
+                const IvPoint a = approxPoint(p);
+                box.add(std::array<double, 3>{a.x.inf(), a.y.inf(), a.z.inf()});
+                box.add(std::array<double, 3>{a.x.sup(), a.y.sup(), a.z.sup()});
+            };
+            for (const Point2& p : c.points) addApprox(rec.proj.lift(p));
+            for (const auto& [l1, l2] : chords) {
+                addApprox(l1);
+                addApprox(l2);
+            }
+            view.sections = faceSections(cx, c.gen.occluder, box.padded(), generators,
+                                         s.polygons[c.gen.light].plane, poller);
+            for (const auto& [l1, l2] : chords)
+                view.chords.push_back({face->proj.project(l1), face->proj.project(l2)});
+        }
+        const Plane3& lightPlane = s.polygons[c.gen.light].plane;
+        // The point where a line from m to the light element crosses the light's plane.
+        auto toLight = [&](const Point3& m, const Line3& l) -> std::optional<Point3> {
+            auto inter = CGAL::intersection(l, lightPlane);
+            const Point3* q = inter ? boost::get<Point3>(&*inter) : nullptr;
+            if (!q || *q == m) return std::nullopt;
+            return *q;
+        };
+        Curve current;
+        current.type = c.type;
+        current.gen = c.gen;
+        auto flush = [&] {
+            if (current.points.size() >= 2) out.push_back(current);
+            current.points.clear();
+        };
+        for (size_t i = 0; i + 1 < c.points.size(); ++i) {
+            const Point2& p = c.points[i];
+            const Point2& q = c.points[i + 1];
+            const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
+            // Cut points: crossings with every other curve segment.
+            std::vector<Point2> cuts{p, q};
+            Box3 q3;
+            q3.lo = {bb.xmin(), bb.ymin(), 0};
+            q3.hi = {bb.xmax(), bb.ymax(), 0};
+            for (int oi : segTree.query(q3)) {
+                const Seg& o = all[oi];
+                poller.tick();
+                if (!CGAL::do_overlap(bb, o.box)) continue;
+                // The segment itself, and its neighbours along the curve, which meet it only at
+                // the shared end (or along it, which gives no cut point).
+                if (o.curve == int(ci) && std::abs(o.index - int(i)) <= 1) continue;
+                // The point where the two segments meet, if they meet in one point, decided by
+                // orientations (filtered predicates) and built only at a proper crossing; a
+                // segment's own end points are cuts already, one along the other gives none.
+                const CGAL::Orientation o1 = CGAL::orientation(p, q, o.a);
+                const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
+                if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
+                    if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q))
+                        cuts.push_back(o.a);  // a segment of one point, on this one
+                    continue;
+                }
+                if (o1 * o2 == CGAL::POSITIVE) continue;
+                const CGAL::Orientation o3 = CGAL::orientation(o.a, o.b, p);
+                const CGAL::Orientation o4 = CGAL::orientation(o.a, o.b, q);
+                if (o3 * o4 == CGAL::POSITIVE) continue;
+                // p or q on the other segment: the point where they meet is that end.
+                if (o3 == CGAL::COLLINEAR || o4 == CGAL::COLLINEAR) continue;
+                // An end of the other curve on this segment: one point object, often found
+                // from both segments at it, kept once (cheap identity, not an exact test).
+                auto addEnd = [&](const Point2& x) {
+                    for (const Point2& y : cuts)
+                        if (CGAL::identical(x, y)) return;
+                    cuts.push_back(x);
+                };
+                if (o1 == CGAL::COLLINEAR)
+                    addEnd(o.a);
+                else if (o2 == CGAL::COLLINEAR)
+                    addEnd(o.b);
+                else {
+                    auto inter = CGAL::intersection(Line2(p, q), Line2(o.a, o.b));
+                    if (const Point2* x = inter ? boost::get<Point2>(&*inter) : nullptr)
+                        cuts.push_back(*x);
+                }
+            }
+            std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
+                return !CGAL::identical(a, b) &&
+                       CGAL::compare_distance_to_point(p, a, b) == CGAL::SMALLER;
+            });
+            cuts.erase(std::unique(cuts.begin(), cuts.end(),
+                                   [](const Point2& a, const Point2& b) {
+                                       return CGAL::identical(a, b) || a == b;
+                                   }),
+                       cuts.end());
+            for (size_t k = 0; k + 1 < cuts.size(); ++k) {
+                const Point2 mid = CGAL::midpoint(cuts[k], cuts[k + 1]);
+                const Point3 m = rec.proj.lift(mid);
+                bool hidden = false;
+                if (ev) {
+                    hidden = blocked(cx, m, s.points[c.gen.lightVertex], receiver, c.gen.light,
+                                     generators, poller);
+                } else if (oo) {
+                    const Point3& w = s.points[c.gen.occluderVertex];
+                    const auto wq = m == w ? std::nullopt : toLight(m, Line3(m, w));
+                    hidden = wq && (entersCorner(s, c.gen.occluderVertex, m, *wq, receiver,
+                                                 c.gen.light) ||
+                                    blocked(cx, m, *wq, receiver, c.gen.light, generators, poller));
+                } else if (fp) {
+                    hidden = facePlaneEventHidden(*face, m, view, poller);
+                } else if (eee) {
+                    // The line through m meeting the lines of both occluder edges (m is on a chord
+                    // of the conic, so this is the critical line to within the EEE tolerance).
+                    const Edge& e1 = s.edges[c.gen.occluderEdge];
+                    const Edge& e2 = s.edges[c.gen.occluderEdge2];
+                    std::optional<Point3> eq;
+                    if (!CGAL::collinear(m, s.points[e1.a], s.points[e1.b]) &&
+                        !CGAL::collinear(m, s.points[e2.a], s.points[e2.b])) {
+                        auto inter = CGAL::intersection(Plane3(m, s.points[e1.a], s.points[e1.b]),
+                                                        Plane3(m, s.points[e2.a], s.points[e2.b]));
+                        const Line3* l = inter ? boost::get<Line3>(&*inter) : nullptr;
+                        if (l) eq = toLight(m, *l);
+                    }
+                    hidden = eq && blocked(cx, m, *eq, receiver, c.gen.light, generators, poller);
+                } else {
+                    const Edge& le = s.edges[c.gen.lightEdge];
+                    const Point3& w = s.points[c.gen.occluderVertex];
+                    // m lies in the wedge's plane (q1, q2, w) by construction, so the line from
+                    // m through w meets the light edge's line unless they are parallel: solved
+                    // in that plane, because a general line-line intersection tests coplanarity
+                    // first, which intervals never decide here (every call went exact).
+                    const Point3& q1 = s.points[le.a];
+                    const Point3& q2 = s.points[le.b];
+                    const Vector3 n = CGAL::cross_product(w - q1, w - q2);
+                    const Vector3 mw = w - m;
+                    const FT den = CGAL::cross_product(q2 - q1, mw) * n;
+                    std::optional<Point3> lqv;
+                    if (CGAL::sign(den) != CGAL::ZERO)
+                        lqv = q1 + (-(CGAL::cross_product(q1 - m, mw) * n) / den) * (q2 - q1);
+                    const Point3* lq = lqv ? &*lqv : nullptr;
+                    hidden = lq && (entersCorner(s, c.gen.occluderVertex, m, *lq, receiver,
+                                                 c.gen.light) ||
+                                    blocked(cx, m, *lq, receiver, c.gen.light, generators, poller));
+                }
+                const double len = length3(rec.proj.lift(cuts[k]), rec.proj.lift(cuts[k + 1]));
+                totalOf[ci] += len;
+                if (hidden) {
+                    removedOf[ci] += len;
+                    flush();
+                    continue;
+                }
+                if (current.points.empty()) current.points.push_back(cuts[k]);
+                current.points.push_back(cuts[k + 1]);
+            }
+        }
+        flush();
+    };
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, nc),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          Poller poller(poll);
+                          for (size_t ci = range.begin(); ci != range.end(); ++ci)
+                              clipOne(ci, poller);
+                      });
+    std::vector<Curve> out;
+    for (size_t ci = 0; ci < nc; ++ci) {
+        removedLength += removedOf[ci];
+        totalLength += totalOf[ci];
+        for (Curve& piece : outs[ci]) out.push_back(std::move(piece));
+    }
+    return out;
+}
+
+}  // namespace dmesh::exact
