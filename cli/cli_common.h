@@ -66,7 +66,7 @@ inline std::vector<std::string>& createdOutputs() {
 /// shortly after the limit, which removes the partial output and ends the process with the same
 /// message and exit code.
 class Progress {
-  public:
+public:
     explicit Progress(bool quiet)
         : quiet_(quiet), tty_(!quiet && ::isatty(2)), start_(std::chrono::steady_clock::now()) {}
     Progress(const Progress&) = delete;
@@ -132,7 +132,7 @@ class Progress {
     }
     bool quiet() const { return quiet_; }
 
-  private:
+private:
     std::string limitMessage(const std::string& stage) const {
         char limit[32];
         std::snprintf(limit, sizeof limit, "%g", limit_);
@@ -213,7 +213,7 @@ inline std::string withExtension(const std::string& path, const char* ext) {
 /// nothing behind: unless commit() was called, the destructor removes the files that this run
 /// created (those named through file() that did not exist before) and the folders it created.
 class OutputFolder {
-  public:
+public:
     explicit OutputFolder(const std::string& dir) : dir_(dir) {
         namespace fs = std::filesystem;
         std::error_code ec;
@@ -275,7 +275,7 @@ class OutputFolder {
     }
     const std::string& path() const { return dir_; }
 
-  private:
+private:
     std::string dir_;
     std::vector<std::filesystem::path> created_;
     std::vector<std::string> fresh_;  ///< files that did not exist before this run

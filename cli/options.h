@@ -116,7 +116,7 @@ inline CLI::Option* addFlag(CLI::App* app, const std::string& names, const std::
 /// description wrapped paragraph by paragraph, and in the list of commands only the first
 /// line of each description.
 class HelpFormatter : public CLI::Formatter {
-  public:
+public:
     static constexpr size_t kWidth = 92, kColumn = 28;
     HelpFormatter() { column_width(kColumn); }
 

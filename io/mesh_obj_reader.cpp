@@ -33,7 +33,7 @@ using text::readWholeFile;
 
 /// Cuts a text into lines (without "\n" or "\r\n"; a UTF-8 BOM is skipped), one at a time.
 class Lines {
-  public:
+public:
     explicit Lines(std::string_view text) : rest_(text) {
         if (rest_.substr(0, 3) == "\xEF\xBB\xBF") rest_.remove_prefix(3);
     }
@@ -52,7 +52,7 @@ class Lines {
         return true;
     }
 
-  private:
+private:
     std::string_view rest_;
     int line_ = 0;
     bool done_ = false;
@@ -86,7 +86,7 @@ struct PositionHash {
 };
 
 class MeshObjReader {
-  public:
+public:
     MeshObjReader(const std::string& path, Diagnostics& diag,
                   const std::function<void(double)>& progress)
         : path_(path), diag_(diag), progress_(progress) {}
@@ -114,7 +114,7 @@ class MeshObjReader {
         return std::move(mesh_);
     }
 
-  private:
+private:
     [[noreturn]] void fail(const std::string& message) const {
         throw MeshFileError({path_, line_}, message);
     }

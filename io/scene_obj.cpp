@@ -159,7 +159,7 @@ std::vector<int> cycleKey(const std::vector<int>& cycle) {
 /// extensions, ...) describes appearance that a diffuse radiosity solution has no use for and
 /// is skipped without a word: real exporters write a dozen of them per material.
 class MtlReader {
-  public:
+public:
     MtlReader(Diagnostics& diag, std::map<std::string, int>& byName,
               std::vector<Material>& materials)
         : diag_(diag), byName_(byName), materials_(materials) {}
@@ -224,7 +224,7 @@ class MtlReader {
         }
     }
 
-  private:
+private:
     Diagnostics& diag_;
     std::map<std::string, int>& byName_;
     std::vector<Material>& materials_;
@@ -234,7 +234,7 @@ class MtlReader {
 /// error and warning must name `file:line`, and tinyobj reports no line for most problems
 /// (it reads "v 1 abc 2" as a vertex and skips bad indices).
 class ObjReader {
-  public:
+public:
     ObjReader(const std::string& path, Diagnostics& diagnostics, const LoadOptions& loadOptions)
         : diag(diagnostics), options(loadOptions) {
         scene.path = path;
@@ -263,7 +263,7 @@ class ObjReader {
         return std::move(scene);
     }
 
-  private:
+private:
     void readStatement(const std::vector<std::string_view>& tokens, std::string_view line,
                        const SourceLocation& where) {
         static const std::set<std::string_view> kIgnored = {

@@ -27,7 +27,7 @@ namespace {
 
 /// Collects failures of one kind: the count and the first few examples.
 class FailureList {
-  public:
+public:
     FailureList(std::vector<std::string>& out, std::string what)
         : out_(out), what_(std::move(what)) {}
     ~FailureList() {
@@ -41,7 +41,7 @@ class FailureList {
         if (++count_ <= 3) examples_.push_back(example);
     }
 
-  private:
+private:
     std::vector<std::string>& out_;
     std::string what_;
     long count_ = 0;

@@ -43,7 +43,7 @@ G cycle(const G& a, int times) {
 
 /// Random numbers from mt19937_64 alone: std's distributions differ between libraries.
 class Rng {
-  public:
+public:
     explicit Rng(uint64_t seed) : engine_(seed) {}
     /// Uniform integer in [lo, hi] (modulo bias is irrelevant here).
     int range(int lo, int hi) { return lo + int(engine_() % uint64_t(hi - lo + 1)); }
@@ -54,7 +54,7 @@ class Rng {
         return v[size_t(range(0, int(v.size()) - 1))];
     }
 
-  private:
+private:
     std::mt19937_64 engine_;
 };
 
@@ -104,7 +104,7 @@ std::vector<int> cycleKey(const std::vector<int>& cycle) {
 }
 
 class Builder {
-  public:
+public:
     Builder(uint64_t seed, const RandomSceneOptions& options) : rng_(seed), options_(options) {
         scene_.path = "random-seed-" + std::to_string(seed) + ".obj";
     }
@@ -149,7 +149,7 @@ class Builder {
         return std::move(scene_);
     }
 
-  private:
+private:
     /// A reflectance in [0, 0.9): k/64 for the k whose shortest decimal text the MTL reader
     /// (tinyobj's parser, not correctly rounded) reads back exactly, so that a written scene
     /// loads back bit for bit (the round-trip test checks it).

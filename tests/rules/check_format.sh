@@ -10,6 +10,9 @@ excluded=(
   mesher/critical_curves.cpp mesher/critical_curves.h mesher/mesher.cpp
   mesher/receiver_mesh.cpp mesher/receiver_mesh.h mesher/event_context.cpp
   mesher/event_context.h mesher/eee_curves.cpp mesher/kernel.h
+  # Owned by other work in progress (the mesher and the leak study): their access modifiers move
+  # to column 0 (AccessModifierOffset -4) when that work reformats them.
+  mesher/exact_scene.cpp mesher/include/mesher/mesher.h study/uniform_mesher.cpp
 )
 
 command -v clang-format > /dev/null || { echo "clang-format is not installed"; exit 1; }

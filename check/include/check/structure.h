@@ -68,7 +68,7 @@ using PointStructure = std::vector<LightStructure>;
 /// Labelled backprojection over one mesh (its polygon outlines; triangles are not used).
 /// Thread-safe after construction.
 class StructureOracle {
-  public:
+public:
     explicit StructureOracle(const DiscontinuityMesh& mesh);
 
     const std::vector<LightSource>& lights() const { return lights_; }
@@ -96,7 +96,7 @@ class StructureOracle {
     /// Signed distance of p to the plane of polygon `polygon` (positive in front).
     double planeDistance(int polygon, const Vec3d& p) const;
 
-  private:
+private:
     OccluderSet occluders_;
     std::vector<LightSource> lights_;
     std::vector<std::vector<Vec3d>> lightOutlines_;  ///< outline of each light (its edges)

@@ -32,7 +32,7 @@ inline std::set<std::string>& pendingOutputs() {
 
 /// A group of output files committed together: if any write fails, none of them appears.
 class AtomicFiles {
-  public:
+public:
     AtomicFiles() = default;
     AtomicFiles(const AtomicFiles&) = delete;
     AtomicFiles& operator=(const AtomicFiles&) = delete;
@@ -78,7 +78,7 @@ class AtomicFiles {
         files_.clear();
     }
 
-  private:
+private:
     struct File {
         std::string path, temp;
         std::unique_ptr<std::ofstream> stream;

@@ -51,7 +51,7 @@ struct Box3 {
 
 /// Median-split BVH over item boxes; queries return item ids in increasing order.
 class BoxTree {
-  public:
+public:
     BoxTree() = default;
     explicit BoxTree(std::vector<Box3> boxes) : boxes_(std::move(boxes)) {
         std::vector<int> ids(boxes_.size());
@@ -150,7 +150,7 @@ class BoxTree {
         return true;
     }
 
-  private:
+private:
     struct Node {
         Box3 box;
         int first = 0;  // leaf: first item; inner: first child node

@@ -21,7 +21,7 @@ struct SourceLocation {
 /// Bad input: what() is "file:line: message". Thrown as one of the subclasses below, which
 /// name the kind of input that failed; the command line maps them all to exit code 2.
 class InputError : public std::runtime_error {
-  public:
+public:
     InputError(SourceLocation where, const std::string& message)
         : std::runtime_error(where.str() + ": " + message),
           where_(std::move(where)),
@@ -29,50 +29,50 @@ class InputError : public std::runtime_error {
     const SourceLocation& where() const { return where_; }
     const std::string& message() const { return message_; }
 
-  private:
+private:
     SourceLocation where_;
     std::string message_;
 };
 
 /// A scene (OBJ/MTL) that cannot be read or used.
 class SceneError : public InputError {
-  public:
+public:
     using InputError::InputError;
 };
 
 /// A mesh file (the mesher's OBJ export, read back) that cannot be read or used.
 class MeshFileError : public InputError {
-  public:
+public:
     using InputError::InputError;
 };
 
 /// A solution file (PLY with its JSON report) that cannot be read or does not fit its mesh.
 class SolutionFileError : public InputError {
-  public:
+public:
     using InputError::InputError;
 };
 
 /// An image file that cannot be read.
 class ImageFileError : public InputError {
-  public:
+public:
     using InputError::InputError;
 };
 
 /// A camera (a camera JSON file or camera options) that cannot be used.
 class CameraError : public InputError {
-  public:
+public:
     using InputError::InputError;
 };
 
 /// An output file could not be written.
 class OutputError : public std::runtime_error {
-  public:
+public:
     using std::runtime_error::runtime_error;
 };
 
 /// A resource bound was reached; what() names the bound and the option that raises it.
 class LimitError : public std::runtime_error {
-  public:
+public:
     using std::runtime_error::runtime_error;
 };
 
@@ -97,7 +97,7 @@ struct Diagnostics {
                  " warnings; the rest are not printed");
     }
 
-  private:
+private:
     std::unordered_set<std::string> seen_;
 };
 

@@ -16,7 +16,7 @@ namespace dmesh {
 /// volume hierarchy: the candidate occluders of a shaft come from a box query, never from a
 /// loop over every polygon.
 class OccluderSet {
-  public:
+public:
     struct Piece {
         std::vector<Vec3d> corners;  ///< convex, counter-clockwise from the front
         int polygon = -1;            ///< index into DiscontinuityMesh::polygons
@@ -32,7 +32,7 @@ class OccluderSet {
         tree_.visit(box, f);
     }
 
-  private:
+private:
     std::vector<Piece> pieces_;
     BoxTree tree_;
 };

@@ -29,7 +29,7 @@ struct RayHit {
 
 /// A static triangle scene in Embree (single precision inside Embree). Thread-safe queries.
 class EmbreeScene {
-  public:
+public:
     /// Builds the scene; throws std::runtime_error with Embree's message on failure.
     EmbreeScene(const std::vector<Vec3d>& vertices,
                 const std::vector<std::array<int, 3>>& triangles);
@@ -52,7 +52,7 @@ class EmbreeScene {
 
     int triangleCount() const { return triangles_; }
 
-  private:
+private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
     int triangles_ = 0;

@@ -23,7 +23,7 @@ struct MeshLocation {
 
 /// Reconstructs node values (one per mesh node) anywhere on the mesh.
 class Reconstruction {
-  public:
+public:
     /// Keeps references: `mesh` and `values` must outlive this object.
     Reconstruction(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& values,
                    ReconstructionMode mode = ReconstructionMode::Linear);
@@ -40,7 +40,7 @@ class Reconstruction {
 
     ReconstructionMode mode() const { return mode_; }
 
-  private:
+private:
     struct Grid {  // uniform grid over the polygon's triangles in a 2D chart
         int axisU = 0, axisV = 1;
         double u0 = 0, v0 = 0, cell = 1, size = 0;

@@ -57,7 +57,7 @@ struct RenderStats {
 /// A solved mesh prepared for rendering (Embree scene of its visible triangles, reconstruction,
 /// occluders and lights for the reference). Keeps references to `mesh` and the value arrays.
 class SceneView {
-  public:
+public:
     /// `radiosity` and `irradiance` are per node (Solution or SolutionFile).
     SceneView(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
               const std::vector<Vec3d>& irradiance);
@@ -84,7 +84,7 @@ class SceneView {
     /// else boundary or refinement.
     EdgeType overlayType(int triangle, int edge) const;
 
-  private:
+private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
