@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "io/mesh_obj_writer.h"
+#include "io/report.h"
 
 namespace dmesh {
 
@@ -213,7 +214,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
             else
                 j[k] = v;
         }
-    js << j.dump(2) << "\n";
+    writeReport(js, j);
     files.commit();
 }
 

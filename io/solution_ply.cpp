@@ -20,6 +20,7 @@
 
 #include "core/atomic_file.h"
 #include "core/srgb.h"
+#include "io/report.h"
 
 namespace dmesh {
 
@@ -49,7 +50,7 @@ std::string singleWord(const std::string& s) {
 /// Collects output in a buffer and hands it to the stream in large blocks: one write call per
 /// megabyte instead of one per value keeps 400k-node files well under a second.
 class BlockWriter {
-  public:
+public:
     explicit BlockWriter(std::ostream& os) : os_(os) { buf_.reserve(kBlock + 256); }
     ~BlockWriter() { flush(); }
 
@@ -102,7 +103,7 @@ class BlockWriter {
         buf_.clear();
     }
 
-  private:
+private:
     static constexpr size_t kBlock = size_t(1) << 20;
     void maybeFlush() {
         if (buf_.size() >= kBlock) flush();
@@ -258,9 +259,9 @@ nlohmann::ordered_json rgb(const Vec3d& v) {
     return nlohmann::ordered_json::array({v[0], v[1], v[2]});
 }
 
-void writeReport(std::ostream& os, const DiscontinuityMesh& mesh, const Solution& solution,
-                 const SolveOptions& options, const std::string& meshName,
-                 const nlohmann::ordered_json& extra, double secondsWrite) {
+void writeSolutionReport(std::ostream& os, const DiscontinuityMesh& mesh, const Solution& solution,
+                         const SolveOptions& options, const std::string& meshName,
+                         const nlohmann::ordered_json& extra, double secondsWrite) {
     const SolveStats& st = solution.stats;
     const int lights = int(std::count_if(mesh.polygons.begin(), mesh.polygons.end(),
                                          [](const MeshPolygon& p) { return p.light; }));
@@ -306,7 +307,7 @@ void writeReport(std::ostream& os, const DiscontinuityMesh& mesh, const Solution
     if (st.secondsCommand > 0) j["seconds"]["command"] = st.secondsCommand + secondsWrite;
     if (extra.is_object())
         for (auto& [key, value] : extra.items()) j[key] = value;
-    os << j.dump(2) << "\n";
+    writeReport(os, j);
 }
 
 /// rename() cannot replace a directory, and AtomicFiles::commit renames one file after the
@@ -388,18 +389,26 @@ void writeSolution(const DiscontinuityMesh& mesh, const Solution& solution,
     // The PLY and the OBJ are the write stage; the report and the renames take a few ms.
     const double secondsWrite =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    writeReport(files.open(jsonPath), mesh, solution, options, meshName, extra, secondsWrite);
+    writeSolutionReport(files.open(jsonPath), mesh, solution, options, meshName, extra,
+                        secondsWrite);
     files.commit();
 }
 
-SolutionFile readSolutionPly(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-        throw SolutionFileError({path, 0}, std::string("cannot open: ") + std::strerror(errno));
+namespace {
 
-    // Header: ASCII lines up to "end_header".
+/// The header of a solution PLY: its elements as declared, the mesh it names, the line of
+/// end_header.
+struct PlyHeader {
     std::vector<HeaderElement> elements;
     std::string meshName;
+    int endLine = 0;
+};
+
+/// Reads the ASCII header lines up to "end_header" (leaving `in` at the binary body); checks
+/// the magic, the format and the syntax of every line. Throws SolutionFileError.
+PlyHeader readPlyHeader(std::istream& in, const std::string& path) {
+    PlyHeader h;
+    std::vector<HeaderElement>& elements = h.elements;
     int lineNo = 0;
     bool ended = false;
     for (std::string line; std::getline(in, line);) {
@@ -422,7 +431,7 @@ SolutionFile readSolutionPly(const std::string& path) {
         }
         if (w.empty()) throw SolutionFileError({path, lineNo}, "empty header line");
         if (w[0] == "comment" || w[0] == "obj_info") {
-            if (w[0] == "comment" && w.size() == 3 && w[1] == "mesh") meshName = w[2];
+            if (w[0] == "comment" && w.size() == 3 && w[1] == "mesh") h.meshName = w[2];
             continue;
         }
         if (w[0] == "end_header") {
@@ -455,9 +464,16 @@ SolutionFile readSolutionPly(const std::string& path) {
     }
     if (lineNo < 2) throw SolutionFileError({path, 0}, "truncated: no PLY header");
     if (!ended) throw SolutionFileError({path, 0}, "truncated header: no end_header");
-    const int endLine = lineNo;
+    h.endLine = lineNo;
+    return h;
+}
 
-    // The layout writeSolution writes, exactly.
+/// Checks that the header declares the layout writeSolution writes, exactly: element vertex
+/// (position, radiosity, irradiance as floats), then element face (3 indices, polygon, hidden),
+/// with counts that fit an int. Throws SolutionFileError.
+void checkPlyLayout(const std::string& path, const PlyHeader& h) {
+    const std::vector<HeaderElement>& elements = h.elements;
+    const int endLine = h.endLine;
     if (elements.empty() || elements[0].name != "vertex")
         throw SolutionFileError({path, elements.empty() ? endLine : elements[0].line},
                                 "missing element vertex (the first element)");
@@ -483,9 +499,13 @@ SolutionFile readSolutionPly(const std::string& path) {
         throw SolutionFileError(
             {path, ve.count > uint64_t(std::numeric_limits<int32_t>::max()) ? ve.line : fe.line},
             "element count too large");
+}
 
-    // Body: every face has 3 corners, so its size is known before reading it; the check comes
-    // first so that a corrupt count cannot make us allocate gigabytes.
+/// Reads the binary body of `vertices` vertices and `faces` faces. Every face has 3 corners,
+/// so the body's size is known before reading it; the check comes first so that a corrupt
+/// count cannot make us allocate gigabytes. Throws SolutionFileError.
+std::vector<unsigned char> readPlyBody(std::istream& in, const std::string& path,
+                                       const HeaderElement& ve, const HeaderElement& fe) {
     const std::streampos bodyStart = in.tellg();
     in.seekg(0, std::ios::end);
     const std::streampos fileEnd = in.tellg();
@@ -506,20 +526,13 @@ SolutionFile readSolutionPly(const std::string& path) {
     if (expected > 0 && !in.read(reinterpret_cast<char*>(body.data()), std::streamsize(expected)))
         throw SolutionFileError({path, 0}, "truncated: the binary body could not be read");
 
-    SolutionFile s;
-    s.mesh = meshName;
-    const size_t nv = size_t(ve.count), nf = size_t(fe.count);
-    s.position.resize(nv);
-    s.radiosity.resize(nv);
-    s.irradiance.resize(nv);
-    const unsigned char* p = body.data();
-    for (size_t i = 0; i < nv; ++i, p += kVertexBytes) {
-        for (int c = 0; c < 3; ++c) {
-            s.position[i][c] = leFloat(p + 4 * c);
-            s.radiosity[i][c] = leFloat(p + 12 + 4 * c);
-            s.irradiance[i][c] = leFloat(p + 24 + 4 * c);
-        }
-    }
+    return body;
+}
+
+/// Decodes the faces from `p` into s.triangles, s.polygon and s.hidden, checking the corner
+/// count, the vertex indices (below `vertices`), the polygon and the hidden flag of each.
+void decodePlyFaces(const unsigned char* p, size_t nf, uint64_t vertices, const std::string& path,
+                    SolutionFile& s) {
     s.triangles.resize(nf);
     s.polygon.resize(nf);
     s.hidden.resize(nf);
@@ -530,10 +543,10 @@ SolutionFile readSolutionPly(const std::string& path) {
                                                    " vertices, expected 3");
         for (int c = 0; c < 3; ++c) {
             const int32_t v = leInt(p + 1 + 4 * c);
-            if (v < 0 || uint64_t(v) >= ve.count)
+            if (v < 0 || uint64_t(v) >= vertices)
                 throw SolutionFileError({path, 0}, "face " + std::to_string(i) + ": vertex index " +
                                                        std::to_string(v) + " out of range [0, " +
-                                                       std::to_string(ve.count) + ")");
+                                                       std::to_string(vertices) + ")");
             s.triangles[i][c] = v;
         }
         s.polygon[i] = leInt(p + 13);
@@ -546,6 +559,35 @@ SolutionFile readSolutionPly(const std::string& path) {
                                                    std::to_string(int(s.hidden[i])) +
                                                    ", not 0 or 1");
     }
+}
+
+}  // namespace
+
+SolutionFile readSolutionPly(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw SolutionFileError({path, 0}, std::string("cannot open: ") + std::strerror(errno));
+    const PlyHeader header = readPlyHeader(in, path);
+    checkPlyLayout(path, header);
+    const HeaderElement& ve = header.elements[0];
+    const HeaderElement& fe = header.elements[1];
+    const std::vector<unsigned char> body = readPlyBody(in, path, ve, fe);
+
+    SolutionFile s;
+    s.mesh = header.meshName;
+    const size_t nv = size_t(ve.count), nf = size_t(fe.count);
+    s.position.resize(nv);
+    s.radiosity.resize(nv);
+    s.irradiance.resize(nv);
+    const unsigned char* p = body.data();
+    for (size_t i = 0; i < nv; ++i, p += kVertexBytes) {
+        for (int c = 0; c < 3; ++c) {
+            s.position[i][c] = leFloat(p + 4 * c);
+            s.radiosity[i][c] = leFloat(p + 12 + 4 * c);
+            s.irradiance[i][c] = leFloat(p + 24 + 4 * c);
+        }
+    }
+    decodePlyFaces(p, nf, ve.count, path, s);
     return s;
 }
 
