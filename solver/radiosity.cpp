@@ -156,34 +156,29 @@ struct Progress {
 
 }  // namespace
 
-Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
-                        Diagnostics& diag, const SolveProgressFn& progress) {
-    const auto tStart = Clock::now();
-    Solution sol;
-    SolveStats& st = sol.stats;
+namespace {
+
+/// Per node, where the solve evaluates it and where its shadow rays start; per triangle, its
+/// area. Each node is evaluated a tiny, scale-relative distance inside its widest visible
+/// corner: at a D0 crack this is the one-sided limit on that side, elsewhere the value at the
+/// vertex (to within 1e-6 of the corner's shortest edge). Shadow rays start further in (Embree
+/// rounds to single precision), and off the surface.
+struct NodeFrame {
+    std::vector<Vec3d> evalPoint, rayOrigin;
+    std::vector<uint8_t> visible;  ///< the node is a corner of some visible triangle
+    std::vector<double> triArea;
+};
+
+NodeFrame nodeFrame(const DiscontinuityMesh& mesh, double rayOffset) {
     const int nNodes = int(mesh.nodes.size());
-    st.nodes = nNodes;
-    st.triangles = int(mesh.triangles.size());
-    st.polygons = int(mesh.polygons.size());
-    if (mesh.polygons.empty() || mesh.triangles.empty())
-        throw SceneError({"", 0}, "the mesh has no triangles to solve");
-    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-
-    // --- Setup: evaluation points, lights, occluders, Embree, patches ---------------------------
-    auto t0 = Clock::now();
-    Box3 bounds;
-    for (const auto& v : mesh.vertices) bounds.add(v);
-    const double diagonal = bounds.diagonal();
-    // Shadow rays run in single precision inside Embree: start them this far off the surface.
-    const double rayOffset = tol::rayOffset(bounds);
-
+    NodeFrame fr;
     auto pos = [&](int node) -> const Vec3d& { return mesh.vertices[mesh.nodes[node].vertex]; };
-    std::vector<double> triArea(mesh.triangles.size());
+    fr.triArea.resize(mesh.triangles.size());
     std::vector<int> cornerStart(nNodes + 1, 0), cornerTri;
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
         const auto& tri = mesh.triangles[t];
-        triArea[t] = 0.5 * norm(cross(sub(pos(tri.node[1]), pos(tri.node[0])),
-                                      sub(pos(tri.node[2]), pos(tri.node[0]))));
+        fr.triArea[t] = 0.5 * norm(cross(sub(pos(tri.node[1]), pos(tri.node[0])),
+                                         sub(pos(tri.node[2]), pos(tri.node[0]))));
         if (tri.hidden) continue;
         for (int c = 0; c < 3; ++c) ++cornerStart[tri.node[c] + 1];
     }
@@ -196,16 +191,12 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             for (int c = 0; c < 3; ++c) cornerTri[fill[mesh.triangles[t].node[c]]++] = int(t);
         }
     }
-    // Each node is evaluated a tiny, scale-relative distance inside its widest visible corner:
-    // at a D0 crack this is the one-sided limit on that side, elsewhere the value at the vertex
-    // (to within 1e-6 of the corner's shortest edge).
-    sol.evalPoint.assign(nNodes, Vec3d{0, 0, 0});
-    // Shadow rays start further in (Embree rounds to single precision), and off the surface.
-    std::vector<Vec3d> rayOrigin(nNodes);
-    std::vector<uint8_t> nodeVisible(nNodes, 0);
+    fr.evalPoint.assign(nNodes, Vec3d{0, 0, 0});
+    fr.rayOrigin.resize(nNodes);
+    fr.visible.assign(nNodes, 0);
     for (int i = 0; i < nNodes; ++i) {
         const Vec3d& p = pos(i);
-        sol.evalPoint[i] = p;
+        fr.evalPoint[i] = p;
         double bestAngle = -1;
         for (int k = cornerStart[i]; k < cornerStart[i + 1]; ++k) {
             const auto& tri = mesh.triangles[cornerTri[k]];
@@ -218,51 +209,62 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             if (angle <= bestAngle) continue;
             bestAngle = angle;
             const Vec3d bis = normalize(add(mul(e1, 1 / l1), mul(e2, 1 / l2)));
-            sol.evalPoint[i] = madd(p, bis, 1e-6 * std::min(l1, l2));
-            rayOrigin[i] = madd(p, bis, std::min(rayOffset, 0.25 * std::min(l1, l2)));
+            fr.evalPoint[i] = madd(p, bis, 1e-6 * std::min(l1, l2));
+            fr.rayOrigin[i] = madd(p, bis, std::min(rayOffset, 0.25 * std::min(l1, l2)));
         }
-        rayOrigin[i] = madd(bestAngle >= 0 ? rayOrigin[i] : p,
-                            mesh.polygons[mesh.nodes[i].polygon].normal, rayOffset);
-        nodeVisible[i] = cornerStart[i + 1] > cornerStart[i];
+        fr.rayOrigin[i] = madd(bestAngle >= 0 ? fr.rayOrigin[i] : p,
+                               mesh.polygons[mesh.nodes[i].polygon].normal, rayOffset);
+        fr.visible[i] = cornerStart[i + 1] > cornerStart[i];
     }
-    auto normalOf = [&](int node) -> const Vec3d& {
-        return mesh.polygons[mesh.nodes[node].polygon].normal;
-    };
-    auto materialOf = [&](int node) -> const Material& {
-        return mesh.materials[mesh.polygons[mesh.nodes[node].polygon].material];
-    };
+    return fr;
+}
 
-    const std::vector<LightSource> lights = meshLights(mesh);
-    st.lights = int(lights.size());
-    const OccluderSet occluders(mesh);
-    const TriangleSoup soup = polygonTriangles(mesh);
-    const EmbreeScene embree(soup.vertices, soup.triangles);
+/// A fixed stratified sample of a source patch, located once in the mesh.
+struct PatchSample {
+    Vec3d pos{0, 0, 0};
+    double jac = 0;
+    int tri = -1;  ///< visible mesh triangle under the sample, -1 if none (hidden: dark)
+    double b1 = 0, b2 = 0;
+};
 
-    const double patchSize =
-        options.patchSize > 0 ? options.patchSize : options.patchSizeRel * diagonal;
-    std::vector<Patch> patches;
-    std::vector<int> polyPatchStart(mesh.polygons.size() + 1, 0);
-    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
-        polyPatchStart[p] = int(patches.size());
-        if (options.maxBounces > 0) subdivide(mesh.polygons[p].outline, int(p), patchSize, patches);
+/// Everything the phases of the solve share, built once: bounds, node frames, lights, the
+/// occluders and the Embree scene, the source patches (none for direct light only) and their
+/// samples. Every patch carries k x k fixed stratified samples, located once in the mesh: the
+/// gather reads the reconstructed solution at the samples that a node's shadow rays reach, so
+/// light does not leak through patch averages (a patch half under a box is not half lit).
+/// `progress` gets stage "setup".
+struct Setup {
+    Setup(const DiscontinuityMesh& m, const SolveOptions& o, const SolveProgressFn& progress)
+        : mesh(m),
+          options(o),
+          bounds(boxOf(m)),
+          rayOffset(tol::rayOffset(bounds)),
+          frame(nodeFrame(m, rayOffset)),
+          lights(meshLights(m)),
+          occluders(m),
+          soup(polygonTriangles(m)),
+          embree(soup.vertices, soup.triangles),
+          k(std::max(1, int(std::ceil(std::sqrt(double(std::max(1, o.gatherRays))))))),
+          kk(k * k) {
+        const double patchSize =
+            options.patchSize > 0 ? options.patchSize : options.patchSizeRel * bounds.diagonal();
+        for (size_t p = 0; p < mesh.polygons.size(); ++p)
+            if (options.maxBounces > 0)
+                subdivide(mesh.polygons[p].outline, int(p), patchSize, patches);
+        placeSamples(progress);
     }
-    polyPatchStart[mesh.polygons.size()] = int(patches.size());
-    st.patches = int(patches.size());
 
-    // Every patch carries k x k fixed stratified samples, located once in the mesh. The gather
-    // reads the reconstructed solution at the samples that a node's shadow rays reach, so light
-    // does not leak through patch averages (a patch half under a box is not half lit).
-    const int k = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, options.gatherRays))))));
-    const int kk = k * k;
-    struct PatchSample {
-        Vec3d pos{0, 0, 0};
-        double jac = 0;
-        int tri = -1;  ///< visible mesh triangle under the sample, -1 if none (hidden: dark)
-        double b1 = 0, b2 = 0;
-    };
-    std::vector<PatchSample> samples(patches.size() * kk);
-    std::vector<uint8_t> patchUsable(patches.size(), 0);
-    {
+    static Box3 boxOf(const DiscontinuityMesh& m) {
+        Box3 b;
+        for (const auto& v : m.vertices) b.add(v);
+        return b;
+    }
+
+    /// Draws and locates the k x k samples of every patch; a patch none of whose samples lands
+    /// on a visible triangle is not usable.
+    void placeSamples(const SolveProgressFn& progress) {
+        samples.resize(patches.size() * kk);
+        patchUsable.assign(patches.size(), 0);
         static const std::vector<Vec3d> none;
         const Reconstruction locator(mesh, none);
         for (size_t j = 0; j < patches.size(); ++j) {
@@ -285,82 +287,117 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                 }
         }
     }
-    st.secondsSetup = secondsSince(t0);
 
-    // --- Direct light ---------------------------------------------------------------------------
-    t0 = Clock::now();
+    const Vec3d& normalOf(int node) const { return mesh.polygons[mesh.nodes[node].polygon].normal; }
+    const Material& materialOf(int node) const {
+        return mesh.materials[mesh.polygons[mesh.nodes[node].polygon].material];
+    }
+
+    const DiscontinuityMesh& mesh;
+    const SolveOptions& options;
+    Box3 bounds;
+    double rayOffset;  ///< shadow rays run in single precision inside Embree: start this far off
+    NodeFrame frame;
+    std::vector<LightSource> lights;
+    OccluderSet occluders;
+    TriangleSoup soup;
+    EmbreeScene embree;
+    std::vector<Patch> patches;
+    int k, kk;  ///< samples per patch side, per patch
+    std::vector<PatchSample> samples;
+    std::vector<uint8_t> patchUsable;
+};
+
+/// Direct light: sampled visible form factor of one light from node i at x (stratified shadow
+/// rays over the light's convex pieces, times the unoccluded factor). Counts the rays in `rays`.
+double sampledFormFactor(const Setup& su, int i, size_t l, const std::vector<Patch>& pieces,
+                         int64_t& rays) {
+    const LightSource& light = su.lights[l];
+    const Vec3d& x = su.frame.evalPoint[i];
+    const Vec3d& n = su.normalOf(i);
+    const double fu = unoccludedFormFactor(x, n, light);
+    if (fu <= 0) return -1;
+    std::vector<Vec3d> from(16), to(16);
+    bool hit[16];
+    const Vec3d& o = su.frame.rayOrigin[i];
+    double wSum = 0, wVis = 0;
+    SplitMix64 rng = SplitMix64::stream(su.options.seed, uint64_t(i), uint64_t(l) + 0x5bd1e995ull);
+    rng.next();
+    for (const Patch& piece : pieces) {
+        const int want =
+            std::max(1, int(std::lround(su.options.directRays * piece.area / light.area)));
+        const int kPiece = std::max(1, int(std::ceil(std::sqrt(double(want)))));
+        int batch = 0;
+        std::vector<double> w;
+        w.reserve(16);
+        auto flush = [&] {
+            if (batch == 0) return;
+            su.embree.occluded16(batch, from.data(), to.data(), 0, 0, hit);
+            for (int b = 0; b < batch; ++b) {
+                wSum += w[b];
+                if (!hit[b]) wVis += w[b];
+            }
+            rays += batch;
+            batch = 0;
+            w.clear();
+        };
+        for (int a = 0; a < kPiece; ++a)
+            for (int b = 0; b < kPiece; ++b) {
+                double jac;
+                const Vec3d q = samplePatch(piece, (a + rng.uniform()) / kPiece,
+                                            (b + rng.uniform()) / kPiece, jac);
+                const Vec3d d = sub(q, x);
+                const double r2 = dot(d, d);
+                const double cx = dot(n, d), cl = -dot(light.normal, d);
+                if (cx <= 0 || cl <= 0 || r2 == 0) continue;
+                w.push_back(jac * cx * cl / (r2 * r2));
+                from[batch] = o;
+                // End just off the light, on its front: it must not hit it.
+                to[batch] = madd(q, light.normal, su.rayOffset);
+                if (++batch == 16) flush();
+            }
+        flush();
+    }
+    return wSum > 0 ? fu * wVis / wSum : 0;
+}
+
+/// The direct irradiance of every visible node from every light (not its own polygon): exact
+/// (backprojection) or sampled. Sets sol.irradiance and the occluder tests, direct rays and
+/// seconds of `st`. `progress` gets stage "direct light".
+void directLight(const Setup& su, tbb::task_arena& arena, const SolveProgressFn& progress,
+                 Solution& sol) {
+    const auto t0 = Clock::now();
+    const DiscontinuityMesh& mesh = su.mesh;
+    const int nNodes = int(mesh.nodes.size());
     sol.irradiance.assign(nNodes, Vec3d{0, 0, 0});
     std::atomic<int64_t> occluderTests{0}, directRays{0};
-    std::vector<std::vector<Patch>> lightPieces(lights.size());
-    for (size_t l = 0; l < lights.size(); ++l)
-        for (const auto& piece : lights[l].convex) {
+    std::vector<std::vector<Patch>> lightPieces(su.lights.size());
+    for (size_t l = 0; l < su.lights.size(); ++l)
+        for (const auto& piece : su.lights[l].convex) {
             const Vec3d n = newellNormal(piece);
             for (const auto& t : triangulate(piece, n))
                 lightPieces[l].push_back(
-                    makePatch({piece[t[0]], piece[t[1]], piece[t[2]]}, lights[l].polygon));
+                    makePatch({piece[t[0]], piece[t[1]], piece[t[2]]}, su.lights[l].polygon));
         }
     {
         Progress prog(progress, "direct light", nNodes);
         parallelChunks(arena, nNodes, 64, [&](int begin, int end) {
             int64_t tests = 0, rays = 0;
-            std::vector<Vec3d> from(16), to(16);
-            bool hit[16];
             for (int i = begin; i < end; ++i) {
-                if (!nodeVisible[i]) continue;
-                const Vec3d& x = sol.evalPoint[i];
-                const Vec3d& n = normalOf(i);
+                if (!su.frame.visible[i]) continue;
+                const Vec3d& x = su.frame.evalPoint[i];
+                const Vec3d& n = su.normalOf(i);
                 const int polygon = mesh.nodes[i].polygon;
                 Vec3d e{0, 0, 0};
-                for (size_t l = 0; l < lights.size(); ++l) {
-                    const LightSource& light = lights[l];
+                for (size_t l = 0; l < su.lights.size(); ++l) {
+                    const LightSource& light = su.lights[l];
                     if (light.polygon == polygon) continue;
                     double f = 0;
-                    if (options.direct == DirectMethod::Exact) {
-                        f = visibleFormFactor(x, n, polygon, light, occluders, &tests);
+                    if (su.options.direct == DirectMethod::Exact) {
+                        f = visibleFormFactor(x, n, polygon, light, su.occluders, &tests);
                     } else {
-                        const double fu = unoccludedFormFactor(x, n, light);
-                        if (fu <= 0) continue;
-                        const Vec3d& o = rayOrigin[i];
-                        double wSum = 0, wVis = 0;
-                        SplitMix64 rng = SplitMix64::stream(options.seed, uint64_t(i),
-                                                            uint64_t(l) + 0x5bd1e995ull);
-                        rng.next();
-                        for (const Patch& piece : lightPieces[l]) {
-                            const int want = std::max(
-                                1, int(std::lround(options.directRays * piece.area / light.area)));
-                            const int kPiece = std::max(1, int(std::ceil(std::sqrt(double(want)))));
-                            int batch = 0;
-                            std::vector<double> w;
-                            w.reserve(16);
-                            auto flush = [&] {
-                                if (batch == 0) return;
-                                embree.occluded16(batch, from.data(), to.data(), 0, 0, hit);
-                                for (int b = 0; b < batch; ++b) {
-                                    wSum += w[b];
-                                    if (!hit[b]) wVis += w[b];
-                                }
-                                rays += batch;
-                                batch = 0;
-                                w.clear();
-                            };
-                            for (int a = 0; a < kPiece; ++a)
-                                for (int b = 0; b < kPiece; ++b) {
-                                    double jac;
-                                    const Vec3d q = samplePatch(piece, (a + rng.uniform()) / kPiece,
-                                                                (b + rng.uniform()) / kPiece, jac);
-                                    const Vec3d d = sub(q, x);
-                                    const double r2 = dot(d, d);
-                                    const double cx = dot(n, d), cl = -dot(light.normal, d);
-                                    if (cx <= 0 || cl <= 0 || r2 == 0) continue;
-                                    w.push_back(jac * cx * cl / (r2 * r2));
-                                    from[batch] = o;
-                                    // End just off the light, on its front: it must not hit it.
-                                    to[batch] = madd(q, light.normal, rayOffset);
-                                    if (++batch == 16) flush();
-                                }
-                            flush();
-                        }
-                        f = wSum > 0 ? fu * wVis / wSum : 0;
+                        f = sampledFormFactor(su, i, l, lightPieces[l], rays);
+                        if (f < 0) continue;
                     }
                     for (int c = 0; c < 3; ++c) e[c] += M_PI * light.radiance[c] * f;
                 }
@@ -371,15 +408,26 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             prog.add(end - begin);
         });
     }
-    st.occluderTests = occluderTests;
-    st.directRays = directRays;
-    st.secondsDirect = secondsSince(t0);
+    sol.stats.occluderTests = occluderTests;
+    sol.stats.directRays = directRays;
+    sol.stats.secondsDirect = secondsSince(t0);
+}
 
-    // --- Form factors from every node to every patch ---------------------------------------------
-    t0 = Clock::now();
-    // Per node: (sample, coefficient) for every patch sample a shadow ray reaches; the gathered
-    // irradiance is the sum of coefficient x reflected radiosity at the sample.
-    std::vector<std::vector<std::pair<uint32_t, float>>> rows(nNodes);
+/// Per node: (sample, coefficient) for every patch sample a shadow ray reaches; the gathered
+/// irradiance is the sum of coefficient x reflected radiosity at the sample.
+using GatherRows = std::vector<std::vector<std::pair<uint32_t, float>>>;
+
+/// Form factors from every visible node to every usable patch in front of it, by shadow rays to
+/// the patch's samples in packets of 16. Sets the pairs, form-factor sums, gather rays and
+/// seconds of `st`. `progress` gets stage "form factors".
+GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgressFn& progress,
+                       SolveStats& st) {
+    const auto t0 = Clock::now();
+    const DiscontinuityMesh& mesh = su.mesh;
+    const int nNodes = int(mesh.nodes.size());
+    const std::vector<Patch>& patches = su.patches;
+    const int kk = su.kk;
+    GatherRows rows(nNodes);
     std::vector<int> pairCount(nNodes, 0);
     std::vector<double> formFactorSum(nNodes, 0);
     std::atomic<int64_t> gatherRays{0};
@@ -400,11 +448,11 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             std::vector<Vec3d> from(16);
             bool hit[16];
             for (int i = begin; i < end; ++i) {
-                if (!nodeVisible[i]) continue;
-                const Vec3d& x = sol.evalPoint[i];
-                const Vec3d& n = normalOf(i);
+                if (!su.frame.visible[i]) continue;
+                const Vec3d& x = su.frame.evalPoint[i];
+                const Vec3d& n = su.normalOf(i);
                 const int polygon = mesh.nodes[i].polygon;
-                const Vec3d& o = rayOrigin[i];
+                const Vec3d& o = su.frame.rayOrigin[i];
                 pending.clear();
                 to.clear();
                 w.clear();
@@ -412,7 +460,7 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                 const double nx = dot(n, x);
                 for (int j = 0; j < int(patches.size()); ++j) {
                     const Patch& p = patches[j];
-                    if (p.polygon == polygon || !patchUsable[j]) continue;
+                    if (p.polygon == polygon || !su.patchUsable[j]) continue;
                     // x must be in front of the patch, and the patch partly in front of x.
                     if (!(dot(p.normal, x) > p.offset)) continue;
                     bool ahead = false;
@@ -420,13 +468,13 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                     if (!ahead) continue;
                     Pending pd{j, int(to.size())};
                     for (int s = 0; s < kk; ++s) {
-                        const PatchSample& ps = samples[size_t(j) * kk + s];
+                        const PatchSample& ps = su.samples[size_t(j) * kk + s];
                         const Vec3d d = sub(ps.pos, x);
                         const double r2 = dot(d, d);
                         const double cx = dot(n, d), cp = -dot(p.normal, d);
                         if (cx <= 0 || cp <= 0 || r2 == 0) continue;
                         w.push_back(ps.jac * cx * cp / (r2 * r2));
-                        to.push_back(madd(ps.pos, p.normal, rayOffset));
+                        to.push_back(madd(ps.pos, p.normal, su.rayOffset));
                         sampleOf.push_back(uint32_t(size_t(j) * kk + s));
                     }
                     pd.rayCount = int(to.size()) - pd.firstRay;
@@ -436,7 +484,7 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                 std::fill(from.begin(), from.end(), o);
                 for (size_t r0 = 0; r0 < to.size(); r0 += 16) {
                     const int batch = int(std::min<size_t>(16, to.size() - r0));
-                    embree.occluded16(batch, from.data(), to.data() + r0, 0, 0, hit);
+                    su.embree.occluded16(batch, from.data(), to.data() + r0, 0, 0, hit);
                     for (int m = 0; m < batch; ++m) visible[r0 + m] = !hit[m];
                 }
                 rays += int64_t(to.size());
@@ -456,7 +504,7 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
                     ++pairCount[i];
                     formFactorSum[i] += fu * pd.wVis / pd.wSum;
                     for (int r = pd.firstRay; r < pd.firstRay + pd.rayCount; ++r)
-                        if (visible[r] && samples[sampleOf[r]].tri >= 0)
+                        if (visible[r] && su.samples[sampleOf[r]].tri >= 0)
                             row.push_back({sampleOf[r], float(fu * w[r] / pd.wSum)});
                 }
                 row.shrink_to_fit();
@@ -465,42 +513,52 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             prog.add(end - begin);
         });
     }
-    {
-        double fMin = 1e300, fMax = 0, fSum = 0;
-        int counted = 0;
-        for (int i = 0; i < nNodes; ++i) {
-            st.pairs += pairCount[i];
-            if (!nodeVisible[i] || patches.empty()) continue;
-            const double f = formFactorSum[i];
-            fMin = std::min(fMin, f);
-            fMax = std::max(fMax, f);
-            fSum += f;
-            ++counted;
-        }
-        if (counted > 0) {
-            st.formFactorSumMin = fMin;
-            st.formFactorSumMax = fMax;
-            st.formFactorSumMean = fSum / counted;
-        }
+    double fMin = 1e300, fMax = 0, fSum = 0;
+    int counted = 0;
+    for (int i = 0; i < nNodes; ++i) {
+        st.pairs += pairCount[i];
+        if (!su.frame.visible[i] || patches.empty()) continue;
+        const double f = formFactorSum[i];
+        fMin = std::min(fMin, f);
+        fMax = std::max(fMax, f);
+        fSum += f;
+        ++counted;
+    }
+    if (counted > 0) {
+        st.formFactorSumMin = fMin;
+        st.formFactorSumMax = fMax;
+        st.formFactorSumMean = fSum / counted;
     }
     st.gatherRays = gatherRays;
     st.secondsFormFactors = secondsSince(t0);
+    return rows;
+}
 
-    // --- Gathering iterations (Jacobi: iteration k adds the k-th bounce) -------------------------
-    t0 = Clock::now();
+/// Gathering iterations (Jacobi: iteration k adds the k-th bounce) from the direct light in
+/// sol.irradiance, until the largest relative change is below the tolerance or maxBounces.
+/// Sets sol.radiosity, the residuals, iterations and convergence of sol.stats, and `emitted`
+/// (per node, pi Ke where visible). Returns true when the iteration diverged (it then keeps the
+/// last finite state). `progress` gets stage "gathering".
+bool gather(const Setup& su, const GatherRows& rows, tbb::task_arena& arena,
+            const SolveProgressFn& progress, Solution& sol, std::vector<Vec3d>& emitted) {
+    const DiscontinuityMesh& mesh = su.mesh;
+    const SolveOptions& options = su.options;
+    const int nNodes = int(mesh.nodes.size());
+    SolveStats& st = sol.stats;
     std::vector<Vec3d> reflected(nNodes, Vec3d{0, 0, 0}), next(nNodes);
-    std::vector<Vec3d> rho(nNodes), emitted(nNodes);
+    std::vector<Vec3d> rho(nNodes);
+    emitted.resize(nNodes);
     for (int i = 0; i < nNodes; ++i) {
-        const Material& m = materialOf(i);
+        const Material& m = su.materialOf(i);
         rho[i] = m.kd;
-        emitted[i] = nodeVisible[i] ? mul(m.ke, M_PI) : Vec3d{0, 0, 0};
+        emitted[i] = su.frame.visible[i] ? mul(m.ke, M_PI) : Vec3d{0, 0, 0};
         for (int c = 0; c < 3; ++c) reflected[i][c] = rho[i][c] * sol.irradiance[i][c];
     }
-    std::vector<Vec3d> sampleValue(samples.size());
+    std::vector<Vec3d> sampleValue(su.samples.size());
     bool diverged = false;
-    for (int it = 0; it < options.maxBounces && !patches.empty(); ++it) {
-        for (size_t s = 0; s < samples.size(); ++s) {
-            const PatchSample& ps = samples[s];
+    for (int it = 0; it < options.maxBounces && !su.patches.empty(); ++it) {
+        for (size_t s = 0; s < su.samples.size(); ++s) {
+            const PatchSample& ps = su.samples[s];
             if (ps.tri < 0) {
                 sampleValue[s] = {0, 0, 0};
                 continue;
@@ -551,14 +609,21 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
     if (options.maxBounces == 0) st.converged = true;
     sol.radiosity.resize(nNodes);
     for (int i = 0; i < nNodes; ++i)
-        sol.radiosity[i] = nodeVisible[i] ? add(reflected[i], emitted[i]) : Vec3d{0, 0, 0};
+        sol.radiosity[i] = su.frame.visible[i] ? add(reflected[i], emitted[i]) : Vec3d{0, 0, 0};
+    return diverged;
+}
 
-    // --- Energy balance --------------------------------------------------------------------------
-    for (const auto& l : lights) st.emittedPower = madd(st.emittedPower, l.radiance, M_PI * l.area);
+/// Energy balance: emitted power of the lights; radiosity, reflected and direct power over the
+/// visible triangles (each node a third of each triangle it is a corner of).
+void energyBalance(const Setup& su, const std::vector<Vec3d>& emitted, Solution& sol) {
+    const DiscontinuityMesh& mesh = su.mesh;
+    SolveStats& st = sol.stats;
+    for (const auto& l : su.lights)
+        st.emittedPower = madd(st.emittedPower, l.radiance, M_PI * l.area);
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
         const auto& tri = mesh.triangles[t];
         if (tri.hidden) continue;
-        const double w = triArea[t] / 3;
+        const double w = su.frame.triArea[t] / 3;
         for (int c = 0; c < 3; ++c) {
             const int nd = tri.node[c];
             st.radiosityPower = madd(st.radiosityPower, sol.radiosity[nd], w);
@@ -566,31 +631,64 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
             st.directPower = madd(st.directPower, sol.irradiance[nd], w);
         }
     }
+}
+
+/// The warning of a gathering that stopped (or diverged) before the tolerance. Materials that
+/// reflect all they receive (Kd 1, accepted from real models) do not let the iteration converge
+/// in a closed scene: say so rather than only "raise --bounces".
+void warnNotConverged(const DiscontinuityMesh& mesh, const SolveOptions& options,
+                      const SolveStats& st, bool diverged, Diagnostics& diag) {
+    bool white = false;
+    for (const MeshPolygon& p : mesh.polygons)
+        if (!p.light)
+            for (double kd : mesh.materials[p.material].kd) white |= kd >= 1;
+    diag.warn({"", 0},
+              std::string(diverged ? "gathering diverged" : "gathering stopped") + " after " +
+                  std::to_string(st.iterations) + " iterations with a relative change of " +
+                  std::to_string(st.residuals.empty() ? 0 : st.residuals.back()) + " (tolerance " +
+                  std::to_string(options.tolerance) + "; " +
+                  (white ? "some receivers have Kd 1 and reflect all the light they receive, "
+                           "so in a closed scene interreflection does not converge: the "
+                           "result holds " +
+                               std::to_string(st.iterations) +
+                               " bounces; lower Kd below 1 for a converged solution"
+                         : "raise --bounces") +
+                  ")");
+}
+
+}  // namespace
+
+Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
+                        Diagnostics& diag, const SolveProgressFn& progress) {
+    const auto tStart = Clock::now();
+    Solution sol;
+    SolveStats& st = sol.stats;
+    st.nodes = int(mesh.nodes.size());
+    st.triangles = int(mesh.triangles.size());
+    st.polygons = int(mesh.polygons.size());
+    if (mesh.polygons.empty() || mesh.triangles.empty())
+        throw SceneError({"", 0}, "the mesh has no triangles to solve");
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+
+    auto t0 = Clock::now();
+    const Setup su(mesh, options, progress);
+    sol.evalPoint = su.frame.evalPoint;
+    st.lights = int(su.lights.size());
+    st.patches = int(su.patches.size());
+    st.secondsSetup = secondsSince(t0);
+
+    directLight(su, arena, progress, sol);
+    const GatherRows rows = formFactors(su, arena, progress, st);
+
+    t0 = Clock::now();
+    std::vector<Vec3d> emitted;
+    const bool diverged = gather(su, rows, arena, progress, sol, emitted);
+    energyBalance(su, emitted, sol);
     st.secondsIterations = secondsSince(t0);  // with the energy balance
-    if (!st.converged) {
-        // Materials that reflect all they receive (Kd 1, accepted from real models) do not let
-        // the iteration converge in a closed scene: say so rather than only "raise --bounces".
-        bool white = false;
-        for (const MeshPolygon& p : mesh.polygons)
-            if (!p.light)
-                for (double kd : mesh.materials[p.material].kd) white |= kd >= 1;
-        diag.warn({"", 0},
-                  std::string(diverged ? "gathering diverged" : "gathering stopped") + " after " +
-                      std::to_string(st.iterations) + " iterations with a relative change of " +
-                      std::to_string(st.residuals.empty() ? 0 : st.residuals.back()) +
-                      " (tolerance " + std::to_string(options.tolerance) + "; " +
-                      (white ? "some receivers have Kd 1 and reflect all the light they receive, "
-                               "so in a closed scene interreflection does not converge: the "
-                               "result holds " +
-                                   std::to_string(st.iterations) +
-                                   " bounces; lower Kd below 1 for a converged solution"
-                             : "raise --bounces") +
-                      ")");
-    }
+    if (!st.converged) warnNotConverged(mesh, options, st, diverged, diag);
     st.secondsTotal = secondsSince(tStart);
     return sol;
 }
-
 }  // namespace dmesh
 
 namespace dmesh {
