@@ -326,6 +326,343 @@ struct SegmentResult {
 
 }  // namespace
 
+namespace {
+
+/// A curve edge in its receiver's chart, with the index of its type.
+struct CurveEdge {
+    Vec2 p, q;
+    int index;
+};
+
+/// The receivers (not lights, with an outline and an area), their charts, their curve edges of
+/// the discontinuity types in the chart, and every polygon's bounding-box diagonal (the
+/// mesher's reference length for the EEE tolerance).
+struct Receivers {
+    std::vector<int> receivers;
+    std::vector<Chart> charts;
+    std::vector<std::vector<CurveEdge>> curveEdges;
+    std::vector<double> diagonal;
+};
+
+Receivers receiversOf(const DiscontinuityMesh& mesh) {
+    Receivers rc;
+    rc.charts.resize(mesh.polygons.size());
+    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
+        const MeshPolygon& poly = mesh.polygons[p];
+        if (poly.light || poly.outline.size() < 3 || !(poly.area > 0)) continue;
+        rc.charts[p] = makeChart(poly);
+        if (rc.charts[p].diameter > 0) rc.receivers.push_back(int(p));
+    }
+    rc.curveEdges.resize(mesh.polygons.size());
+    for (const auto& c : mesh.curves) {
+        const int idx = R::index(c.type);
+        if (idx < 0 || c.receiver < 0 || c.receiver >= int(mesh.polygons.size())) continue;
+        const Chart& ch = rc.charts[c.receiver];
+        if (ch.outline.empty()) continue;
+        for (size_t i = 0; i + 1 < c.vertices.size(); ++i)
+            rc.curveEdges[c.receiver].push_back({ch.to2(mesh.vertices[c.vertices[i]]),
+                                                 ch.to2(mesh.vertices[c.vertices[i + 1]]), idx});
+    }
+    rc.diagonal.assign(mesh.polygons.size(), 0);
+    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
+        Box3 b;
+        for (const auto& c : mesh.polygons[p].outline) b.add(c);
+        if (!mesh.polygons[p].outline.empty()) rc.diagonal[p] = norm(sub(b.hi, b.lo));
+    }
+    return rc;
+}
+
+/// The random segments of the recall: the count per receiver by area (largest remainder), at
+/// least one each, end points and the whole segment at least the margin inside the receiver.
+std::vector<SegmentJob> segmentJobs(const DiscontinuityMesh& mesh, const Receivers& rc,
+                                    const CompletenessOptions& options) {
+    std::vector<SegmentJob> jobs;
+    double total = 0;
+    for (int r : rc.receivers) total += mesh.polygons[r].area;
+    const int nr = int(rc.receivers.size());
+    std::vector<int> count(nr, 0);
+    int left = std::max(0, options.segments);
+    if (left >= nr) {
+        std::fill(count.begin(), count.end(), 1);
+        left -= nr;
+    }
+    std::vector<std::pair<double, int>> rest;
+    int given = 0;
+    for (int i = 0; i < nr && total > 0; ++i) {
+        const double share = left * mesh.polygons[rc.receivers[i]].area / total;
+        count[i] += int(std::floor(share));
+        given += int(std::floor(share));
+        rest.push_back({-(share - std::floor(share)), i});
+    }
+    std::sort(rest.begin(), rest.end());
+    for (int k = 0; k < left - given && k < int(rest.size()); ++k) ++count[rest[k].second];
+    SplitMix64 rng{options.seed * 0x2545f4914f6cdd1dULL + 1};
+    for (int i = 0; i < nr; ++i) {
+        const Chart& ch = rc.charts[rc.receivers[i]];
+        const double margin = options.marginRel * ch.diameter;
+        auto farInside = [&](const Vec2& p) {
+            if (!ch.inside(p)) return false;
+            for (size_t k = 0, m = ch.outline.size(); k < m; ++k)
+                if (pointSegmentDistance(p, ch.outline[k], ch.outline[(k + 1) % m]) < margin)
+                    return false;
+            return true;
+        };
+        auto randomPoint = [&](Vec2& p) {
+            for (int attempt = 0; attempt < 1000; ++attempt) {
+                p = {ch.lo[0] + rng.uniform() * (ch.hi[0] - ch.lo[0]),
+                     ch.lo[1] + rng.uniform() * (ch.hi[1] - ch.lo[1])};
+                if (farInside(p)) return true;
+            }
+            return false;
+        };
+        for (int s = 0; s < count[i]; ++s) {
+            for (int attempt = 0; attempt < 100; ++attempt) {
+                Vec2 a, b;
+                if (!randomPoint(a) || !randomPoint(b)) break;
+                bool ok = true;  // a non-convex receiver: the segment stays inside too
+                for (size_t k = 0, m = ch.outline.size(); k < m && ok; ++k)
+                    ok = segmentDistance(a, b, ch.outline[k], ch.outline[(k + 1) % m]) >= margin;
+                if (!ok) continue;
+                jobs.push_back({rc.receivers[i], a, b});
+                break;
+            }
+        }
+    }
+    return jobs;
+}
+
+/// Recall on one segment: `samples` oracle structures along it; at every change between two
+/// consecutive samples, a curve of the mesh must cross the segment within one sample spacing
+/// (EEE: or lie within the chordal slack of the change). `lift` raises the contact test off the
+/// receiver.
+SegmentResult checkSegment(const DiscontinuityMesh& mesh, const StructureOracle& oracle,
+                           const Receivers& rc, const SegmentJob& job,
+                           const CompletenessOptions& options, int samples, double lift) {
+    const Chart& ch = rc.charts[job.polygon];
+    SegmentResult res;
+    std::vector<Crossing> cross;
+    for (const auto& e : rc.curveEdges[job.polygon]) {
+        const double t = crossing(job.a, job.b, e.p, e.q);
+        if (t >= 0) cross.push_back({t, e.index});
+    }
+    std::sort(cross.begin(), cross.end(),
+              [](const Crossing& x, const Crossing& y) { return x.t < y.t; });
+    std::vector<Vec3d> x(samples);
+    std::vector<PointStructure> st(samples);
+    for (int i = 0; i < samples; ++i) {
+        const double t = double(i) / (samples - 1);
+        x[i] = ch.to3({job.a[0] + t * (job.b[0] - job.a[0]), job.a[1] + t * (job.b[1] - job.a[1])});
+        st[i] = oracle.at(x[i], ch.n, job.polygon);
+    }
+    for (int i = 0; i + 1 < samples; ++i) {
+        if (st[i] == st[i + 1]) continue;
+        int kind = R::kOther;
+        if (crossesPolygon(oracle.occluders(), madd(x[i], ch.n, lift), madd(x[i + 1], ch.n, lift),
+                           job.polygon)) {
+            kind = R::kContact;
+        } else {
+            bool first = true;
+            for (size_t l = 0; l < st[i].size(); ++l) {
+                if (st[i][l] == st[i + 1][l]) continue;
+                const int k = classifyLight(oracle, st[i][l], st[i + 1][l], x[i], x[i + 1]);
+                if (first || kindType(k) > kindType(kind)) kind = k;
+                first = false;
+            }
+        }
+        const int byLabels = kindType(kind);
+        // One sample spacing of slack on either side.
+        const double lo = double(std::max(0, i - 1)) / (samples - 1) - 1e-12;
+        const double hi = double(std::min(samples - 1, i + 2)) / (samples - 1) + 1e-12;
+        const double mid = (i + 0.5) / (samples - 1);
+        auto it = std::lower_bound(cross.begin(), cross.end(), lo,
+                                   [](const Crossing& c, double t) { return c.t < t; });
+        int type = -1;
+        bool same = false;
+        double best = 1e300;
+        for (; it != cross.end() && it->t <= hi; ++it) {
+            if (it->index == byLabels) same = true;
+            if (std::abs(it->t - mid) < best) {
+                best = std::abs(it->t - mid);
+                type = it->index;
+            }
+        }
+        if (same) type = byLabels;
+        if (type < 0 && byLabels == R::kEEE) {
+            // EEE curves are chords of their conic, within the mesher's chordal tolerance
+            // of it: an EEE edge that close to the change explains it (by distance, not
+            // along the segment, which may run nearly parallel to the curve).
+            Box3 box;  // the mesher's reference length for the EEE tolerance
+            for (const auto& c : mesh.polygons[job.polygon].outline) box.add(c);
+            const double slack = options.eeeSlackRel * norm(sub(box.hi, box.lo));
+            const Vec2 at{job.a[0] + mid * (job.b[0] - job.a[0]),
+                          job.a[1] + mid * (job.b[1] - job.a[1])};
+            for (const auto& e : rc.curveEdges[job.polygon])
+                if (e.index == R::kEEE && pointSegmentDistance(at, e.p, e.q) <= slack) {
+                    type = R::kEEE;
+                    break;
+                }
+        }
+        const bool found = type >= 0;
+        if (!found) type = byLabels;
+        for (int k : {type, int(R::kAll)}) {
+            ++res.counts[k].changes;
+            if (found) ++res.counts[k].found;
+            if (found && same) ++res.counts[k].foundSameType;
+        }
+        ++res.changesByKind[kind];
+        if (found) ++res.foundByKind[kind];
+        if (!found) {
+            R::Miss m;
+            m.kind = R::Kind(kind);
+            m.type = type == R::kD0    ? EdgeType::D0
+                     : type == R::kVE  ? EdgeType::VE
+                     : type == R::kEEE ? EdgeType::EEE
+                                       : EdgeType::EV;
+            m.polygon = job.polygon;
+            m.from = x[i];
+            m.to = x[i + 1];
+            m.change = describeChange(oracle, st[i], st[i + 1]);
+            res.misses.push_back(std::move(m));
+        }
+    }
+    return res;
+}
+
+/// Adds one segment's counts to the report, and its misses while fewer than maxListed of their
+/// type are listed.
+void addSegmentResult(SegmentResult& res, int maxListed, std::array<int, 5>& listed,
+                      CompletenessReport& report) {
+    for (int k = 0; k < 5; ++k) {
+        report.counts[k].changes += res.counts[k].changes;
+        report.counts[k].found += res.counts[k].found;
+        report.counts[k].foundSameType += res.counts[k].foundSameType;
+    }
+    for (int k = 0; k < R::kKinds; ++k) {
+        report.changesByKind[k] += res.changesByKind[k];
+        report.foundByKind[k] += res.foundByKind[k];
+    }
+    for (auto& m : res.misses) {
+        const int k = R::index(m.type);
+        if (listed[k] < maxListed) {
+            ++listed[k];
+            report.misses.push_back(std::move(m));
+        }
+    }
+}
+
+/// Recall over every segment, in batches (progress "check recall" between them).
+void recall(const DiscontinuityMesh& mesh, const StructureOracle& oracle, const Receivers& rc,
+            const CompletenessOptions& options, int samples, double lift, tbb::task_arena& arena,
+            const ProgressFn& progress, CompletenessReport& report) {
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    const std::vector<SegmentJob> jobs = segmentJobs(mesh, rc, options);
+    std::vector<SegmentResult> results(jobs.size());
+    const int batch = 16;
+    std::array<int, 5> listed{};
+    for (int first = 0; first < int(jobs.size()); first += batch) {
+        if (progress) progress("check recall", double(first) / jobs.size());
+        const int n = std::min(batch, int(jobs.size()) - first);
+        parallelFor(arena, n, [&](int k) {
+            results[first + k] =
+                checkSegment(mesh, oracle, rc, jobs[first + k], options, samples, lift);
+        });
+        for (int j = first; j < first + n; ++j) {
+            addSegmentResult(results[j], options.maxListed, listed, report);
+            results[j] = SegmentResult{};
+        }
+    }
+    if (progress) progress("check recall", 1.0);
+    report.segments = long(jobs.size());
+    report.samples = long(jobs.size()) * samples;
+    report.secondsRecall = std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// A curve edge to check for precision: the curve, and the index of its first vertex.
+struct EdgeJob {
+    int curve;
+    int index;  ///< of the first vertex along the curve
+};
+
+enum Verdict : char { kReal, kRealLater, kSpurious, kSpuriousDark, kSkipped };
+
+/// The verdict on one edge, and for a real one the side step (relative to the receiver's
+/// diagonal) and the index of the step that found the change.
+struct EdgeVerdict {
+    char verdict = kSkipped;
+    double step = 0;
+    int stepIndex = 0;
+};
+
+/// The EV, VE and EEE edges of every curve to check; D0 edges are counted real at once (real by
+/// definition).
+std::vector<EdgeJob> edgeJobsOf(const DiscontinuityMesh& mesh, const Receivers& rc,
+                                CompletenessReport& report) {
+    std::vector<EdgeJob> edgeJobs;
+    for (size_t c = 0; c < mesh.curves.size(); ++c) {
+        const MeshCurve& curve = mesh.curves[c];
+        const int idx = R::index(curve.type);
+        if (idx < 0 || curve.receiver < 0 || curve.receiver >= int(mesh.polygons.size()) ||
+            rc.charts[curve.receiver].outline.empty())
+            continue;
+        const long n = long(curve.vertices.size()) - 1;
+        if (n <= 0) continue;
+        if (idx == R::kD0) {  // real by definition
+            report.counts[R::kD0].edges += n;
+            report.counts[R::kD0].real += n;
+            report.counts[R::kD0].realFirstStep += n;
+            continue;
+        }
+        for (int i = 0; i < n; ++i) edgeJobs.push_back({int(c), i});
+    }
+    return edgeJobs;
+}
+
+/// Precision of one edge: the oracle structures on either side of its midpoint, at a side step
+/// that grows (x4) up to the EEE slack for EEE edges; real when they differ. Skipped when a side
+/// point falls off the receiver before anything is decided.
+EdgeVerdict checkEdge(const DiscontinuityMesh& mesh, const StructureOracle& oracle,
+                      const Receivers& rc, const EdgeJob& job, const CompletenessOptions& options,
+                      double diag) {
+    EdgeVerdict v;
+    auto dark = [](const PointStructure& s) {
+        for (const auto& l : s)
+            if (!l.vertices.empty()) return false;
+        return true;
+    };
+    const MeshCurve& curve = mesh.curves[job.curve];
+    const Chart& ch = rc.charts[curve.receiver];
+    const Vec3d& p = mesh.vertices[curve.vertices[job.index]];
+    const Vec3d& q = mesh.vertices[curve.vertices[job.index + 1]];
+    const Vec2 p2 = ch.to2(p), q2 = ch.to2(q);
+    const Vec2 d = sub2(q2, p2);
+    const double len = std::sqrt(dot2(d, d));
+    if (!(len > 0)) return v;
+    const double h0 = std::max(std::min(options.sideStepRel * diag, 0.1 * len), 1e-9 * diag);
+    const double hMax = curve.type == EdgeType::EEE
+                            ? std::max(h0, options.eeeSlackRel * rc.diagonal[curve.receiver])
+                            : h0;
+    const Vec2 m{0.5 * (p2[0] + q2[0]), 0.5 * (p2[1] + q2[1])};
+    const Vec2 w{-d[1] / len, d[0] / len};
+    int step = 0;
+    for (double h = h0;; h = std::min(4 * h, hMax), ++step) {
+        const Vec2 l{m[0] + h * w[0], m[1] + h * w[1]}, r{m[0] - h * w[0], m[1] - h * w[1]};
+        if (!ch.inside(l) || !ch.inside(r)) return v;  // skipped, or spurious as far as tested
+        const PointStructure sl = oracle.at(ch.to3(l), ch.n, curve.receiver);
+        const PointStructure sr = oracle.at(ch.to3(r), ch.n, curve.receiver);
+        if (sl != sr) {
+            v.verdict = h == h0 ? kReal : kRealLater;
+            v.step = h / rc.diagonal[curve.receiver];
+            v.stepIndex = step;
+            return v;
+        }
+        if (h == h0) v.verdict = dark(sl) && dark(sr) ? kSpuriousDark : kSpurious;
+        if (h >= hMax) return v;
+    }
+}
+
+}  // namespace
+
 CompletenessReport checkCompleteness(const DiscontinuityMesh& mesh,
                                      const CompletenessOptions& options,
                                      const ProgressFn& progress) {
@@ -338,314 +675,45 @@ CompletenessReport checkCompleteness(const DiscontinuityMesh& mesh,
     const double diag = mesh.polygons.empty() ? 0 : norm(sub(bounds.hi, bounds.lo));
     tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
     const int samples = std::max(2, options.samples);
+    const Receivers rc = receiversOf(mesh);
 
-    // Receivers, their charts and their curves (in the chart) of the discontinuity types.
-    std::vector<int> receivers;
-    std::vector<Chart> charts(mesh.polygons.size());
-    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
-        const MeshPolygon& poly = mesh.polygons[p];
-        if (poly.light || poly.outline.size() < 3 || !(poly.area > 0)) continue;
-        charts[p] = makeChart(poly);
-        if (charts[p].diameter > 0) receivers.push_back(int(p));
-    }
-    struct CurveEdge {
-        Vec2 p, q;
-        int index;
-    };
-    std::vector<std::vector<CurveEdge>> curveEdges(mesh.polygons.size());
-    for (const auto& c : mesh.curves) {
-        const int idx = R::index(c.type);
-        if (idx < 0 || c.receiver < 0 || c.receiver >= int(mesh.polygons.size())) continue;
-        const Chart& ch = charts[c.receiver];
-        if (ch.outline.empty()) continue;
-        for (size_t i = 0; i + 1 < c.vertices.size(); ++i)
-            curveEdges[c.receiver].push_back({ch.to2(mesh.vertices[c.vertices[i]]),
-                                              ch.to2(mesh.vertices[c.vertices[i + 1]]), idx});
-    }
-
-    // Segments: the count per receiver by area (largest remainder), at least one each.
-    std::vector<SegmentJob> jobs;
-    {
-        double total = 0;
-        for (int r : receivers) total += mesh.polygons[r].area;
-        const int nr = int(receivers.size());
-        std::vector<int> count(nr, 0);
-        int left = std::max(0, options.segments);
-        if (left >= nr) {
-            std::fill(count.begin(), count.end(), 1);
-            left -= nr;
-        }
-        std::vector<std::pair<double, int>> rest;
-        int given = 0;
-        for (int i = 0; i < nr && total > 0; ++i) {
-            const double share = left * mesh.polygons[receivers[i]].area / total;
-            count[i] += int(std::floor(share));
-            given += int(std::floor(share));
-            rest.push_back({-(share - std::floor(share)), i});
-        }
-        std::sort(rest.begin(), rest.end());
-        for (int k = 0; k < left - given && k < int(rest.size()); ++k) ++count[rest[k].second];
-        SplitMix64 rng{options.seed * 0x2545f4914f6cdd1dULL + 1};
-        for (int i = 0; i < nr; ++i) {
-            const Chart& ch = charts[receivers[i]];
-            const double margin = options.marginRel * ch.diameter;
-            auto farInside = [&](const Vec2& p) {
-                if (!ch.inside(p)) return false;
-                for (size_t k = 0, m = ch.outline.size(); k < m; ++k)
-                    if (pointSegmentDistance(p, ch.outline[k], ch.outline[(k + 1) % m]) < margin)
-                        return false;
-                return true;
-            };
-            auto randomPoint = [&](Vec2& p) {
-                for (int attempt = 0; attempt < 1000; ++attempt) {
-                    p = {ch.lo[0] + rng.uniform() * (ch.hi[0] - ch.lo[0]),
-                         ch.lo[1] + rng.uniform() * (ch.hi[1] - ch.lo[1])};
-                    if (farInside(p)) return true;
-                }
-                return false;
-            };
-            for (int s = 0; s < count[i]; ++s) {
-                for (int attempt = 0; attempt < 100; ++attempt) {
-                    Vec2 a, b;
-                    if (!randomPoint(a) || !randomPoint(b)) break;
-                    bool ok = true;  // a non-convex receiver: the segment stays inside too
-                    for (size_t k = 0, m = ch.outline.size(); k < m && ok; ++k)
-                        ok =
-                            segmentDistance(a, b, ch.outline[k], ch.outline[(k + 1) % m]) >= margin;
-                    if (!ok) continue;
-                    jobs.push_back({receivers[i], a, b});
-                    break;
-                }
-            }
-        }
-    }
-
-    // Recall.
-    auto t0 = Clock::now();
-    const double lift = 1e-6 * diag;
-    std::vector<SegmentResult> results(jobs.size());
-    auto runSegment = [&](int j) {
-        const SegmentJob& job = jobs[j];
-        const Chart& ch = charts[job.polygon];
-        SegmentResult& res = results[j];
-        std::vector<Crossing> cross;
-        for (const auto& e : curveEdges[job.polygon]) {
-            const double t = crossing(job.a, job.b, e.p, e.q);
-            if (t >= 0) cross.push_back({t, e.index});
-        }
-        std::sort(cross.begin(), cross.end(),
-                  [](const Crossing& x, const Crossing& y) { return x.t < y.t; });
-        std::vector<Vec3d> x(samples);
-        std::vector<PointStructure> st(samples);
-        for (int i = 0; i < samples; ++i) {
-            const double t = double(i) / (samples - 1);
-            x[i] = ch.to3(
-                {job.a[0] + t * (job.b[0] - job.a[0]), job.a[1] + t * (job.b[1] - job.a[1])});
-            st[i] = oracle.at(x[i], ch.n, job.polygon);
-        }
-        for (int i = 0; i + 1 < samples; ++i) {
-            if (st[i] == st[i + 1]) continue;
-            int kind = R::kOther;
-            if (crossesPolygon(oracle.occluders(), madd(x[i], ch.n, lift),
-                               madd(x[i + 1], ch.n, lift), job.polygon)) {
-                kind = R::kContact;
-            } else {
-                bool first = true;
-                for (size_t l = 0; l < st[i].size(); ++l) {
-                    if (st[i][l] == st[i + 1][l]) continue;
-                    const int k = classifyLight(oracle, st[i][l], st[i + 1][l], x[i], x[i + 1]);
-                    if (first || kindType(k) > kindType(kind)) kind = k;
-                    first = false;
-                }
-            }
-            const int byLabels = kindType(kind);
-            // One sample spacing of slack on either side.
-            const double lo = double(std::max(0, i - 1)) / (samples - 1) - 1e-12;
-            const double hi = double(std::min(samples - 1, i + 2)) / (samples - 1) + 1e-12;
-            const double mid = (i + 0.5) / (samples - 1);
-            auto it = std::lower_bound(cross.begin(), cross.end(), lo,
-                                       [](const Crossing& c, double t) { return c.t < t; });
-            int type = -1;
-            bool same = false;
-            double best = 1e300;
-            for (; it != cross.end() && it->t <= hi; ++it) {
-                if (it->index == byLabels) same = true;
-                if (std::abs(it->t - mid) < best) {
-                    best = std::abs(it->t - mid);
-                    type = it->index;
-                }
-            }
-            if (same) type = byLabels;
-            if (type < 0 && byLabels == R::kEEE) {
-                // EEE curves are chords of their conic, within the mesher's chordal tolerance
-                // of it: an EEE edge that close to the change explains it (by distance, not
-                // along the segment, which may run nearly parallel to the curve).
-                Box3 box;  // the mesher's reference length for the EEE tolerance
-                for (const auto& c : mesh.polygons[job.polygon].outline) box.add(c);
-                const double slack = options.eeeSlackRel * norm(sub(box.hi, box.lo));
-                const Vec2 at{job.a[0] + mid * (job.b[0] - job.a[0]),
-                              job.a[1] + mid * (job.b[1] - job.a[1])};
-                for (const auto& e : curveEdges[job.polygon])
-                    if (e.index == R::kEEE && pointSegmentDistance(at, e.p, e.q) <= slack) {
-                        type = R::kEEE;
-                        break;
-                    }
-            }
-            const bool found = type >= 0;
-            if (!found) type = byLabels;
-            for (int k : {type, int(R::kAll)}) {
-                ++res.counts[k].changes;
-                if (found) ++res.counts[k].found;
-                if (found && same) ++res.counts[k].foundSameType;
-            }
-            ++res.changesByKind[kind];
-            if (found) ++res.foundByKind[kind];
-            if (!found) {
-                R::Miss m;
-                m.kind = R::Kind(kind);
-                m.type = type == R::kD0    ? EdgeType::D0
-                         : type == R::kVE  ? EdgeType::VE
-                         : type == R::kEEE ? EdgeType::EEE
-                                           : EdgeType::EV;
-                m.polygon = job.polygon;
-                m.from = x[i];
-                m.to = x[i + 1];
-                m.change = describeChange(oracle, st[i], st[i + 1]);
-                res.misses.push_back(std::move(m));
-            }
-        }
-    };
-    const int batch = 16;
-    std::array<int, 5> listed{};
-    for (int first = 0; first < int(jobs.size()); first += batch) {
-        if (progress) progress("check recall", double(first) / jobs.size());
-        const int n = std::min(batch, int(jobs.size()) - first);
-        parallelFor(arena, n, [&](int k) { runSegment(first + k); });
-        for (int j = first; j < first + n; ++j) {
-            for (int k = 0; k < 5; ++k) {
-                report.counts[k].changes += results[j].counts[k].changes;
-                report.counts[k].found += results[j].counts[k].found;
-                report.counts[k].foundSameType += results[j].counts[k].foundSameType;
-            }
-            for (int k = 0; k < R::kKinds; ++k) {
-                report.changesByKind[k] += results[j].changesByKind[k];
-                report.foundByKind[k] += results[j].foundByKind[k];
-            }
-            for (auto& m : results[j].misses) {
-                const int k = R::index(m.type);
-                if (listed[k] < options.maxListed) {
-                    ++listed[k];
-                    report.misses.push_back(std::move(m));
-                }
-            }
-            results[j] = SegmentResult{};
-        }
-    }
-    if (progress) progress("check recall", 1.0);
-    report.segments = long(jobs.size());
-    report.samples = long(jobs.size()) * samples;
-    report.secondsRecall = std::chrono::duration<double>(Clock::now() - t0).count();
+    recall(mesh, oracle, rc, options, samples, 1e-6 * diag, arena, progress, report);
 
     // Precision.
-    t0 = Clock::now();
-    struct EdgeJob {
-        int curve;
-        int index;  ///< of the first vertex along the curve
-    };
-    std::vector<EdgeJob> edgeJobs;
-    for (size_t c = 0; c < mesh.curves.size(); ++c) {
-        const MeshCurve& curve = mesh.curves[c];
-        const int idx = R::index(curve.type);
-        if (idx < 0 || curve.receiver < 0 || curve.receiver >= int(mesh.polygons.size()) ||
-            charts[curve.receiver].outline.empty())
-            continue;
-        const long n = long(curve.vertices.size()) - 1;
-        if (n <= 0) continue;
-        if (idx == R::kD0) {  // real by definition
-            report.counts[R::kD0].edges += n;
-            report.counts[R::kD0].real += n;
-            report.counts[R::kD0].realFirstStep += n;
-            continue;
-        }
-        for (int i = 0; i < n; ++i) edgeJobs.push_back({int(c), i});
-    }
-    // Receiver bounding-box diagonals (the mesher's reference length for the EEE tolerance).
-    std::vector<double> receiverDiagonal(mesh.polygons.size(), 0);
-    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
-        Box3 b;
-        for (const auto& c : mesh.polygons[p].outline) b.add(c);
-        if (!mesh.polygons[p].outline.empty()) receiverDiagonal[p] = norm(sub(b.hi, b.lo));
-    }
-    enum Verdict : char { kReal, kRealLater, kSpurious, kSpuriousDark, kSkipped };
-    std::vector<char> verdict(edgeJobs.size(), kSkipped);
-    std::vector<double> realStep(edgeJobs.size(), 0);
-    std::vector<int> realStepIndex(edgeJobs.size(), 0);
-    auto dark = [](const PointStructure& s) {
-        for (const auto& l : s)
-            if (!l.vertices.empty()) return false;
-        return true;
-    };
-    auto runEdge = [&](int j) {
-        const MeshCurve& curve = mesh.curves[edgeJobs[j].curve];
-        const Chart& ch = charts[curve.receiver];
-        const Vec3d& p = mesh.vertices[curve.vertices[edgeJobs[j].index]];
-        const Vec3d& q = mesh.vertices[curve.vertices[edgeJobs[j].index + 1]];
-        const Vec2 p2 = ch.to2(p), q2 = ch.to2(q);
-        const Vec2 d = sub2(q2, p2);
-        const double len = std::sqrt(dot2(d, d));
-        if (!(len > 0)) return;
-        const double h0 = std::max(std::min(options.sideStepRel * diag, 0.1 * len), 1e-9 * diag);
-        const double hMax =
-            curve.type == EdgeType::EEE
-                ? std::max(h0, options.eeeSlackRel * receiverDiagonal[curve.receiver])
-                : h0;
-        const Vec2 m{0.5 * (p2[0] + q2[0]), 0.5 * (p2[1] + q2[1])};
-        const Vec2 w{-d[1] / len, d[0] / len};
-        int step = 0;
-        for (double h = h0;; h = std::min(4 * h, hMax), ++step) {
-            const Vec2 l{m[0] + h * w[0], m[1] + h * w[1]}, r{m[0] - h * w[0], m[1] - h * w[1]};
-            if (!ch.inside(l) || !ch.inside(r)) return;  // skipped, or spurious as far as tested
-            const PointStructure sl = oracle.at(ch.to3(l), ch.n, curve.receiver);
-            const PointStructure sr = oracle.at(ch.to3(r), ch.n, curve.receiver);
-            if (sl != sr) {
-                verdict[j] = h == h0 ? kReal : kRealLater;
-                realStep[j] = h / receiverDiagonal[curve.receiver];
-                realStepIndex[j] = step;
-                return;
-            }
-            if (h == h0) verdict[j] = dark(sl) && dark(sr) ? kSpuriousDark : kSpurious;
-            if (h >= hMax) return;
-        }
-    };
+    const auto t0 = Clock::now();
+    const std::vector<EdgeJob> edgeJobs = edgeJobsOf(mesh, rc, report);
+    std::vector<EdgeVerdict> verdicts(edgeJobs.size());
     const int edgeBatch = 1024;
     for (int first = 0; first < int(edgeJobs.size()); first += edgeBatch) {
         if (progress) progress("check precision", double(first) / edgeJobs.size());
         const int n = std::min(edgeBatch, int(edgeJobs.size()) - first);
-        parallelFor(arena, n, [&](int k) { runEdge(first + k); });
+        parallelFor(arena, n, [&](int k) {
+            verdicts[first + k] = checkEdge(mesh, oracle, rc, edgeJobs[first + k], options, diag);
+        });
     }
     if (progress) progress("check precision", 1.0);
     std::array<int, 5> listedSpurious{};
     for (size_t j = 0; j < edgeJobs.size(); ++j) {
         const MeshCurve& curve = mesh.curves[edgeJobs[j].curve];
         const int k = R::index(curve.type);
-        if (verdict[j] == kSkipped) {
+        if (verdicts[j].verdict == kSkipped) {
             ++report.skippedEdges;
             continue;
         }
-        const bool real = verdict[j] == kReal || verdict[j] == kRealLater;
-        if (verdict[j] == kRealLater)
-            report.eeeLargestStepRel = std::max(report.eeeLargestStepRel, realStep[j]);
+        const bool real = verdicts[j].verdict == kReal || verdicts[j].verdict == kRealLater;
+        if (verdicts[j].verdict == kRealLater)
+            report.eeeLargestStepRel = std::max(report.eeeLargestStepRel, verdicts[j].step);
         if (real && curve.type == EdgeType::EEE) {
-            if (int(report.eeeRealAtStep.size()) <= realStepIndex[j])
-                report.eeeRealAtStep.resize(realStepIndex[j] + 1, 0);
-            ++report.eeeRealAtStep[realStepIndex[j]];
+            if (int(report.eeeRealAtStep.size()) <= verdicts[j].stepIndex)
+                report.eeeRealAtStep.resize(verdicts[j].stepIndex + 1, 0);
+            ++report.eeeRealAtStep[verdicts[j].stepIndex];
         }
         for (int t : {k, int(R::kAll)}) {
             CompletenessCounts& c = report.counts[t];
             ++c.edges;
             if (real) ++c.real;
-            if (verdict[j] == kReal) ++c.realFirstStep;
-            if (verdict[j] == kSpuriousDark) ++c.spuriousDark;
+            if (verdicts[j].verdict == kReal) ++c.realFirstStep;
+            if (verdicts[j].verdict == kSpuriousDark) ++c.spuriousDark;
         }
         if (!real && listedSpurious[k] < options.maxListed) {
             ++listedSpurious[k];
@@ -655,7 +723,7 @@ CompletenessReport checkCompleteness(const DiscontinuityMesh& mesh,
             s.gen = curve.gen;
             s.from = mesh.vertices[curve.vertices[edgeJobs[j].index]];
             s.to = mesh.vertices[curve.vertices[edgeJobs[j].index + 1]];
-            s.dark = verdict[j] == kSpuriousDark;
+            s.dark = verdicts[j].verdict == kSpuriousDark;
             report.spurious.push_back(s);
         }
     }
