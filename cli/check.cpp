@@ -11,6 +11,7 @@
 #include "cli_common.h"
 #include "core/scene.h"
 #include "io/mesh_obj_reader.h"
+#include "io/report.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher.h"
 #include "options.h"
@@ -45,13 +46,121 @@ struct CheckArgs {
     Limits limits;
 };
 
+/// The mesh to check: read when `input` is a mesh written by `dmesh mesh`, else the scene
+/// meshed in-process with the exact invariants into `inv`; `tMesh` the seconds it took. Prints
+/// the mesh line.
+DiscontinuityMesh checkedMesh(CheckArgs& a, bool fromMesh, Progress& progress, Diagnostics& diag,
+                              MeshInvariants& inv, double& tMesh) {
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    DiscontinuityMesh mesh;
+    if (fromMesh) {
+        progress.line("read   " + a.input);
+        mesh = readMeshObj(a.input, diag, [&](double f) { progress.stage("read", f); });
+    } else {
+        progress.line("load   " + a.input);
+        LoadOptions loadOptions;
+        loadOptions.progress = [&](double f) { progress.stage("load", f); };
+        const Scene scene = loadScene(a.input, diag, loadOptions);
+        progress.line("mesh   curves, triangulation, refinement");
+        a.opt.checkInvariants = true;
+        mesh = meshScene(scene, a.opt, diag, &inv,
+                         [&](const char* s, double f) { progress.stage(s, f); });
+    }
+    tMesh = std::chrono::duration<double>(Clock::now() - t0).count();
+    char buf[300];
+    std::snprintf(buf, sizeof buf,
+                  "mesh   %zu polygons, %zu triangles; curves d0 %d, ev %d, ve %d, eee %d "
+                  "(%.2f s)",
+                  mesh.polygons.size(), mesh.triangles.size(), mesh.stats.curvesD0,
+                  mesh.stats.curvesEV, mesh.stats.curvesVE, mesh.stats.curvesEEE, tMesh);
+    progress.line(buf);
+    return mesh;
+}
+
+/// The --json report: the oracle's figures, the invariants (null for a mesh file), seconds.
+nlohmann::ordered_json checkReport(const CompletenessReport& rep, const MeshInvariants& inv,
+                                   bool fromMesh, double tMesh) {
+    nlohmann::ordered_json j = completenessJson(rep);
+    if (fromMesh) {
+        j["invariants"] = nullptr;  // exact invariants need the exact mesh: mesh the scene
+    } else {
+        j["invariants"] = {{"ok", inv.ok()},
+                           {"area_mismatches", inv.areaMismatches},
+                           {"curves_not_on_edges", inv.curvesNotOnEdges},
+                           {"degenerate_triangles", inv.degenerateTriangles},
+                           {"t_junctions", inv.tJunctions},
+                           {"small_angle_triangles", inv.smallAngleTriangles},
+                           {"small_angle_excused", inv.smallAngleExcused},
+                           {"visible_triangles", inv.visibleTriangles},
+                           {"min_angle_degrees", inv.minAngleDegrees}};
+    }
+    j["seconds"]["mesh"] = tMesh;
+    j["version"] = kVersion;
+    return j;
+}
+
+/// The plain-text report: recall and precision per type, counts, invariants, and the listed
+/// misses and spurious edges.
+void printCheckTable(const CompletenessReport& rep, const MeshInvariants& inv, bool fromMesh,
+                     const DiscontinuityMesh& mesh) {
+    static const char* names[5] = {"d0", "ev", "ve", "eee", "all"};
+    std::printf("%-5s %9s %9s %8s %9s %9s %9s\n", "type", "changes", "found", "recall", "edges",
+                "real", "precision");
+    for (int k = 0; k < 5; ++k) {
+        const CompletenessCounts& c = rep.counts[k];
+        std::printf("%-5s %9ld %9ld %8s %9ld %9ld %9s\n", names[k], c.changes, c.found,
+                    ratioText(c.recall()).c_str(), c.edges, c.real,
+                    ratioText(c.precision()).c_str());
+    }
+    std::printf(
+        "%ld segments, %ld samples; %ld edges skipped (side points off the receiver); "
+        "%.2f s recall, %.2f s precision\n",
+        rep.segments, rep.samples, rep.skippedEdges, rep.secondsRecall, rep.secondsPrecision);
+    std::printf("changes by kind (found/all):");
+    for (int k = 0; k < CompletenessReport::kKinds; ++k)
+        if (rep.changesByKind[k] > 0)
+            std::printf(" %s %ld/%ld", CompletenessReport::kindNames[k], rep.foundByKind[k],
+                        rep.changesByKind[k]);
+    std::printf(
+        "\nspurious edges in full shadow on both sides: ev %ld, ve %ld, eee %ld; EEE "
+        "edges real only beyond the first step (chords): %ld, at up to %.2g of the "
+        "receiver's diagonal\n",
+        rep.counts[1].spuriousDark, rep.counts[2].spuriousDark, rep.counts[3].spuriousDark,
+        rep.counts[3].real - rep.counts[3].realFirstStep, rep.eeeLargestStepRel);
+    if (fromMesh) {
+        std::printf("invariants: not checked (a mesh file; check the scene for them)\n");
+    } else {
+        std::printf(
+            "invariants: %s (area mismatches %d, curves not on edges %d, degenerate "
+            "triangles %d, T-junctions %d; smallest angle %.2f deg, %d below the "
+            "bound of which %d excused)\n",
+            inv.ok() ? "ok" : "FAILED", inv.areaMismatches, inv.curvesNotOnEdges,
+            inv.degenerateTriangles, inv.tJunctions, inv.minAngleDegrees, inv.smallAngleTriangles,
+            inv.smallAngleExcused);
+    }
+    for (const auto& m : rep.misses)
+        std::printf("missed %s (%s) on %s between (%.6g %.6g %.6g) and (%.6g %.6g %.6g): %s\n",
+                    names[CompletenessReport::index(m.type)], CompletenessReport::kindNames[m.kind],
+                    mesh.polygons[m.polygon].name.c_str(), m.from[0], m.from[1], m.from[2], m.to[0],
+                    m.to[1], m.to[2], m.change.c_str());
+    for (const auto& s : rep.spurious)
+        std::printf(
+            "spurious %s%s on %s from (%.6g %.6g %.6g) to (%.6g %.6g %.6g): light %d "
+            "light vertex %d light edge %d occluder %d occluder vertex %d occluder "
+            "edge %d\n",
+            names[CompletenessReport::index(s.type)], s.dark ? " (dark)" : "",
+            mesh.polygons[s.polygon].name.c_str(), s.from[0], s.from[1], s.from[2], s.to[0],
+            s.to[1], s.to[2], s.gen.light, s.gen.lightVertex, s.gen.lightEdge, s.gen.occluder,
+            s.gen.occluderVertex, s.gen.occluderEdge);
+}
+
+/// `dmesh check`: the mesh, the oracle, then the report (JSON or text) on standard output.
 void runCheck(CheckArgs& a) {
-    MeshOptions& opt = a.opt;
     CompletenessOptions& copt = a.copt;
-    const std::string& input = a.input;
-    const bool quiet = a.out.quiet, json = a.json;
-    copt.threads = opt.threads = a.limits.threads;
-    copt.eeeSlackRel = opt.eeeTolerance;
+    const bool quiet = a.out.quiet;
+    copt.threads = a.opt.threads = a.limits.threads;
+    copt.eeeSlackRel = a.opt.eeeTolerance;
 
     Progress progress(quiet);
     progress.setTimeLimit(a.limits.timeLimit);
@@ -59,109 +168,20 @@ void runCheck(CheckArgs& a) {
     diag.sink = [&](const std::string& w) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
     };
-    auto onProgress = [&](const char* s, double f) { progress.stage(s, f); };
-    using Clock = std::chrono::steady_clock;
-    auto t0 = Clock::now();
-    DiscontinuityMesh mesh;
     MeshInvariants inv;
-    const bool fromMesh = isMeshFile(input);
-    if (fromMesh) {
-        progress.line("read   " + input);
-        mesh = readMeshObj(input, diag, [&](double f) { progress.stage("read", f); });
-    } else {
-        progress.line("load   " + input);
-        LoadOptions loadOptions;
-        loadOptions.progress = [&](double f) { progress.stage("load", f); };
-        const Scene scene = loadScene(input, diag, loadOptions);
-        progress.line("mesh   curves, triangulation, refinement");
-        opt.checkInvariants = true;
-        mesh = meshScene(scene, opt, diag, &inv, onProgress);
-    }
-    const double tMesh = std::chrono::duration<double>(Clock::now() - t0).count();
-    {
-        char buf[300];
-        std::snprintf(buf, sizeof buf,
-                      "mesh   %zu polygons, %zu triangles; curves d0 %d, ev %d, ve %d, eee %d "
-                      "(%.2f s)",
-                      mesh.polygons.size(), mesh.triangles.size(), mesh.stats.curvesD0,
-                      mesh.stats.curvesEV, mesh.stats.curvesVE, mesh.stats.curvesEEE, tMesh);
-        progress.line(buf);
-    }
+    const bool fromMesh = isMeshFile(a.input);
+    double tMesh = 0;
+    const DiscontinuityMesh mesh = checkedMesh(a, fromMesh, progress, diag, inv, tMesh);
     progress.line("check  " + std::to_string(copt.segments) + " segments x " +
                   std::to_string(copt.samples) + " samples");
-    const CompletenessReport rep = checkCompleteness(mesh, copt, onProgress);
+    const CompletenessReport rep =
+        checkCompleteness(mesh, copt, [&](const char* s, double f) { progress.stage(s, f); });
     progress.disarm();  // the work is done: printing the report is not limited
 
-    if (json) {
-        nlohmann::ordered_json j = completenessJson(rep);
-        if (fromMesh) {
-            j["invariants"] = nullptr;  // exact invariants need the exact mesh: mesh the scene
-        } else {
-            j["invariants"] = {{"ok", inv.ok()},
-                               {"area_mismatches", inv.areaMismatches},
-                               {"curves_not_on_edges", inv.curvesNotOnEdges},
-                               {"degenerate_triangles", inv.degenerateTriangles},
-                               {"t_junctions", inv.tJunctions},
-                               {"small_angle_triangles", inv.smallAngleTriangles},
-                               {"small_angle_excused", inv.smallAngleExcused},
-                               {"visible_triangles", inv.visibleTriangles},
-                               {"min_angle_degrees", inv.minAngleDegrees}};
-        }
-        j["seconds"]["mesh"] = tMesh;
-        j["version"] = kVersion;
-        std::cout << j.dump(2) << "\n";
-    } else {
-        static const char* names[5] = {"d0", "ev", "ve", "eee", "all"};
-        std::printf("%-5s %9s %9s %8s %9s %9s %9s\n", "type", "changes", "found", "recall", "edges",
-                    "real", "precision");
-        for (int k = 0; k < 5; ++k) {
-            const CompletenessCounts& c = rep.counts[k];
-            std::printf("%-5s %9ld %9ld %8s %9ld %9ld %9s\n", names[k], c.changes, c.found,
-                        ratioText(c.recall()).c_str(), c.edges, c.real,
-                        ratioText(c.precision()).c_str());
-        }
-        std::printf(
-            "%ld segments, %ld samples; %ld edges skipped (side points off the receiver); "
-            "%.2f s recall, %.2f s precision\n",
-            rep.segments, rep.samples, rep.skippedEdges, rep.secondsRecall, rep.secondsPrecision);
-        std::printf("changes by kind (found/all):");
-        for (int k = 0; k < CompletenessReport::kKinds; ++k)
-            if (rep.changesByKind[k] > 0)
-                std::printf(" %s %ld/%ld", CompletenessReport::kindNames[k], rep.foundByKind[k],
-                            rep.changesByKind[k]);
-        std::printf(
-            "\nspurious edges in full shadow on both sides: ev %ld, ve %ld, eee %ld; EEE "
-            "edges real only beyond the first step (chords): %ld, at up to %.2g of the "
-            "receiver's diagonal\n",
-            rep.counts[1].spuriousDark, rep.counts[2].spuriousDark, rep.counts[3].spuriousDark,
-            rep.counts[3].real - rep.counts[3].realFirstStep, rep.eeeLargestStepRel);
-        if (fromMesh) {
-            std::printf("invariants: not checked (a mesh file; check the scene for them)\n");
-        } else {
-            std::printf(
-                "invariants: %s (area mismatches %d, curves not on edges %d, degenerate "
-                "triangles %d, T-junctions %d; smallest angle %.2f deg, %d below the "
-                "bound of which %d excused)\n",
-                inv.ok() ? "ok" : "FAILED", inv.areaMismatches, inv.curvesNotOnEdges,
-                inv.degenerateTriangles, inv.tJunctions, inv.minAngleDegrees,
-                inv.smallAngleTriangles, inv.smallAngleExcused);
-        }
-        for (const auto& m : rep.misses)
-            std::printf("missed %s (%s) on %s between (%.6g %.6g %.6g) and (%.6g %.6g %.6g): %s\n",
-                        names[CompletenessReport::index(m.type)],
-                        CompletenessReport::kindNames[m.kind],
-                        mesh.polygons[m.polygon].name.c_str(), m.from[0], m.from[1], m.from[2],
-                        m.to[0], m.to[1], m.to[2], m.change.c_str());
-        for (const auto& s : rep.spurious)
-            std::printf(
-                "spurious %s%s on %s from (%.6g %.6g %.6g) to (%.6g %.6g %.6g): light %d "
-                "light vertex %d light edge %d occluder %d occluder vertex %d occluder "
-                "edge %d\n",
-                names[CompletenessReport::index(s.type)], s.dark ? " (dark)" : "",
-                mesh.polygons[s.polygon].name.c_str(), s.from[0], s.from[1], s.from[2], s.to[0],
-                s.to[1], s.to[2], s.gen.light, s.gen.lightVertex, s.gen.lightEdge, s.gen.occluder,
-                s.gen.occluderVertex, s.gen.occluderEdge);
-    }
+    if (a.json)
+        writeReport(std::cout, checkReport(rep, inv, fromMesh, tMesh));
+    else
+        printCheckTable(rep, inv, fromMesh, mesh);
     if (!fromMesh && !inv.ok()) throw InternalError("mesh invariants failed");
 }
 

@@ -10,8 +10,10 @@
 
 #include "cli_common.h"
 #include "core/atomic_file.h"
+#include "io/report.h"
 #include "io/scene_obj.h"
 #include "options.h"
+#include "pipeline/pipeline.h"
 #include "study/leak_compare.h"
 #include "viewer/camera.h"
 #include "viewer/image.h"
@@ -141,41 +143,9 @@ struct CompareArgs {
     Limits limits;
 };
 
-void runCompare(CompareArgs& a) {
-    const std::string& input = a.input;
-    const std::string& outDir = a.out.path;
-    CompareOptions& opt = a.opt;
-    const bool quiet = a.out.quiet;
-    const int threads = a.limits.threads;
-    const int spp = a.viewArgs.render.samples;
-    const double errorScale = a.viewArgs.render.errorScale;
-    if (a.samples > 0) opt.metrics.minSamples = opt.metrics.maxSamples = a.samples;
-    if (a.sweep) opt.budgets = {1, 4, 16};
-    opt.solve.threads = opt.metrics.threads = opt.mesh.threads = threads;
-    Progress progress(quiet);
-    progress.setTimeLimit(a.limits.timeLimit);
-    Diagnostics diag;
-    diag.sink = [&](const std::string& w) {
-        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
-    };
-    const std::string sceneDir = fs::path(input).parent_path().string();
-    // The camera first: a bad one stops before any work.
-    std::string where;
-    a.camArgs.resolve(sceneDir, nullptr, where);
-    OutputFolder out(outDir);  // created when the first file is written
-    auto file = [&](const char* name) { return out.file(name); };
-    const auto tAll = std::chrono::steady_clock::now();
-    progress.line("load   " + input);
-    LoadOptions loadOptions;
-    loadOptions.progress = [&](double f) { progress.stage("load", f); };
-    const Scene scene = loadScene(input, diag, loadOptions);
-    opt.metrics.progress = [&](const char* s, double f) { progress.stage(s, f); };
-    const CompareResult r = compareScene(
-        scene, opt, diag, [&](const std::string& s) { progress.line("       " + s); },
-        [&](const char* s, double f) { progress.stage(s, f); });
-    const Camera camera = a.camArgs.resolve(sceneDir, &r.discontinuity, where);
-
-    // The table.
+/// compare.md: the scene, then one row per mesh and the ratios uniform / discontinuity.
+std::string compareTable(const std::string& input, const CompareOptions& opt,
+                         const CompareResult& r) {
     const auto& d = r.discontinuityEntry;
     const auto& u = r.uniformEntries.front();
     std::ostringstream md;
@@ -208,8 +178,12 @@ void runCompare(CompareArgs& a) {
        << ratio(u.metrics.d0Band.l1, d.metrics.d0Band.l1) << " | "
        << ratio(u.metrics.d0Band.lightLeak, d.metrics.d0Band.lightLeak) << " | "
        << ratio(u.metrics.d0Band.shadowLeak, d.metrics.d0Band.shadowLeak) << " |\n";
-    if (!quiet) std::cout << md.str();
+    return md.str();
+}
 
+/// compare.json without seconds_total (added once everything is written).
+nlohmann::ordered_json compareReport(const std::string& input, const CompareOptions& opt,
+                                     const CompareResult& r) {
     nlohmann::ordered_json j;
     j["format"] = "dmesh-compare-1";
     j["version"] = kVersion;
@@ -218,69 +192,113 @@ void runCompare(CompareArgs& a) {
     j["samples"] = r.reference.samples.size();
     j["seconds_reference"] = r.reference.seconds;
     j["d0_band_rel"] = opt.metrics.d0BandRel;
-    j["discontinuity"] = figuresJson(d);
-    j["uniform"] = figuresJson(u);
+    j["discontinuity"] = figuresJson(r.discontinuityEntry);
+    j["uniform"] = figuresJson(r.uniformEntries.front());
     if (r.uniformEntries.size() > 1) {
         nlohmann::ordered_json sw = nlohmann::ordered_json::array();
         for (const auto& e : r.uniformEntries) sw.push_back(figuresJson(e));
         j["uniform_sweep"] = sw;
     }
+    return j;
+}
 
-    // Images: uniform | discontinuity | reference, wireframes below; error maps on one scale.
-    const SceneView dview(r.discontinuity, r.discontinuitySolution.radiosity,
-                          r.discontinuitySolution.irradiance);
-    const SceneView uview(r.uniform, r.uniformSolution.radiosity, r.uniformSolution.irradiance);
+/// Draws `text` in white on a black box at the bottom-left corner of the tile at x.
+void labelTile(Image& side, int x, int H, int sc, const char* text) {
+    fillRect(side, x, H - textHeight(sc) - 6 * sc, textWidth(text, sc) + 8 * sc,
+             textHeight(sc) + 6 * sc, {0, 0, 0});
+    drawText(side, x + 4 * sc, H - textHeight(sc) - 3 * sc, text, {1, 1, 1}, sc);
+}
+
+/// The images of compare: the discontinuity side rendered by the pipeline's view stage, the
+/// uniform side alike at its exposure; writes side-by-side.png (uniform | discontinuity |
+/// reference, wireframes below), error-uniform.png and error-discontinuity.png on one scale,
+/// and error-vs-nodes.png for a sweep.
+void compareImages(const std::string& input, const CompareOptions& opt, const CompareResult& r,
+                   const Camera& camera, int spp, int threads, double errorScale,
+                   Progress& progress, OutputFolder& out) {
     RenderOptions ro;
     ro.samples = spp;
     ro.threads = threads;
+    ro.errorScale = errorScale;
+    pipeline::ViewOptions vo;
+    vo.render = ro;
+    const pipeline::Images dm =
+        pipeline::view(r.discontinuity, r.discontinuitySolution, camera, vo,
+                       [&](const char*, double f) { progress.stage("render", f); });
+    const SceneView uview(r.uniform, r.uniformSolution.radiosity, r.uniformSolution.irradiance);
     ro.progress = [&](double f) { progress.stage("render", f); };
     ro.mode = RenderMode::Shaded;
-    RenderStats dst;
-    Image reference;
-    ro.mode = RenderMode::Error;
-    ro.errorScale = errorScale;
-    const Image dErr = dview.render(camera, ro, &dst, nullptr, &reference);
-    Image dShaded, uShaded;
-    ro.mode = RenderMode::Shaded;
-    dShaded = dview.render(camera, ro, &dst);
-    uShaded = uview.render(camera, ro);
-    const Image uErr = errorImage(uShaded, reference, errorScale, true);
+    const Image uShaded = uview.render(camera, ro);
+    const Image uErr = errorImage(uShaded, dm.reference, errorScale, true);
     ro.mode = RenderMode::Wire;
     ro.autoExposure = false;
-    ro.exposure = dst.exposure;
-    const Image dWire = dview.render(camera, ro), uWire = uview.render(camera, ro);
+    ro.exposure = dm.exposure;
+    const Image uWire = uview.render(camera, ro);
     const int W = camera.width, H = camera.height;
     Image side(3 * W, 2 * H);
-    blit(side, exposeForDisplay(uShaded, dst.exposure), 0, 0);
-    blit(side, exposeForDisplay(dShaded, dst.exposure), W, 0);
-    blit(side, exposeForDisplay(reference, dst.exposure), 2 * W, 0);
+    blit(side, exposeForDisplay(uShaded, dm.exposure), 0, 0);
+    blit(side, exposeForDisplay(dm.shaded, dm.exposure), W, 0);
+    blit(side, exposeForDisplay(dm.reference, dm.exposure), 2 * W, 0);
     blit(side, uWire, 0, H);
-    blit(side, dWire, W, H);
+    blit(side, dm.wire, W, H);
     const int sc = std::max(1, (std::min(W, H) + 300) / 600);
     char label[160];
-    std::snprintf(label, sizeof label, "uniform, %ld nodes", u.nodes);
-    fillRect(side, 0, H - textHeight(sc) - 6 * sc, textWidth(label, sc) + 8 * sc,
-             textHeight(sc) + 6 * sc, {0, 0, 0});
-    drawText(side, 4 * sc, H - textHeight(sc) - 3 * sc, label, {1, 1, 1}, sc);
-    std::snprintf(label, sizeof label, "discontinuity, %ld nodes", d.nodes);
-    fillRect(side, W, H - textHeight(sc) - 6 * sc, textWidth(label, sc) + 8 * sc,
-             textHeight(sc) + 6 * sc, {0, 0, 0});
-    drawText(side, W + 4 * sc, H - textHeight(sc) - 3 * sc, label, {1, 1, 1}, sc);
-    const char* refLabel =
-        opt.solve.maxBounces > 0 ? "reference: exact direct + indirect" : "reference: exact direct";
-    fillRect(side, 2 * W, H - textHeight(sc) - 6 * sc, textWidth(refLabel, sc) + 8 * sc,
-             textHeight(sc) + 6 * sc, {0, 0, 0});
-    drawText(side, 2 * W + 4 * sc, H - textHeight(sc) - 3 * sc, refLabel, {1, 1, 1}, sc);
-    writeImage(file("side-by-side.png"), side);
-    writeImage(file("error-uniform.png"), uErr);
-    writeImage(file("error-discontinuity.png"), dErr);
+    std::snprintf(label, sizeof label, "uniform, %ld nodes", r.uniformEntries.front().nodes);
+    labelTile(side, 0, H, sc, label);
+    std::snprintf(label, sizeof label, "discontinuity, %ld nodes", r.discontinuityEntry.nodes);
+    labelTile(side, W, H, sc, label);
+    labelTile(side, 2 * W, H, sc,
+              opt.solve.maxBounces > 0 ? "reference: exact direct + indirect"
+                                       : "reference: exact direct");
+    writeImage(out.file("side-by-side.png"), side);
+    writeImage(out.file("error-uniform.png"), uErr);
+    writeImage(out.file("error-discontinuity.png"), dm.error);
     if (r.uniformEntries.size() > 1)
-        writeImage(file("error-vs-nodes.png"), errorPlot(r, fs::path(input).stem().string()));
+        writeImage(out.file("error-vs-nodes.png"), errorPlot(r, fs::path(input).stem().string()));
+}
+
+/// `dmesh compare`: load, compare (study), the table, the images, compare.json and compare.md.
+void runCompare(CompareArgs& a) {
+    const std::string& input = a.input;
+    const std::string& outDir = a.out.path;
+    CompareOptions& opt = a.opt;
+    const bool quiet = a.out.quiet;
+    const int threads = a.limits.threads;
+    if (a.samples > 0) opt.metrics.minSamples = opt.metrics.maxSamples = a.samples;
+    if (a.sweep) opt.budgets = {1, 4, 16};
+    opt.solve.threads = opt.metrics.threads = opt.mesh.threads = threads;
+    Progress progress(quiet);
+    progress.setTimeLimit(a.limits.timeLimit);
+    Diagnostics diag;
+    diag.sink = [&](const std::string& w) {
+        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
+    };
+    const std::string sceneDir = fs::path(input).parent_path().string();
+    // The camera first: a bad one stops before any work.
+    std::string where;
+    a.camArgs.resolve(sceneDir, nullptr, where);
+    OutputFolder out(outDir);  // created when the first file is written
+    const auto tAll = std::chrono::steady_clock::now();
+    progress.line("load   " + input);
+    LoadOptions loadOptions;
+    loadOptions.progress = [&](double f) { progress.stage("load", f); };
+    const Scene scene = loadScene(input, diag, loadOptions);
+    opt.metrics.progress = [&](const char* s, double f) { progress.stage(s, f); };
+    const CompareResult r = compareScene(
+        scene, opt, diag, [&](const std::string& s) { progress.line("       " + s); },
+        [&](const char* s, double f) { progress.stage(s, f); });
+    const Camera camera = a.camArgs.resolve(sceneDir, &r.discontinuity, where);
+
+    const std::string md = compareTable(input, opt, r);
+    if (!quiet) std::cout << md;
+    nlohmann::ordered_json j = compareReport(input, opt, r);
+    compareImages(input, opt, r, camera, a.viewArgs.render.samples, threads,
+                  a.viewArgs.render.errorScale, progress, out);
     j["seconds_total"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - tAll).count();
     AtomicFiles files;
-    files.open(file("compare.json")) << j.dump(2) << "\n";
-    files.open(file("compare.md")) << md.str();
+    writeReport(files, out.file("compare.json"), j);
+    files.open(out.file("compare.md")) << md;
     files.commit();
     out.commit();
     progress.disarm();  // the output is complete: no time limit from here on

@@ -12,11 +12,12 @@
 #include "core/geometry.h"
 #include "io/mesh_obj_reader.h"
 #include "io/mesh_obj_writer.h"
+#include "io/report.h"
 #include "io/scene_obj.h"
 #include "io/solution_ply.h"
 #include "mesher/mesher.h"
 #include "options.h"
-#include "pipeline/adaptive_mesh.h"
+#include "pipeline/pipeline.h"
 #include "solver/backprojection.h"
 #include "solver/radiosity.h"
 #include "viewer/camera.h"
@@ -219,18 +220,123 @@ struct RunArgs {
     Limits limits;
 };
 
+/// The "mesh" section of report.json: counts, settings, and every second of the mesh stage in
+/// one of its steps (`tMesh` with the write, `tWrite` the write alone).
+nlohmann::ordered_json runMeshReport(const pipeline::RunResult& r, const RunArgs& a, double tLoad,
+                                     double tMesh, double tWrite) {
+    const MeshStats& first = r.firstStats;  // the stages before any a posteriori refinement
+    const MeshStats& ms = r.mesh.stats;
+    const nlohmann::ordered_json meshSteps = {{"exact_scene", first.secondsExactScene},
+                                              {"contacts", first.secondsContacts},
+                                              {"events", first.secondsEvents},
+                                              {"triangulation", first.secondsTriangulation},
+                                              {"refinement", first.secondsRefinement},
+                                              {"exchange", first.secondsExchange},
+                                              {"nodes", first.secondsNodes},
+                                              {"adaptive", r.adaptive.seconds},
+                                              {"invariants", r.seconds.invariants},
+                                              {"write", tWrite}};
+    return {
+        {"seconds", tMesh},
+        {"seconds_load", tLoad},
+        {"steps", meshSteps},
+        {"polygons", ms.polygons},
+        {"curves",
+         {{"d0", ms.curvesD0}, {"ev", ms.curvesEV}, {"ve", ms.curvesVE}, {"eee", ms.curvesEEE}}},
+        {"vertices", ms.vertices},
+        {"nodes", ms.nodes},
+        {"triangles", ms.triangles},
+        {"max_edge_rel", a.meshOpt.maxEdgeRelative},
+        {"adaptive",
+         {{"factor", a.adaptive},
+          {"rounds", r.adaptive.rounds},
+          {"inserted", r.adaptive.inserted},
+          {"seconds", r.adaptive.seconds}}}};
+}
+
+/// The "solve" section of report.json (`tSolve` with the write, `tWrite` the write alone).
+nlohmann::ordered_json runSolveReport(const pipeline::RunResult& r, const RunArgs& a, double tSolve,
+                                      double tWrite) {
+    const SolveStats& ss = r.solution.stats;
+    const nlohmann::ordered_json solveSteps = {{"setup", ss.secondsSetup},
+                                               {"direct", ss.secondsDirect},
+                                               {"form_factors", ss.secondsFormFactors},
+                                               {"iterations", ss.secondsIterations},
+                                               {"write", tWrite}};
+    return {{"seconds", tSolve},
+            {"steps", solveSteps},
+            {"seconds_direct", ss.secondsDirect},
+            {"seconds_form_factors", ss.secondsFormFactors},
+            {"seconds_iterations", ss.secondsIterations},
+            {"nodes", ss.nodes},
+            {"patches", ss.patches},
+            {"pairs", ss.pairs},
+            {"rays", ss.gatherRays + ss.directRays},
+            {"iterations", ss.iterations},
+            {"converged", ss.converged},
+            {"bounces", a.solveOpt.maxBounces},
+            {"emitted_w", ss.emittedPower},
+            {"radiosity_w", ss.radiosityPower}};
+}
+
+/// Writes the pipeline's images into the output folder (shaded.png and .exr, wire.png,
+/// reference.png, error.png), one line each; returns the "modes" of report.json's view and adds
+/// the seconds spent writing to `tWrite`.
+nlohmann::ordered_json writeRunImages(const pipeline::Images& im, OutputFolder& out,
+                                      const std::string& where, Progress& progress,
+                                      Diagnostics& diag, double& tWrite) {
+    auto t0 = Clock::now();
+    ToneMap tone;
+    tone.exposure = im.exposure;
+    writeImage(out.file("shaded.png"), im.shaded, tone);
+    writeImage(out.file("shaded.exr"), im.shaded);
+    writeImage(out.file("wire.png"), im.wire);  // display values: exposure 0
+    writeImage(out.file("reference.png"), im.reference, tone);
+    writeImage(out.file("error.png"), im.error);
+    tWrite += since(t0);
+    warnBackFaces(im.shadedStats, where, diag);
+    nlohmann::ordered_json views;
+    views["shaded"] = renderJson(im.shadedStats);
+    progress.line(statsLine("shaded", out.file("shaded.png"), im.shadedStats));
+    views["wire"] = renderJson(im.wireStats);
+    progress.line(statsLine("wire", out.file("wire.png"), im.wireStats));
+    views["reference"] = renderJson(im.errorStats);
+    views["error"] = renderJson(im.errorStats);
+    progress.line(statsLine("reference", out.file("reference.png"), im.errorStats));
+    progress.line(statsLine("error", out.file("error.png"), im.errorStats));
+    return views;
+}
+
+/// The "view" section of report.json.
+nlohmann::ordered_json runViewReport(const pipeline::RunResult& r, const RunArgs& a,
+                                     const std::string& where, const nlohmann::ordered_json& views,
+                                     double tView, double tWrite) {
+    const Camera& cam = r.camera;
+    return {{"seconds", tView},
+            {"steps",
+             {{"setup", r.seconds.view - r.images.secondsRender},
+              {"render", r.images.secondsRender},
+              {"write", tWrite}}},
+            {"camera_from", where},
+            {"camera",
+             {{"eye", cam.eye},
+              {"target", cam.target},
+              {"up", cam.up},
+              {"fov", cam.fovDegrees},
+              {"size", {cam.width, cam.height}}}},
+            {"samples_per_pixel", a.viewArgs.render.samples},
+            {"modes", views}};
+}
+
+/// `dmesh run`: load, then the pipeline (mesh.obj and solved.ply written as soon as each stage
+/// ends), the images, and report.json.
 void runRun(RunArgs& a) {
     const std::string& input = a.input;
     const std::string& outDir = a.out.path;
-    MeshOptions& meshOpt = a.meshOpt;
-    SolveOptions& solveOpt = a.solveOpt;
-    const double adaptive = a.adaptive;
-    const CameraArgs& camArgs = a.camArgs;
-    ViewArgs& viewArgs = a.viewArgs;
     const bool quiet = a.out.quiet;
-    viewArgs.render.threads = a.limits.threads;
-    solveOpt.threads = viewArgs.render.threads;
-    meshOpt.threads = viewArgs.render.threads;
+    a.viewArgs.render.threads = a.limits.threads;
+    a.solveOpt.threads = a.viewArgs.render.threads;
+    a.meshOpt.threads = a.viewArgs.render.threads;
     const auto tAll = Clock::now();
     Progress progress(quiet);
     progress.setTimeLimit(a.limits.timeLimit);
@@ -240,9 +346,8 @@ void runRun(RunArgs& a) {
     };
     // Everything that can be checked before the work starts: the camera and the folder.
     const std::string sceneDir = fs::path(input).parent_path().string();
-    std::string camWhere;
-    const Camera early = camArgs.resolve(sceneDir, nullptr, camWhere);
-    (void)early;
+    std::string earlyWhere, where;
+    (void)a.camArgs.resolve(sceneDir, nullptr, earlyWhere);
     OutputFolder out(outDir);  // created when the first file is written
     auto file = [&](const char* name) { return out.file(name); };
     nlohmann::ordered_json report;
@@ -257,187 +362,69 @@ void runRun(RunArgs& a) {
     loadOptions.progress = [&](double f) { progress.stage("load", f); };
     const Scene scene = loadScene(input, diag, loadOptions);
     const double tLoad = since(t0);
-    t0 = Clock::now();
-    progress.line("mesh   curves, triangulation, refinement");
-    RefinableMesh refinable(scene, meshOpt, diag, stage);
-    DiscontinuityMesh mesh = refinable.plain(stage);
-    const MeshStats first = mesh.stats;  // the stages before any a posteriori refinement
-    AdaptiveStats adaptiveStats;
-    if (adaptive > 0) {
-        AdaptiveOptions ao;
-        ao.targetNodes = std::lround(adaptive * double(mesh.nodes.size()));
-        ao.threads = solveOpt.threads;
-        progress.line("mesh   a posteriori refinement to " + std::to_string(ao.targetNodes) +
-                      " nodes");
-        mesh = refineByError(refinable, ao, diag, &adaptiveStats, stage);
-    }
-    auto tStep = Clock::now();
-    const MeshInvariants inv = refinable.invariants(meshOpt.minAngleDegrees, stage);
-    const double tInvariants = since(tStep);
-    mesh.stats.tJunctions = inv.tJunctions;
-    if (!inv.ok()) throw InternalError("mesh invariants failed");
-    tStep = Clock::now();
-    {
+
+    pipeline::Options po;
+    po.mesh = a.meshOpt;
+    po.adaptive = a.adaptive;
+    po.solve = a.solveOpt;
+    po.camera = [&](const DiscontinuityMesh& m) { return a.camArgs.resolve(sceneDir, &m, where); };
+    po.view.render = a.viewArgs.render;
+    po.view.exposure = a.viewArgs.exposure;
+    pipeline::Hooks hooks;
+    hooks.log = [&](const std::string& s) { progress.line(s); };
+    double tMesh = 0, tMeshWrite = 0, tSolve = 0, tSolveWrite = 0;
+    hooks.meshed = [&](pipeline::RunResult& r) {
+        if (!r.invariants.ok()) throw InternalError("mesh invariants failed");
+        const auto tStep = Clock::now();
         nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, file("mesh.obj"))},
                                         {"version", kVersion}};
         file("mesh.mtl");  // written beside mesh.obj, with mesh.json
         file("mesh.json");
-        mesh.stats.secondsLoad = tLoad;
-        mesh.stats.secondsInvariants = tInvariants;
-        writeMeshObj(mesh, file("mesh.obj"), &inv, extra, stage);
-    }
-    const double tMeshWrite = since(tStep);
-    const double tMesh = since(t0);
-    const MeshStats& ms = mesh.stats;
-    char buf[400];
-    std::snprintf(buf, sizeof buf,
-                  "mesh   %d polygons, curves d0 %d ev %d ve %d, %d nodes, %d triangles (%.2f s)",
-                  ms.polygons, ms.curvesD0, ms.curvesEV, ms.curvesVE, ms.nodes, ms.triangles,
-                  tMesh);
-    progress.line(buf);
-    // Every second of the mesh stage is in one of its steps.
-    const nlohmann::ordered_json meshSteps = {{"exact_scene", first.secondsExactScene},
-                                              {"contacts", first.secondsContacts},
-                                              {"events", first.secondsEvents},
-                                              {"triangulation", first.secondsTriangulation},
-                                              {"refinement", first.secondsRefinement},
-                                              {"exchange", first.secondsExchange},
-                                              {"nodes", first.secondsNodes},
-                                              {"adaptive", adaptiveStats.seconds},
-                                              {"invariants", tInvariants},
-                                              {"write", tMeshWrite}};
-    report["mesh"] = {
-        {"seconds", tMesh},
-        {"seconds_load", tLoad},
-        {"steps", meshSteps},
-        {"polygons", ms.polygons},
-        {"curves",
-         {{"d0", ms.curvesD0}, {"ev", ms.curvesEV}, {"ve", ms.curvesVE}, {"eee", ms.curvesEEE}}},
-        {"vertices", ms.vertices},
-        {"nodes", ms.nodes},
-        {"triangles", ms.triangles},
-        {"max_edge_rel", meshOpt.maxEdgeRelative},
-        {"adaptive",
-         {{"factor", adaptive},
-          {"rounds", adaptiveStats.rounds},
-          {"inserted", adaptiveStats.inserted},
-          {"seconds", adaptiveStats.seconds}}}};
+        r.mesh.stats.secondsLoad = tLoad;
+        writeMeshObj(r.mesh, file("mesh.obj"), &r.invariants, extra, stage);
+        tMeshWrite = since(tStep);
+        tMesh = r.seconds.mesh + tMeshWrite;
+        const MeshStats& ms = r.mesh.stats;
+        char buf[400];
+        std::snprintf(
+            buf, sizeof buf,
+            "mesh   %d polygons, curves d0 %d ev %d ve %d, %d nodes, %d triangles (%.2f s)",
+            ms.polygons, ms.curvesD0, ms.curvesEV, ms.curvesVE, ms.nodes, ms.triangles, tMesh);
+        progress.line(buf);
+    };
+    hooks.solved = [&](pipeline::RunResult& r) {
+        const auto tStep = Clock::now();
+        file("solved.obj");  // written beside solved.ply, with solved.json
+        file("solved.json");
+        writeSolution(r.mesh, r.solution, a.solveOpt, file("solved.ply"), "mesh.obj");
+        tSolveWrite = since(tStep);
+        tSolve = r.seconds.solve + tSolveWrite;
+        const SolveStats& ss = r.solution.stats;
+        char buf[400];
+        std::snprintf(buf, sizeof buf,
+                      "solve  %d nodes, %d patches, %lld rays, %d iterations%s (%.2f s)", ss.nodes,
+                      ss.patches, (long long)(ss.gatherRays + ss.directRays), ss.iterations,
+                      ss.converged ? "" : " (not converged)", tSolve);
+        progress.line(buf);
+    };
+    const pipeline::RunResult r = pipeline::run(scene, po, diag, stage, hooks);
+    report["mesh"] = runMeshReport(r, a, tLoad, tMesh, tMeshWrite);
+    report["solve"] = runSolveReport(r, a, tSolve, tSolveWrite);
 
-    t0 = Clock::now();
-    progress.line("solve  direct light, form factors, gathering");
-    const Solution sol = solveRadiosity(mesh, solveOpt, diag, stage);
-    const SolveStats& ss = sol.stats;
-    tStep = Clock::now();
-    file("solved.obj");  // written beside solved.ply, with solved.json
-    file("solved.json");
-    writeSolution(mesh, sol, solveOpt, file("solved.ply"), "mesh.obj");
-    const double tSolveWrite = since(tStep);
-    const double tSolve = since(t0);
-    std::snprintf(buf, sizeof buf,
-                  "solve  %d nodes, %d patches, %lld rays, %d iterations%s (%.2f s)", ss.nodes,
-                  ss.patches, (long long)(ss.gatherRays + ss.directRays), ss.iterations,
-                  ss.converged ? "" : " (not converged)", tSolve);
-    progress.line(buf);
-    const nlohmann::ordered_json solveSteps = {{"setup", ss.secondsSetup},
-                                               {"direct", ss.secondsDirect},
-                                               {"form_factors", ss.secondsFormFactors},
-                                               {"iterations", ss.secondsIterations},
-                                               {"write", tSolveWrite}};
-    report["solve"] = {{"seconds", tSolve},
-                       {"steps", solveSteps},
-                       {"seconds_direct", ss.secondsDirect},
-                       {"seconds_form_factors", ss.secondsFormFactors},
-                       {"seconds_iterations", ss.secondsIterations},
-                       {"nodes", ss.nodes},
-                       {"patches", ss.patches},
-                       {"pairs", ss.pairs},
-                       {"rays", ss.gatherRays + ss.directRays},
-                       {"iterations", ss.iterations},
-                       {"converged", ss.converged},
-                       {"bounces", solveOpt.maxBounces},
-                       {"emitted_w", ss.emittedPower},
-                       {"radiosity_w", ss.radiosityPower}};
-
-    t0 = Clock::now();
-    std::string where;
-    const Camera cam = camArgs.resolve(sceneDir, &mesh, where);
-    const SceneView view(mesh, sol.radiosity, sol.irradiance);
-    const double tViewSetup = since(t0);
-    nlohmann::ordered_json views;
-    double tRender = 0, tImageWrite = 0;
-    RenderOptions ro = viewArgs.render;
-    ro.mode = RenderMode::Shaded;
-    RenderStats shaded;
-    {
-        ro.progress = [&](double f) { progress.stage("render shaded", f); };
-        const Image img = view.render(cam, ro, &shaded);
-        tRender += shaded.seconds;
-        tStep = Clock::now();
-        ToneMap tone;
-        tone.exposure = viewArgs.exposure ? *viewArgs.exposure : shaded.exposure;
-        shaded.exposure = tone.exposure;
-        writeImage(file("shaded.png"), img, tone);
-        writeImage(file("shaded.exr"), img);
-        tImageWrite += since(tStep);
-    }
-    warnBackFaces(shaded, where, diag);
-    views["shaded"] = renderJson(shaded);
-    progress.line(statsLine("shaded", file("shaded.png"), shaded));
-    const std::optional<double> exposure =
-        viewArgs.exposure ? viewArgs.exposure : std::optional<double>(shaded.exposure);
-    {
-        ro.mode = RenderMode::Wire;
-        double written = 0;
-        const RenderStats st =
-            renderTo(view, cam, ro, exposure, file("wire.png"), progress, &written);
-        tRender += st.seconds;
-        tImageWrite += written;
-        views["wire"] = renderJson(st);
-        progress.line(statsLine("wire", file("wire.png"), st));
-    }
-    {
-        // One pass gives the error map and, on the way, the reference image.
-        ro.mode = RenderMode::Error;
-        ro.progress = [&](double f) { progress.stage("render reference", f); };
-        RenderStats st;
-        Image reference;
-        const Image err = view.render(cam, ro, &st, nullptr, &reference);
-        tRender += st.seconds;
-        tStep = Clock::now();
-        ToneMap tone;
-        tone.exposure = *exposure;
-        writeImage(file("reference.png"), reference, tone);
-        writeImage(file("error.png"), err);
-        tImageWrite += since(tStep);
-        st.exposure = tone.exposure;
-        views["reference"] = renderJson(st);
-        views["error"] = renderJson(st);
-        progress.line(statsLine("reference", file("reference.png"), st));
-        progress.line(statsLine("error", file("error.png"), st));
-    }
-    const double tView = since(t0);
-    report["view"] = {
-        {"seconds", tView},
-        {"steps", {{"setup", tViewSetup}, {"render", tRender}, {"write", tImageWrite}}},
-        {"camera_from", where},
-        {"camera",
-         {{"eye", cam.eye},
-          {"target", cam.target},
-          {"up", cam.up},
-          {"fov", cam.fovDegrees},
-          {"size", {cam.width, cam.height}}}},
-        {"samples_per_pixel", ro.samples},
-        {"modes", views}};
+    double tImageWrite = 0;
+    const nlohmann::ordered_json views =
+        writeRunImages(r.images, out, where, progress, diag, tImageWrite);
+    const double tView = r.seconds.view + tImageWrite;
+    report["view"] = runViewReport(r, a, where, views, tView, tImageWrite);
     // The stages of the whole run; what is left of seconds_total is the set-up before the load
     // (options, camera, output folder checks) and this report: milliseconds.
     report["seconds"] = {{"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}};
     report["seconds_total"] = since(tAll);
     report["warnings"] = diag.warnings;
-    AtomicFiles files;
-    files.open(file("report.json")) << report.dump(2) << "\n";
-    files.commit();
+    writeReport(file("report.json"), report);
     out.commit();
     progress.disarm();  // the output is complete: no time limit from here on
+    char buf[400];
     std::snprintf(buf, sizeof buf, "done   %s (%.2f s in all): look at shaded.png and wire.png",
                   outDir.c_str(), since(tAll));
     progress.line(buf);

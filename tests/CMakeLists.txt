@@ -59,7 +59,7 @@ add_executable(viewer_test
   viewer/renderer_test.cpp
 )
 target_link_libraries(viewer_test PRIVATE dmesh_viewer dmesh_image_read dmesh_io dmesh_mesher
-                      Catch2::Catch2WithMain)
+                      dmesh_pipeline Catch2::Catch2WithMain)
 target_compile_definitions(viewer_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(viewer_test PROPERTIES LABELS fast)

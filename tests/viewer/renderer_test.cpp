@@ -1,5 +1,6 @@
 // The renderer: radiance of an unoccluded floor point against the analytic form factor, thread
-// independence, the wire overlay on a D0 edge, cameras, and the error of the shaded image.
+// independence, the wire overlay on a D0 edge, cameras, the error of the shaded image, and the
+// pipeline's view stage.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -10,6 +11,7 @@
 #include "core/scene.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher.h"
+#include "pipeline/pipeline.h"
 #include "solver/backprojection.h"
 #include "solver/form_factor.h"
 #include "solver/radiosity.h"
@@ -31,15 +33,16 @@ const Solved& cubeDirect() {
         Diagnostics diag;
         const Scene scene =
             loadScene(std::string(DMESH_SCENES_DIR) + "/cube-on-floor/cube-on-floor.obj", diag);
-        Solved r;
-        MeshOptions mo;
+        pipeline::Options po;
         // Fine enough that linear interpolation at the peak under the light is within 0.5%
         // (at the default 5% of the diagonal it undershoots by 1.3%).
-        mo.maxEdgeRelative = 0.025;
-        r.mesh = meshScene(scene, mo, diag);
-        SolveOptions so;
-        so.maxBounces = 0;
-        r.solution = solveRadiosity(r.mesh, so, diag);
+        po.mesh.maxEdgeRelative = 0.025;
+        po.solve.maxBounces = 0;
+        pipeline::RunResult run = pipeline::run(scene, po, diag);
+        REQUIRE(run.invariants.ok());
+        Solved r;
+        r.mesh = std::move(run.mesh);
+        r.solution = std::move(run.solution);
         return r;
     }();
     return s;
@@ -188,4 +191,39 @@ TEST_CASE("shaded against reference on the discontinuity mesh: small error", "[v
     for (size_t i = 0; i < ref.pixels.size(); ++i)
         diffFlat += std::abs(flat.pixels[i][1] - ref.pixels[i][1]);
     CHECK(diffFlat > diff);
+}
+
+TEST_CASE("the pipeline runs mesh, solve and view once, as the stages chained by hand",
+          "[viewer]") {
+    Diagnostics diag;
+    const Scene scene =
+        loadScene(std::string(DMESH_SCENES_DIR) + "/cube-on-floor/cube-on-floor.obj", diag);
+    pipeline::Options po;
+    po.solve.maxBounces = 0;
+    po.camera = [](const DiscontinuityMesh&) {
+        Camera cam = sceneCamera();
+        cam.width = 48;
+        cam.height = 32;
+        return cam;
+    };
+    po.view.render.samples = 1;
+    std::vector<std::string> order;
+    pipeline::Hooks hooks;
+    hooks.meshed = [&](pipeline::RunResult&) { order.push_back("meshed"); };
+    hooks.solved = [&](pipeline::RunResult&) { order.push_back("solved"); };
+    const pipeline::RunResult r = pipeline::run(scene, po, diag, {}, hooks);
+    CHECK(order == std::vector<std::string>{"meshed", "solved"});
+    CHECK(r.invariants.ok());
+    const DiscontinuityMesh byHand = meshScene(scene, MeshOptions{}, diag);
+    CHECK(r.mesh.nodes.size() == byHand.nodes.size());
+    CHECK(r.mesh.triangles.size() == byHand.triangles.size());
+    const Solution sol = solveRadiosity(byHand, po.solve, diag);
+    CHECK(r.solution.radiosity == sol.radiosity);
+    for (const Image* img :
+         {&r.images.shaded, &r.images.wire, &r.images.reference, &r.images.error}) {
+        CHECK(img->width == 48);
+        CHECK(img->height == 32);
+    }
+    CHECK(r.images.errorStats.backprojections > 0);
+    CHECK(r.images.exposure == r.images.shadedStats.exposure);
 }

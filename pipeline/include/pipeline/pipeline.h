@@ -1,0 +1,82 @@
+// The stages in order, once for every caller (dmesh run, dmesh compare, the tests): mesh the
+// scene exactly, refine the mesh a posteriori, check its invariants, solve radiosity, and render
+// the solution (shaded, wire, reference and error images).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "mesher/mesher.h"
+#include "pipeline/adaptive_mesh.h"
+#include "solver/radiosity.h"
+#include "viewer/camera.h"
+#include "viewer/image.h"
+#include "viewer/renderer.h"
+
+namespace dmesh::pipeline {
+
+/// What to render once the mesh is solved.
+struct ViewOptions {
+    RenderOptions render;            ///< samples, threads, line width, legend, error scale
+    std::optional<double> exposure;  ///< stops for the shaded and reference images (default: auto)
+};
+
+/// The four images of a solved mesh, linear (shaded, reference) or display values (wire, error),
+/// with the stats of their renderings.
+struct Images {
+    Image shaded, wire, reference, error;
+    RenderStats shadedStats, wireStats, errorStats;  ///< errorStats: the reference's too
+    double exposure = 0;  ///< stops used for shaded, reference and wire (given or automatic)
+    double secondsSetup = 0, secondsRender = 0;
+};
+
+struct Options {
+    MeshOptions mesh;
+    double adaptive = 0;  ///< > 0: refine a posteriori to this multiple of the mesh's nodes
+    SolveOptions solve;
+    /// The camera, from the mesh (it may frame it); empty: no view stage.
+    std::function<Camera(const DiscontinuityMesh&)> camera;
+    ViewOptions view;
+};
+
+/// Seconds of each stage; every second of `mesh` is in one of its steps (with the mesher's own
+/// steps in RunResult::firstStats).
+struct Seconds {
+    double mesh = 0, adaptive = 0, invariants = 0, solve = 0, view = 0;
+};
+
+struct RunResult {
+    DiscontinuityMesh mesh;  ///< the final mesh (after any a posteriori refinement)
+    MeshStats firstStats;    ///< the mesher's stats before any a posteriori refinement
+    AdaptiveStats adaptive;  ///< rounds, inserted points (zero without refinement)
+    MeshInvariants invariants;
+    Solution solution;
+    Camera camera;  ///< when viewed
+    Images images;  ///< when viewed
+    Seconds seconds;
+};
+
+/// Called between the stages with the result so far (to write each output as it is ready, or
+/// print a line); `log` gets a line as each stage starts.
+struct Hooks {
+    std::function<void(const std::string&)> log;
+    std::function<void(RunResult&)> meshed;  ///< mesh, invariants and their seconds are set
+    std::function<void(RunResult&)> solved;  ///< the solution is set
+};
+
+/// Renders a solved mesh: shaded (exposure `view.exposure` or automatic), wire at that exposure,
+/// and error with the reference on the way. The render options' mode and progress are set here;
+/// `progress` gets stages "render shaded", "render wire" and "render reference".
+Images view(const DiscontinuityMesh& mesh, const Solution& solution, const Camera& camera,
+            const ViewOptions& view, const ProgressFn& progress = {});
+
+/// The whole pipeline on a loaded scene: mesh (RefinableMesh), a posteriori refinement when
+/// `options.adaptive` > 0, the exact invariants (in the result: the caller judges them, before
+/// the solve in `hooks.meshed`), solve,
+/// and view when `options.camera` is set. Deterministic: the result does not depend on the
+/// number of threads. `progress` gets every stage's progress (it may throw to stop).
+RunResult run(const Scene& scene, const Options& options, Diagnostics& diag,
+              const ProgressFn& progress = {}, const Hooks& hooks = {});
+
+}  // namespace dmesh::pipeline
