@@ -109,10 +109,12 @@ nlohmann::ordered_json figuresJson(const CompareEntry& e) {
             {"max", a.max},
             {"light_leak", a.lightLeak},
             {"shadow_leak", a.shadowLeak},
+            {"lit_undershoot", a.litUndershoot},
             {"d0_band",
              {{"l1", b.l1},
               {"light_leak", b.lightLeak},
               {"shadow_leak", b.shadowLeak},
+              {"lit_undershoot", b.litUndershoot},
               {"samples", e.metrics.d0BandSamples}}}};
 }
 
@@ -192,6 +194,7 @@ nlohmann::ordered_json compareReport(const std::string& input, const CompareOpti
     j["samples"] = r.reference.samples.size();
     j["seconds_reference"] = r.reference.seconds;
     j["d0_band_rel"] = opt.metrics.d0BandRel;
+    j["shadow_band"] = r.reference.shadowBand;
     j["discontinuity"] = figuresJson(r.discontinuityEntry);
     j["uniform"] = figuresJson(r.uniformEntries.front());
     if (r.uniformEntries.size() > 1) {

@@ -10,6 +10,7 @@
 #include "cli_common.h"
 #include "core/atomic_file.h"
 #include "core/geometry.h"
+#include "io/gltf_writer.h"
 #include "io/mesh_obj_reader.h"
 #include "io/mesh_obj_writer.h"
 #include "io/report.h"
@@ -415,6 +416,8 @@ void runRun(RunArgs& a) {
     const nlohmann::ordered_json views =
         writeRunImages(r.images, out, where, progress, diag, tImageWrite);
     const double tView = r.seconds.view + tImageWrite;
+    // The baked glTF, at the PNGs' exposure.
+    writeGltf(r.mesh, r.solution.radiosity, r.images.exposure, file("scene.glb"));
     report["view"] = runViewReport(r, a, where, views, tView, tImageWrite);
     // The stages of the whole run; what is left of seconds_total is the set-up before the load
     // (options, camera, output folder checks) and this report: milliseconds.
@@ -469,7 +472,8 @@ Command addRunCommand(CLI::App& dmesh) {
         "mesh, solve and render in one go\n"
         "Meshes, solves and renders a scene in one process. Writes into OUTDIR: mesh.obj (.mtl, "
         ".json), solved.ply (.obj, .json), shaded.png, shaded.exr, wire.png, reference.png, "
-        "error.png and report.json (counts, seconds and settings of every stage, the version).");
+        "error.png, scene.glb (baked glTF) and report.json (counts, seconds and settings of every "
+        "stage, the version).");
     addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
     addMeshOptions(app, a->meshOpt);
