@@ -4,15 +4,12 @@
 set -euo pipefail
 cd "$1"
 
-# Formatted separately: these files are being reworked for speed on another branch, and are
-# reformatted when that work lands (a reformat now would conflict with every change there).
+# Owned by other work in progress (the mesher and the leak study): formatted, but their access
+# modifiers still sit at the old offset; they move to column 0 (AccessModifierOffset -4) when
+# that work reformats them. Nothing else in them differs from .clang-format.
 excluded=(
-  mesher/critical_curves.cpp mesher/critical_curves.h mesher/mesher.cpp
-  mesher/receiver_mesh.cpp mesher/receiver_mesh.h mesher/event_context.cpp
-  mesher/event_context.h mesher/eee_curves.cpp mesher/kernel.h
-  # Owned by other work in progress (the mesher and the leak study): their access modifiers move
-  # to column 0 (AccessModifierOffset -4) when that work reformats them.
-  mesher/exact_scene.cpp mesher/include/mesher/mesher.h study/uniform_mesher.cpp
+  mesher/event_context.h mesher/exact_scene.cpp mesher/include/mesher/mesher.h
+  mesher/mesher.cpp mesher/receiver_mesh.cpp mesher/receiver_mesh.h study/uniform_mesher.cpp
 )
 
 command -v clang-format > /dev/null || { echo "clang-format is not installed"; exit 1; }
