@@ -19,7 +19,7 @@ namespace {
 
 /// The binary buffer and the views and accessors into it.
 class Builder {
-  public:
+public:
     explicit Builder(tinygltf::Model& m) : m_(m) {}
 
     /// A buffer view of `bytes` (target ARRAY_BUFFER or ELEMENT_ARRAY_BUFFER, stride 0: none).
@@ -67,7 +67,7 @@ class Builder {
         return a;
     }
 
-  private:
+private:
     tinygltf::Model& m_;
 };
 
