@@ -40,7 +40,7 @@ struct PolygonFilter {
 
 /// Per-scene data of the event computation (see the file comment).
 class EventContext {
-  public:
+public:
     /// Builds the filters of every polygon of `scene` (which must outlive the context).
     explicit EventContext(const ExactScene& scene);
 
@@ -109,7 +109,7 @@ class EventContext {
         return false;
     }
 
-  private:
+private:
     std::vector<CGAL::Epick::Point_3> pts_;
     std::vector<PolygonFilter> filters_;
 };
@@ -125,13 +125,13 @@ Decided crossesFiltered(const PolygonFilter& f, const IvPoint& a, const IvPoint&
 /// Calls `poll` every `every` calls of tick(): a cheap hook for progress reports and the time
 /// limit inside long loops.
 class Poller {
-  public:
+public:
     Poller(const std::function<void()>* poll, int every = 256) : poll_(poll), every_(every) {}
     void tick() {
         if (poll_ && *poll_ && ++count_ % every_ == 0) (*poll_)();
     }
 
-  private:
+private:
     const std::function<void()>* poll_;
     int every_;
     long count_ = 0;

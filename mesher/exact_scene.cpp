@@ -58,7 +58,7 @@ int findRoot(std::vector<int>& parent, int x) {
 /// The pieces of one merge group (one oriented plane, one material) and the combinatorics of
 /// their union: which piece lies across each directed edge.
 class Group {
-  public:
+public:
     Group(const ExactScene& es, const std::vector<Piece>& pieces, std::vector<int> members)
         : es_(es),
           pieces_(pieces),
@@ -207,7 +207,7 @@ class Group {
 
     const std::vector<int>& members() const { return members_; }
 
-  private:
+private:
     const ExactScene& es_;
     const std::vector<Piece>& pieces_;
     std::vector<int> members_;  ///< ascending

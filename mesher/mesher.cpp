@@ -63,7 +63,7 @@ void forEachItem(int n, Body&& body) {
 /// Progress of a stage whose items run in parallel: the callback (which may throw to stop the
 /// run) is called under a lock, with the fraction of items finished.
 class StageProgress {
-  public:
+public:
     StageProgress(const ProgressFn& fn, const char* stage, int items)
         : fn_(fn), stage_(stage), items_(std::max(items, 1)) {}
     /// One more item finished.
@@ -80,7 +80,7 @@ class StageProgress {
         fn_(stage_, double(done_) / items_);
     }
 
-  private:
+private:
     const ProgressFn& fn_;
     const char* stage_;
     int items_;

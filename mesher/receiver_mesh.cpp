@@ -150,7 +150,7 @@ TriangleMeasure measure(const Point2& pa, const Point2& pb, const Point2& pc) {
 /// thousands of triangles around a few curves that nearly coincide. Here the work around such
 /// features is bounded by the floor, and the size bound is kept everywhere.
 class Refiner {
-  public:
+public:
     Refiner(CdtPlus& cdt, const RefineCriteria& c, long budget)
         : cdt_(cdt), criteria_(c), budget_(budget) {
         const double deg = std::clamp(c.minAngleDegrees, 0.0, 30.0);
@@ -178,7 +178,7 @@ class Refiner {
 
     long steps() const { return steps_; }
 
-  private:
+private:
     using Vertex = CdtPlus::Vertex_handle;
     using FaceH = CdtPlus::Face_handle;
     struct Item {

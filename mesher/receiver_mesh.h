@@ -28,7 +28,7 @@ struct RefineCriteria {
 
 /// The triangulation of one polygon with its boundary and curves as constraints.
 class ReceiverMesh {
-  public:
+public:
     using Vertex = CdtPlus::Vertex_handle;
     using FaceH = CdtPlus::Face_handle;
 
@@ -86,7 +86,7 @@ class ReceiverMesh {
     /// Recomputes inReceiver / hidden of every face from exact point-in-polygon tests.
     void markFaces();
 
-  private:
+private:
     const ExactScene& scene_;
     int polygon_;
     std::unique_ptr<CdtPlus> cdt_;

@@ -267,7 +267,7 @@ struct PairHash {
 /// and centred on multiples of 4 tol (grid points fall in the middle of one), so a point needs
 /// the neighbouring bucket only when it lies within tol of a bucket's edge.
 class Welder {
-  public:
+public:
     Welder(LocalMesh& mesh, double tol, long& nodeBudget)
         : mesh_(mesh), tol_(tol), width_(4 * tol), budget_(nodeBudget) {}
 
@@ -304,7 +304,7 @@ class Welder {
         return id;
     }
 
-  private:
+private:
     LocalMesh& mesh_;
     double tol_, width_;
     long& budget_;

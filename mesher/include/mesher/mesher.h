@@ -46,7 +46,7 @@ std::vector<MeshPolygon> scenePolygons(const Scene& scene, Diagnostics& diag);
 /// A discontinuity mesh kept in exact form, so that points can be added after a first solve
 /// (a posteriori refinement). Polygon indices are those of the plain mesh.
 class RefinableMesh {
-  public:
+public:
     /// Meshes like meshScene (curves, triangulation, refinement, vertex exchange).
     RefinableMesh(const Scene& scene, const MeshOptions& options, Diagnostics& diag,
                   const ProgressFn& progress = {});
@@ -66,7 +66,7 @@ class RefinableMesh {
     /// how many were inserted.
     int insertPoints(const std::vector<std::pair<int, Vec3d>>& points);
 
-  private:
+private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
