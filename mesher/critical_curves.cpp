@@ -202,20 +202,60 @@ std::vector<Curve> criticalCurves(const ExactScene& s, int receiver, int light,
     return criticalCurves(cx, receiver, light, counters, options);
 }
 
-std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int light,
-                                  EventCounters& counters, const EventOptions& options) {
-    const ExactScene& s = cx.scene;
-    Poller poller(options.poll);
-    std::vector<Curve> out;
-    const Polygon& rec = s.polygons[receiver];
-    const Polygon& lit = s.polygons[light];
-    // The receiver must see some of the light's front.
-    // Sides of input vertices come from filtered orientation predicates on the input doubles
-    // (cx.side): exact, and far cheaper than Epeck's plane tests.
-    const bool lightInFront = cx.anyStrictlyInFront(lit, receiver);
-    const bool recInFront = cx.anyStrictlyInFront(rec, light);
-    if (!lightInFront || !recInFront) return out;
+namespace {
 
+/// One receiver and one light: the candidates of the event computation, shared by its phases
+/// (each a member function below, run in order by criticalCurves), and the curves found.
+struct EventPass {
+    EventPass(const EventContext& context, int receiverId, int lightId, EventCounters& c,
+              const EventOptions& o)
+        : cx(context),
+          s(context.scene),
+          receiver(receiverId),
+          light(lightId),
+          rec(s.polygons[receiverId]),
+          lit(s.polygons[lightId]),
+          counters(c),
+          options(o),
+          poller(o.poll) {}
+
+    const EventContext& cx;
+    const ExactScene& s;
+    const int receiver, light;
+    const Polygon& rec;
+    const Polygon& lit;
+    EventCounters& counters;
+    const EventOptions& options;
+    Poller poller;
+    std::vector<Curve> out;
+    std::vector<int> occluders;                        ///< polygons left by shaft culling
+    std::vector<std::pair<int, int>> edges, vertices;  ///< candidates: (welded id, polygon)
+    std::vector<std::array<double, 3>> lightD;         ///< the light's vertices (input doubles)
+    std::vector<std::pair<int, int>> silEdges;         ///< edges silhouette from the light
+    std::vector<int> silVertices;                      ///< vertices silhouette from the light
+
+    /// The receiver sees some of the light's front and the light some of the receiver's.
+    bool faceEachOther() const {
+        // Sides of input vertices come from filtered orientation predicates on the input
+        // doubles (cx.side): exact, and far cheaper than Epeck's plane tests.
+        return cx.anyStrictlyInFront(lit, receiver) && cx.anyStrictlyInFront(rec, light);
+    }
+    void lightPlaneCut();
+    bool cullOccluders();
+    void collectCandidates();
+    void evCurves();
+    void veCurves();
+    void collectSilhouettes();
+    void occluderOccluderCurves();
+    void facePlaneCurves();
+
+    void addWedge(const Point3& apex, const Vector3& n, const std::vector<HalfSpace>& halfspaces,
+                  EdgeType type, const CurveGenerators& gen) {
+        traceWedge(rec, lit, apex, n, halfspaces, type, gen, counters, out);
+    }
+};
+
+void EventPass::lightPlaneCut() {
     // Where the light's own plane cuts the receiver, the light turns its back on the receiver's
     // points beyond: the cosine at the light falls to zero there with a jump in the derivative
     // of the irradiance (D1), with or without occluders. Typed EV, with no vertex or occluder.
@@ -242,12 +282,13 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
             }
         }
     }
+}
 
+bool EventPass::cullOccluders() {
     // Shaft culling: occluders must meet the box of light and receiver and lie partly strictly
     // in front of both planes (every blocking point is between a receiver point and the light).
     Box3 shaft = rec.box;
     shaft.add(lit.box);
-    std::vector<int> occluders;
     for (int oid : s.tree.query(shaft.padded())) {
         if (oid == receiver || oid == light) continue;
         const Polygon& occ = s.polygons[oid];
@@ -255,10 +296,11 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
         occluders.push_back(oid);
     }
     counters.occluders += long(occluders.size());
-    if (occluders.empty()) return out;
+    return !occluders.empty();
+}
 
+void EventPass::collectCandidates() {
     // Candidate occluder edges and vertices (welded ids, each once), with one owning polygon.
-    std::vector<std::pair<int, int>> edges, vertices;  // (id, polygon)
     {
         std::set<int> seenE, seenV;
         for (int oid : occluders)
@@ -279,13 +321,9 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
                     vertices.emplace_back(e.b, oid);
             }
     }
+}
 
-    auto addWedge = [&](const Point3& apex, const Vector3& n,
-                        const std::vector<HalfSpace>& halfspaces, EdgeType type,
-                        const CurveGenerators& gen) {
-        traceWedge(rec, lit, apex, n, halfspaces, type, gen, counters, out);
-    };
-
+void EventPass::evCurves() {
     // EV: light vertex v, occluder edge ab. Wedge {v + t (p - v) : p in ab, t >= 1}.
     for (size_t i = 0; i < lit.vertices.size(); ++i) {
         const int vid = lit.vertices[i];
@@ -314,6 +352,9 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
                      EdgeType::EV, gen);
         }
     }
+}
+
+void EventPass::veCurves() {
     // VE: light edge q1q2, occluder vertex w. Wedge w + cone(w - q1, w - q2).
     for (size_t i = 0; i < lit.edges.size(); ++i) {
         const int leid = lit.edges[i];
@@ -345,22 +386,23 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
                      EdgeType::VE, gen);
         }
     }
+}
 
+void EventPass::collectSilhouettes() {
     // Generators of occluder-occluder events: edges and vertices that are silhouettes from some
     // point of the light (its vertices span it, and sides are linear, so the test is exact).
-    std::vector<std::array<double, 3>> lightD;
     for (int v : lit.vertices) lightD.push_back(s.pointsD[v]);
-    std::vector<std::pair<int, int>> silEdges;
     for (const auto& [eid, oid] : edges)
         if (cx.silhouette(s.edges[eid], lit.vertices)) silEdges.emplace_back(eid, oid);
-    std::vector<int> silVertices;
     for (const auto& [wid, oid] : vertices)
         for (int eid : s.vertexEdges[wid])
             if (cx.silhouette(s.edges[eid], lit.vertices)) {
                 silVertices.push_back(wid);
                 break;
             }
+}
 
+void EventPass::occluderOccluderCurves() {
     // Occluder-occluder EV: occluder vertex w and edge ab of another occluder. The critical
     // lines pass through w and ab and meet the light in the segment [l1, l2] where the plane
     // (w, a, b) cuts it. Either ab is nearer the light (the lines from the light through ab
@@ -473,7 +515,9 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
             }
         }
     }
+}
 
+void EventPass::facePlaneCurves() {
     // Face plane: where the receiver crosses the plane P of an occluder face f that cuts the
     // light, f is seen edge-on and the occluder's silhouette swaps f's near and far edges; the
     // solid angle f hides grows with |distance to P|, so the irradiance has a kink (D1). In P
@@ -552,10 +596,25 @@ std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int ligh
         gen.occluderEdge = f.edges[0];
         emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out);
     }
+}
 
-    eeeCurves(cx, receiver, light, silEdges, options, counters, out);
-    eeeOccluderCurves(cx, receiver, light, silEdges, options, counters, out);
-    return out;
+}  // namespace
+
+std::vector<Curve> criticalCurves(const EventContext& cx, int receiver, int light,
+                                  EventCounters& counters, const EventOptions& options) {
+    EventPass pass(cx, receiver, light, counters, options);
+    if (!pass.faceEachOther()) return {};
+    pass.lightPlaneCut();
+    if (!pass.cullOccluders()) return std::move(pass.out);
+    pass.collectCandidates();
+    pass.evCurves();
+    pass.veCurves();
+    pass.collectSilhouettes();
+    pass.occluderOccluderCurves();
+    pass.facePlaneCurves();
+    eeeCurves(cx, receiver, light, pass.silEdges, options, counters, pass.out);
+    eeeOccluderCurves(cx, receiver, light, pass.silEdges, options, counters, pass.out);
+    return std::move(pass.out);
 }
 
 }  // namespace dmesh::exact

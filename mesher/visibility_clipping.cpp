@@ -381,6 +381,144 @@ double length3(const Point3& a, const Point3& b) {
     return std::sqrt(CGAL::to_double(CGAL::squared_distance(a, b)));
 }
 
+/// A segment of a curve to clip, with its box: the curve and the segment's place along it.
+struct CurveSegment {
+    Point2 a, b;
+    CGAL::Bbox_2 box;
+    int curve, index;
+};
+
+/// The kind of a curve, for its visibility test: EV from a light vertex, VE from a light edge,
+/// occluder-occluder EV, EEE of occluder edges, face plane.
+struct ClipKind {
+    bool ev, ve, oo, eee, fp;
+};
+
+/// The point where a line from m to the light element crosses the light's plane.
+std::optional<Point3> toLight(const Plane3& lightPlane, const Point3& m, const Line3& l) {
+    auto inter = CGAL::intersection(l, lightPlane);
+    const Point3* q = inter ? boost::get<Point3>(&*inter) : nullptr;
+    if (!q || *q == m) return std::nullopt;
+    return *q;
+}
+
+/// The points where the segment pq (segment i of curve ci) meets the other curve segments,
+/// with p and q, ordered from p and each once. The meeting point of two segments is decided by
+/// orientations (filtered predicates) and built only at a proper crossing.
+std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTree& segTree, int ci,
+                              int i, const Point2& p, const Point2& q, Poller& poller) {
+    const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
+    // Cut points: crossings with every other curve segment.
+    std::vector<Point2> cuts{p, q};
+    Box3 q3;
+    q3.lo = {bb.xmin(), bb.ymin(), 0};
+    q3.hi = {bb.xmax(), bb.ymax(), 0};
+    for (int oi : segTree.query(q3)) {
+        const CurveSegment& o = all[oi];
+        poller.tick();
+        if (!CGAL::do_overlap(bb, o.box)) continue;
+        // The segment itself, and its neighbours along the curve, which meet it only at
+        // the shared end (or along it, which gives no cut point).
+        if (o.curve == int(ci) && std::abs(o.index - int(i)) <= 1) continue;
+        // The point where the two segments meet, if they meet in one point, decided by
+        // orientations (filtered predicates) and built only at a proper crossing; a
+        // segment's own end points are cuts already, one along the other gives none.
+        const CGAL::Orientation o1 = CGAL::orientation(p, q, o.a);
+        const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
+        if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
+            if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q))
+                cuts.push_back(o.a);  // a segment of one point, on this one
+            continue;
+        }
+        if (o1 * o2 == CGAL::POSITIVE) continue;
+        const CGAL::Orientation o3 = CGAL::orientation(o.a, o.b, p);
+        const CGAL::Orientation o4 = CGAL::orientation(o.a, o.b, q);
+        if (o3 * o4 == CGAL::POSITIVE) continue;
+        // p or q on the other segment: the point where they meet is that end.
+        if (o3 == CGAL::COLLINEAR || o4 == CGAL::COLLINEAR) continue;
+        // An end of the other curve on this segment: one point object, often found
+        // from both segments at it, kept once (cheap identity, not an exact test).
+        auto addEnd = [&](const Point2& x) {
+            for (const Point2& y : cuts)
+                if (CGAL::identical(x, y)) return;
+            cuts.push_back(x);
+        };
+        if (o1 == CGAL::COLLINEAR)
+            addEnd(o.a);
+        else if (o2 == CGAL::COLLINEAR)
+            addEnd(o.b);
+        else {
+            auto inter = CGAL::intersection(Line2(p, q), Line2(o.a, o.b));
+            if (const Point2* x = inter ? boost::get<Point2>(&*inter) : nullptr) cuts.push_back(*x);
+        }
+    }
+    std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
+        return !CGAL::identical(a, b) && CGAL::compare_distance_to_point(p, a, b) == CGAL::SMALLER;
+    });
+    cuts.erase(std::unique(cuts.begin(), cuts.end(),
+                           [](const Point2& a, const Point2& b) {
+                               return CGAL::identical(a, b) || a == b;
+                           }),
+               cuts.end());
+    return cuts;
+}
+
+/// Whether the critical line of curve c at receiver point m is blocked, so that the piece of c
+/// at m is not a discontinuity: the test of the curve's kind. `generators`: the polygons
+/// allowed on the line; `face` and `view`: the face-plane set-up (face-plane curves only).
+bool pieceHidden(const EventContext& cx, int receiver, const Curve& c, const ClipKind& kind,
+                 const Point3& m, const std::vector<int>& generators, const Polygon* face,
+                 const FacePlaneView& view, Poller& poller) {
+    const ExactScene& s = cx.scene;
+    const Plane3& lightPlane = s.polygons[c.gen.light].plane;
+    const bool ev = kind.ev, oo = kind.oo, fp = kind.fp, eee = kind.eee;
+    bool hidden = false;
+    if (ev) {
+        hidden =
+            blocked(cx, m, s.points[c.gen.lightVertex], receiver, c.gen.light, generators, poller);
+    } else if (oo) {
+        const Point3& w = s.points[c.gen.occluderVertex];
+        const auto wq = m == w ? std::nullopt : toLight(lightPlane, m, Line3(m, w));
+        hidden = wq && (entersCorner(s, c.gen.occluderVertex, m, *wq, receiver, c.gen.light) ||
+                        blocked(cx, m, *wq, receiver, c.gen.light, generators, poller));
+    } else if (fp) {
+        hidden = facePlaneEventHidden(*face, m, view, poller);
+    } else if (eee) {
+        // The line through m meeting the lines of both occluder edges (m is on a chord
+        // of the conic, so this is the critical line to within the EEE tolerance).
+        const Edge& e1 = s.edges[c.gen.occluderEdge];
+        const Edge& e2 = s.edges[c.gen.occluderEdge2];
+        std::optional<Point3> eq;
+        if (!CGAL::collinear(m, s.points[e1.a], s.points[e1.b]) &&
+            !CGAL::collinear(m, s.points[e2.a], s.points[e2.b])) {
+            auto inter = CGAL::intersection(Plane3(m, s.points[e1.a], s.points[e1.b]),
+                                            Plane3(m, s.points[e2.a], s.points[e2.b]));
+            const Line3* l = inter ? boost::get<Line3>(&*inter) : nullptr;
+            if (l) eq = toLight(lightPlane, m, *l);
+        }
+        hidden = eq && blocked(cx, m, *eq, receiver, c.gen.light, generators, poller);
+    } else {
+        const Edge& le = s.edges[c.gen.lightEdge];
+        const Point3& w = s.points[c.gen.occluderVertex];
+        // m lies in the wedge's plane (q1, q2, w) by construction, so the line from
+        // m through w meets the light edge's line unless they are parallel: solved
+        // in that plane, because a general line-line intersection tests coplanarity
+        // first, which intervals never decide here (every call went exact).
+        const Point3& q1 = s.points[le.a];
+        const Point3& q2 = s.points[le.b];
+        const Vector3 n = CGAL::cross_product(w - q1, w - q2);
+        const Vector3 mw = w - m;
+        const FT den = CGAL::cross_product(q2 - q1, mw) * n;
+        std::optional<Point3> lqv;
+        if (CGAL::sign(den) != CGAL::ZERO)
+            lqv = q1 + (-(CGAL::cross_product(q1 - m, mw) * n) / den) * (q2 - q1);
+        const Point3* lq = lqv ? &*lqv : nullptr;
+        hidden = lq && (entersCorner(s, c.gen.occluderVertex, m, *lq, receiver, c.gen.light) ||
+                        blocked(cx, m, *lq, receiver, c.gen.light, generators, poller));
+    }
+    return hidden;
+}
+
 }  // namespace
 
 bool isFacePlane(const Curve& c) {
@@ -399,12 +537,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                                     const std::function<void()>* poll) {
     const ExactScene& s = cx.scene;
     const Polygon& rec = s.polygons[receiver];
-    struct Seg {
-        Point2 a, b;
-        CGAL::Bbox_2 box;
-        int curve, index;  ///< the curve and the segment's place along it
-    };
-    std::vector<Seg> all;
+    std::vector<CurveSegment> all;
     std::vector<Box3> allBoxes;
     for (size_t ci = 0; ci < curves.size(); ++ci)
         for (size_t i = 0; i + 1 < curves[ci].points.size(); ++i) {
@@ -435,6 +568,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         const bool eee =
             c.type == EdgeType::EEE && c.gen.occluderEdge >= 0 && c.gen.occluderEdge2 >= 0;
         const bool fp = isFacePlane(c);
+        const ClipKind kind{ev, ve, oo, eee, fp};
         if (!ev && !ve && !oo && !eee && !fp) {
             out.push_back(std::move(c));
             return;
@@ -478,14 +612,6 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             for (const auto& [l1, l2] : chords)
                 view.chords.push_back({face->proj.project(l1), face->proj.project(l2)});
         }
-        const Plane3& lightPlane = s.polygons[c.gen.light].plane;
-        // The point where a line from m to the light element crosses the light's plane.
-        auto toLight = [&](const Point3& m, const Line3& l) -> std::optional<Point3> {
-            auto inter = CGAL::intersection(l, lightPlane);
-            const Point3* q = inter ? boost::get<Point3>(&*inter) : nullptr;
-            if (!q || *q == m) return std::nullopt;
-            return *q;
-        };
         Curve current;
         current.type = c.type;
         current.gen = c.gen;
@@ -496,110 +622,12 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         for (size_t i = 0; i + 1 < c.points.size(); ++i) {
             const Point2& p = c.points[i];
             const Point2& q = c.points[i + 1];
-            const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
-            // Cut points: crossings with every other curve segment.
-            std::vector<Point2> cuts{p, q};
-            Box3 q3;
-            q3.lo = {bb.xmin(), bb.ymin(), 0};
-            q3.hi = {bb.xmax(), bb.ymax(), 0};
-            for (int oi : segTree.query(q3)) {
-                const Seg& o = all[oi];
-                poller.tick();
-                if (!CGAL::do_overlap(bb, o.box)) continue;
-                // The segment itself, and its neighbours along the curve, which meet it only at
-                // the shared end (or along it, which gives no cut point).
-                if (o.curve == int(ci) && std::abs(o.index - int(i)) <= 1) continue;
-                // The point where the two segments meet, if they meet in one point, decided by
-                // orientations (filtered predicates) and built only at a proper crossing; a
-                // segment's own end points are cuts already, one along the other gives none.
-                const CGAL::Orientation o1 = CGAL::orientation(p, q, o.a);
-                const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
-                if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
-                    if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q))
-                        cuts.push_back(o.a);  // a segment of one point, on this one
-                    continue;
-                }
-                if (o1 * o2 == CGAL::POSITIVE) continue;
-                const CGAL::Orientation o3 = CGAL::orientation(o.a, o.b, p);
-                const CGAL::Orientation o4 = CGAL::orientation(o.a, o.b, q);
-                if (o3 * o4 == CGAL::POSITIVE) continue;
-                // p or q on the other segment: the point where they meet is that end.
-                if (o3 == CGAL::COLLINEAR || o4 == CGAL::COLLINEAR) continue;
-                // An end of the other curve on this segment: one point object, often found
-                // from both segments at it, kept once (cheap identity, not an exact test).
-                auto addEnd = [&](const Point2& x) {
-                    for (const Point2& y : cuts)
-                        if (CGAL::identical(x, y)) return;
-                    cuts.push_back(x);
-                };
-                if (o1 == CGAL::COLLINEAR)
-                    addEnd(o.a);
-                else if (o2 == CGAL::COLLINEAR)
-                    addEnd(o.b);
-                else {
-                    auto inter = CGAL::intersection(Line2(p, q), Line2(o.a, o.b));
-                    if (const Point2* x = inter ? boost::get<Point2>(&*inter) : nullptr)
-                        cuts.push_back(*x);
-                }
-            }
-            std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
-                return !CGAL::identical(a, b) &&
-                       CGAL::compare_distance_to_point(p, a, b) == CGAL::SMALLER;
-            });
-            cuts.erase(std::unique(cuts.begin(), cuts.end(),
-                                   [](const Point2& a, const Point2& b) {
-                                       return CGAL::identical(a, b) || a == b;
-                                   }),
-                       cuts.end());
+            const std::vector<Point2> cuts = cutPoints(all, segTree, int(ci), int(i), p, q, poller);
             for (size_t k = 0; k + 1 < cuts.size(); ++k) {
                 const Point2 mid = CGAL::midpoint(cuts[k], cuts[k + 1]);
                 const Point3 m = rec.proj.lift(mid);
-                bool hidden = false;
-                if (ev) {
-                    hidden = blocked(cx, m, s.points[c.gen.lightVertex], receiver, c.gen.light,
-                                     generators, poller);
-                } else if (oo) {
-                    const Point3& w = s.points[c.gen.occluderVertex];
-                    const auto wq = m == w ? std::nullopt : toLight(m, Line3(m, w));
-                    hidden = wq && (entersCorner(s, c.gen.occluderVertex, m, *wq, receiver,
-                                                 c.gen.light) ||
-                                    blocked(cx, m, *wq, receiver, c.gen.light, generators, poller));
-                } else if (fp) {
-                    hidden = facePlaneEventHidden(*face, m, view, poller);
-                } else if (eee) {
-                    // The line through m meeting the lines of both occluder edges (m is on a chord
-                    // of the conic, so this is the critical line to within the EEE tolerance).
-                    const Edge& e1 = s.edges[c.gen.occluderEdge];
-                    const Edge& e2 = s.edges[c.gen.occluderEdge2];
-                    std::optional<Point3> eq;
-                    if (!CGAL::collinear(m, s.points[e1.a], s.points[e1.b]) &&
-                        !CGAL::collinear(m, s.points[e2.a], s.points[e2.b])) {
-                        auto inter = CGAL::intersection(Plane3(m, s.points[e1.a], s.points[e1.b]),
-                                                        Plane3(m, s.points[e2.a], s.points[e2.b]));
-                        const Line3* l = inter ? boost::get<Line3>(&*inter) : nullptr;
-                        if (l) eq = toLight(m, *l);
-                    }
-                    hidden = eq && blocked(cx, m, *eq, receiver, c.gen.light, generators, poller);
-                } else {
-                    const Edge& le = s.edges[c.gen.lightEdge];
-                    const Point3& w = s.points[c.gen.occluderVertex];
-                    // m lies in the wedge's plane (q1, q2, w) by construction, so the line from
-                    // m through w meets the light edge's line unless they are parallel: solved
-                    // in that plane, because a general line-line intersection tests coplanarity
-                    // first, which intervals never decide here (every call went exact).
-                    const Point3& q1 = s.points[le.a];
-                    const Point3& q2 = s.points[le.b];
-                    const Vector3 n = CGAL::cross_product(w - q1, w - q2);
-                    const Vector3 mw = w - m;
-                    const FT den = CGAL::cross_product(q2 - q1, mw) * n;
-                    std::optional<Point3> lqv;
-                    if (CGAL::sign(den) != CGAL::ZERO)
-                        lqv = q1 + (-(CGAL::cross_product(q1 - m, mw) * n) / den) * (q2 - q1);
-                    const Point3* lq = lqv ? &*lqv : nullptr;
-                    hidden = lq && (entersCorner(s, c.gen.occluderVertex, m, *lq, receiver,
-                                                 c.gen.light) ||
-                                    blocked(cx, m, *lq, receiver, c.gen.light, generators, poller));
-                }
+                const bool hidden =
+                    pieceHidden(cx, receiver, c, kind, m, generators, face, view, poller);
                 const double len = length3(rec.proj.lift(cuts[k]), rec.proj.lift(cuts[k + 1]));
                 totalOf[ci] += len;
                 if (hidden) {
