@@ -11,6 +11,7 @@
 #include "io/mesh_obj_reader.h"
 #include "io/solution_ply.h"
 #include "options.h"
+#include "solved_input.h"
 #include "viewer/camera.h"
 #include "viewer/renderer.h"
 
@@ -30,18 +31,6 @@ struct ExportArgs {
     Limits limits;
 };
 
-/// The scene folder (for camera.json) from the mesh's JSON report, or "".
-std::string sceneDirOf(const std::string& meshPath) {
-    const fs::path js = fs::path(meshPath).replace_extension(".json");
-    std::ifstream in(js);
-    if (!in) return "";
-    const auto j = nlohmann::json::parse(in, nullptr, false);
-    if (!j.is_object() || !j.contains("scene") || !j["scene"].is_string()) return "";
-    fs::path sc(j["scene"].get<std::string>());
-    if (!sc.is_absolute()) sc = fs::path(meshPath).parent_path() / sc;
-    return sc.parent_path().string();
-}
-
 void runExport(ExportArgs& a) {
     const std::string& input = a.input;
     const std::string& output = a.out.path;
@@ -54,28 +43,9 @@ void runExport(ExportArgs& a) {
     diag.sink = [&](const std::string& w) {
         if (!a.out.quiet) std::fprintf(stderr, "%s\n", w.c_str());
     };
-    const SolutionFile sol = readSolutionPly(input);
-    std::string meshPath = a.meshPath;
-    if (meshPath.empty()) {
-        if (sol.mesh.empty())
-            throw SolutionFileError({input, 0},
-                                    "the solution does not name its mesh: give --mesh MESH.obj");
-        const fs::path m(sol.mesh);
-        meshPath = m.is_absolute() ? m.string() : (fs::path(input).parent_path() / m).string();
-    }
-    const DiscontinuityMesh mesh =
-        readMeshObj(meshPath, diag, [&](double f) { progress.stage("read", f); });
-    if (mesh.nodes.size() != sol.radiosity.size() || mesh.triangles.size() != sol.triangles.size())
-        throw SolutionFileError(
-            {input, 0}, "the solution has " + std::to_string(sol.radiosity.size()) + " nodes and " +
-                            std::to_string(sol.triangles.size()) + " triangles, but " + meshPath +
-                            " has " + std::to_string(mesh.nodes.size()) + " and " +
-                            std::to_string(mesh.triangles.size()));
-    for (size_t t = 0; t < mesh.triangles.size(); ++t)
-        if (mesh.triangles[t].node != sol.triangles[t])
-            throw SolutionFileError({input, 0},
-                                    "the solution's triangle " + std::to_string(t) +
-                                        " differs from the mesh's: not the mesh it solves");
+    const SolvedInput solved = readSolvedInput(input, a.meshPath, diag, progress);
+    const SolutionFile& sol = solved.sol;
+    const DiscontinuityMesh& mesh = solved.mesh;
     // The exposure of the PNGs: given, or that of the shaded image `dmesh view` would render.
     double exposure = 0;
     std::string from = "--exposure";
@@ -83,7 +53,7 @@ void runExport(ExportArgs& a) {
         exposure = *a.viewArgs.exposure;
     } else {
         std::string where;
-        const Camera cam = a.camArgs.resolve(sceneDirOf(meshPath), &mesh, where);
+        const Camera cam = a.camArgs.resolve(solved.sceneDir, &mesh, where);
         const SceneView view(mesh, sol.radiosity, sol.irradiance);
         RenderOptions ro = a.viewArgs.render;
         ro.mode = RenderMode::Shaded;

@@ -19,6 +19,7 @@
 #include "mesher/mesher.h"
 #include "options.h"
 #include "pipeline/pipeline.h"
+#include "solved_input.h"
 #include "solver/backprojection.h"
 #include "solver/radiosity.h"
 #include "viewer/camera.h"
@@ -139,7 +140,6 @@ struct ViewCommandArgs {
 void runView(ViewCommandArgs& a) {
     const std::string& input = a.input;
     const std::string& output = a.out.path;
-    std::string meshPath = a.meshPath;
     const CameraArgs& camArgs = a.camArgs;
     ViewArgs& viewArgs = a.viewArgs;
     const bool quiet = a.out.quiet;
@@ -153,41 +153,11 @@ void runView(ViewCommandArgs& a) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
     };
     auto t0 = Clock::now();
-    const SolutionFile sol = readSolutionPly(input);
-    if (meshPath.empty()) {
-        if (sol.mesh.empty())
-            throw SolutionFileError({input, 0},
-                                    "the solution does not name its mesh: give --mesh MESH.obj");
-        const fs::path m(sol.mesh);
-        meshPath = m.is_absolute() ? m.string() : (fs::path(input).parent_path() / m).string();
-    }
-    const DiscontinuityMesh mesh =
-        readMeshObj(meshPath, diag, [&](double f) { progress.stage("read", f); });
-    if (mesh.nodes.size() != sol.radiosity.size() || mesh.triangles.size() != sol.triangles.size())
-        throw SolutionFileError(
-            {input, 0}, "the solution has " + std::to_string(sol.radiosity.size()) + " nodes and " +
-                            std::to_string(sol.triangles.size()) + " triangles, but " + meshPath +
-                            " has " + std::to_string(mesh.nodes.size()) + " and " +
-                            std::to_string(mesh.triangles.size()));
-    for (size_t t = 0; t < mesh.triangles.size(); ++t)
-        if (mesh.triangles[t].node != sol.triangles[t])
-            throw SolutionFileError({input, 0},
-                                    "the solution's triangle " + std::to_string(t) +
-                                        " differs from the mesh's: not the mesh it solves");
-    // The scene folder (for camera.json) from the mesh's JSON report.
-    std::string sceneDir;
-    {
-        const fs::path js = fs::path(meshPath).replace_extension(".json");
-        std::ifstream in(js);
-        if (in) {
-            auto j = nlohmann::json::parse(in, nullptr, false);
-            if (j.is_object() && j.contains("scene") && j["scene"].is_string()) {
-                fs::path sc(j["scene"].get<std::string>());
-                if (!sc.is_absolute()) sc = fs::path(meshPath).parent_path() / sc;
-                sceneDir = sc.parent_path().string();
-            }
-        }
-    }
+    const SolvedInput solved = readSolvedInput(input, a.meshPath, diag, progress);
+    const SolutionFile& sol = solved.sol;
+    const DiscontinuityMesh& mesh = solved.mesh;
+    const std::string& meshPath = solved.meshPath;
+    const std::string& sceneDir = solved.sceneDir;
     std::string where;
     const Camera cam = camArgs.resolve(sceneDir, &mesh, where);
     char buf[300];
