@@ -84,12 +84,12 @@ void runMesh(MeshArgs& a) {
                       "triangles\n"
                       "       seconds: exact scene %.2f, contacts %.2f, events %.2f, "
                       "triangulation %.2f, refinement %.2f, exchange %.2f, invariants %.2f, "
-                      "nodes %.2f",
+                      "nodes %.2f, release %.2f",
                       st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE, st.curvesEEE,
                       st.curveLengthRemoved, st.curveLengthTotal, st.vertices, st.nodes,
                       st.triangles, st.secondsExactScene, st.secondsContacts, st.secondsEvents,
                       st.secondsTriangulation, st.secondsRefinement, st.secondsExchange,
-                      st.secondsInvariants, st.secondsNodes);
+                      st.secondsInvariants, st.secondsNodes, st.secondsRelease);
         progress.line(buf);
     }
     if (opt.checkInvariants && !inv.ok()) {

@@ -200,12 +200,14 @@ nlohmann::ordered_json runMeshReport(const pipeline::RunResult& r, const RunArgs
     const nlohmann::ordered_json meshSteps = {{"exact_scene", first.secondsExactScene},
                                               {"contacts", first.secondsContacts},
                                               {"events", first.secondsEvents},
+                                              {"clipping", first.secondsClipping},
                                               {"triangulation", first.secondsTriangulation},
                                               {"refinement", first.secondsRefinement},
                                               {"exchange", first.secondsExchange},
                                               {"nodes", first.secondsNodes},
                                               {"adaptive", r.adaptive.seconds},
                                               {"invariants", r.seconds.invariants},
+                                              {"release", ms.secondsRelease},
                                               {"write", tWrite}};
     return {
         {"seconds", tMesh},
@@ -386,12 +388,15 @@ void runRun(RunArgs& a) {
     const nlohmann::ordered_json views =
         writeRunImages(r.images, out, where, progress, diag, tImageWrite);
     const double tView = r.seconds.view + tImageWrite;
-    // The baked glTF, at the PNGs' exposure.
-    writeGltf(r.mesh, r.solution.radiosity, r.images.exposure, file("scene.glb"));
     report["view"] = runViewReport(r, a, where, views, tView, tImageWrite);
+    // The baked glTF, at the PNGs' exposure: the export stage.
+    const auto tStep = Clock::now();
+    writeGltf(r.mesh, r.solution.radiosity, r.images.exposure, file("scene.glb"));
+    const double tExport = since(tStep);
     // The stages of the whole run; what is left of seconds_total is the set-up before the load
     // (options, camera, output folder checks) and this report: milliseconds.
-    report["seconds"] = {{"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}};
+    report["seconds"] = {
+        {"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}, {"export", tExport}};
     report["seconds_total"] = since(tAll);
     report["warnings"] = diag.warnings;
     writeReport(file("report.json"), report);

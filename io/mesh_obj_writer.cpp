@@ -4,6 +4,7 @@
 #include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <map>
 
 #include "core/atomic_file.h"
@@ -40,27 +41,8 @@ void writeDouble(std::ostream& os, double v) {
     os << buf;
 }
 
-}  // namespace
-
-void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
-                  const MeshInvariants* inv, const nlohmann::ordered_json& extra,
-                  const ProgressFn& progress) {
-    const auto t0 = std::chrono::steady_clock::now();
-    // Lines written so far against all of them, reported every 4096 lines.
-    const double lines = double(mesh.nodes.size() + mesh.triangles.size() + mesh.curves.size());
-    size_t written = 0;
-    auto wrote = [&] {
-        if (progress && (++written & 4095) == 0) progress("write", double(written) / lines);
-    };
-    const std::string stem = stripExtension(objPath);
-    const std::string mtlPath = stem + ".mtl";
-    const std::string jsonPath = stem + ".json";
-    AtomicFiles files;
-    std::ofstream& obj = files.open(objPath);
-    std::ofstream& mtl = files.open(mtlPath);
-    std::ofstream& js = files.open(jsonPath);
-
-    // MTL: the scene's materials, unchanged.
+/// MTL: the scene's materials, unchanged.
+void writeMtl(std::ostream& mtl, const DiscontinuityMesh& mesh) {
     mtl << "# dmesh: materials of the discontinuity mesh\n";
     for (const auto& m : mesh.materials) {
         mtl << "newmtl " << objName(m.name) << "\n";
@@ -75,14 +57,17 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
         }
         mtl << "\n";
     }
+}
 
-    // OBJ: one `v` per node (positions repeat where the mesh is cracked along D0 curves), one
-    // group per polygon, then the curves as `l` polylines grouped by type. Lines starting with
-    // "#@" carry structure for dmesh's own reader; other tools skip them as comments.
+/// OBJ: one `v` per node (positions repeat where the mesh is cracked along D0 curves), one
+/// group per polygon. Lines starting with "#@" carry structure for dmesh's own reader; other
+/// tools skip them as comments. `wrote` is called once per line of nodes and triangles.
+void writeNodesAndPolygons(std::ostream& obj, const DiscontinuityMesh& mesh,
+                           const std::string& mtlName, const std::function<void()>& wrote) {
     obj << "# dmesh discontinuity mesh\n";
     obj << "# " << mesh.nodes.size() << " nodes, " << mesh.vertices.size() << " vertices, "
         << mesh.triangles.size() << " triangles, " << mesh.curves.size() << " curves\n";
-    obj << "mtllib " << baseName(mtlPath) << "\n";
+    obj << "mtllib " << mtlName << "\n";
     for (const auto& n : mesh.nodes) {
         wrote();
         const Vec3d& p = mesh.vertices[n.vertex];
@@ -125,6 +110,11 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
             }
         }
     }
+}
+
+/// The curves as `l` polylines grouped by type, each after its "#@curve" generators line.
+void writeCurves(std::ostream& obj, const DiscontinuityMesh& mesh,
+                 const std::function<void()>& wrote) {
     // A curve vertex is written as the first node of that vertex on the curve's polygon.
     std::map<std::pair<int, int>, int> nodeOf;  // (polygon, vertex) -> node
     for (size_t i = 0; i < mesh.nodes.size(); ++i)
@@ -151,7 +141,12 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
             obj << "\n";
         }
     }
+}
 
+/// The mesh's JSON report: counts, curves, invariants, seconds (with the write's), and `extra`
+/// merged in key by key.
+nlohmann::ordered_json meshReport(const DiscontinuityMesh& mesh, const MeshInvariants* inv,
+                                  const nlohmann::ordered_json& extra, double secondsWrite) {
     const MeshStats& st = mesh.stats;
     nlohmann::ordered_json j;
     j["format"] = "dmesh-mesh-1";
@@ -191,10 +186,6 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                            {"visible_triangles", inv->visibleTriangles},
                            {"min_angle_degrees", inv->minAngleDegrees}};
     }
-    // Formatting the OBJ is the write stage; the JSON itself and the renames take a few
-    // milliseconds more.
-    const double secondsWrite =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     j["seconds"] = {{"load", st.secondsLoad},
                     {"exact_scene", st.secondsExactScene},
                     {"contacts", st.secondsContacts},
@@ -205,6 +196,7 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
                     {"exchange", st.secondsExchange},
                     {"invariants", st.secondsInvariants},
                     {"nodes", st.secondsNodes},
+                    {"release", st.secondsRelease},
                     {"write", secondsWrite}};
     if (st.secondsTotal > 0) j["seconds"]["command"] = st.secondsTotal + secondsWrite;
     if (extra.is_object())
@@ -214,7 +206,35 @@ void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
             else
                 j[k] = v;
         }
-    writeReport(js, j);
+    return j;
+}
+
+}  // namespace
+
+void writeMeshObj(const DiscontinuityMesh& mesh, const std::string& objPath,
+                  const MeshInvariants* inv, const nlohmann::ordered_json& extra,
+                  const ProgressFn& progress) {
+    const auto t0 = std::chrono::steady_clock::now();
+    // Lines written so far against all of them, reported every 4096 lines.
+    const double lines = double(mesh.nodes.size() + mesh.triangles.size() + mesh.curves.size());
+    size_t written = 0;
+    const std::function<void()> wrote = [&] {
+        if (progress && (++written & 4095) == 0) progress("write", double(written) / lines);
+    };
+    const std::string stem = stripExtension(objPath);
+    const std::string mtlPath = stem + ".mtl";
+    AtomicFiles files;
+    std::ofstream& obj = files.open(objPath);
+    std::ofstream& mtl = files.open(mtlPath);
+    std::ofstream& js = files.open(stem + ".json");
+    writeMtl(mtl, mesh);
+    writeNodesAndPolygons(obj, mesh, baseName(mtlPath), wrote);
+    writeCurves(obj, mesh, wrote);
+    // Formatting the OBJ is the write stage; the JSON itself and the renames take a few
+    // milliseconds more.
+    const double secondsWrite =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    writeReport(js, meshReport(mesh, inv, extra, secondsWrite));
     files.commit();
 }
 

@@ -921,7 +921,12 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (invariants) *invariants = inv;
     }
-    return exact::toPlainMesh(*m, progress);
+    DiscontinuityMesh plain = exact::toPlainMesh(*m, progress);
+    const auto t0 = std::chrono::steady_clock::now();
+    m.reset();  // the exact numbers' DAGs: milliseconds to seconds on large scenes
+    plain.stats.secondsRelease =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return plain;
 }
 
 struct RefinableMesh::Impl {
@@ -935,6 +940,12 @@ RefinableMesh::RefinableMesh(const Scene& scene, const MeshOptions& options, Dia
 }
 
 RefinableMesh::~RefinableMesh() = default;
+
+double RefinableMesh::release() {
+    const auto t0 = std::chrono::steady_clock::now();
+    impl_->m.reset();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 DiscontinuityMesh RefinableMesh::plain(const ProgressFn& progress) const {
     return exact::toPlainMesh(*impl_->m, progress);

@@ -39,6 +39,7 @@ void meshStage(const Scene& scene, const Options& opt, Diagnostics& diag,
     r.seconds.invariants = since(tInvariants);
     r.mesh.stats.tJunctions = r.invariants.tJunctions;
     r.mesh.stats.secondsInvariants = r.seconds.invariants;
+    r.mesh.stats.secondsRelease = refinable.release();
     r.seconds.mesh = since(t0);
 }
 

@@ -14,30 +14,19 @@ double since(Clock::time_point t) {
 }  // namespace
 
 CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagnostics& diag,
-                           const std::function<void(const std::string&)>& log,
-                           const ProgressFn& progress) {
+                           const pipeline::Hooks& hooks, const ProgressFn& progress) {
     CompareResult r;
     auto say = [&](const std::string& s) {
-        if (log) log(s);
+        if (hooks.log) hooks.log(s);
     };
-    auto t0 = Clock::now();
-    {
-        RefinableMesh rm(scene, opt.mesh, diag, progress);
-        r.discontinuity = rm.plain(progress);
-        if (opt.adaptiveFactor > 0) {
-            AdaptiveOptions ao;
-            ao.targetNodes = std::lround(opt.adaptiveFactor * double(r.discontinuity.nodes.size()));
-            ao.threads = opt.solve.threads;
-            r.discontinuity = refineByError(rm, ao, diag, &r.adaptive, progress);
-        }
-    }
+    r.discontinuity = pipeline::run(scene, opt.run, diag, progress, hooks);
+    const pipeline::RunResult& dm = r.discontinuity;
+    r.interreflection = opt.run.solve.maxBounces > 0;
     r.discontinuityEntry.name = "discontinuity";
-    r.discontinuityEntry.secondsMesh = since(t0);
-    t0 = Clock::now();
-    r.discontinuitySolution = solveRadiosity(r.discontinuity, opt.solve, diag, progress);
-    r.discontinuityEntry.secondsSolve = since(t0);
-    r.discontinuityEntry.nodes = long(r.discontinuity.nodes.size());
-    r.discontinuityEntry.triangles = long(r.discontinuity.triangles.size());
+    r.discontinuityEntry.secondsMesh = dm.seconds.mesh;  // a posteriori refinement included
+    r.discontinuityEntry.secondsSolve = dm.seconds.solve;
+    r.discontinuityEntry.nodes = long(dm.mesh.nodes.size());
+    r.discontinuityEntry.triangles = long(dm.mesh.triangles.size());
     char buf[300];
     std::snprintf(buf, sizeof buf,
                   "discontinuity mesh: %ld nodes, %ld triangles (%.2f s + solve %.2f s)",
@@ -53,14 +42,14 @@ CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagno
         std::snprintf(name, sizeof name, budget == 1 ? "uniform" : "uniform x%g", budget);
         e.name = name;
         e.budget = budget;
-        t0 = Clock::now();
+        auto t0 = Clock::now();
         UniformMeshOptions uo;
         uo.targetNodes = std::max(1L, std::lround(budget * r.discontinuityEntry.nodes));
         DiscontinuityMesh u = uniformMesh(scene, uo, diag, &e.elementSize);
         e.secondsMesh = since(t0);
         t0 = Clock::now();
         if (progress) progress("uniform mesh", 1.0);
-        Solution s = solveRadiosity(u, opt.solve, diag, progress);
+        Solution s = solveRadiosity(u, opt.run.solve, diag, progress);
         e.secondsSolve = since(t0);
         e.nodes = long(u.nodes.size());
         e.triangles = long(u.triangles.size());
@@ -74,9 +63,9 @@ CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagno
     // The samples: at least the per-element minimum of the finer mesh at the first budget.
     long elements = r.discontinuityEntry.triangles;
     if (!r.uniformEntries.empty()) elements = std::max(elements, r.uniformEntries[0].triangles);
-    t0 = Clock::now();
-    r.reference = referenceSamples(r.discontinuity, r.discontinuitySolution,
-                                   opt.solve.maxBounces > 0, elements, opt.metrics);
+    const auto t0 = Clock::now();
+    r.reference =
+        referenceSamples(dm.mesh, dm.solution, opt.run.solve.maxBounces > 0, elements, opt.metrics);
     std::snprintf(buf, sizeof buf,
                   "reference: %zu samples, %lld exact direct-light evaluations (%.2f s)",
                   r.reference.samples.size(), (long long)r.reference.backprojections, since(t0));
@@ -85,7 +74,7 @@ CompareResult compareScene(const Scene& scene, const CompareOptions& opt, Diagno
     if (!r.uniformEntries.empty())
         markShadowBand(r.reference, r.uniformEntries[0].elementSize, opt.metrics);
     r.discontinuityEntry.metrics =
-        measureMesh(r.discontinuity, r.discontinuitySolution.radiosity, r.reference, opt.metrics);
+        measureMesh(dm.mesh, dm.solution.radiosity, r.reference, opt.metrics);
     for (size_t i = 0; i < uniforms.size(); ++i)
         r.uniformEntries[i].metrics =
             measureMesh(uniforms[i], uniformSolutions[i].radiosity, r.reference, opt.metrics);

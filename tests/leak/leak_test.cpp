@@ -17,8 +17,8 @@ CompareResult compare(const std::string& name, int bounces) {
     const Scene scene =
         loadScene(std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj", diag);
     CompareOptions opt;
-    opt.solve.maxBounces = bounces;
-    opt.adaptiveFactor = 4;  // discontinuity mesh refined a posteriori to 4x its nodes
+    opt.run.solve.maxBounces = bounces;
+    opt.run.adaptive = 4;  // discontinuity mesh refined a posteriori to 4x its nodes
     opt.budgets = {1, 4};
     return compareScene(scene, opt, diag);
 }

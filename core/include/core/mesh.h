@@ -108,7 +108,9 @@ struct MeshStats {
     double secondsLoad = 0, secondsExactScene = 0, secondsContacts = 0, secondsEvents = 0;
     double secondsClipping = 0;  ///< visibility clipping of the curves (not in secondsEvents)
     double secondsTriangulation = 0, secondsRefinement = 0, secondsExchange = 0;
-    double secondsInvariants = 0, secondsNodes = 0, secondsWrite = 0;
+    double secondsInvariants = 0, secondsNodes = 0;
+    double secondsRelease = 0;  ///< freeing the exact structures (their number DAGs) at the end
+    double secondsWrite = 0;
     /// The command's seconds before writing, from its start (set by the caller; writeMeshObj
     /// adds its own and reports the sum as "command"; 0: not reported).
     double secondsTotal = 0;

@@ -66,6 +66,10 @@ public:
     /// how many were inserted.
     int insertPoints(const std::vector<std::pair<int, Vec3d>>& points);
 
+    /// Frees the exact structures now (the destructor would), so that the caller can time it;
+    /// returns the seconds it took. Nothing but destruction may follow.
+    double release();
+
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;

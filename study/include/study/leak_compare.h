@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "mesher/mesher.h"
-#include "pipeline/adaptive_mesh.h"
+#include "pipeline/pipeline.h"
 #include "solver/radiosity.h"
 #include "study/leak_metrics.h"
 #include "study/uniform_mesher.h"
@@ -15,9 +15,10 @@
 namespace dmesh {
 
 struct CompareOptions {
-    MeshOptions mesh;           ///< the discontinuity mesh
-    double adaptiveFactor = 0;  ///< > 0: refine it a posteriori to this multiple of its nodes
-    SolveOptions solve;         ///< both solves
+    /// The discontinuity mesh, exactly as `dmesh run` makes and solves it (mesh, a posteriori
+    /// refinement, invariants, solve, and the view stage when `run.camera` is set); the uniform
+    /// meshes are solved with `run.solve`.
+    pipeline::Options run;
     MetricOptions metrics;
     std::vector<double> budgets{1.0};  ///< uniform meshes at these multiples of the DM's nodes
 };
@@ -33,19 +34,23 @@ struct CompareEntry {
 };
 
 struct CompareResult {
-    DiscontinuityMesh discontinuity, uniform;  ///< the uniform one at the first budget
-    Solution discontinuitySolution, uniformSolution;
+    /// The discontinuity side: `pipeline::run`'s result (mesh, solution, a posteriori
+    /// refinement, invariants; camera and images when viewed).
+    pipeline::RunResult discontinuity;
+    DiscontinuityMesh uniform;  ///< the uniform mesh at the first budget
+    Solution uniformSolution;
     ReferenceSamples reference;
     CompareEntry discontinuityEntry;
-    AdaptiveStats adaptive;
     std::vector<CompareEntry> uniformEntries;  ///< one per budget, in order
+    bool interreflection = false;              ///< solved with bounces (else direct light only)
 };
 
 /// Meshes `scene` both ways, solves both, and measures both against the reference (the shadow
-/// leak band is one element size of the uniform mesh at the first budget wide). `log` gets
-/// a line per step; `progress` the stages of the mesher and the solver (it may throw to stop).
+/// leak band is one element size of the uniform mesh at the first budget wide). `hooks` are
+/// passed to `pipeline::run` for the discontinuity side (its `log` gets a line per step of the
+/// whole comparison); `progress` gets the stages of the mesher and the solver (it may throw to
+/// stop).
 CompareResult compareScene(const Scene& scene, const CompareOptions& options, Diagnostics& diag,
-                           const std::function<void(const std::string&)>& log = {},
-                           const ProgressFn& progress = {});
+                           const pipeline::Hooks& hooks = {}, const ProgressFn& progress = {});
 
 }  // namespace dmesh
