@@ -11,7 +11,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   nlohmann-json3-dev catch2 libcli11-dev
   libembree-dev libtbb-dev zlib1g-dev libopenimageio-dev python3-imath openimageio-tools
-  clang-format libtinygltf-dev
+  clang-format libtinygltf-dev libassimp-dev assimp-testmodels
 )
 # Node.js and npm for the glTF validator test (any install that provides both commands will do).
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then

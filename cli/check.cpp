@@ -12,7 +12,7 @@
 #include "core/scene.h"
 #include "io/mesh_obj_reader.h"
 #include "io/report.h"
-#include "io/scene_obj.h"
+#include "io/scene_load.h"
 #include "mesher/mesher.h"
 #include "options.h"
 
@@ -22,6 +22,7 @@ namespace {
 
 /// A mesh written by `dmesh mesh` carries `#@polygon` lines; a scene does not.
 bool isMeshFile(const std::string& path) {
+    if (!isObjScenePath(path)) return false;
     std::ifstream in(path);
     std::string line;
     while (std::getline(in, line))
@@ -40,7 +41,7 @@ std::string ratioText(double v) {
 struct CheckArgs {
     MeshOptions opt;
     CompletenessOptions copt;
-    std::string input;
+    std::vector<std::string> inputs;
     OutputArgs out;  ///< -q only: the report goes to standard output
     bool json = false;
     Limits limits;
@@ -55,13 +56,13 @@ DiscontinuityMesh checkedMesh(CheckArgs& a, bool fromMesh, Progress& progress, D
     const auto t0 = Clock::now();
     DiscontinuityMesh mesh;
     if (fromMesh) {
-        progress.line("read   " + a.input);
-        mesh = readMeshObj(a.input, diag, [&](double f) { progress.stage("read", f); });
+        progress.line("read   " + a.inputs[0]);
+        mesh = readMeshObj(a.inputs[0], diag, [&](double f) { progress.stage("read", f); });
     } else {
-        progress.line("load   " + a.input);
+        progress.line("load   " + sceneFilesText(a.inputs));
         LoadOptions loadOptions;
         loadOptions.progress = [&](double f) { progress.stage("load", f); };
-        const Scene scene = loadScene(a.input, diag, loadOptions);
+        const Scene scene = loadScenes(a.inputs, diag, loadOptions);
         progress.line("mesh   curves, triangulation, refinement");
         a.opt.checkInvariants = true;
         mesh = meshScene(scene, a.opt, diag, &inv,
@@ -169,7 +170,13 @@ void runCheck(CheckArgs& a) {
         if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
     };
     MeshInvariants inv;
-    const bool fromMesh = isMeshFile(a.input);
+    bool fromMesh = false;
+    for (const std::string& input : a.inputs)
+        if (isMeshFile(input)) {
+            if (a.inputs.size() > 1)
+                throw UsageError(input + " is a mesh written by `dmesh mesh`: check it alone");
+            fromMesh = true;
+        }
     double tMesh = 0;
     const DiscontinuityMesh mesh = checkedMesh(a, fromMesh, progress, diag, inv, tMesh);
     progress.line("check  " + std::to_string(copt.segments) + " segments x " +
@@ -204,7 +211,8 @@ Command addCheckCommand(CLI::App& dmesh) {
         "(areas, curves on edges, degenerate triangles, T-junctions). EEE edges count as real "
         "when the structure changes within --eee-tolerance of the receiver's diagonal: they are "
         "chords of a conic.");
-    addInput(app, a->input, "SCENE", "a scene OBJ, or a mesh OBJ written by `dmesh mesh`");
+    addInputs(app, a->inputs, "SCENE",
+              std::string(kSceneFilesHelp) + "; or one mesh OBJ written by `dmesh mesh`");
     app->add_flag("--json", a->json,
                   "print one JSON object: {\"recall\": {\"d0\", \"ev\", \"ve\", \"eee\", "
                   "\"all\"}, \"precision\": {...}, \"counts\", \"invariants\", \"misses\", "

@@ -169,6 +169,21 @@ inline std::string relativeToFolderOf(const std::string& path, const std::string
     return ec || rel.empty() ? path : rel.string();
 }
 
+/// Each scene file relative to the folder of `file` (the reports' "scenes" list).
+inline std::vector<std::string> relativeScenePaths(const std::vector<std::string>& scenes,
+                                                   const std::string& file) {
+    std::vector<std::string> out;
+    for (const std::string& s : scenes) out.push_back(relativeToFolderOf(s, file));
+    return out;
+}
+
+/// The scene files as the terminal shows them: "a.glb + lights.obj".
+inline std::string sceneFilesText(const std::vector<std::string>& scenes) {
+    std::string text;
+    for (const std::string& s : scenes) text += (text.empty() ? "" : " + ") + s;
+    return text;
+}
+
 /// Throws OutputError unless a file can be created in `folder`: it must exist, be a folder,
 /// and take a probe file (created and removed at once; access() would say yes to root on a
 /// read-only mount or an immutable folder). `target` is the path named in the message.

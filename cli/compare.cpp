@@ -11,7 +11,7 @@
 #include "cli_common.h"
 #include "core/atomic_file.h"
 #include "io/report.h"
-#include "io/scene_obj.h"
+#include "io/scene_load.h"
 #include "options.h"
 #include "pipeline/pipeline.h"
 #include "study/leak_compare.h"
@@ -135,7 +135,7 @@ namespace {
 
 /// `dmesh compare`.
 struct CompareArgs {
-    std::string input;
+    std::vector<std::string> inputs;
     OutputArgs out;
     CompareOptions opt;
     long samples = 0;  ///< 0: the MetricOptions defaults
@@ -262,7 +262,7 @@ void compareImages(const std::string& input, const CompareOptions& opt, const Co
 
 /// `dmesh compare`: load, compare (study), the table, the images, compare.json and compare.md.
 void runCompare(CompareArgs& a) {
-    const std::string& input = a.input;
+    const std::string& input = a.inputs.at(0);  // camera.json is looked for beside it
     const std::string& outDir = a.out.path;
     CompareOptions& opt = a.opt;
     const bool quiet = a.out.quiet;
@@ -282,10 +282,10 @@ void runCompare(CompareArgs& a) {
     a.camArgs.resolve(sceneDir, nullptr, where);
     OutputFolder out(outDir);  // created when the first file is written
     const auto tAll = std::chrono::steady_clock::now();
-    progress.line("load   " + input);
+    progress.line("load   " + sceneFilesText(a.inputs));
     LoadOptions loadOptions;
     loadOptions.progress = [&](double f) { progress.stage("load", f); };
-    const Scene scene = loadScene(input, diag, loadOptions);
+    const Scene scene = loadScenes(a.inputs, diag, loadOptions);
     opt.metrics.progress = [&](const char* s, double f) { progress.stage(s, f); };
     const CompareResult r = compareScene(
         scene, opt, diag, [&](const std::string& s) { progress.line("       " + s); },
@@ -295,6 +295,7 @@ void runCompare(CompareArgs& a) {
     const std::string md = compareTable(input, opt, r);
     if (!quiet) std::cout << md;
     nlohmann::ordered_json j = compareReport(input, opt, r);
+    j["scenes"] = a.inputs;
     compareImages(input, opt, r, camera, a.viewArgs.render.samples, threads,
                   a.viewArgs.render.errorScale, progress, out);
     j["seconds_total"] =
@@ -325,7 +326,7 @@ Command addCompareCommand(CLI::App& dmesh) {
         "curves. Writes compare.md, compare.json, side-by-side.png (uniform | discontinuity | "
         "reference, wireframes below), error-uniform.png and error-discontinuity.png (one "
         "colour scale), and with --sweep error-vs-nodes.png.");
-    addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
+    addInputs(app, a->inputs, "SCENE", kSceneFilesHelp);
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
     addMeshOptions(app, opt.mesh);
     addNumber(app, "--adaptive", opt.adaptiveFactor, "F",

@@ -19,7 +19,7 @@
 #include "core/scene.h"
 #include "io/mesh_obj_reader.h"
 #include "io/mesh_obj_writer.h"
-#include "io/scene_obj.h"
+#include "io/scene_load.h"
 #include "io/solution_ply.h"
 #include "mesher/mesher.h"
 #include "options.h"
@@ -37,14 +37,14 @@ using namespace dmesh::cli;
 /// `dmesh mesh`: its options, then the work.
 struct MeshArgs {
     MeshOptions opt;
-    std::string input;
+    std::vector<std::string> inputs;
     OutputArgs out;
     Limits limits;
 };
 
 void runMesh(MeshArgs& a) {
     MeshOptions& opt = a.opt;
-    const std::string& input = a.input;
+    const std::string& input = a.inputs.at(0);
     const std::string& output = a.out.path;
     const bool quiet = a.out.quiet;
     opt.threads = a.limits.threads;
@@ -59,10 +59,10 @@ void runMesh(MeshArgs& a) {
     };
     using Clock = std::chrono::steady_clock;
     auto t0 = Clock::now();
-    progress.line("load   " + input);
+    progress.line("load   " + sceneFilesText(a.inputs));
     LoadOptions loadOptions;
     loadOptions.progress = [&](double f) { progress.stage("load", f); };
-    Scene scene = loadScene(input, diag, loadOptions);
+    Scene scene = loadScenes(a.inputs, diag, loadOptions);
     const double tLoad = std::chrono::duration<double>(Clock::now() - t0).count();
     {
         char buf[160];
@@ -103,6 +103,7 @@ void runMesh(MeshArgs& a) {
         throw InternalError(buf);
     }
     nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, output)},
+                                    {"scenes", relativeScenePaths(a.inputs, output)},
                                     {"version", kVersion},
                                     {"seconds_load", tLoad},
                                     {"warnings", diag.warnings.size()}};
@@ -214,12 +215,12 @@ Command addMeshCommand(CLI::App& dmesh) {
     auto a = std::make_shared<MeshArgs>();
     CLI::App* app = dmesh.add_subcommand(
         "mesh",
-        "discontinuity mesh of an OBJ/MTL scene\n"
+        "discontinuity mesh of a scene (OBJ/MTL, glTF, ...)\n"
         "Computes, in exact arithmetic, the D0 contact curves and the EV/VE/EEE critical curves "
         "of every light on every receiver, and a constrained Delaunay triangulation of each "
         "polygon along them. Writes OUT.obj (the mesh, grouped by polygon; curves as `l` lines "
         "in groups d0, ev, ve, eee), OUT.mtl and OUT.json (counts, invariants, seconds).");
-    addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
+    addInputs(app, a->inputs, "SCENE", kSceneFilesHelp);
     addOutput(app, a->out, "OUT.obj", "output OBJ; OUT.mtl and OUT.json are written beside it");
     addMeshOptions(app, a->opt);
     addFlag(app, "--no-check",

@@ -196,6 +196,18 @@ inline CLI::Option* addInput(CLI::App* app, std::string& path, const std::string
     return app->add_option(name, path, desc)->required()->type_name("");
 }
 
+/// The scene files: the command's positional arguments, one or more (merged into one scene).
+inline CLI::Option* addInputs(CLI::App* app, std::vector<std::string>& paths,
+                              const std::string& name, const std::string& desc) {
+    return app->add_option(name, paths, desc)->required()->type_name("");
+}
+
+/// What the scene positional says in --help.
+inline const char* kSceneFilesHelp =
+    "the scene: one or more files, merged (OBJ with its MTL, read by dmesh; glTF 2.0 .gltf/.glb, "
+    "PLY, COLLADA, 3DS, FBX and the other formats Assimp reads); camera.json is looked for "
+    "beside the first";
+
 /// -o/--output PATH (required) and -q/--quiet.
 struct OutputArgs {
     std::string path;

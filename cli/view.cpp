@@ -14,7 +14,7 @@
 #include "io/mesh_obj_reader.h"
 #include "io/mesh_obj_writer.h"
 #include "io/report.h"
-#include "io/scene_obj.h"
+#include "io/scene_load.h"
 #include "io/solution_ply.h"
 #include "mesher/mesher.h"
 #include "options.h"
@@ -181,7 +181,7 @@ void runView(ViewCommandArgs& a) {
 
 /// `dmesh run`.
 struct RunArgs {
-    std::string input;
+    std::vector<std::string> inputs;
     OutputArgs out;
     MeshOptions meshOpt;
     SolveOptions solveOpt;
@@ -302,7 +302,7 @@ nlohmann::ordered_json runViewReport(const pipeline::RunResult& r, const RunArgs
 /// `dmesh run`: load, then the pipeline (mesh.obj and solved.ply written as soon as each stage
 /// ends), the images, and report.json.
 void runRun(RunArgs& a) {
-    const std::string& input = a.input;
+    const std::string& input = a.inputs.at(0);  // camera.json is looked for beside it
     const std::string& outDir = a.out.path;
     const bool quiet = a.out.quiet;
     a.viewArgs.render.threads = a.limits.threads;
@@ -325,13 +325,14 @@ void runRun(RunArgs& a) {
     report["format"] = "dmesh-run-1";
     report["version"] = kVersion;
     report["scene"] = input;
+    report["scenes"] = a.inputs;
 
     auto stage = [&](const char* s, double f) { progress.stage(s, f); };
     auto t0 = Clock::now();
-    progress.line("load   " + input);
+    progress.line("load   " + sceneFilesText(a.inputs));
     LoadOptions loadOptions;
     loadOptions.progress = [&](double f) { progress.stage("load", f); };
-    const Scene scene = loadScene(input, diag, loadOptions);
+    const Scene scene = loadScenes(a.inputs, diag, loadOptions);
     const double tLoad = since(t0);
 
     pipeline::Options po;
@@ -348,6 +349,7 @@ void runRun(RunArgs& a) {
         if (!r.invariants.ok()) throw InternalError("mesh invariants failed");
         const auto tStep = Clock::now();
         nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, file("mesh.obj"))},
+                                        {"scenes", relativeScenePaths(a.inputs, file("mesh.obj"))},
                                         {"version", kVersion}};
         file("mesh.mtl");  // written beside mesh.obj, with mesh.json
         file("mesh.json");
@@ -444,7 +446,7 @@ Command addRunCommand(CLI::App& dmesh) {
         ".json), solved.ply (.obj, .json), shaded.png, shaded.exr, wire.png, reference.png, "
         "error.png, scene.glb (baked glTF) and report.json (counts, seconds and settings of every "
         "stage, the version).");
-    addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
+    addInputs(app, a->inputs, "SCENE", kSceneFilesHelp);
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
     addMeshOptions(app, a->meshOpt);
     addNumber(app, "--adaptive", a->adaptive, "F",

@@ -1,7 +1,11 @@
-# File formats: the OBJ/MTL scene reader, the mesh OBJ writer and reader, the solution PLY, the
+# File formats: the OBJ/MTL scene reader, the Assimp scene reader (other model formats) and the
+# loading of several scene files, the mesh OBJ writer and reader, the solution PLY, the
 # baked glTF export, and the JSON reports written beside them.
 dmesh_room(dmesh_io
   scene_obj.cpp
+  scene_assimp.cpp
+  scene_load.cpp
+  texture_image.cpp
   mesh_obj_writer.cpp
   mesh_obj_reader.cpp
   solution_ply.cpp
@@ -10,6 +14,10 @@ dmesh_room(dmesh_io
 )
 # nlohmann_json is public: writeMeshObj and writeSolution take the JSON object to merge.
 target_link_libraries(dmesh_io PUBLIC dmesh_core dmesh_solver nlohmann_json::nlohmann_json)
-# Debian's libtinygltf (a shared library; tiny_gltf.h is included by gltf_writer.cpp only).
+# Debian's libtinygltf (a shared library; tiny_gltf.h is included by gltf_writer.cpp and, for
+# its image decoder, texture_image.cpp only).
 find_package(TinyGLTF REQUIRED)
 target_link_libraries(dmesh_io PRIVATE TinyGLTF::TinyGLTF)
+# Debian's libassimp (included by scene_assimp.cpp only).
+find_package(assimp REQUIRED)
+target_link_libraries(dmesh_io PRIVATE assimp::assimp)

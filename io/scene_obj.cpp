@@ -2,6 +2,7 @@
 #include "io/scene_obj.h"
 
 #include "core/text_file.h"
+#include "face_cycle.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -29,6 +30,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using facecycle::cycleKey;
 using text::joinArguments;
 using text::kSpace;
 using text::parseDouble;
@@ -119,39 +121,6 @@ std::vector<std::string_view> tokenize(std::string_view line) {
     std::vector<std::string_view> tokens;
     text::splitTokens(withoutComment(line), tokens);
     return tokens;
-}
-
-/// Start of the lexicographically smallest rotation of `s`, in O(n) (the two-candidate scan of
-/// the minimum cyclic shift; trying every rotation took O(n^2): a face of 30,000 vertices took
-/// seconds).
-size_t smallestRotation(const std::vector<int>& s) {
-    const size_t n = s.size();
-    size_t i = 0, j = 1, k = 0;
-    while (i < n && j < n && k < n) {
-        const int a = s[(i + k) % n], b = s[(j + k) % n];
-        if (a == b) {
-            ++k;
-            continue;
-        }
-        (a > b ? i : j) += k + 1;
-        if (i == j) ++j;
-        k = 0;
-    }
-    return std::min(i, j);
-}
-
-/// The lexicographically smallest rotation of the cycle in either direction: two faces with
-/// the same vertex cycle (either orientation, any start) have the same key.
-std::vector<int> cycleKey(const std::vector<int>& cycle) {
-    const size_t n = cycle.size();
-    std::vector<int> best(n), candidate(n);
-    const std::vector<int> reversed(cycle.rbegin(), cycle.rend());
-    const size_t a = smallestRotation(cycle), b = smallestRotation(reversed);
-    for (size_t k = 0; k < n; ++k) {
-        best[k] = cycle[(a + k) % n];
-        candidate[k] = reversed[(b + k) % n];
-    }
-    return std::min(best, candidate);
 }
 
 /// MTL statements that dmesh reads: `newmtl`, `Kd` (diffuse reflectance) and `Ke` (emitted

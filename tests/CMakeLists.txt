@@ -14,6 +14,21 @@ target_compile_definitions(scene_loader_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(scene_loader_test PROPERTIES LABELS fast)
 
+# The Assimp scene reader and scenes from several files: a glTF copy of the Cornell box written
+# by tests/assimp/obj_to_gltf.py, and real models of Debian's assimp-testmodels.
+find_path(DMESH_ASSIMP_MODELS_DIR glTF2/BoxTextured-glTF-Binary/BoxTextured.glb
+          PATHS /usr/share/assimp/models NO_DEFAULT_PATH)
+if(NOT DMESH_ASSIMP_MODELS_DIR)
+  message(FATAL_ERROR "assimp-testmodels not found (Debian package assimp-testmodels)")
+endif()
+add_executable(scene_assimp_test assimp/scene_assimp_test.cpp)
+target_link_libraries(scene_assimp_test PRIVATE dmesh_io Catch2::Catch2WithMain)
+target_compile_definitions(scene_assimp_test PRIVATE
+  DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}"
+  DMESH_ASSIMP_MODELS_DIR="${DMESH_ASSIMP_MODELS_DIR}"
+  DMESH_OBJ_TO_GLTF="${CMAKE_CURRENT_SOURCE_DIR}/assimp/obj_to_gltf.py")
+catch_discover_tests(scene_assimp_test PROPERTIES LABELS fast)
+
 # The uniform-grid baseline; links the exact mesher only to compare the polygon lists.
 add_executable(uniform_mesher_test mesher/uniform_mesher_test.cpp)
 target_link_libraries(uniform_mesher_test PRIVATE dmesh_study dmesh_io Catch2::Catch2WithMain)
@@ -75,6 +90,12 @@ add_test(NAME cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:dmesh> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES TIMEOUT 300 LABELS slow)
 
+# Scene input through Assimp on the command line (see tests/assimp/assimp_cli_test.sh).
+add_test(NAME assimp_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/assimp/assimp_cli_test.sh $<TARGET_FILE:dmesh>
+                 ${PROJECT_SOURCE_DIR} ${DMESH_ASSIMP_MODELS_DIR})
+set_tests_properties(assimp_cli PROPERTIES TIMEOUT 300 LABELS slow)
+
 # The baked glTF export (dmesh run's scene.glb, dmesh export): contents against the solution,
 # then the Khronos glTF validator (pinned npm package installed into build/npm by .ci/setup.sh;
 # nothing is downloaded at test time) on the files it leaves: 0 errors, 0 warnings.
@@ -110,7 +131,7 @@ catch_discover_tests(property_test PROPERTIES TIMEOUT 600 LABELS slow)
 add_executable(property_minimise EXCLUDE_FROM_ALL property/property_minimise.cpp)
 target_link_libraries(property_minimise PRIVATE dmesh_property)
 
-foreach(t scene_loader_test uniform_mesher_test mesher_test solver_test viewer_test leak_test
+foreach(t scene_loader_test scene_assimp_test uniform_mesher_test mesher_test solver_test viewer_test leak_test
           dmesh_property property_test property_minimise)
   target_link_libraries(${t} PRIVATE dmesh_warnings)
 endforeach()

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The room graph, checked on the sources: each room may include its own headers and those of the
-# rooms listed for it (lower layers), nothing else; only the mesher may include CGAL, and only
-# io/gltf_writer.cpp includes tiny_gltf.h (one translation unit sees the glTF library). The build
-# enforces the other half (a room's internal headers are not on anyone else's include path).
+# rooms listed for it (lower layers), nothing else; only the mesher may include CGAL; only
+# io/gltf_writer.cpp (the glTF writer) and io/texture_image.cpp (tinygltf's image decoder, for
+# the mean colour of textures) include tiny_gltf.h; only io/scene_assimp.cpp includes Assimp's
+# headers (one translation unit sees each library). The build enforces the other half (a room's
+# internal headers are not on anyone else's include path).
 # Usage: check_layering.sh SOURCE_DIR
 set -euo pipefail
 cd "$1"
@@ -33,8 +35,12 @@ for room in "${!allowed[@]}"; do
       echo "$file: includes CGAL: only the mesher may"
       status=1
     fi
-    if [[ $file != io/gltf_writer.cpp ]] && grep -Eq '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]tiny_gltf' "$file"; then
-      echo "$file: includes tiny_gltf.h: only io/gltf_writer.cpp may"
+    if [[ $file != io/gltf_writer.cpp && $file != io/texture_image.cpp ]] && grep -Eq '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]tiny_gltf' "$file"; then
+      echo "$file: includes tiny_gltf.h: only io/gltf_writer.cpp and io/texture_image.cpp may"
+      status=1
+    fi
+    if [[ $file != io/scene_assimp.cpp ]] && grep -Eq '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]assimp/' "$file"; then
+      echo "$file: includes Assimp: only io/scene_assimp.cpp may"
       status=1
     fi
   done < <(find "$room" \( -name '*.cpp' -o -name '*.h' \) -print0)
