@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes a glTF 2.0 copy of an OBJ/MTL scene, for the tests of the Assimp scene reader.
 
-Usage: obj_to_gltf.py SCENE.obj OUT.gltf|OUT.glb [--texture MATERIAL]
+Usage: obj_to_gltf.py SCENE.obj OUT.gltf|OUT.glb [--texture MATERIAL] [--mirror]
 
 Every OBJ group becomes a mesh (one primitive per material, faces split into triangle fans)
 under a child node of one root node whose matrix is not the identity: a 90 degree rotation about
@@ -9,8 +9,10 @@ y and a translation. The vertex data holds the positions that this matrix takes 
 OBJ's, so the world positions are the OBJ's (rounded to float). Kd becomes baseColorFactor; Ke
 becomes emissiveFactor (scaled into [0, 1], as glTF requires) times
 KHR_materials_emissive_strength. With --texture, MATERIAL's base colour is a 2x2 PNG texture
-(the texels 255 128 0, 0 255 0, 64 0 255, 255 255 255) and no factor. Only the standard library is
-used.
+(the texels 255 128 0, 0 255 0, 64 0 255, 255 255 255) and no factor. With --mirror, the root
+matrix also mirrors (x -> -x before the rotation) and the triangles are written clockwise, as
+glTF asks under a transform of negative determinant, so that their fronts stay the OBJ's. Only
+the standard library is used.
 """
 import base64
 import json
@@ -25,9 +27,13 @@ MATRIX = [0, 0, -1, 0,  0, 1, 0, 0,  1, 0, 0, 0,  T[0], T[1], T[2], 1]  # column
 TEXELS = [(255, 128, 0), (0, 255, 0), (64, 0, 255), (255, 255, 255)]
 
 
-def to_local(p):
+MIRROR = [0, 0, 1, 0,  0, 1, 0, 0,  1, 0, 0, 0,  T[0], T[1], T[2], 1]  # world.z = local.x
+
+
+def to_local(p, mirror=False):
     x, y, z = p[0] - T[0], p[1] - T[1], p[2] - T[2]
-    return (-z, y, x)  # the inverse rotation: local.x = -world.z', local.z = world.x'
+    # the inverse rotation: local.x = -world.z', local.z = world.x' (mirrored: local.x = z')
+    return (z if mirror else -z, y, x)
 
 
 def read_mtl(path):
@@ -86,13 +92,16 @@ def png(width, height, texels):
 def main():
     args = sys.argv[1:]
     textured = None
+    mirror = '--mirror' in args
+    if mirror:
+        args.remove('--mirror')
     if '--texture' in args:
         k = args.index('--texture')
         textured = args[k + 1]
         del args[k:k + 2]
     src, out = args
     verts, groups, order, mats = read_obj(src)
-    positions = [to_local(p) for p in verts]
+    positions = [to_local(p, mirror) for p in verts]
     binary = out.lower().endswith('.glb')
     blob = bytearray(b''.join(struct.pack('<3f', *p) for p in positions))
     lo = [min(p[k] for p in positions) for k in range(3)]
@@ -100,7 +109,7 @@ def main():
     gltf = {'asset': {'version': '2.0', 'generator': 'dmesh tests obj_to_gltf.py'},
             'extensionsUsed': ['KHR_materials_emissive_strength'],
             'scene': 0, 'scenes': [{'nodes': [0]}],
-            'nodes': [{'name': 'scene', 'matrix': MATRIX, 'children': []}],
+            'nodes': [{'name': 'scene', 'matrix': MIRROR if mirror else MATRIX, 'children': []}],
             'meshes': [], 'materials': [], 'accessors': [], 'bufferViews': [], 'buffers': []}
     gltf['bufferViews'].append({'buffer': 0, 'byteOffset': 0, 'byteLength': len(blob),
                                 'target': 34962})
@@ -139,7 +148,8 @@ def main():
     for g in order:
         prims = []
         for mtl, faces in groups[g].items():
-            tris = [i for f in faces for k in range(1, len(f) - 1) for i in (f[0], f[k], f[k + 1])]
+            tris = [i for f in faces for k in range(1, len(f) - 1)
+                    for i in ((f[0], f[k + 1], f[k]) if mirror else (f[0], f[k], f[k + 1]))]
             while len(blob) % 4:
                 blob.append(0)
             gltf['bufferViews'].append({'buffer': 0, 'byteOffset': len(blob),

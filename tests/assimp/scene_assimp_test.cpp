@@ -81,7 +81,8 @@ size_t countWarnings(const Diagnostics& diag, const std::string& text) {
 }
 
 /// `glTF` is the OBJ scene with every face split into a triangle fan, in order, at the same
-/// positions (to 1e-6 relative), with the same group, material name, Kd and Ke.
+/// positions (to 1e-6 relative) and with the same orientation (each triangle's vertex cycle, from
+/// any start), with the same group, material name, Kd and Ke.
 void requireSameScene(const Scene& obj, const Scene& gltf) {
     size_t triangles = 0;
     for (const Face& f : obj.faces) triangles += f.vertices.size() - 2;
@@ -94,8 +95,14 @@ void requireSameScene(const Scene& obj, const Scene& gltf) {
             INFO("OBJ face at line " << f.where.line << ", triangle " << k);
             REQUIRE(g.vertices.size() == 3);
             const int expected[3] = {f.vertices[0], f.vertices[k], f.vertices[k + 1]};
+            int start = 0;
+            while (start < 3 &&
+                   !near(gltf.positions[g.vertices[start]], obj.positions[expected[0]], 1e-6))
+                ++start;
+            REQUIRE(start < 3);
             for (int c = 0; c < 3; ++c)
-                CHECK(near(gltf.positions[g.vertices[c]], obj.positions[expected[c]], 1e-6));
+                CHECK(near(gltf.positions[g.vertices[(start + c) % 3]], obj.positions[expected[c]],
+                           1e-6));
             CHECK(g.group == f.group);
             const Material& mo = obj.materials[f.material];
             const Material& mg = gltf.materials[g.material];
@@ -127,6 +134,15 @@ TEST_CASE("a glTF copy of the Cornell box loads as the OBJ", "[assimp]") {
             CHECK(diag.warnings.empty());
         }
     }
+}
+
+TEST_CASE("a glTF node that mirrors keeps the faces' fronts", "[assimp]") {
+    // Under a transform of negative determinant glTF's triangles are clockwise: the reader
+    // reverses them, so that the mirrored copy (its triangles written clockwise) is the OBJ.
+    TempDir dir;
+    Diagnostics diagObj, diag;
+    const Scene obj = loadScene(kCornell, diagObj);
+    requireSameScene(obj, loadScenes({convert(kCornell, dir.file("m.glb"), "--mirror")}, diag));
 }
 
 TEST_CASE("glTF node transforms are composed in double precision", "[assimp]") {
