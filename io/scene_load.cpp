@@ -33,6 +33,13 @@ Scene loadScenes(const std::vector<std::string>& paths, Diagnostics& diag,
             o.progress = [&, i](double f) { options.progress((double(i) + f) / double(n)); };
         return o;
     };
+    for (size_t i = 0; i < n; ++i)
+        for (size_t j = 0; j < i; ++j) {
+            std::error_code ec;
+            if (paths[i] == paths[j] || std::filesystem::equivalent(paths[i], paths[j], ec))
+                throw SceneError({paths[i], 0}, "is the same file as " + paths[j] +
+                                                    " (each scene file is given once)");
+        }
     Scene merged;
     if (n == 1) {
         merged = loadSceneFile(paths[0], diag, fileOptions(0));

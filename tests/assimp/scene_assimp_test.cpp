@@ -321,6 +321,16 @@ TEST_CASE("several files merge into one scene", "[assimp]") {
             CHECK(e.message().find("no light") != std::string::npos);
         }
     }
+    SECTION("a file given twice is an error") {
+        Diagnostics diag;
+        try {
+            loadScenes({box, lamp, (dir.path / "." / "box.obj").string()}, diag);
+            FAIL("no SceneError for a file given twice");
+        } catch (const SceneError& e) {
+            CHECK(e.where().file == (dir.path / "." / "box.obj").string());
+            CHECK(e.message() == "is the same file as " + box + " (each scene file is given once)");
+        }
+    }
     SECTION("errors of the second file name the second file") {
         const std::string bad = dir.write("bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n");
         Diagnostics diag;

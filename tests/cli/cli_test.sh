@@ -301,7 +301,9 @@ expect_error "negative --max-vertices" 1 "--max-vertices" "$work/o" \
   mesh "$cube" --max-vertices -5 -o "$work/o/OUT.obj"
 expect_error "--threads not a whole number" 1 "--threads" "$work/o" \
   mesh "$cube" --threads 1.5 -o "$work/o/OUT.obj"
-expect_error "a second scene" 1 "unexpected argument" "$work/o" \
+expect_error "a second mesh to solve" 1 "unexpected argument" "$work/o" \
+  solve "$cube" "$cube" -o "$work/o/OUT.ply"
+expect_error "one scene file twice" 2 "is the same file as" "$work/o" \
   mesh "$cube" "$cube" -o "$work/o/OUT.obj"
 expect_error "-o without a value" 1 "--output" "$work/o" mesh "$cube" -o
 expect_error "a typo is named before a missing option" 1 "unknown option --outptu" "$work/o" \

@@ -23,7 +23,8 @@ Scene loadSceneFile(const std::string& path, Diagnostics& diag, const LoadOption
 /// stays the default material; a name used by an earlier file gets the suffix "@STEM" of its
 /// file's name, and a number after it if still taken). Errors and warnings name the file they
 /// come from; options.requireLight applies to the merged scene (a model without a light is
-/// lit by a second file). Scene::path is the first file, or the files joined by " + ".
+/// lit by a second file). Scene::path is the first file, or the files joined by " + ". A file
+/// given twice (under any name) is a SceneError.
 Scene loadScenes(const std::vector<std::string>& paths, Diagnostics& diag,
                  const LoadOptions& options = {});
 
