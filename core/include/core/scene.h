@@ -1,4 +1,4 @@
-// The scene as read from OBJ/MTL: plain double data, no exact types.
+// The scene as read from OBJ/MTL, model files (Assimp), several files: plain double data.
 #pragma once
 
 #include <array>
@@ -12,7 +12,7 @@ namespace dmesh {
 
 using Vec3d = std::array<double, 3>;
 
-/// A material from an MTL file (or the default one).
+/// A material from an MTL or model file (or the default one).
 struct Material {
     std::string name;
     Vec3d kd{0.5, 0.5, 0.5};  ///< diffuse reflectance rho per RGB channel, in [0, 1]
@@ -27,12 +27,12 @@ struct Face {
     int material = 0;           ///< index into Scene::materials
     std::string object;         ///< name of the enclosing `o` (may be empty)
     std::string group;          ///< name of the enclosing `g` (may be empty)
-    SourceLocation where;       ///< the `f` line
+    SourceLocation where;       ///< the `f` line (the file alone for model files)
 };
 
 /// A scene: positions (welded), materials, faces. Material 0 is always the default material.
 struct Scene {
-    std::string path;  ///< the OBJ file it came from
+    std::string path;  ///< the file it came from (several: their names joined by " + ")
     std::vector<Vec3d> positions;
     std::vector<Material> materials;
     std::vector<Face> faces;
