@@ -86,14 +86,16 @@ struct Diagnostics {
     std::function<void(const std::string&)> sink;
 
     void warn(const SourceLocation& where, const std::string& message) {
-        std::string text = where.str() + ": warning: " + message;
+        // A warning about no file in particular (the solve, the render) has no location.
+        const std::string at = where.str().empty() ? "" : where.str() + ": ";
+        std::string text = at + "warning: " + message;
         if (!seen_.insert(text).second) return;
         warnings.push_back(text);
         if (!sink) return;
         if (warnings.size() <= kMaxPrinted)
             sink(text);
         else if (warnings.size() == kMaxPrinted + 1)
-            sink(where.str() + ": warning: more than " + std::to_string(kMaxPrinted) +
+            sink(at + "warning: more than " + std::to_string(kMaxPrinted) +
                  " warnings; the rest are not printed");
     }
 
