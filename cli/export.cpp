@@ -11,6 +11,7 @@
 #include "io/mesh_obj_reader.h"
 #include "io/solution_ply.h"
 #include "options.h"
+#include "page.h"
 #include "solved_input.h"
 #include "viewer/camera.h"
 #include "viewer/renderer.h"
@@ -36,7 +37,8 @@ void runExport(ExportArgs& a) {
     const std::string& output = a.out.path;
     if (fs::path(output).extension() != ".glb")
         throw UsageError("the output must be a .glb file: " + output);
-    checkOutputFiles({output});
+    const std::string pagePath = fs::path(output).replace_extension(".html").string();
+    checkOutputFiles({output, pagePath});
     Progress progress(a.out.quiet);
     progress.setTimeLimit(a.limits.timeLimit);
     Diagnostics diag;
@@ -47,13 +49,14 @@ void runExport(ExportArgs& a) {
     const SolutionFile& sol = solved.sol;
     const DiscontinuityMesh& mesh = solved.mesh;
     // The exposure of the PNGs: given, or that of the shaded image `dmesh view` would render.
+    // The camera, for the page and the exposure.
+    std::string where;
+    const Camera cam = a.camArgs.resolve(solved.sceneDir, &mesh, where);
     double exposure = 0;
     std::string from = "--exposure";
     if (a.viewArgs.exposure) {
         exposure = *a.viewArgs.exposure;
     } else {
-        std::string where;
-        const Camera cam = a.camArgs.resolve(solved.sceneDir, &mesh, where);
         const SceneView view(mesh, sol.radiosity, sol.irradiance);
         RenderOptions ro = a.viewArgs.render;
         ro.mode = RenderMode::Shaded;
@@ -64,14 +67,26 @@ void runExport(ExportArgs& a) {
         exposure = st.exposure;
         from = "the shaded image, camera from " + where;
     }
-    writeGltf(mesh, sol.radiosity, exposure, output);
+    // The .glb and, beside it, the viewer page (OUT.html) that shows it.
+    PageData page;
+    page.title = fs::path(output).stem().string();
+    page.camera = cameraJson(cam);
+    page.solutions.push_back(
+        {"discontinuity", "discontinuity mesh", gltfBinary(mesh, sol.radiosity, exposure)});
+    {
+        AtomicFiles glb;
+        glb.open(output) << page.solutions.back().glb;
+        glb.commit();
+    }
+    const bool pageWritten = writePage(pagePath, page, diag);
     progress.disarm();
     char buf[400];
     std::snprintf(buf, sizeof buf,
-                  "export %s: %zu polygons, %zu vertices, %zu curves, exposure %.3f stops (%s); "
-                  "%.2f s",
-                  output.c_str(), mesh.polygons.size(), mesh.nodes.size(), mesh.curves.size(),
-                  exposure, from.c_str(), progress.elapsed());
+                  "export %s%s%s: %zu polygons, %zu vertices, %zu curves, exposure %.3f stops "
+                  "(%s); %.2f s",
+                  output.c_str(), pageWritten ? " and " : "", pageWritten ? pagePath.c_str() : "",
+                  mesh.polygons.size(), mesh.nodes.size(), mesh.curves.size(), exposure,
+                  from.c_str(), progress.elapsed());
     progress.line(buf);
 }
 
@@ -84,7 +99,8 @@ Command addExportCommand(CLI::App& dmesh) {
         "a solution as a baked glTF (.glb)\n"
         "Writes a solution written by `dmesh solve` as binary glTF 2.0: one node per polygon, "
         "the display colour per vertex (COLOR_0, unlit, the PNGs' exposure), the radiosity "
-        "itself (_RADIOSITY), and the curves as lines in nodes d0, ev, ve and eee.");
+        "itself (_RADIOSITY), and the curves as lines in nodes d0, ev, ve and eee; beside it "
+        "OUT.html, the same in an interactive page that opens from the file system.");
     addInput(app, a->input, "SOLVED", "a solution PLY written by `dmesh solve`");
     addOutput(app, a->out, "OUT.glb", "the glTF file to write (.glb)");
     app->add_option("--mesh", a->meshPath,

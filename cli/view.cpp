@@ -18,6 +18,7 @@
 #include "io/solution_ply.h"
 #include "mesher/mesher.h"
 #include "options.h"
+#include "page.h"
 #include "pipeline/pipeline.h"
 #include "solved_input.h"
 #include "solver/backprojection.h"
@@ -282,19 +283,13 @@ nlohmann::ordered_json writeRunImages(const pipeline::Images& im, OutputFolder& 
 nlohmann::ordered_json runViewReport(const pipeline::RunResult& r, const RunArgs& a,
                                      const std::string& where, const nlohmann::ordered_json& views,
                                      double tView, double tWrite) {
-    const Camera& cam = r.camera;
     return {{"seconds", tView},
             {"steps",
              {{"setup", r.seconds.view - r.images.secondsRender},
               {"render", r.images.secondsRender},
               {"write", tWrite}}},
             {"camera_from", where},
-            {"camera",
-             {{"eye", cam.eye},
-              {"target", cam.target},
-              {"up", cam.up},
-              {"fov", cam.fovDegrees},
-              {"size", {cam.width, cam.height}}}},
+            {"camera", cameraJson(r.camera)},
             {"samples_per_pixel", a.viewArgs.render.samples},
             {"modes", views}};
 }
@@ -386,8 +381,18 @@ void runRun(RunArgs& a) {
     const nlohmann::ordered_json views =
         writeRunImages(r.images, out, where, progress, diag, tImageWrite);
     const double tView = r.seconds.view + tImageWrite;
-    // The baked glTF, at the PNGs' exposure.
-    writeGltf(r.mesh, r.solution.radiosity, r.images.exposure, file("scene.glb"));
+    // The baked glTF, at the PNGs' exposure, and the viewer page that shows it.
+    PageData page;
+    page.title = fs::path(input).stem().string();
+    page.camera = cameraJson(r.camera);
+    page.solutions.push_back({"discontinuity", "discontinuity mesh",
+                              gltfBinary(r.mesh, r.solution.radiosity, r.images.exposure)});
+    {
+        AtomicFiles glb;
+        glb.open(file("scene.glb")) << page.solutions.back().glb;
+        glb.commit();
+    }
+    const bool pageWritten = writePage(file("viewer.html"), page, diag);
     report["view"] = runViewReport(r, a, where, views, tView, tImageWrite);
     // The stages of the whole run; what is left of seconds_total is the set-up before the load
     // (options, camera, output folder checks) and this report: milliseconds.
@@ -398,8 +403,8 @@ void runRun(RunArgs& a) {
     out.commit();
     progress.disarm();  // the output is complete: no time limit from here on
     char buf[400];
-    std::snprintf(buf, sizeof buf, "done   %s (%.2f s in all): look at shaded.png and wire.png",
-                  outDir.c_str(), since(tAll));
+    std::snprintf(buf, sizeof buf, "done   %s (%.2f s in all): look at shaded.png and wire.png%s",
+                  outDir.c_str(), since(tAll), pageWritten ? ", or open viewer.html" : "");
     progress.line(buf);
 }
 
@@ -442,7 +447,9 @@ Command addRunCommand(CLI::App& dmesh) {
         "mesh, solve and render in one go\n"
         "Meshes, solves and renders a scene in one process. Writes into OUTDIR: mesh.obj (.mtl, "
         ".json), solved.ply (.obj, .json), shaded.png, shaded.exr, wire.png, reference.png, "
-        "error.png, scene.glb (baked glTF) and report.json (counts, seconds and settings of every "
+        "error.png, scene.glb (baked glTF), viewer.html (the glTF in an interactive page that "
+        "opens "
+        "from the file system) and report.json (counts, seconds and settings of every "
         "stage, the version).");
     addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");

@@ -1,5 +1,5 @@
 # File formats: the OBJ/MTL scene reader, the mesh OBJ writer and reader, the solution PLY, the
-# baked glTF export, and the JSON reports written beside them.
+# baked glTF export, the viewer page around it, and the JSON reports written beside them.
 dmesh_room(dmesh_io
   scene_obj.cpp
   mesh_obj_writer.cpp
@@ -7,6 +7,7 @@ dmesh_room(dmesh_io
   solution_ply.cpp
   report.cpp
   gltf_writer.cpp
+  viewer_page.cpp
 )
 # nlohmann_json is public: writeMeshObj and writeSolution take the JSON object to merge.
 target_link_libraries(dmesh_io PUBLIC dmesh_core dmesh_solver nlohmann_json::nlohmann_json)

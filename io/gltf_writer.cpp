@@ -98,8 +98,8 @@ std::array<float, 3> gltfDisplayColour(const Vec3d& b, double exposureStops) {
     return out;
 }
 
-void writeGltf(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
-               double exposureStops, const std::string& path) {
+std::string gltfBinary(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
+                       double exposureStops) {
     if (radiosity.size() != mesh.nodes.size())
         throw std::logic_error("writeGltf: " + std::to_string(radiosity.size()) + " values for " +
                                std::to_string(mesh.nodes.size()) + " nodes");
@@ -132,11 +132,16 @@ void writeGltf(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosit
             }
         }
     }
-    for (const MeshTriangle& t : mesh.triangles) {
-        if (t.polygon < 0 || size_t(t.polygon) >= P)
-            throw std::logic_error("writeGltf: triangle without polygon");
-        for (int j = 0; j < 3; ++j) trianglesOf[t.polygon].push_back(local[t.node[j]]);
-    }
+    // Each polygon's visible triangles first, then its hidden ones (counted in the mesh's extras).
+    std::vector<size_t> hiddenOf(P, 0);
+    for (const bool hidden : {false, true})
+        for (const MeshTriangle& t : mesh.triangles) {
+            if (t.polygon < 0 || size_t(t.polygon) >= P)
+                throw std::logic_error("writeGltf: triangle without polygon");
+            if (t.hidden != hidden) continue;
+            for (int j = 0; j < 3; ++j) trianglesOf[t.polygon].push_back(local[t.node[j]]);
+            if (hidden) ++hiddenOf[t.polygon];
+        }
     std::vector<uint32_t> indices;
     std::vector<size_t> firstIndex(P, 0);
     for (size_t p = 0; p < P; ++p) {
@@ -181,6 +186,9 @@ void writeGltf(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosit
             tinygltf::Mesh gm;
             gm.name = node.name;
             gm.primitives.push_back(prim);
+            tinygltf::Value::Object extras;
+            extras["dmesh_hidden_triangles"] = tinygltf::Value(int(hiddenOf[p]));
+            gm.extras = tinygltf::Value(extras);
             m.meshes.push_back(gm);
             node.mesh = int(m.meshes.size()) - 1;
         }
@@ -242,9 +250,15 @@ void writeGltf(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosit
     std::ostringstream glb;
     tinygltf::TinyGLTF writer;
     if (!writer.WriteGltfSceneToStream(&m, glb, false, true))
-        throw OutputError("cannot write " + path + ": glTF serialisation failed");
+        throw OutputError("cannot write the glTF: serialisation failed");
+    return glb.str();
+}
+
+void writeGltf(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
+               double exposureStops, const std::string& path) {
+    const std::string glb = gltfBinary(mesh, radiosity, exposureStops);
     AtomicFiles files;
-    files.open(path) << glb.str();
+    files.open(path) << glb;
     files.commit();
 }
 
