@@ -1,4 +1,5 @@
-"""Compares two 8-bit PNG images of one camera (Python standard library only).
+"""Compares 8-bit PNG images of one camera (Python standard library only). Several checks may
+be given in one run, separated by --; each image is read once.
 
   compare_png.py luminance PAGE.png REFERENCE.png MAX
       Relative luminance Y (Rec. 709 weights on the sRGB-decoded values) over the pixels that
@@ -17,13 +18,15 @@
       For each list of colours, the pixels that have one of them (each channel within 3 codes):
       fails unless there are at least COUNT, or, for COUNT written max:N, at most N.
 """
+import functools
 import struct
 import sys
 import zlib
 
 
+@functools.lru_cache(maxsize=None)
 def read_png(path):
-    """(width, height, rows of [r, g, b] lists) of an 8-bit RGB or RGBA PNG."""
+    """(width, height, rows as bytes r g b r g b ...) of an 8-bit RGB or RGBA PNG."""
     data = open(path, "rb").read()
     if data[:8] != b"\x89PNG\r\n\x1a\n":
         raise SystemExit(path + ": not a PNG")
@@ -58,7 +61,13 @@ def read_png(path):
             elif f == 4:
                 pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
                 line[x] = (line[x] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append([list(line[x * ch:x * ch + 3]) for x in range(w)])
+        if ch == 4:
+            rgb = bytearray(w * 3)
+            for c in range(3):
+                rgb[c::3] = line[c::4]
+            rows.append(bytes(rgb))
+        else:
+            rows.append(bytes(line))
         prev = line
     return w, h, rows
 
@@ -69,10 +78,13 @@ def decode(v):
 
 
 LINEAR = [decode(v) for v in range(256)]
+YR = [0.2126 * v for v in LINEAR]
+YG = [0.7152 * v for v in LINEAR]
+YB = [0.0722 * v for v in LINEAR]
 
 
-def luminance(px):
-    return 0.2126 * LINEAR[px[0]] + 0.7152 * LINEAR[px[1]] + 0.0722 * LINEAR[px[2]]
+def luminance_row(row):
+    return [YR[r] + YG[g] + YB[b] for r, g, b in zip(row[0::3], row[1::3], row[2::3])]
 
 
 def same_size(a, b, pa, pb):
@@ -85,14 +97,22 @@ def luminance_sums(pa, pb):
     a, b = read_png(pa), read_png(pb)
     same_size(a, b, pa, pb)
     w, h = b[0], b[1]
-    white = [[px == [255, 255, 255] for px in row] for row in b[2]]
+    emitter = set()
+    for y, row in enumerate(b[2]):
+        x = row.find(b"\xff\xff\xff")
+        while x >= 0:
+            if x % 3 == 0:
+                for yy in range(y - 1, y + 2):
+                    for xx in range(x // 3 - 1, x // 3 + 2):
+                        emitter.add((yy, xx))
+            x = row.find(b"\xff\xff\xff", x + 1)
     n, sa, sb, sd = 0, 0.0, 0.0, 0.0
     for y in range(h):
-        near = [any(white[yy][x] for yy in range(max(0, y - 1), min(h, y + 2))) for x in range(w)]
+        ya, yb = luminance_row(a[2][y]), luminance_row(b[2][y])
         for x in range(w):
-            if near[x] or (x > 0 and near[x - 1]) or (x + 1 < w and near[x + 1]):
+            if (y, x) in emitter:
                 continue
-            la, lb = luminance(a[2][y][x]), luminance(b[2][y][x])
+            la, lb = ya[x], yb[x]
             n += 1
             sa += la
             sb += lb
@@ -121,8 +141,7 @@ def cmd_ratio(pa, pb, lo, hi):
 def mean_difference(pa, pb):
     a, b = read_png(pa), read_png(pb)
     same_size(a, b, pa, pb)
-    total = sum(abs(u - v) for ra, rb in zip(a[2], b[2]) for qa, qb in zip(ra, rb)
-                for u, v in zip(qa, qb))
+    total = sum(abs(u - v) for ra, rb in zip(a[2], b[2]) for u, v in zip(ra, rb))
     return total / (a[0] * a[1] * 3)
 
 
@@ -143,7 +162,7 @@ def cmd_colours(path, specs):
     ok = True
     for colours, least in zip(specs[0::2], specs[1::2]):
         want = [[int(c[i:i + 2], 16) for i in (0, 2, 4)] for c in colours.split(",")]
-        count = sum(1 for row in rows for px in row
+        count = sum(1 for row in rows for px in zip(row[0::3], row[1::3], row[2::3])
                     if any(all(abs(p - q) <= 3 for p, q in zip(px, c)) for c in want))
         if least.startswith("max:"):
             print("%s: %d pixels of %s (at most %s)" % (path, count, colours, least[4:]))
@@ -154,7 +173,7 @@ def cmd_colours(path, specs):
     return ok
 
 
-def main(argv):
+def run(argv):
     cmd = argv[1] if len(argv) > 1 else ""
     if cmd == "luminance" and len(argv) == 5:
         return cmd_luminance(argv[2], argv[3], float(argv[4]))
@@ -167,6 +186,20 @@ def main(argv):
     if cmd == "colours" and len(argv) >= 5 and len(argv) % 2 == 1:
         return cmd_colours(argv[2], argv[3:])
     raise SystemExit(__doc__)
+
+
+def main(argv):
+    """Runs every check (several may be given, separated by --); fails if any fails."""
+    ok, check = True, []
+    for arg in argv[1:] + ["--"]:
+        if arg != "--":
+            check.append(arg)
+            continue
+        if check and not run([argv[0]] + check):
+            print("FAILED: " + " ".join(check))
+            ok = False
+        check = []
+    return ok
 
 
 if __name__ == "__main__":

@@ -41,22 +41,24 @@ node "${node_flags[@]}" "$here/shoot.js" "$chromium" "$page" "$W" "$H" \
   "!click:reset=$out/reset-zoom.png" \
   "!key:KeyW:400=$out/walk.png"
 
-check() { python3 "$here/compare_png.py" "$@"; }
-check luminance "$out/shaded.png" "$out/view-shaded.png" 0.03
-check luminance "$out/flat.png" "$out/view-flat.png" 0.03
-# Each toggle changes the picture; the exposure slider halves the luminance at -1 stop.
-check differ "$out/shaded.png" "$out/flat.png" 0.5
-check differ "$out/shaded.png" "$out/wire.png" 5
-check ratio "$out/exposure-1.png" "$out/shaded.png" 0.45 0.55
-# The mesh edges: D0 magenta, EV/VE yellow, refinement grey, the sRGB codes of dmesh view's
-# overlay colours (1 0 1, 1 0.85 0, 0.35 0.35 0.35), none of them in the shaded picture.
-check colours "$out/wire.png" ff00ff 50 ffed00 200 a1a1a1 2000
-check colours "$out/shaded.png" ff00ff max:0 ffed00 max:0
-# The camera: orbit, zoom and walk move it; reset brings it back.
-check same "$out/start.png" "$out/shaded.png" 0
-check differ "$out/start.png" "$out/orbit.png" 10
-check same "$out/start.png" "$out/reset.png" 0.05
-check differ "$out/start.png" "$out/zoom.png" 5
-check same "$out/start.png" "$out/reset-zoom.png" 0.05
-check differ "$out/start.png" "$out/walk.png" 5
+o=$out
+# Every check in one run (each image is decoded once); it fails if any fails.
+python3 "$here/compare_png.py" \
+  luminance "$o/shaded.png" "$o/view-shaded.png" 0.03 -- \
+  luminance "$o/flat.png" "$o/view-flat.png" 0.03 -- \
+  `# each toggle changes the picture; the exposure slider halves the luminance at -1 stop` \
+  differ "$o/shaded.png" "$o/flat.png" 0.5 -- \
+  differ "$o/shaded.png" "$o/wire.png" 5 -- \
+  ratio "$o/exposure-1.png" "$o/shaded.png" 0.45 0.55 -- \
+  `# the mesh edges: D0 magenta, EV/VE yellow, refinement grey, the sRGB codes of dmesh` \
+  `# view's overlay colours (1 0 1, 1 0.85 0, 0.35 0.35 0.35), none in the shaded picture` \
+  colours "$o/wire.png" ff00ff 50 ffed00 200 a1a1a1 2000 -- \
+  colours "$o/shaded.png" ff00ff max:0 ffed00 max:0 -- \
+  `# the camera: orbit, zoom and walk move it; reset brings it back` \
+  same "$o/start.png" "$o/shaded.png" 0 -- \
+  differ "$o/start.png" "$o/orbit.png" 10 -- \
+  same "$o/start.png" "$o/reset.png" 0.05 -- \
+  differ "$o/start.png" "$o/zoom.png" 5 -- \
+  same "$o/start.png" "$o/reset-zoom.png" 0.05 -- \
+  differ "$o/start.png" "$o/walk.png" 5
 echo "viewer page: ok"
