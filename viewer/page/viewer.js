@@ -318,6 +318,7 @@ async function main() {
     sliderValue.textContent = (state.exposure >= 0 ? '+' : '') + state.exposure + ' stops';
     legend.classList.toggle('hidden', state.mode !== 'wire');
     panel.classList.toggle('hidden', !state.ui);
+    layout();
     readyPending = true;
     requestRender();
   }
@@ -356,17 +357,23 @@ async function main() {
     apply();
   });
 
-  // The canvas: the camera's aspect ratio, as large as the window allows, centred.
+  // The canvas: the camera's aspect ratio, as large as the window allows, centred, or right of
+  // the panel where the window is wide enough.
   function layout() {
     const k = Math.min(window.innerWidth / size[0], window.innerHeight / size[1]);
     const w = Math.max(1, Math.round(size[0] * k)), h = Math.max(1, Math.round(size[1] * k));
-    renderer.setSize(w, h);
-    canvas.style.left = Math.floor((window.innerWidth - w) / 2) + 'px';
+    if (canvas.width !== w * renderer.getPixelRatio() || canvas.style.width !== w + 'px')
+      renderer.setSize(w, h);
+    let left = Math.floor((window.innerWidth - w) / 2);
+    if (state.ui) {
+      const right = panel.offsetLeft + panel.offsetWidth + 8;
+      if (left < right && right + w <= window.innerWidth) left = right;
+    }
+    canvas.style.left = left + 'px';
     canvas.style.top = Math.floor((window.innerHeight - h) / 2) + 'px';
     requestRender();
   }
   window.addEventListener('resize', layout);
-  layout();
 
   // Walking: W A S D or the arrows along the view and sideways, Q and E along the up vector.
   const keys = new Set();
