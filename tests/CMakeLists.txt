@@ -57,9 +57,10 @@ catch_discover_tests(solver_test PROPERTIES LABELS fast)
 add_executable(viewer_test
   viewer/image_test.cpp
   viewer/renderer_test.cpp
+  viewer/page_test.cpp
 )
-target_link_libraries(viewer_test PRIVATE dmesh_viewer dmesh_image_read dmesh_io dmesh_mesher
-                      dmesh_pipeline Catch2::Catch2WithMain)
+target_link_libraries(viewer_test PRIVATE dmesh_viewer dmesh_viewer_page dmesh_image_read dmesh_io
+                      dmesh_mesher dmesh_pipeline Catch2::Catch2WithMain)
 target_compile_definitions(viewer_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(viewer_test PROPERTIES LABELS fast)

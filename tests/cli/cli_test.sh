@@ -474,7 +474,7 @@ dr="$work/runout"
 run "$work/r" run "$cube" -q --size 96x64 --spp 1 -o "$dr"
 missing_files=""
 for f in mesh.obj mesh.mtl mesh.json solved.ply solved.obj solved.json shaded.png shaded.exr \
-         wire.png reference.png error.png scene.glb report.json; do
+         wire.png reference.png error.png scene.glb viewer.html report.json; do
   [[ -s "$dr/$f" ]] || missing_files="$missing_files $f"
 done
 if [[ $rc -ne 0 ]]; then
