@@ -10,9 +10,11 @@
 
 #include "cli_common.h"
 #include "core/atomic_file.h"
+#include "io/gltf_writer.h"
 #include "io/report.h"
 #include "io/scene_obj.h"
 #include "options.h"
+#include "page.h"
 #include "pipeline/pipeline.h"
 #include "study/leak_compare.h"
 #include "viewer/camera.h"
@@ -215,10 +217,10 @@ void labelTile(Image& side, int x, int H, int sc, const char* text) {
 /// The images of compare: the discontinuity side rendered by the pipeline's view stage, the
 /// uniform side alike at its exposure; writes side-by-side.png (uniform | discontinuity |
 /// reference, wireframes below), error-uniform.png and error-discontinuity.png on one scale,
-/// and error-vs-nodes.png for a sweep.
-void compareImages(const std::string& input, const CompareOptions& opt, const CompareResult& r,
-                   const Camera& camera, int spp, int threads, double errorScale,
-                   Progress& progress, OutputFolder& out) {
+/// and error-vs-nodes.png for a sweep. Returns the exposure of the images (stops).
+double compareImages(const std::string& input, const CompareOptions& opt, const CompareResult& r,
+                     const Camera& camera, int spp, int threads, double errorScale,
+                     Progress& progress, OutputFolder& out) {
     RenderOptions ro;
     ro.samples = spp;
     ro.threads = threads;
@@ -258,6 +260,22 @@ void compareImages(const std::string& input, const CompareOptions& opt, const Co
     writeImage(out.file("error-discontinuity.png"), dm.error);
     if (r.uniformEntries.size() > 1)
         writeImage(out.file("error-vs-nodes.png"), errorPlot(r, fs::path(input).stem().string()));
+    return dm.exposure;
+}
+
+/// viewer.html with both meshes at the images' camera and exposure, the discontinuity mesh
+/// shown first; false when this dmesh has no page to write (it warns).
+bool comparePage(const std::string& input, const CompareResult& r, const Camera& camera,
+                 double exposure, Diagnostics& diag, OutputFolder& out) {
+    PageData page;
+    page.title = fs::path(input).stem().string() + ": uniform and discontinuity meshes";
+    page.camera = cameraJson(camera);
+    page.solutions.push_back(
+        {"uniform", "uniform mesh", gltfBinary(r.uniform, r.uniformSolution.radiosity, exposure)});
+    page.solutions.push_back(
+        {"discontinuity", "discontinuity mesh",
+         gltfBinary(r.discontinuity, r.discontinuitySolution.radiosity, exposure)});
+    return writePage(out.file("viewer.html"), page, diag);
 }
 
 /// `dmesh compare`: load, compare (study), the table, the images, compare.json and compare.md.
@@ -295,8 +313,9 @@ void runCompare(CompareArgs& a) {
     const std::string md = compareTable(input, opt, r);
     if (!quiet) std::cout << md;
     nlohmann::ordered_json j = compareReport(input, opt, r);
-    compareImages(input, opt, r, camera, a.viewArgs.render.samples, threads,
-                  a.viewArgs.render.errorScale, progress, out);
+    const double exposure = compareImages(input, opt, r, camera, a.viewArgs.render.samples, threads,
+                                          a.viewArgs.render.errorScale, progress, out);
+    const bool pageWritten = comparePage(input, r, camera, exposure, diag, out);
     j["seconds_total"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - tAll).count();
     AtomicFiles files;
@@ -305,7 +324,8 @@ void runCompare(CompareArgs& a) {
     files.commit();
     out.commit();
     progress.disarm();  // the output is complete: no time limit from here on
-    progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png");
+    progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png" +
+                  (pageWritten ? ", viewer.html" : ""));
 }
 
 }  // namespace
@@ -324,7 +344,8 @@ Command addCompareCommand(CLI::App& dmesh) {
         "leak (darkness where every light is fully visible), also in a band around the D0 "
         "curves. Writes compare.md, compare.json, side-by-side.png (uniform | discontinuity | "
         "reference, wireframes below), error-uniform.png and error-discontinuity.png (one "
-        "colour scale), and with --sweep error-vs-nodes.png.");
+        "colour scale), viewer.html (both meshes in an interactive page, with a switch), and "
+        "with --sweep error-vs-nodes.png.");
     addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
     addMeshOptions(app, opt.mesh);

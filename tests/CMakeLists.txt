@@ -92,14 +92,16 @@ set_tests_properties(gltf_validator PROPERTIES TIMEOUT 120 LABELS fast
                      FIXTURES_REQUIRED gltf_files)
 
 # viewer.html in headless Chromium (Debian's chromium, software WebGL) on the page the
-# gltf_export test leaves: console, agreement with `dmesh view`, toggles, camera controls.
+# gltf_export test leaves: console, agreement with `dmesh view`, toggles, camera controls; and
+# the page of `dmesh compare` with its two meshes.
 find_program(DMESH_CHROMIUM NAMES chromium chromium-browser)
 if(NOT DMESH_CHROMIUM)
   set(DMESH_CHROMIUM chromium)  # the test fails, naming it
 endif()
 add_test(NAME viewer_page
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/page/page_test.sh $<TARGET_FILE:dmesh>
-                 ${CMAKE_BINARY_DIR}/gltf-test ${CMAKE_BINARY_DIR}/page-test ${DMESH_CHROMIUM})
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/gltf-test ${CMAKE_BINARY_DIR}/page-test
+                 ${DMESH_CHROMIUM})
 set_tests_properties(viewer_page PROPERTIES TIMEOUT 180 LABELS slow
                      FIXTURES_REQUIRED gltf_files)
 

@@ -45,7 +45,9 @@ if(DMESH_NODE AND EXISTS "${DMESH_THREE_DIR}/package.json")
   message(STATUS "viewer.html: three.js ${three_version} from ${DMESH_THREE_DIR}")
   set(three_files package.json LICENSE build/three.module.js build/three.core.js
       examples/jsm/loaders/GLTFLoader.js examples/jsm/controls/OrbitControls.js
-      examples/jsm/utils/BufferGeometryUtils.js examples/jsm/utils/SkeletonUtils.js)
+      examples/jsm/utils/BufferGeometryUtils.js examples/jsm/utils/SkeletonUtils.js
+      examples/jsm/lines/LineMaterial.js examples/jsm/lines/LineSegments2.js
+      examples/jsm/lines/LineSegmentsGeometry.js)
   list(TRANSFORM three_files PREPEND "${DMESH_THREE_DIR}/")
   set(page_dir ${CMAKE_CURRENT_SOURCE_DIR}/page)
   set(page_cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)

@@ -1,5 +1,6 @@
 """Compares 8-bit PNG images of one camera (Python standard library only). Several checks may
-be given in one run, separated by --; each image is read once.
+be given in one run, separated by --; each image is read once. An image may be given as
+FILE.png@X,Y,W,H: its rectangle of W x H pixels at (X, Y).
 
   compare_png.py luminance PAGE.png REFERENCE.png MAX
       Relative luminance Y (Rec. 709 weights on the sRGB-decoded values) over the pixels that
@@ -26,7 +27,15 @@ import zlib
 
 @functools.lru_cache(maxsize=None)
 def read_png(path):
-    """(width, height, rows as bytes r g b r g b ...) of an 8-bit RGB or RGBA PNG."""
+    """(width, height, rows as bytes r g b r g b ...) of an 8-bit RGB or RGBA PNG, or of a
+    rectangle of it (FILE.png@X,Y,W,H)."""
+    if "@" in path:
+        name, box = path.rsplit("@", 1)
+        x, y, w, h = (int(v) for v in box.split(","))
+        fw, fh, rows = read_png(name)
+        if x < 0 or y < 0 or w <= 0 or h <= 0 or x + w > fw or y + h > fh:
+            raise SystemExit("%s: the rectangle is not inside the %dx%d image" % (path, fw, fh))
+        return w, h, [row[3 * x:3 * (x + w)] for row in rows[y:y + h]]
     data = open(path, "rb").read()
     if data[:8] != b"\x89PNG\r\n\x1a\n":
         raise SystemExit(path + ": not a PNG")

@@ -5,12 +5,15 @@
 # absolute difference of relative luminance over the non-emitter pixels, shaded and flat);
 # every toggle changes the picture, the mesh-edge mode shows the curve colours, the exposure
 # slider scales the luminance, and orbit, zoom and walk move the camera, which "reset camera"
-# brings back. Usage: page_test.sh DMESH GLTF_DIR OUT [CHROMIUM]
+# brings back. Then the same for the page of `dmesh compare` on cube-on-floor, with its switch
+# between the uniform and the discontinuity mesh.
+# Usage: page_test.sh DMESH SOURCE_DIR GLTF_DIR OUT [CHROMIUM]
 set -euo pipefail
 dmesh=$1
-in=$2
-out=$3
-chromium=${4:-chromium}
+src=$2
+in=$3
+out=$4
+chromium=${5:-chromium}
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$out"
 mkdir -p "$out"
@@ -61,4 +64,26 @@ python3 "$here/compare_png.py" \
   differ "$o/start.png" "$o/zoom.png" 5 -- \
   same "$o/start.png" "$o/reset-zoom.png" 0.05 -- \
   differ "$o/start.png" "$o/walk.png" 5
+
+# The page of dmesh compare: both meshes at the same camera, a switch between them. Each matches
+# its tile of side-by-side.png (uniform | discontinuity | reference; the labels at the bottom of
+# the tiles left out), and only the discontinuity mesh has curves.
+cw=320
+ch=240
+"$dmesh" compare "$src/scenes/cube-on-floor/cube-on-floor.obj" -q --bounces 0 --samples 20000 \
+  --size ${cw}x${ch} -o "$out/compare"
+node "${node_flags[@]}" "$here/shoot.js" "$chromium" "$out/compare/viewer.html" $cw $ch \
+  "#ui=0=$o/c-start.png" \
+  "#mesh=uniform&ui=0=$o/c-uniform.png" \
+  "#mesh=discontinuity&ui=0=$o/c-discontinuity.png" \
+  "#mesh=uniform&mode=wire&ui=0=$o/c-uniform-wire.png" \
+  "#mesh=discontinuity&mode=wire&ui=0=$o/c-discontinuity-wire.png"
+side=$out/compare/side-by-side.png
+python3 "$here/compare_png.py" \
+  same "$o/c-start.png" "$o/c-discontinuity.png" 0 -- \
+  differ "$o/c-uniform.png" "$o/c-discontinuity.png" 0.05 -- \
+  luminance "$o/c-uniform.png@0,0,$cw,$((ch - 20))" "$side@0,0,$cw,$((ch - 20))" 0.03 -- \
+  luminance "$o/c-discontinuity.png@0,0,$cw,$((ch - 20))" "$side@$cw,0,$cw,$((ch - 20))" 0.03 -- \
+  colours "$o/c-uniform-wire.png" ff00ff max:0 ffed00 max:0 -- \
+  colours "$o/c-discontinuity-wire.png" ff00ff 5 ffed00 40
 echo "viewer page: ok"

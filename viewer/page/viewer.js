@@ -7,6 +7,9 @@
 import * as THREE from 'three';
 import {GLTFLoader} from 'three/addons/loaders/GLTFLoader.js';
 import {OrbitControls} from 'three/addons/controls/OrbitControls.js';
+import {LineMaterial} from 'three/addons/lines/LineMaterial.js';
+import {LineSegments2} from 'three/addons/lines/LineSegments2.js';
+import {LineSegmentsGeometry} from 'three/addons/lines/LineSegmentsGeometry.js';
 
 // The overlay colours of `dmesh view --mode wire` (display-linear, as in viewer/renderer.cpp
 // overlayColour): the PNGs and this page both write their sRGB encoding.
@@ -26,6 +29,7 @@ const LEGEND = [
   ['refinement', 'refinement'],
 ];
 const CURVES = ['d0', 'ev', 've', 'eee'];
+const LINE_WIDTH = 1.5;  // pixels, as dmesh view's default --line-width
 const MODES = ['shaded', 'flat', 'wire'];
 
 const data = window.dmeshData;
@@ -74,8 +78,19 @@ function surfaceMaterial() {
   });
 }
 
-function lineMaterial(rgb) {
-  return new THREE.LineBasicMaterial({color: colour(rgb), toneMapped: false});
+// Lines of LINE_WIDTH pixels (WebGL's own lines are one pixel wide at most), drawn as
+// triangles: pulled towards the camera by `order` depth steps, so that where two kinds of lines
+// lie on one edge the one of higher order is seen, as in dmesh view (curves over boundaries
+// over refinement edges).
+function lineMaterial(rgb, order) {
+  return new LineMaterial({
+    color: colour(rgb),
+    linewidth: LINE_WIDTH,
+    toneMapped: false,
+    polygonOffset: order > 0,
+    polygonOffsetFactor: -order,
+    polygonOffsetUnits: -2 * order,
+  });
 }
 
 // One glTF written by dmesh, split into what each mode draws.
@@ -100,8 +115,8 @@ class Solution {
       else if (o.isMesh) this.addPolygon(o);
     });
     // Triangle edges: grey, white where only one triangle of the polygon has them.
-    this.wire.add(this.lines(this.innerEdges, OVERLAY.refinement, 1));
-    this.wire.add(this.lines(this.boundaryEdges, OVERLAY.boundary, 2));
+    this.lines(this.innerEdges, OVERLAY.refinement, 0);
+    this.lines(this.boundaryEdges, OVERLAY.boundary, 1);
     for (const name of CURVES) {
       const c = curves[name];
       if (!c) continue;
@@ -114,16 +129,18 @@ class Solution {
         v.fromBufferAttribute(pos, index ? index.getX(i) : i).applyMatrix4(c.matrixWorld);
         xyz.push(v.x, v.y, v.z);
       }
-      this.wire.add(this.lines(xyz, OVERLAY[name], 3));
+      this.lines(xyz, OVERLAY[name], 2);
     }
   }
 
+  // Adds segments (x0 y0 z0 x1 y1 z1 ...) to the mesh-edge mode.
   lines(xyz, rgb, order) {
-    const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.Float32BufferAttribute(xyz, 3));
-    const l = new THREE.LineSegments(g, lineMaterial(rgb));
-    l.renderOrder = order;  // curves over boundaries over refinement edges
-    return l;
+    if (!xyz.length) return;
+    const g = new LineSegmentsGeometry();
+    g.setPositions(xyz);
+    const l = new LineSegments2(g, lineMaterial(rgb, order));
+    l.renderOrder = order;
+    this.wire.add(l);
   }
 
   // A polygon: its visible triangles (the last dmesh_hidden_triangles of its indices are
