@@ -380,8 +380,9 @@ void runRun(RunArgs& a) {
     double tImageWrite = 0;
     const nlohmann::ordered_json views =
         writeRunImages(r.images, out, where, progress, diag, tImageWrite);
-    const double tView = r.seconds.view + tImageWrite;
-    // The baked glTF, at the PNGs' exposure, and the viewer page that shows it.
+    // The baked glTF, at the PNGs' exposure, and the viewer page that shows it (timed with the
+    // images: the view stage's write step).
+    const auto tPage = Clock::now();
     PageData page;
     page.title = fs::path(input).stem().string();
     page.camera = cameraJson(r.camera);
@@ -393,6 +394,8 @@ void runRun(RunArgs& a) {
         glb.commit();
     }
     const bool pageWritten = writePage(file("viewer.html"), page, diag);
+    tImageWrite += since(tPage);
+    const double tView = r.seconds.view + tImageWrite;
     report["view"] = runViewReport(r, a, where, views, tView, tImageWrite);
     // The stages of the whole run; what is left of seconds_total is the set-up before the load
     // (options, camera, output folder checks) and this report: milliseconds.
