@@ -201,12 +201,14 @@ nlohmann::ordered_json runMeshReport(const pipeline::RunResult& r, const RunArgs
     const nlohmann::ordered_json meshSteps = {{"exact_scene", first.secondsExactScene},
                                               {"contacts", first.secondsContacts},
                                               {"events", first.secondsEvents},
+                                              {"clipping", first.secondsClipping},
                                               {"triangulation", first.secondsTriangulation},
                                               {"refinement", first.secondsRefinement},
                                               {"exchange", first.secondsExchange},
                                               {"nodes", first.secondsNodes},
                                               {"adaptive", r.adaptive.seconds},
                                               {"invariants", r.seconds.invariants},
+                                              {"release", ms.secondsRelease},
                                               {"write", tWrite}};
     return {
         {"seconds", tMesh},
@@ -380,9 +382,10 @@ void runRun(RunArgs& a) {
     double tImageWrite = 0;
     const nlohmann::ordered_json views =
         writeRunImages(r.images, out, where, progress, diag, tImageWrite);
-    // The baked glTF, at the PNGs' exposure, and the viewer page that shows it (timed with the
-    // images: the view stage's write step).
-    const auto tPage = Clock::now();
+    const double tView = r.seconds.view + tImageWrite;
+    report["view"] = runViewReport(r, a, where, views, tView, tImageWrite);
+    // The baked glTF, at the PNGs' exposure, and the viewer page that shows it: the export stage.
+    const auto tStep = Clock::now();
     PageData page;
     page.title = fs::path(input).stem().string();
     page.camera = cameraJson(r.camera);
@@ -394,12 +397,11 @@ void runRun(RunArgs& a) {
         glb.commit();
     }
     const bool pageWritten = writePage(file("viewer.html"), page, diag);
-    tImageWrite += since(tPage);
-    const double tView = r.seconds.view + tImageWrite;
-    report["view"] = runViewReport(r, a, where, views, tView, tImageWrite);
+    const double tExport = since(tStep);
     // The stages of the whole run; what is left of seconds_total is the set-up before the load
     // (options, camera, output folder checks) and this report: milliseconds.
-    report["seconds"] = {{"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}};
+    report["seconds"] = {
+        {"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}, {"export", tExport}};
     report["seconds_total"] = since(tAll);
     report["warnings"] = diag.warnings;
     writeReport(file("report.json"), report);
