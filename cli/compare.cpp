@@ -10,9 +10,11 @@
 
 #include "cli_common.h"
 #include "core/atomic_file.h"
+#include "io/gltf_writer.h"
 #include "io/report.h"
 #include "io/scene_load.h"
 #include "options.h"
+#include "page.h"
 #include "pipeline/pipeline.h"
 #include "study/compare_images.h"
 #include "study/leak_compare.h"
@@ -137,6 +139,22 @@ nlohmann::ordered_json compareReport(const std::string& input, const CompareOpti
     return j;
 }
 
+/// viewer.html with both meshes at the camera and exposure of the images, the discontinuity mesh
+/// shown first; false when this dmesh has no page to write (it warns).
+bool comparePage(const std::string& input, const CompareResult& r, Diagnostics& diag,
+                 OutputFolder& out) {
+    const pipeline::RunResult& d = r.discontinuity;
+    const double exposure = d.images.exposure;
+    PageData page;
+    page.title = fs::path(input).stem().string() + ": uniform and discontinuity meshes";
+    page.camera = cameraJson(d.camera);
+    page.solutions.push_back(
+        {"uniform", "uniform mesh", gltfBinary(r.uniform, r.uniformSolution.radiosity, exposure)});
+    page.solutions.push_back({"discontinuity", "discontinuity mesh",
+                              gltfBinary(d.mesh, d.solution.radiosity, exposure)});
+    return writePage(out.file("viewer.html"), page, diag);
+}
+
 /// `dmesh compare`: load, compare (study, the discontinuity side through pipeline::run with its
 /// view stage), the table, the images, compare.json and compare.md.
 void runCompare(CompareArgs& a) {
@@ -191,13 +209,15 @@ void runCompare(CompareArgs& a) {
     writeImage(out.file("error-uniform.png"), images.errorUniform);
     writeImage(out.file("error-discontinuity.png"), images.errorDiscontinuity);
     if (images.errorVsNodes) writeImage(out.file("error-vs-nodes.png"), *images.errorVsNodes);
+    const bool pageWritten = comparePage(input, r, diag, out);
     AtomicFiles files;
     writeReport(files, out.file("compare.json"), j);
     files.open(out.file("compare.md")) << md;
     files.commit();
     out.commit();
     progress.disarm();  // the output is complete: no time limit from here on
-    progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png");
+    progress.line("done   " + outDir + ": compare.md, side-by-side.png, error-*.png" +
+                  (pageWritten ? ", viewer.html" : ""));
 }
 
 }  // namespace
@@ -216,7 +236,8 @@ Command addCompareCommand(CLI::App& dmesh) {
         "leak (darkness where every light is fully visible), also in a band around the D0 "
         "curves. Writes compare.md, compare.json, side-by-side.png (uniform | discontinuity | "
         "reference, wireframes below), error-uniform.png and error-discontinuity.png (one "
-        "colour scale), and with --sweep error-vs-nodes.png.");
+        "colour scale), viewer.html (both meshes in an interactive page, with a switch), and "
+        "with --sweep error-vs-nodes.png.");
     addInputs(app, a->inputs, "SCENE", kSceneFilesHelp);
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
     addMeshOptions(app, opt.run.mesh);

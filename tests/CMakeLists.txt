@@ -72,9 +72,10 @@ catch_discover_tests(solver_test PROPERTIES LABELS fast)
 add_executable(viewer_test
   viewer/image_test.cpp
   viewer/renderer_test.cpp
+  viewer/page_test.cpp
 )
-target_link_libraries(viewer_test PRIVATE dmesh_viewer dmesh_image_read dmesh_io dmesh_mesher
-                      dmesh_pipeline Catch2::Catch2WithMain)
+target_link_libraries(viewer_test PRIVATE dmesh_viewer dmesh_viewer_page dmesh_image_read dmesh_io
+                      dmesh_mesher dmesh_pipeline Catch2::Catch2WithMain)
 target_compile_definitions(viewer_test PRIVATE
   DMESH_SCENES_DIR="${DMESH_SCENES_DIR}" DMESH_FIXTURES_DIR="${DMESH_FIXTURES_DIR}")
 catch_discover_tests(viewer_test PROPERTIES LABELS fast)
@@ -109,6 +110,20 @@ add_test(NAME gltf_validator
                  ${CMAKE_BINARY_DIR}/gltf-test/run/scene.glb
                  ${CMAKE_BINARY_DIR}/gltf-test/export.glb ${CMAKE_BINARY_DIR}/gltf-test/exposed.glb)
 set_tests_properties(gltf_validator PROPERTIES TIMEOUT 120 LABELS fast
+                     FIXTURES_REQUIRED gltf_files)
+
+# viewer.html in headless Chromium (Debian's chromium, software WebGL) on the page the
+# gltf_export test leaves: console, agreement with `dmesh view`, toggles, camera controls; and
+# the page of `dmesh compare` with its two meshes.
+find_program(DMESH_CHROMIUM NAMES chromium chromium-browser)
+if(NOT DMESH_CHROMIUM)
+  set(DMESH_CHROMIUM chromium)  # the test fails, naming it
+endif()
+add_test(NAME viewer_page
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/page/page_test.sh $<TARGET_FILE:dmesh>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/gltf-test ${CMAKE_BINARY_DIR}/page-test
+                 ${DMESH_CHROMIUM})
+set_tests_properties(viewer_page PROPERTIES TIMEOUT 180 LABELS slow
                      FIXTURES_REQUIRED gltf_files)
 
 # Cross-check against Mitsuba 3 (pinned, pip-installed into a venv in the build tree;
