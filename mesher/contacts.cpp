@@ -26,24 +26,74 @@ namespace {
 /// every part is kept once, with the generators and direction of the first piece covering it:
 /// the union of the pieces, as the unmerged faces gave it. Pieces that overlap no other stay
 /// as they are, where they are.
+/// The pieces on each line, each list in increasing index, the lists by their first index: the
+/// pieces j >= i on the line of piece i, for the first i of every line (a scan of all pairs
+/// with exact collinearity tests gives the same lists). Lines are keyed by their exact equation
+/// a x + b y + c = 0 scaled to a leading 1, in a map: O(n log n) instead of O(n^2) tests.
+std::vector<std::vector<size_t>> piecesByLine(const std::vector<Curve>& pieces) {
+    std::vector<std::vector<size_t>> lines;
+    for (const Curve& c : pieces)
+        if (c.points.front() == c.points.back()) {
+            // A piece of one point is collinear with every line: group as the scan of all
+            // pairs does (never seen: contact pieces have positive length).
+            std::vector<char> done(pieces.size(), 0);
+            for (size_t i = 0; i < pieces.size(); ++i) {
+                if (done[i]) continue;
+                const Point2& p = pieces[i].points.front();
+                const Point2& q = pieces[i].points.back();
+                std::vector<size_t> line;
+                for (size_t j = i; j < pieces.size(); ++j)
+                    if (!done[j] && CGAL::collinear(p, q, pieces[j].points.front()) &&
+                        CGAL::collinear(p, q, pieces[j].points.back())) {
+                        line.push_back(j);
+                        done[j] = 1;
+                    }
+                lines.push_back(std::move(line));
+            }
+            return lines;
+        }
+    struct Key {
+        FT b, c;
+        bool vertical;  ///< x = -c (a = 1, b = 0 form with no y term): keyed apart
+    };
+    auto less = [](const Key& x, const Key& y) {
+        if (x.vertical != y.vertical) return x.vertical < y.vertical;
+        const CGAL::Comparison_result cb = CGAL::compare(x.b, y.b);
+        if (cb != CGAL::EQUAL) return cb == CGAL::SMALLER;
+        return CGAL::compare(x.c, y.c) == CGAL::SMALLER;
+    };
+    std::map<Key, size_t, decltype(less)> lineOf(less);
+    for (size_t i = 0; i < pieces.size(); ++i) {
+        const Point2& p = pieces[i].points.front();
+        const Point2& q = pieces[i].points.back();
+        // The line through p and q: (py - qy) x + (qx - px) y + (px qy - qx py) = 0.
+        const FT a = p.y() - q.y(), b = q.x() - p.x();
+        const FT c = p.x() * q.y() - q.x() * p.y();
+        Key key;
+        if (CGAL::sign(b) != CGAL::ZERO) {
+            key = {a / b, c / b, false};  // y + (a/b) x + c/b = 0
+        } else {
+            key = {FT(0), c / a, true};  // x + c/a = 0
+        }
+        const auto [it, fresh] = lineOf.emplace(std::move(key), lines.size());
+        if (fresh) lines.emplace_back();
+        lines[it->second].push_back(i);
+    }
+    return lines;
+}
+
 std::vector<Curve> uniteCollinear(std::vector<Curve> pieces) {
     std::vector<std::vector<Curve>> slots(pieces.size());  // what replaces each piece
-    std::vector<char> done(pieces.size(), 0);
-    for (size_t i = 0; i < pieces.size(); ++i) {
-        if (done[i]) continue;
+    for (const std::vector<size_t>& line : piecesByLine(pieces)) {
+        const size_t i = line.front();
         const Point2 p = pieces[i].points.front(), q = pieces[i].points.back();
         const Vector2 d = q - p;
         auto at = [&](const Point2& x) { return (x - p) * d; };  // increasing along the line
-        std::vector<size_t> line;
         std::vector<std::pair<FT, FT>> spans;
-        for (size_t j = i; j < pieces.size(); ++j)
-            if (!done[j] && CGAL::collinear(p, q, pieces[j].points.front()) &&
-                CGAL::collinear(p, q, pieces[j].points.back())) {
-                line.push_back(j);
-                done[j] = 1;
-                const FT a = at(pieces[j].points.front()), b = at(pieces[j].points.back());
-                spans.emplace_back(CGAL::min(a, b), CGAL::max(a, b));
-            }
+        for (size_t j : line) {
+            const FT a = at(pieces[j].points.front()), b = at(pieces[j].points.back());
+            spans.emplace_back(CGAL::min(a, b), CGAL::max(a, b));
+        }
         std::sort(spans.begin(), spans.end());
         bool overlap = false;
         for (size_t k = 1; k < spans.size() && !overlap; ++k)

@@ -3,6 +3,7 @@
 // Internal to the mesher.
 #pragma once
 
+#include <CGAL/FPU.h>
 #include <CGAL/Polygon_2_algorithms.h>
 
 #include <array>
@@ -28,6 +29,15 @@ struct Range {
         if (s1 == CGAL::ZERO) {
             if (CGAL::sign(f0) == CGAL::NEGATIVE) empty = true;
             return;
+        }
+        // A bound that certainly does not tighten the range (decided on the intervals of f0
+        // and f1) is not constructed: most half-spaces of a wedge bound it on the same side.
+        const std::optional<FT>& bound = s1 == CGAL::POSITIVE ? lo : hi;
+        if (bound) {
+            CGAL::Protect_FPU_rounding<true> guard;
+            const CGAL::Interval_nt<false> ui = -f0.approx() / f1.approx();
+            const CGAL::Interval_nt<false>& bi = bound->approx();
+            if (s1 == CGAL::POSITIVE ? ui.sup() <= bi.inf() : bi.sup() <= ui.inf()) return;
         }
         const FT u = -f0 / f1;
         if (s1 == CGAL::POSITIVE) {

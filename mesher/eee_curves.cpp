@@ -230,7 +230,10 @@ void emitClipped(const Polygon& rec, const std::vector<Point2>& pts, const Curve
             if (!(lo < hi)) continue;
             const Point2 a = lo == 0 ? p : p + lo * (q - p);
             const Point2 b = hi == 1 ? q : p + hi * (q - p);
-            if (cur.points.empty() || cur.points.back() != a) {
+            // The previous chord's end is often the same point object as this one's start:
+            // identity first (an exact comparison of a point with itself costs its exact value).
+            if (cur.points.empty() ||
+                (!CGAL::identical(cur.points.back(), a) && cur.points.back() != a)) {
                 flush();
                 cur.points.push_back(a);
             }

@@ -404,12 +404,22 @@ std::optional<Point3> toLight(const Plane3& lightPlane, const Point3& m, const L
 
 /// The points where the segment pq (segment i of curve ci) meets the other curve segments,
 /// with p and q, ordered from p and each once. The meeting point of two segments is decided by
-/// orientations (filtered predicates) and built only at a proper crossing.
+/// orientations (filtered predicates) and built only at a proper crossing, as p + t (q - p)
+/// from the parameter t along pq (a ratio of two orientations: no line is constructed, whose
+/// horizontal and vertical special cases compare coordinates exactly); the cuts are ordered and
+/// merged by that parameter, so coinciding cuts are compared as two ratios, not as points.
 std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTree& segTree, int ci,
                               int i, const Point2& p, const Point2& q, Poller& poller) {
     const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
+    const Vector2 pq = q - p;
+    struct Cut {
+        Point2 x;
+        FT t;  ///< x = p + t (q - p)
+    };
+    // The parameter of a point known to lie on pq.
+    auto along = [&](const Point2& x) { return ((x - p) * pq) / (pq * pq); };
     // Cut points: crossings with every other curve segment.
-    std::vector<Point2> cuts{p, q};
+    std::vector<Cut> cuts{{p, FT(0)}, {q, FT(1)}};
     Box3 q3;
     q3.lo = {bb.xmin(), bb.ymin(), 0};
     q3.hi = {bb.xmax(), bb.ymax(), 0};
@@ -427,7 +437,7 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
         if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
             if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q))
-                cuts.push_back(o.a);  // a segment of one point, on this one
+                cuts.push_back({o.a, along(o.a)});  // a segment of one point, on this one
             continue;
         }
         if (o1 * o2 == CGAL::POSITIVE) continue;
@@ -439,28 +449,32 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         // An end of the other curve on this segment: one point object, often found
         // from both segments at it, kept once (cheap identity, not an exact test).
         auto addEnd = [&](const Point2& x) {
-            for (const Point2& y : cuts)
-                if (CGAL::identical(x, y)) return;
-            cuts.push_back(x);
+            for (const Cut& y : cuts)
+                if (CGAL::identical(x, y.x)) return;
+            cuts.push_back({x, along(x)});
         };
         if (o1 == CGAL::COLLINEAR)
             addEnd(o.a);
         else if (o2 == CGAL::COLLINEAR)
             addEnd(o.b);
         else {
-            auto inter = CGAL::intersection(Line2(p, q), Line2(o.a, o.b));
-            if (const Point2* x = inter ? boost::get<Point2>(&*inter) : nullptr) cuts.push_back(*x);
+            // A proper crossing: p + t (q - p) on the line of o, t = op / (op - oq).
+            const FT op = orient2(o.a, o.b, p), oq = orient2(o.a, o.b, q);
+            const FT t = op / (op - oq);
+            cuts.push_back({p + t * pq, t});
         }
     }
-    std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
-        return !CGAL::identical(a, b) && CGAL::compare_distance_to_point(p, a, b) == CGAL::SMALLER;
-    });
+    std::sort(cuts.begin(), cuts.end(),
+              [&](const Cut& a, const Cut& b) { return !CGAL::identical(a.x, b.x) && a.t < b.t; });
     cuts.erase(std::unique(cuts.begin(), cuts.end(),
-                           [](const Point2& a, const Point2& b) {
-                               return CGAL::identical(a, b) || a == b;
+                           [](const Cut& a, const Cut& b) {
+                               return CGAL::identical(a.x, b.x) || a.t == b.t;
                            }),
                cuts.end());
-    return cuts;
+    std::vector<Point2> out;
+    out.reserve(cuts.size());
+    for (Cut& c : cuts) out.push_back(std::move(c.x));
+    return out;
 }
 
 /// Whether the critical line of curve c at receiver point m is blocked, so that the piece of c
