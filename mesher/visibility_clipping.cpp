@@ -416,10 +416,14 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         Point2 x;
         FT t;  ///< x = p + t (q - p)
     };
+    if (CGAL::identical(p, q) || p == q) return {p};
     // The parameter of a point known to lie on pq.
     auto along = [&](const Point2& x) { return ((x - p) * pq) / (pq * pq); };
-    // Cut points: crossings with every other curve segment.
-    std::vector<Cut> cuts{{p, FT(0)}, {q, FT(1)}};
+    // Cut points strictly between p and q: crossings with every other curve segment, and the
+    // ends of other curves on pq. (p and q are the first and last cuts; a cut known to be
+    // strictly inside is never compared with them.)
+    std::vector<Cut> cuts;
+    bool atEnd = false;  // a cut of a one-point segment that may be p or q
     Box3 q3;
     q3.lo = {bb.xmin(), bb.ymin(), 0};
     q3.hi = {bb.xmax(), bb.ymax(), 0};
@@ -430,14 +434,21 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         // The segment itself, and its neighbours along the curve, which meet it only at
         // the shared end (or along it, which gives no cut point).
         if (o.curve == int(ci) && std::abs(o.index - int(i)) <= 1) continue;
+        // A segment with an end at p or q (the same point object: curves that share an end)
+        // meets pq there or along it, which gives no cut point other than p or q.
+        if (CGAL::identical(o.a, p) || CGAL::identical(o.a, q) || CGAL::identical(o.b, p) ||
+            CGAL::identical(o.b, q))
+            continue;
         // The point where the two segments meet, if they meet in one point, decided by
         // orientations (filtered predicates) and built only at a proper crossing; a
         // segment's own end points are cuts already, one along the other gives none.
         const CGAL::Orientation o1 = CGAL::orientation(p, q, o.a);
         const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
         if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
-            if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q))
+            if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q)) {
                 cuts.push_back({o.a, along(o.a)});  // a segment of one point, on this one
+                atEnd = true;
+            }
             continue;
         }
         if (o1 * o2 == CGAL::POSITIVE) continue;
@@ -472,9 +483,58 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
                            }),
                cuts.end());
     std::vector<Point2> out;
-    out.reserve(cuts.size());
-    for (Cut& c : cuts) out.push_back(std::move(c.x));
+    out.reserve(cuts.size() + 2);
+    out.push_back(p);
+    for (Cut& c : cuts)
+        if (!atEnd || (CGAL::sign(c.t) != CGAL::ZERO && c.t != 1)) out.push_back(std::move(c.x));
+    out.push_back(q);
     return out;
+}
+
+/// Makes the curve vertices that are the same point one point object (the one of the first
+/// curve and vertex), so that curves sharing an end are seen to share it by identity, without
+/// exact tests, when they are cut at each other. Candidates are the vertices whose interval
+/// boxes overlap (a sweep over x); only they are compared exactly.
+void shareEqualVertices(std::vector<Curve>& curves) {
+    struct Vertex {
+        double xlo, xhi, ylo, yhi;
+        size_t c, i;
+    };
+    std::vector<Vertex> vs;
+    for (size_t c = 0; c < curves.size(); ++c)
+        for (size_t i = 0; i < curves[c].points.size(); ++i) {
+            const auto& a = curves[c].points[i].approx();
+            vs.push_back({a.x().inf(), a.x().sup(), a.y().inf(), a.y().sup(), c, i});
+        }
+    std::vector<size_t> order(vs.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        return vs[a].xlo < vs[b].xlo || (vs[a].xlo == vs[b].xlo && a < b);
+    });
+    // The representative of each vertex: the smallest index (in curve order) of its class.
+    std::vector<size_t> rep(vs.size());
+    for (size_t k = 0; k < rep.size(); ++k) rep[k] = k;
+    auto find = [&](size_t k) {
+        while (rep[k] != k) k = rep[k] = rep[rep[k]];
+        return k;
+    };
+    for (size_t a = 0; a < order.size(); ++a) {
+        const Vertex& va = vs[order[a]];
+        for (size_t b = a + 1; b < order.size() && vs[order[b]].xlo <= va.xhi; ++b) {
+            const Vertex& vb = vs[order[b]];
+            if (vb.ylo > va.yhi || va.ylo > vb.yhi) continue;
+            const size_t ra = find(order[a]), rb = find(order[b]);
+            if (ra == rb) continue;
+            const Point2& pa = curves[va.c].points[va.i];
+            const Point2& pb = curves[vb.c].points[vb.i];
+            if (!CGAL::identical(pa, pb) && pa != pb) continue;
+            rep[std::max(ra, rb)] = std::min(ra, rb);
+        }
+    }
+    for (size_t k = 0; k < vs.size(); ++k) {
+        const size_t r = find(k);
+        if (r != k) curves[vs[k].c].points[vs[k].i] = curves[vs[r].c].points[vs[r].i];
+    }
 }
 
 /// Whether the critical line of curve c at receiver point m is blocked, so that the piece of c
@@ -551,6 +611,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                                     const std::function<void()>* poll) {
     const ExactScene& s = cx.scene;
     const Polygon& rec = s.polygons[receiver];
+    shareEqualVertices(curves);
     std::vector<CurveSegment> all;
     std::vector<Box3> allBoxes;
     for (size_t ci = 0; ci < curves.size(); ++ci)
