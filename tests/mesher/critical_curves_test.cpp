@@ -178,6 +178,40 @@ TEST_CASE("a square lying on the floor gives its outline as D0 curves and covers
     CHECK(length == FT(1) + FT(1) + FT(0.25) + FT(0.25));  // squared side lengths
 }
 
+TEST_CASE("D0 pieces of touching mats on both chart axes are united once per part",
+          "[mesher][exact]") {
+    // Three mats facing down on the floor (no two share a vertex): A and B touch along the
+    // line z = 0.25 (A's edge x in [-0.5, 0.5], B's x in [0, 1]), A and C along x = 0.5 (A's
+    // z in [-0.25, 0.25], C's z in [-0.5, 0]). On each shared line the two overlapping pieces
+    // become three parts; every other edge of the mats is one piece.
+    SceneBuilder b;
+    b.square(-10, 10, -10, 10, 0, true, false, "floor");
+    b.square(-1, 1, -1, 1, 3, false, true, "light");
+    b.square(-0.5, 0.5, -0.25, 0.25, 0, false, false, "A");
+    b.square(0, 1, 0.25, 0.75, 0, false, false, "B");
+    b.square(0.5, 0.75, -0.5, 0, 0, false, false, "C");
+    Diagnostics diag;
+    ExactScene s = buildExactScene(b.scene, diag);
+    Contacts c = contactCurves(s, 0);
+    CHECK(c.curves.size() == 14);
+    FT length = 0;
+    int onAB = 0, onAC = 0;
+    for (const auto& cv : c.curves) {
+        CHECK(cv.type == EdgeType::D0);
+        REQUIRE(cv.points.size() == 2);
+        length += CGAL::squared_distance(cv.points[0], cv.points[1]);
+        const Point3 a = s.polygons[0].proj.lift(cv.points[0]);
+        const Point3 e = s.polygons[0].proj.lift(cv.points[1]);
+        onAB += a.z() == FT(0.25) && e.z() == FT(0.25);
+        onAC += a.x() == FT(0.5) && e.x() == FT(0.5);
+    }
+    CHECK(onAB == 3);
+    CHECK(onAC == 3);
+    // Squared lengths: z = 0.25: 3 x 0.25; x = 0.5: 3 x 0.0625; A: 1 + 0.25; B: 1 + 2 x 0.25;
+    // C: 2 x 0.0625 + 0.25.
+    CHECK(length == FT(4.0625));
+}
+
 TEST_CASE("clipping a line to a non-convex polygon gives every inside interval",
           "[mesher][exact]") {
     // A U shape: the line y = 2 crosses both arms.
