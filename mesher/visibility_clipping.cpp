@@ -491,52 +491,6 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
     return out;
 }
 
-/// Makes the curve vertices that are the same point one point object (the one of the first
-/// curve and vertex), so that curves sharing an end are seen to share it by identity, without
-/// exact tests, when they are cut at each other. Candidates are the vertices whose interval
-/// boxes overlap (a sweep over x); only they are compared exactly.
-void shareEqualVertices(std::vector<Curve>& curves) {
-    struct Vertex {
-        double xlo, xhi, ylo, yhi;
-        size_t c, i;
-    };
-    std::vector<Vertex> vs;
-    for (size_t c = 0; c < curves.size(); ++c)
-        for (size_t i = 0; i < curves[c].points.size(); ++i) {
-            const auto& a = curves[c].points[i].approx();
-            vs.push_back({a.x().inf(), a.x().sup(), a.y().inf(), a.y().sup(), c, i});
-        }
-    std::vector<size_t> order(vs.size());
-    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-        return vs[a].xlo < vs[b].xlo || (vs[a].xlo == vs[b].xlo && a < b);
-    });
-    // The representative of each vertex: the smallest index (in curve order) of its class.
-    std::vector<size_t> rep(vs.size());
-    for (size_t k = 0; k < rep.size(); ++k) rep[k] = k;
-    auto find = [&](size_t k) {
-        while (rep[k] != k) k = rep[k] = rep[rep[k]];
-        return k;
-    };
-    for (size_t a = 0; a < order.size(); ++a) {
-        const Vertex& va = vs[order[a]];
-        for (size_t b = a + 1; b < order.size() && vs[order[b]].xlo <= va.xhi; ++b) {
-            const Vertex& vb = vs[order[b]];
-            if (vb.ylo > va.yhi || va.ylo > vb.yhi) continue;
-            const size_t ra = find(order[a]), rb = find(order[b]);
-            if (ra == rb) continue;
-            const Point2& pa = curves[va.c].points[va.i];
-            const Point2& pb = curves[vb.c].points[vb.i];
-            if (!CGAL::identical(pa, pb) && pa != pb) continue;
-            rep[std::max(ra, rb)] = std::min(ra, rb);
-        }
-    }
-    for (size_t k = 0; k < vs.size(); ++k) {
-        const size_t r = find(k);
-        if (r != k) curves[vs[k].c].points[vs[k].i] = curves[vs[r].c].points[vs[r].i];
-    }
-}
-
 /// Whether the critical line of curve c at receiver point m is blocked, so that the piece of c
 /// at m is not a discontinuity: the test of the curve's kind. `generators`: the polygons
 /// allowed on the line; `face` and `view`: the face-plane set-up (face-plane curves only).
@@ -611,7 +565,6 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                                     const std::function<void()>* poll) {
     const ExactScene& s = cx.scene;
     const Polygon& rec = s.polygons[receiver];
-    shareEqualVertices(curves);
     std::vector<CurveSegment> all;
     std::vector<Box3> allBoxes;
     for (size_t ci = 0; ci < curves.size(); ++ci)
