@@ -269,6 +269,11 @@ Command addSolveCommand(CLI::App& dmesh) {
     addNumber(app, "--patch-size-rel", opt.patchSizeRel, "F",
               "longest source-patch edge relative to the scene's diagonal", positive())
         ->group(solver);
+    addNumber(app, "--near-field", opt.nearField, "F",
+              "split a source patch nearer to a node than F times its diameter, recursively, "
+              "for that node (creases, contacts); 0: fixed samples only",
+              between(0, 100))
+        ->group(solver);
     addNumber(app, "--bounces", opt.maxBounces, "N",
               "gathering iterations at most; 0: direct light only", wholeIn(0, 100000))
         ->group(solver);

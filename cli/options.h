@@ -360,6 +360,12 @@ inline void addRenderOptions(CLI::App* app, ViewArgs& v, bool all) {
     addNumber(app, "--spp", v.render.samples, "N", "samples per pixel, stratified",
               wholeIn(1, 4096))
         ->group(kGroupRendering);
+    addNumber(app, "--edge-spp", v.render.edgeSamples, "N",
+              "samples per pixel, stratified, in place of the --spp ones where those see "
+              "different polygons or shaded values more than 5% apart (silhouettes, creases, "
+              "contacts, sharp shadows); at most --spp: none",
+              wholeIn(0, 4096))
+        ->group(kGroupRendering);
     addNumber(app, "--error-scale", v.render.errorScale, "F",
               "error mode: relative error at the top of the colour bar", positive())
         ->group(kGroupRendering);

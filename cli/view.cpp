@@ -89,6 +89,7 @@ nlohmann::ordered_json renderJson(const RenderStats& st) {
             {"primary_rays", st.primaryRays},
             {"rays_per_second", st.seconds > 0 ? st.primaryRays / st.seconds : 0.0},
             {"backprojections", st.backprojections},
+            {"dense_pixels", st.densePixels},
             {"exposure_stops", st.exposure}};
 }
 
@@ -186,6 +187,8 @@ struct RunArgs {
     MeshOptions meshOpt;
     SolveOptions solveOpt;
     double adaptive = 0;
+    double targetError = pipeline::Options{}.targetError;
+    long maxNodes = 0;
     CameraArgs camArgs;
     ViewArgs viewArgs;
     Limits limits;
@@ -220,8 +223,13 @@ nlohmann::ordered_json runMeshReport(const pipeline::RunResult& r, const RunArgs
         {"max_edge_rel", a.meshOpt.maxEdgeRelative},
         {"adaptive",
          {{"factor", a.adaptive},
+          {"target_error", a.adaptive > 0 ? 0.0 : a.targetError},
+          {"max_nodes", a.maxNodes},
           {"rounds", r.adaptive.rounds},
           {"inserted", r.adaptive.inserted},
+          {"largest_relative_error", r.adaptive.largestRelativeError},
+          {"reached_target", r.adaptive.reachedTarget},
+          {"reached_budget", r.adaptive.reachedBudget},
           {"seconds", r.adaptive.seconds}}}};
 }
 
@@ -296,6 +304,7 @@ nlohmann::ordered_json runViewReport(const pipeline::RunResult& r, const RunArgs
               {"fov", cam.fovDegrees},
               {"size", {cam.width, cam.height}}}},
             {"samples_per_pixel", a.viewArgs.render.samples},
+            {"edge_samples_per_pixel", a.viewArgs.render.edgeSamples},
             {"modes", views}};
 }
 
@@ -337,6 +346,8 @@ void runRun(RunArgs& a) {
     pipeline::Options po;
     po.mesh = a.meshOpt;
     po.adaptive = a.adaptive;
+    po.targetError = a.targetError;
+    po.maxNodes = a.maxNodes;
     po.solve = a.solveOpt;
     po.camera = [&](const DiscontinuityMesh& m) { return a.camArgs.resolve(sceneDir, &m, where); };
     po.view.render = a.viewArgs.render;
@@ -447,9 +458,19 @@ Command addRunCommand(CLI::App& dmesh) {
     addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
     addMeshOptions(app, a->meshOpt);
+    addNumber(app, "--target-error", a->targetError, "E",
+              "refine the mesh a posteriori where linear interpolation of the exact direct "
+              "light is worst, until no triangle's relative error (against 1% of the brightest "
+              "reflected light at least) is above E; 0: no refinement",
+              between(0, 1))
+        ->group(kGroupMeshing);
+    addNumber(app, "--max-nodes", a->maxNodes, "N",
+              "node budget of the refinement to --target-error (default: 20 times the nodes "
+              "before it)",
+              wholeIn(1, 1e12), false)
+        ->group(kGroupMeshing);
     addNumber(app, "--adaptive", a->adaptive, "F",
-              "refine the mesh a posteriori to F times its nodes where linear interpolation of "
-              "the exact direct light is worst (default: no refinement)",
+              "instead of --target-error: refine to F times the mesh's nodes by absolute error",
               atLeast(1), false)
         ->group(kGroupMeshing);
     const char* solver = "Solver";
@@ -461,6 +482,11 @@ Command addRunCommand(CLI::App& dmesh) {
         ->group(solver);
     addNumber(app, "--patch-size-rel", a->solveOpt.patchSizeRel, "F",
               "longest source-patch edge relative to the scene's diagonal", positive())
+        ->group(solver);
+    addNumber(app, "--near-field", a->solveOpt.nearField, "F",
+              "split a source patch nearer to a node than F times its diameter, recursively, "
+              "for that node (creases, contacts); 0: fixed samples only",
+              between(0, 100))
         ->group(solver);
     addRenderOptions(app, a->viewArgs, true);
     addCameraOptions(app, a->camArgs);

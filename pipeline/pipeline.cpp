@@ -1,7 +1,9 @@
 #include "pipeline/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace dmesh::pipeline {
@@ -26,11 +28,24 @@ void meshStage(const Scene& scene, const Options& opt, Diagnostics& diag,
     RefinableMesh refinable(scene, opt.mesh, diag, progress);
     r.mesh = refinable.plain(progress);
     r.firstStats = r.mesh.stats;
-    if (opt.adaptive > 0) {
+    if (opt.adaptive > 0 || opt.targetError > 0) {
         AdaptiveOptions ao;
-        ao.targetNodes = std::lround(opt.adaptive * double(r.mesh.nodes.size()));
+        const double nodes = double(r.mesh.nodes.size());
         ao.threads = opt.solve.threads;
-        say("mesh   a posteriori refinement to " + std::to_string(ao.targetNodes) + " nodes");
+        if (opt.adaptive > 0) {
+            ao.targetNodes = std::lround(opt.adaptive * nodes);
+            say("mesh   a posteriori refinement to " + std::to_string(ao.targetNodes) + " nodes");
+        } else {
+            ao.targetError = opt.targetError;
+            ao.targetNodes =
+                opt.maxNodes > 0 ? opt.maxNodes : std::lround(opt.maxNodesFactor * nodes);
+            char buf[160];
+            std::snprintf(buf, sizeof buf,
+                          "mesh   a posteriori refinement to a relative error of %g (at most %ld "
+                          "nodes)",
+                          ao.targetError, ao.targetNodes);
+            say(buf);
+        }
         r.mesh = refineByError(refinable, ao, diag, &r.adaptive, progress);
     }
     r.seconds.adaptive = r.adaptive.seconds;
@@ -66,11 +81,16 @@ Images view(const DiscontinuityMesh& mesh, const Solution& solution, const Camer
         wire.mode = RenderMode::Wire;
         wire.progress = stage("render wire");
         wire.autoExposure = false;
+        wire.edgeSamples = 0;  // lines over the shaded image: its edges need no second pass
         wire.exposure = im.exposure;
         im.wire = sv.render(camera, wire, &im.wireStats);
     }
     // One pass gives the error map and, on the way, the reference image.
+    // The reference costs an exact direct-light evaluation per sample: at most 16 in the
+    // pixels of the second pass (the error image compares shaded and reference at the same
+    // samples, so it stays exact there).
     ro.mode = RenderMode::Error;
+    ro.edgeSamples = std::min(ro.edgeSamples, kReferenceEdgeSamples);
     ro.progress = stage("render reference");
     im.error = sv.render(camera, ro, &im.errorStats, nullptr, &im.reference);
     im.errorStats.exposure = im.exposure;

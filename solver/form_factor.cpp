@@ -1,5 +1,6 @@
 #include "solver/form_factor.h"
 #include "core/geometry.h"
+#include "core/rng.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +9,11 @@ namespace dmesh {
 
 namespace {
 
+using geo::add;
 using geo::cross;
 using geo::dot;
+using geo::madd;
+using geo::mul;
 using geo::norm;
 using geo::sub;
 
@@ -115,6 +119,100 @@ double pointPolygonFormFactorSmall(const Vec3d& x, const Vec3d& n, const Vec3d* 
 
 double pointPolygonFormFactor(const Vec3d& x, const Vec3d& n, const std::vector<Vec3d>& polygon) {
     return std::abs(lambertFormFactor(x, n, clipToFront(polygon, x, n)));
+}
+
+namespace {
+
+/// The point of a triangle (count 3: s the square root of the area fraction from corner 0, t
+/// along the opposite edge) or a bilinear quad at (s, t), and the area per unit parameter area.
+Vec3d patchPoint(const Vec3d* c, int count, const Vec3d& normal, double s, double t,
+                 double& jacobian) {
+    if (count == 3) {
+        const double r = std::sqrt(s);
+        const double a = 1 - r, b = r * (1 - t), g = r * t;
+        jacobian = 0.5 * norm(cross(sub(c[1], c[0]), sub(c[2], c[0])));
+        return add(add(mul(c[0], a), mul(c[1], b)), mul(c[2], g));
+    }
+    const Vec3d u = sub(c[1], c[0]), v = sub(c[3], c[0]), w = add(sub(c[0], c[1]), sub(c[2], c[3]));
+    const Vec3d ds = madd(u, w, t), dt = madd(v, w, s);
+    jacobian = std::abs(dot(normal, cross(ds, dt)));
+    return madd(madd(madd(c[0], u, s), v, t), w, s * t);
+}
+
+double diameter(const Vec3d* c, int n) {
+    double d = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j) d = std::max(d, norm(sub(c[i], c[j])));
+    return d;
+}
+
+}  // namespace
+
+void nearFieldQuadrature(const Vec3d& x, const Vec3d& n, const Vec3d* corners, int count,
+                         const NearFieldOptions& options, uint64_t seed, uint64_t stream,
+                         std::vector<WeightedPoint>& out) {
+    if (count != 3 && count != 4) return;
+    const Vec3d normal =
+        geo::normalize(geo::newellNormal(std::vector<Vec3d>(corners, corners + count)));
+    SplitMix64 rng = SplitMix64::stream(seed, stream, 0x6e656172ull);
+    rng.next();
+    const int m = std::clamp(options.rays, 1, 8);
+    struct Piece {
+        double s0, s1, t0, t1;
+        int depth;
+    };
+    std::vector<Piece> stack{{0, 1, 0, 1, 0}};
+    double wPoint[64];
+    while (!stack.empty()) {
+        const Piece q = stack.back();
+        stack.pop_back();
+        double jac;
+        const Vec3d c4[4] = {patchPoint(corners, count, normal, q.s0, q.t0, jac),
+                             patchPoint(corners, count, normal, q.s1, q.t0, jac),
+                             patchPoint(corners, count, normal, q.s1, q.t1, jac),
+                             patchPoint(corners, count, normal, q.s0, q.t1, jac)};
+        // The piece's corners in the patch's winding, without the repeated corner 0 of a
+        // triangle's pieces at s = 0.
+        Vec3d pc[4];
+        int nc = 0;
+        for (int i = 0; i < 4; ++i)
+            if (nc == 0 || c4[i] != pc[nc - 1]) pc[nc++] = c4[i];
+        if (nc > 1 && pc[nc - 1] == pc[0]) --nc;
+        if (nc < 3) continue;
+        Vec3d centre{0, 0, 0};
+        for (int i = 0; i < nc; ++i) centre = add(centre, pc[i]);
+        centre = mul(centre, 1.0 / nc);
+        if (q.depth < options.depth && norm(sub(centre, x)) < options.factor * diameter(pc, nc)) {
+            const double sm = 0.5 * (q.s0 + q.s1), tm = 0.5 * (q.t0 + q.t1);
+            stack.push_back({q.s0, sm, q.t0, tm, q.depth + 1});
+            stack.push_back({sm, q.s1, q.t0, tm, q.depth + 1});
+            stack.push_back({sm, q.s1, tm, q.t1, q.depth + 1});
+            stack.push_back({q.s0, sm, tm, q.t1, q.depth + 1});
+            continue;
+        }
+        const double fu = pointPolygonFormFactorSmall(x, n, pc, nc);
+        if (!(fu > 0)) continue;
+        const size_t first = out.size();
+        double wSum = 0;
+        for (int a = 0; a < m; ++a)
+            for (int b = 0; b < m; ++b) {
+                const double ss = q.s0 + (a + rng.uniform()) / m * (q.s1 - q.s0);
+                const double tt = q.t0 + (b + rng.uniform()) / m * (q.t1 - q.t0);
+                const Vec3d pos = patchPoint(corners, count, normal, ss, tt, jac);
+                const Vec3d d = sub(pos, x);
+                const double r2 = dot(d, d);
+                const double cx = dot(n, d), cp = -dot(normal, d);
+                if (cx <= 0 || cp <= 0 || r2 == 0) continue;
+                wPoint[out.size() - first] = jac * cx * cp / (r2 * r2);
+                wSum += wPoint[out.size() - first];
+                out.push_back({pos, 0});
+            }
+        if (!(wSum > 0)) {
+            out.resize(first);
+            continue;
+        }
+        for (size_t k = first; k < out.size(); ++k) out[k].weight = fu * wPoint[k - first] / wSum;
+    }
 }
 
 }  // namespace dmesh

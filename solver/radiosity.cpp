@@ -245,7 +245,8 @@ struct Setup {
           soup(polygonTriangles(m)),
           embree(soup.vertices, soup.triangles),
           k(std::max(1, int(std::ceil(std::sqrt(double(std::max(1, o.gatherRays))))))),
-          kk(k * k) {
+          kk(k * k),
+          locator(m, noValues) {
         const double patchSize =
             options.patchSize > 0 ? options.patchSize : options.patchSizeRel * bounds.diagonal();
         for (size_t p = 0; p < mesh.polygons.size(); ++p)
@@ -265,8 +266,6 @@ struct Setup {
     void placeSamples(const SolveProgressFn& progress) {
         samples.resize(patches.size() * kk);
         patchUsable.assign(patches.size(), 0);
-        static const std::vector<Vec3d> none;
-        const Reconstruction locator(mesh, none);
         for (size_t j = 0; j < patches.size(); ++j) {
             // Every patch: it has k x k samples to locate, 65,536 with --gather-rays 65536.
             if (progress) progress("setup", double(j) / double(patches.size()));
@@ -306,6 +305,8 @@ struct Setup {
     int k, kk;  ///< samples per patch side, per patch
     std::vector<PatchSample> samples;
     std::vector<uint8_t> patchUsable;
+    std::vector<Vec3d> noValues;  ///< the locator's (unused) values
+    Reconstruction locator;       ///< finds the mesh triangle under a point of a polygon
 };
 
 /// Direct light: sampled visible form factor of one light from node i at x (stratified shadow
@@ -413,9 +414,20 @@ void directLight(const Setup& su, tbb::task_arena& arena, const SolveProgressFn&
     sol.stats.secondsDirect = secondsSince(t0);
 }
 
-/// Per node: (sample, coefficient) for every patch sample a shadow ray reaches; the gathered
-/// irradiance is the sum of coefficient x reflected radiosity at the sample.
-using GatherRows = std::vector<std::vector<std::pair<uint32_t, float>>>;
+/// Per node: (sample, coefficient) for every patch sample a shadow ray reaches, and (node,
+/// coefficient) for the near field (the samples of subdivided near patches, spread onto the
+/// corners of the mesh triangle under each); the gathered irradiance is the sum of coefficient x
+/// reflected radiosity at the sample, and at the node.
+struct GatherRows {
+    std::vector<std::vector<std::pair<uint32_t, float>>> samples, nodes;
+};
+
+double diameterOf(const Vec3d* c, int n) {
+    double d = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j) d = std::max(d, norm(sub(c[i], c[j])));
+    return d;
+}
 
 /// Form factors from every visible node to every usable patch in front of it, by shadow rays to
 /// the patch's samples in packets of 16. Sets the pairs, form-factor sums, gather rays and
@@ -427,7 +439,14 @@ GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgr
     const int nNodes = int(mesh.nodes.size());
     const std::vector<Patch>& patches = su.patches;
     const int kk = su.kk;
-    GatherRows rows(nNodes);
+    GatherRows rows;
+    rows.samples.resize(nNodes);
+    rows.nodes.resize(nNodes);
+    const double nearFactor = su.options.nearField;
+    NearFieldOptions nearOptions;
+    nearOptions.factor = nearFactor;
+    nearOptions.depth = su.options.nearDepth;
+    nearOptions.rays = su.options.nearRays;
     std::vector<int> pairCount(nNodes, 0);
     std::vector<double> formFactorSum(nNodes, 0);
     std::atomic<int64_t> gatherRays{0};
@@ -447,8 +466,47 @@ GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgr
             std::vector<uint8_t> visible;
             std::vector<Vec3d> from(16);
             bool hit[16];
+            std::vector<std::pair<uint32_t, double>> nodeTerms;
+            // The near field of patch j (nearFieldQuadrature): each point's visibility by a
+            // shadow ray, its value from the mesh triangle under it, spread onto that
+            // triangle's corners.
+            std::vector<WeightedPoint> pts;
+            std::vector<Vec3d> nearTo, nearFrom;
+            std::vector<uint8_t> nearHit;
+            auto nearField = [&](int i, int j, const Vec3d& x, const Vec3d& n, const Vec3d& o) {
+                const Patch& p = patches[j];
+                pts.clear();
+                nearFieldQuadrature(x, n, p.corners.data(), int(p.corners.size()), nearOptions,
+                                    su.options.seed, uint64_t(i) * patches.size() + j, pts);
+                nearTo.resize(pts.size());
+                nearFrom.assign(pts.size(), o);
+                nearHit.resize(pts.size());
+                for (size_t r = 0; r < pts.size(); ++r)
+                    nearTo[r] = madd(pts[r].pos, p.normal, su.rayOffset);
+                for (size_t r0 = 0; r0 < pts.size(); r0 += 16) {
+                    const int batch = int(std::min<size_t>(16, pts.size() - r0));
+                    su.embree.occluded16(batch, nearFrom.data() + r0, nearTo.data() + r0, 0, 0,
+                                         hit);
+                    for (int r = 0; r < batch; ++r) nearHit[r0 + r] = hit[r];
+                }
+                rays += int64_t(pts.size());
+                double sum = 0;
+                for (size_t r = 0; r < pts.size(); ++r) {
+                    if (nearHit[r]) continue;
+                    sum += pts[r].weight;
+                    const auto loc = su.locator.locate(p.polygon, pts[r].pos, 1e-7);
+                    if (!loc || mesh.triangles[loc->triangle].hidden) continue;
+                    const auto& tn = mesh.triangles[loc->triangle].node;
+                    const double bc[3] = {1 - loc->b1 - loc->b2, loc->b1, loc->b2};
+                    for (int e = 0; e < 3; ++e)
+                        if (bc[e] != 0)
+                            nodeTerms.push_back({uint32_t(tn[e]), pts[r].weight * bc[e]});
+                }
+                return sum;
+            };
             for (int i = begin; i < end; ++i) {
                 if (!su.frame.visible[i]) continue;
+                nodeTerms.clear();
                 const Vec3d& x = su.frame.evalPoint[i];
                 const Vec3d& n = su.normalOf(i);
                 const int polygon = mesh.nodes[i].polygon;
@@ -466,6 +524,16 @@ GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgr
                     bool ahead = false;
                     for (const auto& c : p.corners) ahead |= dot(n, c) > nx;
                     if (!ahead) continue;
+                    if (nearFactor > 0 &&
+                        norm(sub(p.centroid, x)) <
+                            nearFactor * diameterOf(p.corners.data(), int(p.corners.size()))) {
+                        const double f = nearField(i, j, x, n, o);
+                        if (f > 0) {
+                            ++pairCount[i];
+                            formFactorSum[i] += f;
+                        }
+                        continue;
+                    }
                     Pending pd{j, int(to.size())};
                     for (int s = 0; s < kk; ++s) {
                         const PatchSample& ps = su.samples[size_t(j) * kk + s];
@@ -488,7 +556,7 @@ GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgr
                     for (int m = 0; m < batch; ++m) visible[r0 + m] = !hit[m];
                 }
                 rays += int64_t(to.size());
-                auto& row = rows[i];
+                auto& row = rows.samples[i];
                 for (Pending& pd : pending) {
                     for (int r = pd.firstRay; r < pd.firstRay + pd.rayCount; ++r) {
                         pd.wSum += w[r];
@@ -508,6 +576,19 @@ GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgr
                             row.push_back({sampleOf[r], float(fu * w[r] / pd.wSum)});
                 }
                 row.shrink_to_fit();
+                // The near field's terms, one per node.
+                std::sort(nodeTerms.begin(), nodeTerms.end(),
+                          [](const auto& a, const auto& b) { return a.first < b.first; });
+                auto& nrow = rows.nodes[i];
+                for (size_t a = 0; a < nodeTerms.size();) {
+                    double f = 0;
+                    size_t b = a;
+                    for (; b < nodeTerms.size() && nodeTerms[b].first == nodeTerms[a].first; ++b)
+                        f += nodeTerms[b].second;
+                    nrow.push_back({nodeTerms[a].first, float(f)});
+                    a = b;
+                }
+                nrow.shrink_to_fit();
             }
             gatherRays += rays;
             prog.add(end - begin);
@@ -577,7 +658,9 @@ bool gather(const Setup& su, const GatherRows& rows, tbb::task_arena& arena,
         parallelChunks(arena, nNodes, 1024, [&](int begin, int end) {
             for (int i = begin; i < end; ++i) {
                 Vec3d g{0, 0, 0};
-                for (const auto& [smp, f] : rows[i]) g = madd(g, sampleValue[smp], double(f));
+                for (const auto& [smp, f] : rows.samples[i])
+                    g = madd(g, sampleValue[smp], double(f));
+                for (const auto& [nd, f] : rows.nodes[i]) g = madd(g, reflected[nd], double(f));
                 double ch = 0;
                 for (int c = 0; c < 3; ++c) {
                     next[i][c] = rho[i][c] * (sol.irradiance[i][c] + g[c]);

@@ -57,6 +57,7 @@ catch_discover_tests(solver_test PROPERTIES LABELS fast)
 add_executable(viewer_test
   viewer/image_test.cpp
   viewer/renderer_test.cpp
+  pipeline/adaptive_mesh_test.cpp
 )
 target_link_libraries(viewer_test PRIVATE dmesh_viewer dmesh_image_read dmesh_io dmesh_mesher
                       dmesh_pipeline Catch2::Catch2WithMain)

@@ -285,66 +285,134 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     const CameraFrame frame(camera);
     const int W = camera.width, H = camera.height;
     const int k = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, opt.samples))))));
+    const int kFine = int(std::ceil(std::sqrt(double(std::max(0, opt.edgeSamples)))));
     const bool wantShaded = opt.mode != RenderMode::Reference;
     const bool wantReference = opt.mode == RenderMode::Reference || opt.mode == RenderMode::Error;
     Image shaded(W, H), ref(W, H);
     std::vector<uint8_t> receiverMask(size_t(W) * H, 0);  // pixels showing a lit receiver
-    std::atomic<int64_t> rays{0}, bps{0}, frontHits{0}, backHits{0};
+    std::atomic<int64_t> rays{0}, bps{0}, frontHits{0}, backHits{0}, dense{0};
     std::atomic<int> rowsDone{0};
     std::mutex progressMutex;
     tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
+    // Local counts of a range of rows.
+    struct Counts {
+        int64_t rays = 0, bps = 0, front = 0, back = 0, dense = 0;
+    };
+    // One stratified pass of kk x kk samples over pixel (x, y): the mean shaded and reference
+    // values, and what the samples saw: the polygon of all of them, -1 nothing, -2 a back face,
+    // -3 different things or shaded values more than aaContrast apart.
+    auto pixel = [&](int x, int y, int kk, SplitMix64& rng, Counts& c, Vec3d& sumS, Vec3d& sumR) {
+        sumS = {0, 0, 0};
+        sumR = {0, 0, 0};
+        int first = -4;
+        bool mixed = false;
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        for (int a = 0; a < kk; ++a)
+            for (int b = 0; b < kk; ++b) {
+                const double sx = x + (a + rng.uniform()) / kk;
+                const double sy = y + (b + rng.uniform()) / kk;
+                int tri;
+                double b1, b2;
+                Vec3d p;
+                bool front;
+                ++c.rays;
+                const bool hit = s.trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front);
+                const int what = !hit ? -1 : front ? s.mesh.triangles[tri].polygon : -2;
+                if (first == -4) first = what;
+                mixed |= what != first;
+                if (!hit) continue;
+                ++(front ? c.front : c.back);
+                if (!front) continue;
+                // 1: receivers only so far; 2: a light is in the pixel
+                uint8_t& m = receiverMask[size_t(y) * W + x];
+                m = s.mesh.polygons[s.mesh.triangles[tri].polygon].light ? 2 : (m == 2 ? 2 : 1);
+                const Vec3d lin = mul(s.linear.at(tri, b1, b2), 1 / M_PI);
+                const double l = luminance(lin);
+                lo = std::min(lo, l);
+                hi = std::max(hi, l);
+                if (wantShaded)
+                    sumS = add(sumS, opt.mode == RenderMode::Flat
+                                         ? mul(s.constant.at(tri, b1, b2), 1 / M_PI)
+                                         : lin);
+                if (wantReference) sumR = add(sumR, s.reference(tri, b1, b2, p, c.bps));
+            }
+        mixed |= hi > lo && hi - lo > opt.aaContrast * hi;
+        const double inv = 1.0 / (kk * kk);
+        sumS = mul(sumS, inv);
+        sumR = mul(sumR, inv);
+        return mixed ? -3 : first;
+    };
+    auto store = [&](int x, int y, const Vec3d& sumS, const Vec3d& sumR) {
+        shaded.at(x, y) = {float(sumS[0]), float(sumS[1]), float(sumS[2])};
+        ref.at(x, y) = {float(sumR[0]), float(sumR[1]), float(sumR[2])};
+    };
+    auto addCounts = [&](const Counts& c) {
+        rays += c.rays;
+        dense += c.dense;
+        bps += c.bps;
+        frontHits += c.front;
+        backHits += c.back;
+    };
+    // First pass: `samples` per pixel, and what each pixel saw.
+    std::vector<int> seen(size_t(W) * H, 0);
+    const bool second = kFine > k;
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
-            int64_t localRays = 0, localBps = 0, localFront = 0, localBack = 0;
+            Counts c;
             for (int y = r.begin(); y < r.end(); ++y) {
                 // Every row: a reference row at many samples a pixel can take a while.
                 const int done = rowsDone.fetch_add(1);
                 if (opt.progress) {
                     std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
-                    if (lock.owns_lock()) opt.progress(double(done) / H);
+                    if (lock.owns_lock()) opt.progress((second ? 0.5 : 1.0) * done / H);
                 }
                 for (int x = 0; x < W; ++x) {
                     SplitMix64 rng = SplitMix64::stream(opt.seed, uint64_t(y) * W + x);
-                    Vec3d sumS{0, 0, 0}, sumR{0, 0, 0};
-                    for (int a = 0; a < k; ++a)
-                        for (int b = 0; b < k; ++b) {
-                            const double sx = x + (a + rng.uniform()) / k;
-                            const double sy = y + (b + rng.uniform()) / k;
-                            int tri;
-                            double b1, b2;
-                            Vec3d p;
-                            bool front;
-                            ++localRays;
-                            if (!s.trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front))
-                                continue;
-                            ++(front ? localFront : localBack);
-                            if (!front) continue;
-                            // 1: receivers only so far; 2: a light is in the pixel
-                            uint8_t& m = receiverMask[size_t(y) * W + x];
-                            m = s.mesh.polygons[s.mesh.triangles[tri].polygon].light
-                                    ? 2
-                                    : (m == 2 ? 2 : 1);
-                            if (wantShaded) {
-                                const Reconstruction& rec =
-                                    opt.mode == RenderMode::Flat ? s.constant : s.linear;
-                                sumS = add(sumS, mul(rec.at(tri, b1, b2), 1 / M_PI));
-                            }
-                            if (wantReference)
-                                sumR = add(sumR, s.reference(tri, b1, b2, p, localBps));
-                        }
-                    const double inv = 1.0 / (k * k);
-                    shaded.at(x, y) = {float(sumS[0] * inv), float(sumS[1] * inv),
-                                       float(sumS[2] * inv)};
-                    ref.at(x, y) = {float(sumR[0] * inv), float(sumR[1] * inv),
-                                    float(sumR[2] * inv)};
+                    Vec3d sumS, sumR;
+                    seen[size_t(y) * W + x] = pixel(x, y, k, rng, c, sumS, sumR);
+                    store(x, y, sumS, sumR);
                 }
             }
-            rays += localRays;
-            bps += localBps;
-            frontHits += localFront;
-            backHits += localBack;
+            addCounts(c);
         });
     });
+    // Second pass: edgeSamples in place of those, in the pixels whose samples saw different
+    // things or that see something else than one of their eight neighbours (an edge that the
+    // first samples of a pixel all missed).
+    if (second) {
+        rowsDone = 0;
+        arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
+                    Counts c;
+                    for (int y = r.begin(); y < r.end(); ++y) {
+                        const int done = rowsDone.fetch_add(1);
+                        if (opt.progress) {
+                            std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
+                            if (lock.owns_lock()) opt.progress(0.5 + 0.5 * done / H);
+                        }
+                        for (int x = 0; x < W; ++x) {
+                            const int own = seen[size_t(y) * W + x];
+                            bool edge = own == -3;
+                            for (int dy = -1; dy <= 1 && !edge; ++dy)
+                                for (int dx = -1; dx <= 1 && !edge; ++dx) {
+                                    const int nx = x + dx, ny = y + dy;
+                                    if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+                                    edge = seen[size_t(ny) * W + nx] != own;
+                                }
+                            if (!edge) continue;
+                            SplitMix64 rng =
+                                SplitMix64::stream(opt.seed, uint64_t(W) * H + uint64_t(y) * W + x);
+                            Vec3d sumS, sumR;
+                            pixel(x, y, kFine, rng, c, sumS, sumR);
+                            store(x, y, sumS, sumR);
+                            ++c.dense;
+                        }
+                    }
+                    addCounts(c);
+                });
+        });
+    }
     Image out;
     double exposure = 0;
     switch (opt.mode) {
@@ -415,6 +483,7 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     if (stats) {
         stats->primaryRays = rays;
         stats->backprojections = bps;
+        stats->densePixels = dense;
         const int64_t hits = frontHits + backHits;
         stats->backFaceFraction = hits > 0 ? double(backHits) / double(hits) : 0;
         stats->exposure = exposure;

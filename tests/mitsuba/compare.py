@@ -97,6 +97,34 @@ def rel_diff(test, ref, keep):
     return np.abs(t - r) / r
 
 
+def whole_image_figures(test, ref, emitter_pixels, interior=None):
+    """Figures over the whole image, silhouettes, creases and contacts included.
+
+    rel_rms: RMS of the luminance difference over all non-emitter pixels divided by the RMS
+    of the reference's luminance there. Blocks: every 8x8 block with no emitter pixel whose
+    reference mean is at least 1% of the 99th percentile of the non-emitter pixels (the floor
+    of the interior blocks), per block |mean_test - mean_ref| / mean_ref: their mean, 95th
+    percentile and worst (with its block row and column). With `interior` (compare.py's
+    interior blocks), also the mean over the interior blocks that pass the same floor."""
+    lt, lr = luminance(test), luminance(ref)
+    lit = ~emitter_pixels
+    rel_rms = float(np.sqrt(((lt - lr)[lit] ** 2).mean() / (lr[lit] ** 2).mean()))
+    p99 = float(np.percentile(lr[lit], 99))
+    bt, br = block_means(lt), block_means(lr)
+    keep = ~blocks(emitter_pixels).any(axis=2) & (br >= 0.01 * p99)
+    d = np.abs(bt - br)[keep] / br[keep]
+    rows, cols = np.nonzero(keep)
+    w = int(np.argmax(d))
+    out = {"rel_rms": rel_rms, "blocks": int(keep.sum()), "block_mean": float(d.mean()),
+           "block_p95": float(np.percentile(d, 95)), "block_worst": float(d.max()),
+           "worst_block": [int(rows[w]), int(cols[w])]}
+    if interior is not None:
+        ki = interior & (br >= 0.01 * p99)
+        out["interior_blocks"] = int(ki.sum())
+        out["interior_mean"] = float((np.abs(bt - br)[ki] / br[ki]).mean())
+    return out
+
+
 class MitsubaScene:
     def __init__(self, scene, camera, size):
         self.scene, self.camera, self.size = scene, camera, size

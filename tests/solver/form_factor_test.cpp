@@ -2,6 +2,9 @@
 // Howell's catalogue of configuration factors).
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
+#include "core/geometry.h"
 #include "solver/form_factor.h"
 
 using namespace dmesh;
@@ -102,4 +105,81 @@ TEST_CASE("the gather's fast form factor equals the general one to 2e-7", "[solv
                       .margin(1e-12));
         }
     }
+}
+
+namespace {
+
+/// The integral of g over the differential form factor from x to `patch` by the gather's far
+/// field: k x k stratified points of the whole patch (a bilinear square here), the unoccluded
+/// factor shared among them by cos cos / r^2.
+template <class G>
+double fixedSamples(const Vec3d& x, const Vec3d& n, const std::vector<Vec3d>& patch, int k, G g) {
+    const Vec3d u = geo::sub(patch[1], patch[0]), v = geo::sub(patch[3], patch[0]);
+    const Vec3d pn = geo::normalize(geo::newellNormal(patch));
+    double wSum = 0, wg = 0;
+    for (int a = 0; a < k; ++a)
+        for (int b = 0; b < k; ++b) {
+            const Vec3d p = geo::madd(geo::madd(patch[0], u, (a + 0.5) / k), v, (b + 0.5) / k);
+            const Vec3d d = geo::sub(p, x);
+            const double r2 = geo::dot(d, d);
+            const double w = geo::dot(n, d) * -geo::dot(pn, d) / (r2 * r2);
+            if (!(w > 0)) continue;
+            wSum += w;
+            wg += w * g(p);
+        }
+    return pointPolygonFormFactor(x, n, patch) * wg / wSum;
+}
+
+template <class G>
+double nearField(const Vec3d& x, const Vec3d& n, const std::vector<Vec3d>& patch, G g,
+                 double* weightSum = nullptr) {
+    std::vector<WeightedPoint> pts;
+    nearFieldQuadrature(x, n, patch.data(), int(patch.size()), NearFieldOptions{}, 1, 7, pts);
+    double sum = 0, wSum = 0;
+    for (const auto& p : pts) {
+        sum += p.weight * g(p.pos);
+        wSum += p.weight;
+    }
+    if (weightSum) *weightSum = wSum;
+    return sum;
+}
+
+}  // namespace
+
+TEST_CASE("the near-field quadrature integrates steps at a crease and under a point", "[solver]") {
+    // Two perpendicular unit squares sharing an edge (Howell's configuration): the floor y = 0
+    // (normal +y) and the wall z = 0 (normal +z). The value over the wall is 1 on the strip
+    // next to the crease (y < 0.1, a shadow's or a lit band's step) and 0 above, so the exact
+    // integral is Lambert's factor of the strip.
+    const std::vector<Vec3d> wall = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    const Vec3d up{0, 1, 0};
+    auto strip = [](const Vec3d& p) { return p[1] < 0.1 ? 1.0 : 0.0; };
+    for (double h : {0.003, 0.01, 0.03}) {
+        const Vec3d x{0.5, 0, h};
+        const double exact =
+            pointPolygonFormFactor(x, up, {{0, 0, 0}, {1, 0, 0}, {1, 0.1, 0}, {0, 0.1, 0}});
+        double wSum = 0;
+        const double near = nearField(x, up, wall, strip, &wSum);
+        const double far = fixedSamples(x, up, wall, 4, strip);
+        INFO("h " << h << ": exact " << exact << ", near field " << near << ", 4 x 4 samples "
+                  << far);
+        // The weights add up to the whole square's factor (Lambert over a partition).
+        CHECK(wSum == Approx(pointPolygonFormFactor(x, up, wall)).epsilon(1e-6));
+        CHECK(std::abs(near - exact) < 0.03 * exact);
+        // The fixed samples (the far field's quadrature) miss by far more.
+        CHECK(std::abs(far - exact) > 0.15 * exact);
+    }
+    // A point 0.02 above the middle of a facing unit square, the value 1 on the 0.1 x 0.1
+    // square under it.
+    const auto above = squareFacingDown(0, 1, 0, 1, 0.02);
+    const Vec3d x{0.5, 0.5, 0}, n{0, 0, 1};
+    auto spot = [](const Vec3d& p) {
+        return std::abs(p[0] - 0.5) < 0.05 && std::abs(p[1] - 0.5) < 0.05 ? 1.0 : 0.0;
+    };
+    const double exact =
+        pointPolygonFormFactor(x, n, squareFacingDown(0.45, 0.55, 0.45, 0.55, 0.02));
+    const double near = nearField(x, n, above, spot);
+    INFO("above: exact " << exact << ", near field " << near << ", 4 x 4 samples "
+                         << fixedSamples(x, n, above, 4, spot));
+    CHECK(std::abs(near - exact) < 0.03 * exact);
 }

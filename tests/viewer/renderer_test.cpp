@@ -37,6 +37,7 @@ const Solved& cubeDirect() {
         // Fine enough that linear interpolation at the peak under the light is within 0.5%
         // (at the default 5% of the diagonal it undershoots by 1.3%).
         po.mesh.maxEdgeRelative = 0.025;
+        po.targetError = 0;  // the mesh as meshed: no a posteriori refinement
         po.solve.maxBounces = 0;
         pipeline::RunResult run = pipeline::run(scene, po, diag);
         REQUIRE(run.invariants.ok());
@@ -199,6 +200,7 @@ TEST_CASE("the pipeline runs mesh, solve and view once, as the stages chained by
     const Scene scene =
         loadScene(std::string(DMESH_SCENES_DIR) + "/cube-on-floor/cube-on-floor.obj", diag);
     pipeline::Options po;
+    po.targetError = 0;  // compared with the mesh as meshed below
     po.solve.maxBounces = 0;
     po.camera = [](const DiscontinuityMesh&) {
         Camera cam = sceneCamera();

@@ -16,6 +16,10 @@
 
 namespace dmesh::pipeline {
 
+/// The reference and error images take at most this many samples in the pixels of the
+/// renderer's second pass (RenderOptions::edgeSamples): each is an exact direct-light evaluation.
+constexpr int kReferenceEdgeSamples = 16;
+
 /// What to render once the mesh is solved.
 struct ViewOptions {
     RenderOptions render;            ///< samples, threads, line width, legend, error scale
@@ -33,7 +37,15 @@ struct Images {
 
 struct Options {
     MeshOptions mesh;
-    double adaptive = 0;  ///< > 0: refine a posteriori to this multiple of the mesh's nodes
+    /// A posteriori refinement (adaptive_mesh.h): with `adaptive` > 0, to that multiple of the
+    /// mesh's nodes (a fixed factor, by absolute error x area); otherwise with `targetError` >
+    /// 0, until no triangle's estimated relative error of the direct light is above it or the
+    /// mesh has `maxNodes` nodes (0: `maxNodesFactor` times the nodes before refinement);
+    /// `targetError` 0 and `adaptive` 0: none.
+    double adaptive = 0;
+    double targetError = 0.01;
+    long maxNodes = 0;
+    double maxNodesFactor = 20;
     SolveOptions solve;
     /// The camera, from the mesh (it may frame it); empty: no view stage.
     std::function<Camera(const DiscontinuityMesh&)> camera;

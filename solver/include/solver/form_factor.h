@@ -29,4 +29,31 @@ double pointPolygonFormFactor(const Vec3d& x, const Vec3d& n, const std::vector<
 /// about 1e-7 relative, far below the gather's visibility sampling error.
 double pointPolygonFormFactorSmall(const Vec3d& x, const Vec3d& n, const Vec3d* corners, int count);
 
+/// Options of nearFieldQuadrature.
+struct NearFieldOptions {
+    double factor = 2;  ///< split a piece while x is nearer to it than factor x its diameter
+    int depth = 4;      ///< at most this many times
+    int rays = 2;       ///< samples per piece side (rays x rays per piece, at most 8)
+};
+
+/// A point of a source patch with its share of the point-to-patch form factor.
+struct WeightedPoint {
+    Vec3d pos{0, 0, 0};
+    double weight = 0;
+};
+
+/// The near field of a point-to-patch integral (Hanrahan, Salzman & Aupperle 1991 refine links
+/// the same way): the planar triangle or convex quad `corners` (count 3 or 4) is split in four
+/// over its (s, t) parameter square, recursively, while x is nearer to a piece than
+/// options.factor times the piece's diameter (at most options.depth times); each piece gets its
+/// unoccluded factor by Lambert's formula (pointPolygonFormFactorSmall), shared among
+/// options.rays^2 stratified points in proportion to cos cos / r^2 times the area element.
+/// Appends the points to `out`; their weights add up to the unoccluded form factor from x
+/// (unit normal n) to the patch, and sum(weight x g(pos)) estimates the integral of g over the
+/// patch's differential form factor (g: visibility times radiosity). `seed` and `stream` fix
+/// the jitter.
+void nearFieldQuadrature(const Vec3d& x, const Vec3d& n, const Vec3d* corners, int count,
+                         const NearFieldOptions& options, uint64_t seed, uint64_t stream,
+                         std::vector<WeightedPoint>& out);
+
 }  // namespace dmesh

@@ -25,10 +25,17 @@ struct SolveOptions {
     int gatherRays = 16;        ///< shadow rays per (node, patch) pair (rounded up to a square)
     double patchSizeRel = 0.1;  ///< longest source-patch edge, relative to the scene diagonal
     double patchSize = 0;       ///< longest source-patch edge in scene units (> 0 overrides)
-    int maxBounces = 100;       ///< gathering iterations at most; 0 gives direct light only
-    double tolerance = 1e-4;    ///< stop when the largest relative change of a node is below
-    int threads = 0;            ///< worker threads (0: all cores); results do not depend on it
-    uint64_t seed = 1;          ///< of the stratified jitter (per node and patch, not per thread)
+    /// Near field of the gather: a source patch nearer to a node than `nearField` times its
+    /// diameter is split in four, recursively (at most `nearDepth` times), while the node is
+    /// nearer to a piece than that; each piece gets Lambert's unoccluded factor and
+    /// `nearRays` x `nearRays` stratified shadow rays. 0: every patch by its fixed samples.
+    double nearField = 2;
+    int nearDepth = 4;
+    int nearRays = 2;
+    int maxBounces = 100;     ///< gathering iterations at most; 0 gives direct light only
+    double tolerance = 1e-4;  ///< stop when the largest relative change of a node is below
+    int threads = 0;          ///< worker threads (0: all cores); results do not depend on it
+    uint64_t seed = 1;        ///< of the stratified jitter (per node and patch, not per thread)
 };
 
 /// Counts, timings and the energy balance of a solve.

@@ -33,7 +33,13 @@ Image errorImage(const Image& shaded, const Image& reference, double scale, bool
 /// Options of a rendering.
 struct RenderOptions {
     RenderMode mode = RenderMode::Shaded;
-    int samples = 4;           ///< per pixel, stratified (rounded up to a square)
+    int samples = 4;  ///< per pixel, stratified (rounded up to a square)
+    /// Pixels whose first samples see different polygons (a silhouette, a crease, a contact)
+    /// or whose shaded values differ by more than `aaContrast` of the largest (a D0 crack, a
+    /// sharp shadow) are sampled again with this many (rounded up to a square) in their place;
+    /// at most `samples`: no second pass.
+    int edgeSamples = 64;
+    double aaContrast = 0.05;
     double lineWidth = 1.5;    ///< wire mode: width of mesh edges, in pixels
     bool legend = true;        ///< wire and error modes: draw the legend / colour bar
     double errorScale = 0.1;   ///< error mode: relative error shown as the top of the colour bar
@@ -48,6 +54,7 @@ struct RenderOptions {
 struct RenderStats {
     int64_t primaryRays = 0;
     int64_t backprojections = 0;  ///< reference and error modes: exact direct-light evaluations
+    int64_t densePixels = 0;      ///< pixels sampled again with RenderOptions::edgeSamples
     double seconds = 0;
     double exposure = 0;          ///< stops used for the display (wire, and suggested for PNG)
     double backFaceFraction = 0;  ///< of the samples that hit something, those on a back face
