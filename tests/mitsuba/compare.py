@@ -51,6 +51,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 #: Thresholds on the mean relative block difference, per mode.
 THRESHOLDS = {"direct": 0.01, "interreflection": 0.03}
+#: Thresholds on the whole-image figures (whole_image_figures), per mode: the targets of the
+#: default `dmesh run` (relative RMS over the non-emitter pixels, and over the 8x8 blocks
+#: without emitter pixels, silhouettes, creases and contacts included, the mean, the 95th
+#: percentile and the worst block).
+WHOLE_THRESHOLDS = {"direct": {"rel_rms": 0.01, "block_worst": 0.05},
+                    "interreflection": {"block_mean": 0.005, "block_p95": 0.015,
+                                        "block_worst": 0.08}}
 #: Mitsuba path max_depth per mode (2: emitted + direct light; -1: unlimited).
 MAX_DEPTH = {"direct": 2, "interreflection": -1}
 #: Starting spp of each of the two reference renders (powers of 4 for Mitsuba's
@@ -237,6 +244,8 @@ def compare_mode(ms, mode, dmesh_img, report, interior, emitter_pixels, log):
               "mitsuba": float(block_means(lum)[rows[i], cols[i]])} for i in order]
     signed = (block_means(luminance(dmesh_img))[keep] - block_means(lum)[keep]) / \
         block_means(lum)[keep]
+    whole = whole_image_figures(dmesh_img, ref, emitter_pixels, interior)
+    whole_passed = {k: bool(whole[k] <= v) for k, v in WHOLE_THRESHOLDS[mode].items()}
     return {
         "mode": mode,
         "threshold": thr,
@@ -256,7 +265,11 @@ def compare_mode(ms, mode, dmesh_img, report, interior, emitter_pixels, log):
         "noise_ok": bool(noise < thr / 4),
         "mitsuba_to_dmesh_accuracy": ladders,
         "worst_blocks": worst,
-        "passed": bool(mean_d < thr and noise < thr / 4 and keep.sum() >= MIN_BLOCKS),
+        "whole_image": whole,
+        "whole_image_thresholds": WHOLE_THRESHOLDS[mode],
+        "whole_image_passed": whole_passed,
+        "passed": bool(mean_d < thr and noise < thr / 4 and keep.sum() >= MIN_BLOCKS and
+                       all(whole_passed.values())),
         "images": {"mitsuba_a": a, "mitsuba_b": b, "reference": ref},
     }
 
@@ -340,6 +353,11 @@ def main():
             f"dmesh {r['dmesh_seconds']:.2f} s; Mitsuba {r['mitsuba_spp']} spp "
             f"{r['mitsuba_seconds']:.1f} s (noise {100 * r['mitsuba_noise']:.3f}%); "
             f"Mitsuba to dmesh's accuracy: {reach_s}; "
+            f"whole image: rel RMS {100 * r['whole_image']['rel_rms']:.2f}%, blocks mean "
+            f"{100 * r['whole_image']['block_mean']:.2f}% p95 "
+            f"{100 * r['whole_image']['block_p95']:.2f}% worst "
+            f"{100 * r['whole_image']['block_worst']:.1f}% (limits "
+            f"{', '.join(f'{k} {100 * v:g}%' for k, v in r['whole_image_thresholds'].items())}); "
             f"{'PASS' if r['passed'] else 'FAIL'}")
 
     out_json = args.json or os.path.join(work, f"{args.scene}-crosscheck.json")

@@ -45,8 +45,9 @@ done
 import json, os, sys
 print()
 print("| scene | mode | blocks kept | mean rel. diff | 95th pct | dmesh s | Mitsuba spp | Mitsuba s "
-      "| Mitsuba noise | Mitsuba to dmesh's mean diff (independent) | (ldsampler) | result |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+      "| Mitsuba noise | Mitsuba to dmesh's mean diff (independent) | (ldsampler) "
+      "| whole image: rel. RMS | all blocks mean / p95 / worst | result |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for path in sys.argv[1:]:
     if not os.path.exists(path):
         print(f"| {os.path.basename(path)} missing |")
@@ -54,6 +55,7 @@ for path in sys.argv[1:]:
     with open(path) as f:
         doc = json.load(f)
     for r in doc["results"]:
+        w = r["whole_image"]
         lad = []
         for s in ("independent", "ldsampler"):
             x = r["mitsuba_to_dmesh_accuracy"][s]["reached"]
@@ -62,6 +64,8 @@ for path in sys.argv[1:]:
               f"| {100 * r['mean_rel_diff']:.2f}% | {100 * r['p95_rel_diff']:.2f}% "
               f"| {r['dmesh_seconds']:.2f} | {r['mitsuba_spp']} | {r['mitsuba_seconds']:.1f} "
               f"| {100 * r['mitsuba_noise']:.3f}% | {lad[0]} | {lad[1]} "
+              f"| {100 * w['rel_rms']:.2f}% | {100 * w['block_mean']:.2f}% / "
+              f"{100 * w['block_p95']:.2f}% / {100 * w['block_worst']:.1f}% "
               f"| {'pass' if r['passed'] else 'FAIL'} (< {100 * r['threshold']:.0f}%) |")
 PY
 echo "mitsuba_crosscheck: $([ $status -eq 0 ] && echo passed || echo FAILED) in $((SECONDS - start)) s"
