@@ -89,8 +89,9 @@ def main(run, glb):
         for g, w in zip(got, want):
             assert abs(g - w) <= 2e-6, (i, got, want)
     assert max(col[bright]) == 1.0, "the brightest node is not saturated"
-    # Node 0 (a floor corner of the Cornell box), as solved and exposed today.
-    for g, w in zip(col[0], (0.6231, 0.4333, 0.1219)):
+    # Node 0 (a floor corner of the Cornell box), as solved and exposed today (with the
+    # near-field gather and the refined mesh of the default run).
+    for g, w in zip(col[0], (0.6206, 0.4348, 0.1216)):
         assert abs(g - w) < 1e-3, (col[0], "node 0")
     print("ok")
 
