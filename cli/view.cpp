@@ -14,7 +14,7 @@
 #include "io/mesh_obj_reader.h"
 #include "io/mesh_obj_writer.h"
 #include "io/report.h"
-#include "io/scene_obj.h"
+#include "io/scene_load.h"
 #include "io/solution_ply.h"
 #include "mesher/mesher.h"
 #include "options.h"
@@ -182,7 +182,7 @@ void runView(ViewCommandArgs& a) {
 
 /// `dmesh run`.
 struct RunArgs {
-    std::string input;
+    std::vector<std::string> inputs;
     OutputArgs out;
     MeshOptions meshOpt;
     SolveOptions solveOpt;
@@ -203,12 +203,14 @@ nlohmann::ordered_json runMeshReport(const pipeline::RunResult& r, const RunArgs
     const nlohmann::ordered_json meshSteps = {{"exact_scene", first.secondsExactScene},
                                               {"contacts", first.secondsContacts},
                                               {"events", first.secondsEvents},
+                                              {"clipping", first.secondsClipping},
                                               {"triangulation", first.secondsTriangulation},
                                               {"refinement", first.secondsRefinement},
                                               {"exchange", first.secondsExchange},
                                               {"nodes", first.secondsNodes},
                                               {"adaptive", r.adaptive.seconds},
                                               {"invariants", r.seconds.invariants},
+                                              {"release", ms.secondsRelease},
                                               {"write", tWrite}};
     return {
         {"seconds", tMesh},
@@ -311,7 +313,7 @@ nlohmann::ordered_json runViewReport(const pipeline::RunResult& r, const RunArgs
 /// `dmesh run`: load, then the pipeline (mesh.obj and solved.ply written as soon as each stage
 /// ends), the images, and report.json.
 void runRun(RunArgs& a) {
-    const std::string& input = a.input;
+    const std::string& input = a.inputs.at(0);  // camera.json is looked for beside it
     const std::string& outDir = a.out.path;
     const bool quiet = a.out.quiet;
     a.viewArgs.render.threads = a.limits.threads;
@@ -334,13 +336,14 @@ void runRun(RunArgs& a) {
     report["format"] = "dmesh-run-1";
     report["version"] = kVersion;
     report["scene"] = input;
+    report["scenes"] = a.inputs;
 
     auto stage = [&](const char* s, double f) { progress.stage(s, f); };
     auto t0 = Clock::now();
-    progress.line("load   " + input);
+    progress.line("load   " + sceneFilesText(a.inputs));
     LoadOptions loadOptions;
     loadOptions.progress = [&](double f) { progress.stage("load", f); };
-    const Scene scene = loadScene(input, diag, loadOptions);
+    const Scene scene = loadScenes(a.inputs, diag, loadOptions);
     const double tLoad = since(t0);
 
     pipeline::Options po;
@@ -359,6 +362,7 @@ void runRun(RunArgs& a) {
         if (!r.invariants.ok()) throw InternalError("mesh invariants failed");
         const auto tStep = Clock::now();
         nlohmann::ordered_json extra = {{"scene", relativeToFolderOf(input, file("mesh.obj"))},
+                                        {"scenes", relativeScenePaths(a.inputs, file("mesh.obj"))},
                                         {"version", kVersion}};
         file("mesh.mtl");  // written beside mesh.obj, with mesh.json
         file("mesh.json");
@@ -397,12 +401,15 @@ void runRun(RunArgs& a) {
     const nlohmann::ordered_json views =
         writeRunImages(r.images, out, where, progress, diag, tImageWrite);
     const double tView = r.seconds.view + tImageWrite;
-    // The baked glTF, at the PNGs' exposure.
-    writeGltf(r.mesh, r.solution.radiosity, r.images.exposure, file("scene.glb"));
     report["view"] = runViewReport(r, a, where, views, tView, tImageWrite);
+    // The baked glTF, at the PNGs' exposure: the export stage.
+    const auto tStep = Clock::now();
+    writeGltf(r.mesh, r.solution.radiosity, r.images.exposure, file("scene.glb"));
+    const double tExport = since(tStep);
     // The stages of the whole run; what is left of seconds_total is the set-up before the load
     // (options, camera, output folder checks) and this report: milliseconds.
-    report["seconds"] = {{"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}};
+    report["seconds"] = {
+        {"load", tLoad}, {"mesh", tMesh}, {"solve", tSolve}, {"view", tView}, {"export", tExport}};
     report["seconds_total"] = since(tAll);
     report["warnings"] = diag.warnings;
     writeReport(file("report.json"), report);
@@ -455,7 +462,7 @@ Command addRunCommand(CLI::App& dmesh) {
         ".json), solved.ply (.obj, .json), shaded.png, shaded.exr, wire.png, reference.png, "
         "error.png, scene.glb (baked glTF) and report.json (counts, seconds and settings of every "
         "stage, the version).");
-    addInput(app, a->input, "SCENE", "the scene: an OBJ file (and its MTL)");
+    addInputs(app, a->inputs, "SCENE", kSceneFilesHelp);
     addOutput(app, a->out, "OUTDIR", "output folder (created if missing)");
     addMeshOptions(app, a->meshOpt);
     addNumber(app, "--target-error", a->targetError, "E",
