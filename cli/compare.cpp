@@ -249,6 +249,7 @@ Command addCompareCommand(CLI::App& dmesh) {
         ->group(kGroupMeshing);
     addFlag(app, "--no-adaptive", "the discontinuity mesh as dmesh mesh makes it", [&opt] {
         opt.run.adaptive = 0;
+        opt.run.targetError = 0;  // nor refined to dmesh run's default target error
     })->group(kGroupMeshing);
     const char* solver = "Solver and measures";
     addNumber(app, "--bounces", opt.run.solve.maxBounces, "N",

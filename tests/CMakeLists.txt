@@ -73,6 +73,7 @@ add_executable(viewer_test
   viewer/image_test.cpp
   viewer/renderer_test.cpp
   viewer/page_test.cpp
+  pipeline/adaptive_mesh_test.cpp
 )
 target_link_libraries(viewer_test PRIVATE dmesh_viewer dmesh_viewer_page dmesh_image_read dmesh_io
                       dmesh_mesher dmesh_pipeline Catch2::Catch2WithMain)
