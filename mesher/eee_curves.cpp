@@ -589,6 +589,82 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
     }
 }
 
+namespace {
+
+/// The planes of the polygons on either side of `e`, in double.
+std::vector<PlaneD> facePlanesD(const ExactScene& s, const Edge& e) {
+    std::vector<PlaneD> f;
+    for (int p : e.polygons) f.push_back(toPlaneD(s.polygons[p].plane));
+    return f;
+}
+
+/// What every occluder triple of one receiver and light shares: their planes, the receiver's
+/// padded box, and the light's outline in the plane of its dominant axis.
+Triple occluderTripleFrame(const ExactScene& s, const Polygon& rec, const Polygon& lit) {
+    Triple g;
+    g.viaOccluder = true;
+    g.rec = toPlaneD(rec.plane);
+    g.light = toPlaneD(lit.plane);
+    const double pad = 0.02 * rec.box.diagonal();
+    g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
+    g.hi = {rec.box.hi[0] + pad, rec.box.hi[1] + pad, rec.box.hi[2] + pad};
+    const V3 n = g.light.n;
+    const Real ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+    g.drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+    const int u = g.drop == 0 ? 1 : 0, v = g.drop == 2 ? 1 : 2;
+    for (int vid : lit.vertices) g.light2.push_back({s.pointsD[vid][u], s.pointsD[vid][v]});
+    return g;
+}
+
+/// Traces the EEE curve of three occluder edges `eids` (of occluders `oids`, in any order from
+/// the light) on `rec`; `g` is the frame of occluderTripleFrame, its edges set here. Returns
+/// whether a curve was kept.
+bool traceOccluderTriple(const ExactScene& s, const Polygon& rec, const Polygon& lit, int light,
+                         const Real& tol, const std::array<int, 3>& eids,
+                         const std::array<int, 3>& oids, Triple& g, std::vector<Curve>& out) {
+    const Edge &ea = s.edges[eids[0]], &eb = s.edges[eids[1]], &ec = s.edges[eids[2]];
+    const Point3 &q1 = s.points[ea.a], &q2 = s.points[ea.b];
+    const Point3 &a1 = s.points[eb.a], &b1 = s.points[eb.b];
+    const Point3 &a2 = s.points[ec.a], &b2 = s.points[ec.b];
+    g.q1 = toV3(s.pointsD[ea.a]);
+    g.q2 = toV3(s.pointsD[ea.b]);
+    g.a1 = toV3(s.pointsD[eb.a]);
+    g.b1 = toV3(s.pointsD[eb.b]);
+    g.a2 = toV3(s.pointsD[ec.a]);
+    g.b2 = toV3(s.pointsD[ec.b]);
+    g.faces0 = facePlanesD(s, ea);
+    g.faces1 = facePlanesD(s, eb);
+    g.faces2 = facePlanesD(s, ec);
+    TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
+    for (const Edge* e : {&eb, &ec})
+        for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
+    x.planes.push_back(&rec.plane);
+    x.planes.push_back(&lit.plane);
+    std::vector<PlaneD> planesD = g.faces1;
+    planesD.insert(planesD.end(), g.faces2.begin(), g.faces2.end());
+    planesD.push_back(g.rec);
+    planesD.push_back(g.light);
+    return traceTriple(
+        rec, g, x, planesD, tol,
+        [&](const Sample& sm) {
+            // Order the edges by their crossing with the line, from the light.
+            std::array<std::pair<Real, int>, 3> o{
+                std::make_pair(sm.s0, 0), std::make_pair(sm.s1, 1), std::make_pair(sm.s2, 2)};
+            std::sort(o.begin(), o.end(),
+                      [](const auto& u, const auto& v) { return u.first < v.first; });
+            CurveGenerators gn;
+            gn.light = light;
+            gn.occluder = oids[o[0].second];
+            gn.occluderEdge = eids[o[0].second];
+            gn.occluderEdge2 = eids[o[1].second];
+            gn.occluderEdge3 = eids[o[2].second];
+            return gn;
+        },
+        out);
+}
+
+}  // namespace
+
 void eeeOccluderCurves(const EventContext& cx, int receiver, int light,
                        const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
                        EventCounters& counters, std::vector<Curve>& out) {
@@ -597,25 +673,7 @@ void eeeOccluderCurves(const EventContext& cx, int receiver, int light,
     const Polygon& rec = s.polygons[receiver];
     const Polygon& lit = s.polygons[light];
     const Real tol = Real(options.eeeTolerance) * Real(rec.box.diagonal());
-    Triple g;
-    g.viaOccluder = true;
-    g.rec = toPlaneD(rec.plane);
-    g.light = toPlaneD(lit.plane);
-    {
-        const double pad = 0.02 * rec.box.diagonal();
-        g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
-        g.hi = {rec.box.hi[0] + pad, rec.box.hi[1] + pad, rec.box.hi[2] + pad};
-        const V3 n = g.light.n;
-        const Real ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
-        g.drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
-        const int u = g.drop == 0 ? 1 : 0, v = g.drop == 2 ? 1 : 2;
-        for (int vid : lit.vertices) g.light2.push_back({s.pointsD[vid][u], s.pointsD[vid][v]});
-    }
-    auto facePlanes = [&](const Edge& e) {
-        std::vector<PlaneD> f;
-        for (int p : e.polygons) f.push_back(toPlaneD(s.polygons[p].plane));
-        return f;
-    };
+    Triple g = occluderTripleFrame(s, rec, lit);
 
     // Every critical line runs from the light to the receiver, through the three edges in some
     // order ea, eb, ec from the light: each edge lies in the shaft of light and receiver, eb and
@@ -708,42 +766,9 @@ void eeeOccluderCurves(const EventContext& cx, int receiver, int light,
                     CGAL::coplanar(a1, b1, a2, b2))
                     continue;
                 ++counters.eeeOccluderConsidered;
-                g.q1 = toV3(s.pointsD[ea.a]);
-                g.q2 = toV3(s.pointsD[ea.b]);
-                g.a1 = toV3(s.pointsD[eb.a]);
-                g.b1 = toV3(s.pointsD[eb.b]);
-                g.a2 = toV3(s.pointsD[ec.a]);
-                g.b2 = toV3(s.pointsD[ec.b]);
-                g.faces0 = facePlanes(ea);
-                g.faces1 = facePlanes(eb);
-                g.faces2 = facePlanes(ec);
-                TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
-                for (const Edge* e : {&eb, &ec})
-                    for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
-                x.planes.push_back(&rec.plane);
-                x.planes.push_back(&lit.plane);
-                std::vector<PlaneD> planesD = g.faces1;
-                planesD.insert(planesD.end(), g.faces2.begin(), g.faces2.end());
-                planesD.push_back(g.rec);
-                planesD.push_back(g.light);
-                const bool kept = traceTriple(
-                    rec, g, x, planesD, tol,
-                    [&](const Sample& sm) {
-                        // Order the edges by their crossing with the line, from the light.
-                        std::array<std::pair<Real, const Cand*>, 3> o{std::make_pair(sm.s0, &ca),
-                                                                      std::make_pair(sm.s1, &cb),
-                                                                      std::make_pair(sm.s2, &cc)};
-                        std::sort(o.begin(), o.end(),
-                                  [](const auto& u, const auto& v) { return u.first < v.first; });
-                        CurveGenerators gn;
-                        gn.light = light;
-                        gn.occluder = o[0].second->oid;
-                        gn.occluderEdge = o[0].second->eid;
-                        gn.occluderEdge2 = o[1].second->eid;
-                        gn.occluderEdge3 = o[2].second->eid;
-                        return gn;
-                    },
-                    out);
+                const bool kept =
+                    traceOccluderTriple(s, rec, lit, light, tol, {ca.eid, cb.eid, cc.eid},
+                                        {ca.oid, cb.oid, cc.oid}, g, out);
                 if (kept) ++counters.eeeOccluderKept;
             }
         }
