@@ -165,10 +165,7 @@ void runCheck(CheckArgs& a) {
 
     Progress progress(quiet);
     progress.setTimeLimit(a.limits.timeLimit);
-    Diagnostics diag;
-    diag.sink = [&](const std::string& w) {
-        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
-    };
+    Diagnostics diag = printingDiagnostics(quiet);
     MeshInvariants inv;
     bool fromMesh = false;
     for (const std::string& input : a.inputs)

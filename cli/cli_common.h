@@ -158,6 +158,15 @@ private:
     std::thread watchdog_;
 };
 
+/// Diagnostics that print each warning on stderr as it comes, unless `quiet`.
+inline Diagnostics printingDiagnostics(bool quiet) {
+    Diagnostics diag;
+    diag.sink = [quiet](const std::string& w) {
+        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
+    };
+    return diag;
+}
+
 /// `path` relative to the folder of `file` (so that a folder of outputs can move as a whole);
 /// `path` unchanged when that is not possible.
 inline std::string relativeToFolderOf(const std::string& path, const std::string& file) {

@@ -168,10 +168,7 @@ void runCompare(CompareArgs& a) {
     opt.run.solve.threads = opt.metrics.threads = opt.run.mesh.threads = threads;
     Progress progress(quiet);
     progress.setTimeLimit(a.limits.timeLimit);
-    Diagnostics diag;
-    diag.sink = [&](const std::string& w) {
-        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
-    };
+    Diagnostics diag = printingDiagnostics(quiet);
     const std::string sceneDir = fs::path(input).parent_path().string();
     // The camera first: a bad one stops before any work.
     std::string where;

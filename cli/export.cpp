@@ -41,10 +41,7 @@ void runExport(ExportArgs& a) {
     checkOutputFiles({output, pagePath});
     Progress progress(a.out.quiet);
     progress.setTimeLimit(a.limits.timeLimit);
-    Diagnostics diag;
-    diag.sink = [&](const std::string& w) {
-        if (!a.out.quiet) std::fprintf(stderr, "%s\n", w.c_str());
-    };
+    Diagnostics diag = printingDiagnostics(a.out.quiet);
     const SolvedInput solved = readSolvedInput(input, a.meshPath, diag, progress);
     const SolutionFile& sol = solved.sol;
     const DiscontinuityMesh& mesh = solved.mesh;

@@ -53,10 +53,7 @@ void runMesh(MeshArgs& a) {
 
     Progress progress(quiet);
     progress.setTimeLimit(a.limits.timeLimit);
-    Diagnostics diag;
-    diag.sink = [&](const std::string& w) {
-        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
-    };
+    Diagnostics diag = printingDiagnostics(quiet);
     using Clock = std::chrono::steady_clock;
     auto t0 = Clock::now();
     progress.line("load   " + sceneFilesText(a.inputs));
@@ -145,10 +142,7 @@ void runSolve(SolveArgs& a) {
 
     Progress progress(quiet);
     progress.setTimeLimit(a.limits.timeLimit);
-    Diagnostics diag;
-    diag.sink = [&](const std::string& w) {
-        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
-    };
+    Diagnostics diag = printingDiagnostics(quiet);
     using Clock = std::chrono::steady_clock;
     auto t0 = Clock::now();
     progress.line("read   " + input);

@@ -150,10 +150,7 @@ void runView(ViewCommandArgs& a) {
     checkOutputFiles({output});
     Progress progress(quiet);
     progress.setTimeLimit(a.limits.timeLimit);
-    Diagnostics diag;
-    diag.sink = [&](const std::string& w) {
-        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
-    };
+    Diagnostics diag = printingDiagnostics(quiet);
     auto t0 = Clock::now();
     const SolvedInput solved = readSolvedInput(input, a.meshPath, diag, progress);
     const SolutionFile& sol = solved.sol;
@@ -317,10 +314,7 @@ void runRun(RunArgs& a) {
     const auto tAll = Clock::now();
     Progress progress(quiet);
     progress.setTimeLimit(a.limits.timeLimit);
-    Diagnostics diag;
-    diag.sink = [&](const std::string& w) {
-        if (!quiet) std::fprintf(stderr, "%s\n", w.c_str());
-    };
+    Diagnostics diag = printingDiagnostics(quiet);
     // Everything that can be checked before the work starts: the camera and the folder.
     const std::string sceneDir = fs::path(input).parent_path().string();
     std::string earlyWhere, where;

@@ -456,9 +456,7 @@ private:
 
 Scene loadAssimpScene(const std::string& path, Diagnostics& diag, const LoadOptions& options) {
     Scene scene = AssimpReader(path, diag, options).read();
-    if (options.requireLight &&
-        std::none_of(scene.faces.begin(), scene.faces.end(),
-                     [&](const Face& f) { return scene.materials[f.material].emits(); }))
+    if (options.requireLight && !scene.hasLight())
         throw SceneError({path, 0}, "no light: no face has a material with Ke > 0");
     return scene;
 }

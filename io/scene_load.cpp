@@ -80,9 +80,7 @@ Scene loadScenes(const std::vector<std::string>& paths, Diagnostics& diag,
             }
         }
     }
-    if (options.requireLight &&
-        std::none_of(merged.faces.begin(), merged.faces.end(),
-                     [&](const Face& f) { return merged.materials[f.material].emits(); }))
+    if (options.requireLight && !merged.hasLight())
         throw SceneError({merged.path, 0},
                          n == 1 ? "no light: no face has a material with Ke > 0"
                                 : "no light: no face of these files has a material with Ke > 0 "

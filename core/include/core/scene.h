@@ -39,6 +39,13 @@ struct Scene {
 
     /// Display name of a face: its group, else its object, else "face<N>".
     std::string faceName(size_t f) const;
+
+    /// Whether some face has an emitting material (Ke > 0).
+    bool hasLight() const {
+        for (const Face& f : faces)
+            if (materials[f.material].emits()) return true;
+        return false;
+    }
 };
 
 }  // namespace dmesh
