@@ -9,5 +9,11 @@ dmesh_room(dmesh_mesher
   eee_curves.cpp
   receiver_mesh.cpp
   mesher.cpp
+  lazy_once.cpp
 )
 target_link_libraries(dmesh_mesher PUBLIC dmesh_core PRIVATE CGAL::CGAL TBB::tbb)
+# CGAL's lazy numbers call pthread_once once per node they evaluate exactly; lazy_once.cpp has
+# one without glibc's system call per call. Every executable that links the mesher takes it
+# (--undefined pulls it from the archive even when no object before the mesher refers to it).
+target_link_options(dmesh_mesher INTERFACE "LINKER:--wrap=pthread_once"
+                    "LINKER:--undefined=__wrap_pthread_once")
