@@ -377,8 +377,17 @@ bool entersCorner(const ExactScene& s, int w, const Point3& m, const Point3& q, 
     return behindAll(m) || behindAll(q);
 }
 
+/// The length of ab in double, from the points' intervals: it is only reported (the removed and
+/// total lengths of the curves), so no exact value is computed for it.
 double length3(const Point3& a, const Point3& b) {
-    return std::sqrt(CGAL::to_double(CGAL::squared_distance(a, b)));
+    const auto& ia = a.approx();
+    const auto& ib = b.approx();
+    double s = 0;
+    for (int k = 0; k < 3; ++k) {
+        const double d = 0.5 * (ia[k].inf() + ia[k].sup()) - 0.5 * (ib[k].inf() + ib[k].sup());
+        s += d * d;
+    }
+    return std::sqrt(s);
 }
 
 /// A segment of a curve to clip, with its box: the curve and the segment's place along it.
@@ -402,20 +411,81 @@ std::optional<Point3> toLight(const Plane3& lightPlane, const Point3& m, const L
     return *q;
 }
 
+/// A cut of segment pq: the point x = p + t (q - p), and how t was made, so that the cuts can be
+/// ordered exactly without evaluating the lazy number t (a chain of some twenty lazy nodes, each
+/// with its own allocation and interval conversion when evaluated).
+struct Cut {
+    Cut(Point2 x_, FT t_, const Point2* oa_ = nullptr, const Point2* ob_ = nullptr)
+        : x(std::move(x_)), t(std::move(t_)), oa(oa_), ob(ob_), iv(t.approx()) {}
+    Point2 x;
+    FT t;  ///< x = p + t (q - p)
+    /// The other segment's ends for a proper crossing (t = op / (op - oq) with op, oq the
+    /// orientations of p, q against it), or null for a point known to lie on pq (t = along(x)).
+    const Point2* oa = nullptr;
+    const Point2* ob = nullptr;
+    /// The current interval of t: t's own interval, narrowed to the exact value's once that is
+    /// computed (as a lazy number's interval would be).
+    mutable CGAL::Interval_nt<false> iv;
+    mutable std::optional<K::Exact_kernel::FT> exact;
+};
+
+/// Orders the cuts of pq by t, exactly, with the results and the side effects of comparing the
+/// lazy numbers t: intervals first; where they cannot decide, the exact value of t, computed once
+/// per cut as a plain rational from the exact points it is made of (the same points the lazy
+/// evaluation of t makes exact), and the cut's interval narrowed to it.
+class CutOrder {
+public:
+    using ET = K::Exact_kernel::FT;
+    CutOrder(const Point2& p, const Point2& q) : p_(p), q_(q) {}
+
+    bool less(const Cut& a, const Cut& b) const {
+        if (CGAL::identical(a.x, b.x)) return false;
+        const CGAL::Uncertain<bool> r = a.iv < b.iv;
+        if (CGAL::is_certain(r)) return CGAL::get_certain(r);
+        return exactOf(a) < exactOf(b);
+    }
+    bool equal(const Cut& a, const Cut& b) const {
+        if (CGAL::identical(a.x, b.x)) return true;
+        const CGAL::Uncertain<bool> r = a.iv == b.iv;
+        if (CGAL::is_certain(r)) return CGAL::get_certain(r);
+        return exactOf(a) == exactOf(b);
+    }
+
+private:
+    const ET& exactOf(const Cut& c) const {
+        if (c.exact) return *c.exact;
+        const auto& p = CGAL::exact(p_);
+        const auto& q = CGAL::exact(q_);
+        if (c.oa) {
+            const auto& a = CGAL::exact(*c.oa);
+            const auto& b = CGAL::exact(*c.ob);
+            const ET dx = b.x() - a.x(), dy = b.y() - a.y();
+            const ET op = dx * (p.y() - a.y()) - dy * (p.x() - a.x());
+            const ET oq = dx * (q.y() - a.y()) - dy * (q.x() - a.x());
+            c.exact = op / (op - oq);
+        } else {
+            const auto& x = CGAL::exact(c.x);
+            const ET ux = q.x() - p.x(), uy = q.y() - p.y();
+            c.exact = ((x.x() - p.x()) * ux + (x.y() - p.y()) * uy) / (ux * ux + uy * uy);
+        }
+        c.iv = CGAL::Interval_nt<false>(CGAL::to_interval(*c.exact));
+        return *c.exact;
+    }
+    const Point2& p_;
+    const Point2& q_;
+};
+
 /// The points where the segment pq (segment i of curve ci) meets the other curve segments,
 /// with p and q, ordered from p and each once. The meeting point of two segments is decided by
 /// orientations (filtered predicates) and built only at a proper crossing, as p + t (q - p)
 /// from the parameter t along pq (a ratio of two orientations: no line is constructed, whose
 /// horizontal and vertical special cases compare coordinates exactly); the cuts are ordered and
-/// merged by that parameter, so coinciding cuts are compared as two ratios, not as points.
+/// merged by that parameter (CutOrder), so coinciding cuts are compared as two ratios, not as
+/// points.
 std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTree& segTree, int ci,
                               int i, const Point2& p, const Point2& q, Poller& poller) {
     const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
     const Vector2 pq = q - p;
-    struct Cut {
-        Point2 x;
-        FT t;  ///< x = p + t (q - p)
-    };
     if (CGAL::identical(p, q) || p == q) return {p};
     // The parameter of a point known to lie on pq.
     auto along = [&](const Point2& x) { return ((x - p) * pq) / (pq * pq); };
@@ -423,6 +493,7 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
     // ends of other curves on pq. (p and q are the first and last cuts; a cut known to be
     // strictly inside is never compared with them.)
     std::vector<Cut> cuts;
+    auto addOn = [&](const Point2& x) { cuts.emplace_back(x, along(x)); };
     bool atEnd = false;  // a cut of a one-point segment that may be p or q
     Box3 q3;
     q3.lo = {bb.xmin(), bb.ymin(), 0};
@@ -446,7 +517,7 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
         if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
             if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q)) {
-                cuts.push_back({o.a, along(o.a)});  // a segment of one point, on this one
+                addOn(o.a);  // a segment of one point, on this one
                 atEnd = true;
             }
             continue;
@@ -462,7 +533,7 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         auto addEnd = [&](const Point2& x) {
             for (const Cut& y : cuts)
                 if (CGAL::identical(x, y.x)) return;
-            cuts.push_back({x, along(x)});
+            addOn(x);
         };
         if (o1 == CGAL::COLLINEAR)
             addEnd(o.a);
@@ -472,15 +543,14 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
             // A proper crossing: p + t (q - p) on the line of o, t = op / (op - oq).
             const FT op = orient2(o.a, o.b, p), oq = orient2(o.a, o.b, q);
             const FT t = op / (op - oq);
-            cuts.push_back({p + t * pq, t});
+            cuts.emplace_back(p + t * pq, t, &o.a, &o.b);
         }
     }
+    const CutOrder order(p, q);
     std::sort(cuts.begin(), cuts.end(),
-              [&](const Cut& a, const Cut& b) { return !CGAL::identical(a.x, b.x) && a.t < b.t; });
+              [&](const Cut& a, const Cut& b) { return order.less(a, b); });
     cuts.erase(std::unique(cuts.begin(), cuts.end(),
-                           [](const Cut& a, const Cut& b) {
-                               return CGAL::identical(a.x, b.x) || a.t == b.t;
-                           }),
+                           [&](const Cut& a, const Cut& b) { return order.equal(a, b); }),
                cuts.end());
     std::vector<Point2> out;
     out.reserve(cuts.size() + 2);

@@ -302,3 +302,56 @@ TEST_CASE("a face-plane curve behind a plate hiding the light is clipped", "[mes
     CHECK(facePlaneCurves(clipHiddenCurves(s, floor, curves, removed, total)).empty());
     CHECK(removed > 0);
 }
+
+TEST_CASE("curves through one point cut each other there exactly once", "[mesher][exact]") {
+    // Nothing between the floor and the light, so visibility clipping keeps every piece and
+    // only cuts the curves where they meet. Every curve passes through x = (1/3, 1/7) (not a
+    // double: the cut parameters are ratios whose intervals overlap, decided exactly): curve 0
+    // and six others through it, two more ending there (x built another way). Curve 0 must be
+    // cut at x once, each crossing curve once, and the curves that end there not at all.
+    SceneBuilder b;
+    b.square(-10, 10, -10, 10, 0, true, false, "floor");
+    b.square(-1, 1, -1, 1, 3, false, true, "light");
+    Diagnostics diag;
+    ExactScene s = buildExactScene(b.scene, diag);
+    REQUIRE(s.polygons.size() == 2);
+    const int floor = 0, light = 1;
+    CurveGenerators gen;
+    gen.light = light;
+    gen.lightVertex = s.polygons[light].vertices[0];
+    gen.occluderEdge = s.polygons[floor].edges[0];
+    const Point2 x(FT(1) / 3, FT(1) / 7);
+    auto curve = [&](const Point2& a, const Point2& c) {
+        Curve cv;
+        cv.type = EdgeType::EV;
+        cv.gen = gen;
+        cv.points = {a, c};
+        return cv;
+    };
+    std::vector<Curve> curves;
+    curves.push_back(curve(x + Vector2(-2, -0.75), x + Vector2(3, 1.125)));
+    const double dirs[6][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -2}, {-3, 1}, {0.25, 3}};
+    for (const auto& d : dirs) {
+        const Vector2 v(d[0], d[1]);
+        curves.push_back(curve(x - FT(0.5) * v, x + FT(1.5) * v));
+    }
+    const Point2 x2(FT(2) / 6, FT(3) / 21);
+    curves.push_back(curve(x2, x2 + Vector2(2, -5)));
+    curves.push_back(
+        curve(Point2(FT(1) / 3 - 4, FT(1) / 7 + 1) + Vector2(4, -1), x2 + Vector2(1, 7)));
+    double removed = 0, total = 0;
+    const auto out = clipHiddenCurves(s, floor, curves, removed, total);
+    REQUIRE(out.size() == curves.size());
+    CHECK(removed == 0);
+    for (size_t k = 0; k < out.size(); ++k) {
+        INFO("curve " << k);
+        CHECK(out[k].points.front() == curves[k].points.front());
+        CHECK(out[k].points.back() == curves[k].points.back());
+        if (k <= 6) {
+            REQUIRE(out[k].points.size() == 3);
+            CHECK(out[k].points[1] == x);
+        } else {
+            CHECK(out[k].points.size() == 2);
+        }
+    }
+}
