@@ -737,16 +737,23 @@ void plainPart(const ExactMeshing& m, int r, std::vector<Point3>& points,
             faces.push_back(f);
         }
     // The type of each edge of the faces inside, looked up once.
+    const auto constrained = rm.edgeTypes();
+    auto typeHere = [&](CdtPlus::Face_handle f, int i) {
+        if (!f->is_constrained(i)) return EdgeType::Refinement;
+        auto it = constrained.find(
+            ReceiverMesh::edgeKey(f->vertex(CdtPlus::cw(i)), f->vertex(CdtPlus::ccw(i))));
+        return it != constrained.end() ? it->second : rm.edgeType(f, i);
+    };
     std::vector<std::array<EdgeType, 3>> types(faces.size());
     for (size_t fi = 0; fi < faces.size(); ++fi)
-        for (int k = 0; k < 3; ++k) types[fi][k] = rm.edgeType(faces[fi], k);
+        for (int k = 0; k < 3; ++k) types[fi][k] = typeHere(faces[fi], k);
     auto typeOf = [&](CdtPlus::Face_handle f, int i) {
         auto it = faceIndex.find(&*f);
         if (it != faceIndex.end()) return types[it->second][i];
         auto g = f->neighbor(i);
         auto jt = faceIndex.find(&*g);
         if (jt != faceIndex.end()) return types[jt->second][g->index(f)];
-        return rm.edgeType(f, i);
+        return typeHere(f, i);
     };
     // Nodes: at each vertex, faces are joined across non-D0 edges, except at the end points
     // and crossings of D0 curves, where every corner is its own node (see README, "Output").

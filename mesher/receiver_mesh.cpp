@@ -392,6 +392,27 @@ EdgeType ReceiverMesh::edgeType(FaceH f, int i) const {
     return t;
 }
 
+std::unordered_map<ReceiverMesh::VertexPair, EdgeType, ReceiverMesh::VertexPairHash>
+ReceiverMesh::edgeTypes() const {
+    std::unordered_map<VertexPair, EdgeType, VertexPairHash> out;
+    auto add = [&](CdtPlus::Constraint_id cid) {
+        if (cid.vl_ptr() == nullptr) return;
+        auto it = constraintType_.find(cid.vl_ptr());
+        if (it == constraintType_.end()) return;
+        const EdgeType t = it->second;
+        auto v = cdt_->vertices_in_constraint_begin(cid);
+        const auto end = cdt_->vertices_in_constraint_end(cid);
+        if (v == end) return;
+        for (auto w = std::next(v); w != end; v = w, ++w) {
+            auto [slot, inserted] = out.emplace(edgeKey(*v, *w), t);
+            if (!inserted) slot->second = std::max(slot->second, t);
+        }
+    };
+    add(boundaryId_);
+    for (const auto& id : curveIds_) add(id);
+    return out;
+}
+
 std::vector<ReceiverMesh::Vertex> ReceiverMesh::sharedVertices() const {
     // The vertices of the boundary and D0 constraints, each once, in constraint order.
     std::vector<Vertex> out;

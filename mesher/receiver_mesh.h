@@ -6,6 +6,8 @@
 
 #include <map>
 #include <memory>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "critical_curves.h"
@@ -48,6 +50,23 @@ public:
 
     /// Type of the edge (f, i): the highest-priority constraint containing it, else Refinement.
     EdgeType edgeType(FaceH f, int i) const;
+
+    /// Two vertices (lower address first), the key of an edge in edgeTypes.
+    using VertexPair = std::pair<const void*, const void*>;
+    struct VertexPairHash {
+        size_t operator()(const VertexPair& k) const {
+            return std::hash<const void*>()(k.first) * 31 + std::hash<const void*>()(k.second);
+        }
+    };
+    static VertexPair edgeKey(Vertex a, Vertex b) {
+        const void* pa = &*a;
+        const void* pb = &*b;
+        return std::less<const void*>()(pa, pb) ? VertexPair{pa, pb} : VertexPair{pb, pa};
+    }
+    /// The type edgeType gives of every constrained edge, from one pass over the constraints'
+    /// vertex lists (edgeType finds an edge's constraints in the hierarchy's map, whose keys
+    /// are compared by their points' coordinates).
+    std::unordered_map<VertexPair, EdgeType, VertexPairHash> edgeTypes() const;
 
     /// Constraint id of curve k (its vertices in order: cdt().vertices_in_constraint(...)).
     CdtPlus::Constraint_id curveConstraint(size_t k) const { return curveIds_[k]; }
