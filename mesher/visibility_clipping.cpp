@@ -377,17 +377,21 @@ bool entersCorner(const ExactScene& s, int w, const Point3& m, const Point3& q, 
     return behindAll(m) || behindAll(q);
 }
 
-/// The length of ab in double, from the points' intervals: it is only reported (the removed and
-/// total lengths of the curves), so no exact value is computed for it.
-double length3(const Point3& a, const Point3& b) {
+/// The 3D length of the chart segment ab of a polygon, in double from the intervals of the
+/// points and the plane: it is only reported (the removed and total lengths of the curves), so
+/// neither a lifted point nor an exact value is made for it.
+double chartLength(const PlaneProjection& proj, const Point2& a, const Point2& b) {
+    auto mid = [](const CGAL::Interval_nt<false>& x) { return 0.5 * (x.inf() + x.sup()); };
     const auto& ia = a.approx();
     const auto& ib = b.approx();
-    double s = 0;
-    for (int k = 0; k < 3; ++k) {
-        const double d = 0.5 * (ia[k].inf() + ia[k].sup()) - 0.5 * (ib[k].inf() + ib[k].sup());
-        s += d * d;
-    }
-    return std::sqrt(s);
+    const double du = mid(ia.x()) - mid(ib.x()), dv = mid(ia.y()) - mid(ib.y());
+    // The plane's normal components along the chart's axes (u, v) and the dropped one.
+    const double n[3] = {mid(proj.plane.a().approx()), mid(proj.plane.b().approx()),
+                         mid(proj.plane.c().approx())};
+    const int iu = proj.dropAxis == 0 ? 1 : proj.dropAxis == 1 ? 2 : 0;
+    const int iv = proj.dropAxis == 0 ? 2 : proj.dropAxis == 1 ? 0 : 1;
+    const double dw = -(n[iu] * du + n[iv] * dv) / n[proj.dropAxis];
+    return std::sqrt(du * du + dv * dv + dw * dw);
 }
 
 /// A segment of a curve to clip, with its box: the curve and the segment's place along it.
@@ -494,7 +498,9 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
     // strictly inside is never compared with them.)
     std::vector<Cut> cuts;
     auto addOn = [&](const Point2& x) { cuts.emplace_back(x, along(x)); };
-    bool atEnd = false;  // a cut of a one-point segment that may be p or q
+    bool atEnd = false;               // a cut of a one-point segment that may be p or q
+    const Point2* lastEnd = nullptr;  // the second end of the last segment tested, and its side
+    CGAL::Orientation lastSide = CGAL::COLLINEAR;
     Box3 q3;
     q3.lo = {bb.xmin(), bb.ymin(), 0};
     q3.hi = {bb.xmax(), bb.ymax(), 0};
@@ -513,8 +519,13 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         // The point where the two segments meet, if they meet in one point, decided by
         // orientations (filtered predicates) and built only at a proper crossing; a
         // segment's own end points are cuts already, one along the other gives none.
-        const CGAL::Orientation o1 = CGAL::orientation(p, q, o.a);
+        // Consecutive candidates are often consecutive segments of one curve, whose shared
+        // end (one point object) needs one orientation test, not two.
+        const CGAL::Orientation o1 =
+            lastEnd && CGAL::identical(*lastEnd, o.a) ? lastSide : CGAL::orientation(p, q, o.a);
         const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
+        lastEnd = &o.b;
+        lastSide = o2;
         if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
             if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q)) {
                 addOn(o.a);  // a segment of one point, on this one
@@ -726,7 +737,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                 const Point3 m = rec.proj.lift(mid);
                 const bool hidden =
                     pieceHidden(cx, receiver, c, kind, m, generators, face, view, poller);
-                const double len = length3(rec.proj.lift(cuts[k]), rec.proj.lift(cuts[k + 1]));
+                const double len = chartLength(rec.proj, cuts[k], cuts[k + 1]);
                 totalOf[ci] += len;
                 if (hidden) {
                     removedOf[ci] += len;
