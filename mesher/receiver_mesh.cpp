@@ -431,6 +431,10 @@ std::vector<ReceiverMesh::Vertex> ReceiverMesh::sharedVertices() const {
 
 std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& points) const {
     std::vector<Point2> out;
+    // Each walk starts from the face of the last point: the points come along the shared
+    // segments, so the next is usually near (a walk from far away crosses most of the mesh).
+    // Only the kind of location is used, which does not depend on where the walk starts.
+    FaceH hint;
     for (const auto& p : points) {
         // Only the segments whose boxes hold p can hold it: testing every segment made the
         // exchange quadratic (minutes on a floor with a few thousand shared vertices).
@@ -443,7 +447,7 @@ std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& poi
         if (!on) continue;
         CdtPlus::Locate_type lt;
         int li;
-        cdt_->locate(p, lt, li);
+        hint = cdt_->locate(p, lt, li, hint);
         if (lt != CdtPlus::VERTEX) out.push_back(p);
     }
     return out;
