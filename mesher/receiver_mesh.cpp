@@ -74,7 +74,34 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
         const FaceH f = cdt_->locate(p, lt, li);
         if (lt != CdtPlus::FACE || cdt_->is_infinite(f)) continue;
         if (!f->info().inReceiver || f->info().hidden) continue;
-        const Vertex v = cdt_->insert(p, f);
+        // A point in the diametral circle of the face's longest edge, when that edge is a
+        // critical curve (D1/D2) with visible faces on both sides, splits the curve at its
+        // midpoint instead (Ruppert's rule for encroached segments). Otherwise the refinement
+        // only ever adds points beside a long curve segment, along which linear interpolation
+        // is as wrong as before: its triangles turn into slivers and the error stays.
+        // Boundary and D0 segments are left alone: another polygon shares their vertices.
+        int longest = 0;
+        double longest2 = -1;
+        for (int i = 0; i < 3; ++i) {
+            const Point2& a = f->vertex(CdtPlus::ccw(i))->point();
+            const Point2& b = f->vertex(CdtPlus::cw(i))->point();
+            const double dx = CGAL::to_double(a.x()) - CGAL::to_double(b.x());
+            const double dy = CGAL::to_double(a.y()) - CGAL::to_double(b.y());
+            if (dx * dx + dy * dy > longest2) {
+                longest2 = dx * dx + dy * dy;
+                longest = i;
+            }
+        }
+        const EdgeType lt2 = edgeType(f, longest);
+        const FaceH across = f->neighbor(longest);
+        const Point2& ea = f->vertex(CdtPlus::ccw(longest))->point();
+        const Point2& eb = f->vertex(CdtPlus::cw(longest))->point();
+        const Point2 at = (lt2 == EdgeType::EV || lt2 == EdgeType::VE || lt2 == EdgeType::EEE) &&
+                                  !cdt_->is_infinite(across) && across->info().inReceiver &&
+                                  !across->info().hidden && CGAL::angle(ea, p, eb) != CGAL::ACUTE
+                              ? CGAL::midpoint(ea, eb)
+                              : p;
+        const Vertex v = cdt_->insert(at, f);
         ++inserted;
         auto fc = cdt_->incident_faces(v), done = fc;
         do {

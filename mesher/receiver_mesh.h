@@ -79,8 +79,10 @@ public:
     bool isReceived(const Point2& p) const;
 
     /// Inserts the points that lie strictly inside a visible face (not on an edge or a vertex,
-    /// not in a hidden or outside face); returns how many were inserted. The faces around a new
-    /// vertex stay in the constrained region of the face it fell in, so they are visible too.
+    /// not in a hidden or outside face); returns how many were inserted. A point that encroaches
+    /// the face's longest edge (lies in its diametral circle), when that edge is a D1/D2 curve
+    /// with visible faces on both sides, is replaced by the edge's midpoint. The faces around a
+    /// new vertex stay in the visible region of the face it fell in.
     int insertInterior(const std::vector<Point2>& points);
 
     /// Recomputes inReceiver / hidden of every face from exact point-in-polygon tests.

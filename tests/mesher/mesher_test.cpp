@@ -521,6 +521,78 @@ TEST_CASE("points inserted after meshing keep every exact invariant", "[mesher][
     CHECK(inv.areaMismatches == 0);
 }
 
+TEST_CASE("a point that encroaches a long curve segment splits the curve at its midpoint",
+          "[mesher][exact]") {
+    Diagnostics diag;
+    const Scene scene = loadScene(scenePath("cube-on-floor"), diag);
+    RefinableMesh rm(scene, MeshOptions{}, diag);
+    const DiscontinuityMesh before = rm.plain();
+    auto vertex = [&](const DiscontinuityMesh& m, int node) -> const Vec3d& {
+        return m.vertices[m.nodes[node].vertex];
+    };
+    auto length2 = [](const Vec3d& a, const Vec3d& b) {
+        return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+               (a[2] - b[2]) * (a[2] - b[2]);
+    };
+    // A visible floor triangle whose longest edge is a critical curve (EV or VE), and one whose
+    // longest edge is not a constraint.
+    int curveTri = -1, plainTri = -1, curveEdge = -1;
+    for (size_t t = 0; t < before.triangles.size(); ++t) {
+        const MeshTriangle& tri = before.triangles[t];
+        if (tri.hidden || before.polygons[tri.polygon].name != "floor") continue;
+        int longest = 0;
+        for (int i = 1; i < 3; ++i)
+            if (length2(vertex(before, tri.node[i]), vertex(before, tri.node[(i + 1) % 3])) >
+                length2(vertex(before, tri.node[longest]),
+                        vertex(before, tri.node[(longest + 1) % 3])))
+                longest = i;
+        const EdgeType type = tri.edge[longest];
+        if (curveTri < 0 && (type == EdgeType::EV || type == EdgeType::VE)) {
+            curveTri = int(t);
+            curveEdge = longest;
+        }
+        if (plainTri < 0 && type == EdgeType::Refinement) plainTri = int(t);
+    }
+    REQUIRE(curveTri >= 0);
+    REQUIRE(plainTri >= 0);
+    const MeshTriangle& ct = before.triangles[curveTri];
+    const Vec3d& a = vertex(before, ct.node[curveEdge]);
+    const Vec3d& b = vertex(before, ct.node[(curveEdge + 1) % 3]);
+    const Vec3d& c = vertex(before, ct.node[(curveEdge + 2) % 3]);
+    const Vec3d mid{(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2};
+    // Just inside the triangle, close to the curve's midpoint: in its diametral circle.
+    const Vec3d near{mid[0] + 0.01 * (c[0] - mid[0]), mid[1] + 0.01 * (c[1] - mid[1]),
+                     mid[2] + 0.01 * (c[2] - mid[2])};
+    const MeshTriangle& pt = before.triangles[plainTri];
+    Vec3d centre{0, 0, 0};
+    for (int k : pt.node)
+        for (int i = 0; i < 3; ++i) centre[i] += vertex(before, k)[i] / 3;
+    const int floor = ct.polygon;
+    REQUIRE(rm.insertPoints({{floor, near}, {floor, centre}}) == 2);
+    const DiscontinuityMesh after = rm.plain();
+    CHECK(after.vertices.size() == before.vertices.size() + 2);
+    auto has = [&](const Vec3d& x, double tol) {
+        for (const Vec3d& v : after.vertices)
+            if (length2(v, x) <= tol * tol) return true;
+        return false;
+    };
+    CHECK(has(mid, 1e-12));        // the curve was split at its midpoint
+    CHECK_FALSE(has(near, 1e-9));  // not at the point asked for
+    CHECK(has(centre, 1e-12));     // an ordinary point goes where it is asked
+    // The two halves are curve edges of the same type.
+    int halves = 0;
+    for (const MeshTriangle& t : after.triangles)
+        for (int i = 0; i < 3; ++i)
+            if (t.polygon == floor && t.edge[i] == ct.edge[curveEdge] &&
+                (length2(vertex(after, t.node[i]), mid) < 1e-24 ||
+                 length2(vertex(after, t.node[(i + 1) % 3]), mid) < 1e-24))
+                ++halves;
+    CHECK(halves == 4);  // two halves, each seen from the triangles on both sides
+    const MeshInvariants inv = rm.invariants();
+    CHECK(inv.ok());
+    CHECK(inv.tJunctions == 0);
+}
+
 TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the mesh",
           "[mesher][exact]") {
     Diagnostics diag;

@@ -62,8 +62,10 @@ public:
 
     /// Inserts each (polygon, point): the point, taken exactly and projected along the polygon's
     /// dropped axis onto its plane, if it falls strictly inside a visible triangle; others are
-    /// skipped. Interior points never touch shared edges, so no T-junction can appear. Returns
-    /// how many were inserted.
+    /// skipped. A point that encroaches its triangle's longest edge, when that edge is a D1/D2
+    /// curve between visible triangles, splits the curve at its midpoint instead, so that the
+    /// light along long curve segments is refined too. Boundary edges and D0 curves are never
+    /// split, so no T-junction can appear. Returns how many points were inserted.
     int insertPoints(const std::vector<std::pair<int, Vec3d>>& points);
 
     /// Frees the exact structures now (the destructor would), so that the caller can time it;
