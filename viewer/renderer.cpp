@@ -79,6 +79,44 @@ double segmentDistance(double px, double py, const std::array<double, 2>& a,
     return std::sqrt(dx * dx + dy * dy);
 }
 
+/// Stops that map the 99th percentile of the brightest channel over pixels whose mask is 1
+/// (receivers only, no light) to 0.9.
+double exposureOf(const Image& linear, const std::vector<uint8_t>& mask) {
+    std::vector<float> v;
+    v.reserve(linear.pixels.size());
+    for (size_t i = 0; i < linear.pixels.size(); ++i) {
+        if (mask[i] != 1) continue;
+        const Rgb& c = linear.pixels[i];
+        v.push_back(std::max({c[0], c[1], c[2]}));
+    }
+    if (v.empty()) return 0;
+    const size_t k = std::min(v.size() - 1, size_t(0.99 * v.size()));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[k] > 0 ? std::log2(0.9 / v[k]) : 0;
+}
+
+/// The key of the wire overlay's colours, at the top left.
+void drawOverlayLegend(Image& out) {
+    const int sc = std::max(1, (std::min(out.width, out.height) + 300) / 600);
+    const struct {
+        const char* label;
+        EdgeType type;
+    } items[] = {{"D0 (contact)", EdgeType::D0},
+                 {"EV/VE", EdgeType::EV},
+                 {"EEE", EdgeType::EEE},
+                 {"boundary", EdgeType::Boundary},
+                 {"refinement", EdgeType::Refinement}};
+    const int line = textHeight(sc) + 3 * sc;
+    int wmax = 0;
+    for (const auto& it : items) wmax = std::max(wmax, textWidth(it.label, sc));
+    fillRect(out, 2 * sc, 2 * sc, wmax + 14 * sc, 5 * line + 4 * sc, {0, 0, 0});
+    for (int i = 0; i < 5; ++i) {
+        const int yy = 4 * sc + i * line;
+        fillRect(out, 4 * sc, yy, 6 * sc, textHeight(sc), overlayColour(items[i].type));
+        drawText(out, 12 * sc, yy, items[i].label, {1, 1, 1}, sc);
+    }
+}
+
 }  // namespace
 
 struct SceneView::Impl {
@@ -166,6 +204,60 @@ struct SceneView::Impl {
         return true;
     }
 
+    /// Draws over `out` the edges of the triangle seen through each pixel centre, within half
+    /// the line width, in the colour of their type (the highest type where edges meet).
+    void drawEdges(Image& out, const CameraFrame& frame, double lineWidth) const {
+        for (int y = 0; y < out.height; ++y)
+            for (int x = 0; x < out.width; ++x) {
+                int tri;
+                double b1, b2;
+                Vec3d p;
+                bool front;
+                const double px = x + 0.5, py = y + 0.5;
+                if (!trace(frame.eye, frame.direction(px, py), tri, b1, b2, p, front)) continue;
+                const auto& t = mesh.triangles[tri];
+                std::optional<std::array<double, 2>> q[3];
+                for (int c = 0; c < 3; ++c)
+                    q[c] = frame.project(mesh.vertices[mesh.nodes[t.node[c]].vertex]);
+                int best = -1;
+                for (int e = 0; e < 3; ++e) {
+                    if (!q[e] || !q[(e + 1) % 3]) continue;
+                    if (segmentDistance(px, py, *q[e], *q[(e + 1) % 3]) > 0.5 * lineWidth) continue;
+                    if (best < 0 || int(overlay[tri][e]) > int(overlay[tri][best])) best = e;
+                }
+                if (best >= 0) out.at(x, y) = overlayColour(overlay[tri][best]);
+            }
+    }
+
+    /// The image of `opt.mode` from the passes' shaded and reference images (`mask`: 1 where a
+    /// pixel shows receivers only), and the exposure it was made with.
+    Image compose(const RenderOptions& opt, const CameraFrame& frame, const Image& shaded,
+                  const Image& ref, const std::vector<uint8_t>& mask, double& exposure) const {
+        Image out;
+        switch (opt.mode) {
+            case RenderMode::Shaded:
+            case RenderMode::Flat:
+                exposure = exposureOf(shaded, mask);
+                out = shaded;
+                break;
+            case RenderMode::Reference:
+                exposure = exposureOf(ref, mask);
+                out = ref;
+                break;
+            case RenderMode::Wire: {
+                exposure = opt.autoExposure ? exposureOf(shaded, mask) : opt.exposure;
+                out = exposeForDisplay(shaded, exposure);
+                drawEdges(out, frame, opt.lineWidth);
+                if (opt.legend) drawOverlayLegend(out);
+                break;
+            }
+            case RenderMode::Error:
+                out = errorImage(shaded, ref, opt.errorScale, opt.legend);
+                break;
+        }
+        return out;
+    }
+
     Vec3d reference(int tri, double b1, double b2, const Vec3d& p, int64_t& bps) const {
         const int poly = mesh.triangles[tri].polygon;
         const MeshPolygon& P = mesh.polygons[poly];
@@ -203,26 +295,6 @@ int SceneView::triangleAt(const Camera& camera, int x, int y) const {
     if (!impl_->trace(f.eye, f.direction(x + 0.5, y + 0.5), tri, b1, b2, p, front)) return -1;
     return tri;
 }
-
-namespace {
-
-/// Stops that map the 99th percentile of the brightest channel over pixels whose mask is 1
-/// (receivers only, no light) to 0.9.
-double exposureOf(const Image& linear, const std::vector<uint8_t>& mask) {
-    std::vector<float> v;
-    v.reserve(linear.pixels.size());
-    for (size_t i = 0; i < linear.pixels.size(); ++i) {
-        if (mask[i] != 1) continue;
-        const Rgb& c = linear.pixels[i];
-        v.push_back(std::max({c[0], c[1], c[2]}));
-    }
-    if (v.empty()) return 0;
-    const size_t k = std::min(v.size() - 1, size_t(0.99 * v.size()));
-    std::nth_element(v.begin(), v.begin() + k, v.end());
-    return v[k] > 0 ? std::log2(0.9 / v[k]) : 0;
-}
-
-}  // namespace
 
 double SceneView::autoExposure(const Image& linear, const Camera& camera) const {
     const CameraFrame frame(camera);
@@ -353,33 +425,10 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
         frontHits += c.front;
         backHits += c.back;
     };
-    // First pass: `samples` per pixel, and what each pixel saw.
-    std::vector<int> seen(size_t(W) * H, 0);
-    const bool second = kFine > k;
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
-            Counts c;
-            for (int y = r.begin(); y < r.end(); ++y) {
-                // Every row: a reference row at many samples a pixel can take a while.
-                const int done = rowsDone.fetch_add(1);
-                if (opt.progress) {
-                    std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
-                    if (lock.owns_lock()) opt.progress((second ? 0.5 : 1.0) * done / H);
-                }
-                for (int x = 0; x < W; ++x) {
-                    SplitMix64 rng = SplitMix64::stream(opt.seed, uint64_t(y) * W + x);
-                    Vec3d sumS, sumR;
-                    seen[size_t(y) * W + x] = pixel(x, y, k, rng, c, sumS, sumR);
-                    store(x, y, sumS, sumR);
-                }
-            }
-            addCounts(c);
-        });
-    });
-    // Second pass: edgeSamples in place of those, in the pixels whose samples saw different
-    // things or that see something else than one of their eight neighbours (an edge that the
-    // first samples of a pixel all missed).
-    if (second) {
+    // Runs row(y, counts) over every row in parallel, reporting progress from `from` to
+    // `from + span` as rows finish (every row: a reference row at many samples a pixel can
+    // take a while).
+    auto eachRow = [&](double from, double span, const auto& row) {
         rowsDone = 0;
         arena.execute([&] {
             tbb::parallel_for(
@@ -389,95 +438,53 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                         const int done = rowsDone.fetch_add(1);
                         if (opt.progress) {
                             std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
-                            if (lock.owns_lock()) opt.progress(0.5 + 0.5 * done / H);
+                            if (lock.owns_lock()) opt.progress(from + span * done / H);
                         }
-                        for (int x = 0; x < W; ++x) {
-                            const int own = seen[size_t(y) * W + x];
-                            bool edge = own == -3;
-                            for (int dy = -1; dy <= 1 && !edge; ++dy)
-                                for (int dx = -1; dx <= 1 && !edge; ++dx) {
-                                    const int nx = x + dx, ny = y + dy;
-                                    if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
-                                    edge = seen[size_t(ny) * W + nx] != own;
-                                }
-                            if (!edge) continue;
-                            SplitMix64 rng =
-                                SplitMix64::stream(opt.seed, uint64_t(W) * H + uint64_t(y) * W + x);
-                            Vec3d sumS, sumR;
-                            pixel(x, y, kFine, rng, c, sumS, sumR);
-                            store(x, y, sumS, sumR);
-                            ++c.dense;
-                        }
+                        row(y, c);
                     }
                     addCounts(c);
                 });
         });
-    }
-    Image out;
-    double exposure = 0;
-    switch (opt.mode) {
-        case RenderMode::Shaded:
-        case RenderMode::Flat:
-            exposure = exposureOf(shaded, receiverMask);
-            out = shaded;
-            break;
-        case RenderMode::Reference:
-            exposure = exposureOf(ref, receiverMask);
-            out = ref;
-            break;
-        case RenderMode::Wire: {
-            exposure = opt.autoExposure ? exposureOf(shaded, receiverMask) : opt.exposure;
-            out = exposeForDisplay(shaded, exposure);
-            // Edges of the triangle seen through each pixel centre, within half the line width.
-            for (int y = 0; y < H; ++y)
-                for (int x = 0; x < W; ++x) {
-                    int tri;
-                    double b1, b2;
-                    Vec3d p;
-                    bool front;
-                    const double px = x + 0.5, py = y + 0.5;
-                    if (!s.trace(frame.eye, frame.direction(px, py), tri, b1, b2, p, front))
-                        continue;
-                    const auto& t = s.mesh.triangles[tri];
-                    std::optional<std::array<double, 2>> q[3];
-                    for (int c = 0; c < 3; ++c)
-                        q[c] = frame.project(s.mesh.vertices[s.mesh.nodes[t.node[c]].vertex]);
-                    int best = -1;
-                    for (int e = 0; e < 3; ++e) {
-                        if (!q[e] || !q[(e + 1) % 3]) continue;
-                        if (segmentDistance(px, py, *q[e], *q[(e + 1) % 3]) > 0.5 * opt.lineWidth)
-                            continue;
-                        if (best < 0 || int(s.overlay[tri][e]) > int(s.overlay[tri][best]))
-                            best = e;
-                    }
-                    if (best >= 0) out.at(x, y) = overlayColour(s.overlay[tri][best]);
-                }
-            if (opt.legend) {
-                const int sc = std::max(1, (std::min(W, H) + 300) / 600);
-                const struct {
-                    const char* label;
-                    EdgeType type;
-                } items[] = {{"D0 (contact)", EdgeType::D0},
-                             {"EV/VE", EdgeType::EV},
-                             {"EEE", EdgeType::EEE},
-                             {"boundary", EdgeType::Boundary},
-                             {"refinement", EdgeType::Refinement}};
-                const int line = textHeight(sc) + 3 * sc;
-                int wmax = 0;
-                for (const auto& it : items) wmax = std::max(wmax, textWidth(it.label, sc));
-                fillRect(out, 2 * sc, 2 * sc, wmax + 14 * sc, 5 * line + 4 * sc, {0, 0, 0});
-                for (int i = 0; i < 5; ++i) {
-                    const int yy = 4 * sc + i * line;
-                    fillRect(out, 4 * sc, yy, 6 * sc, textHeight(sc), overlayColour(items[i].type));
-                    drawText(out, 12 * sc, yy, items[i].label, {1, 1, 1}, sc);
-                }
-            }
-            break;
+    };
+    // First pass: `samples` per pixel, and what each pixel saw.
+    std::vector<int> seen(size_t(W) * H, 0);
+    const bool second = kFine > k;
+    eachRow(0.0, second ? 0.5 : 1.0, [&](int y, Counts& c) {
+        for (int x = 0; x < W; ++x) {
+            SplitMix64 rng = SplitMix64::stream(opt.seed, uint64_t(y) * W + x);
+            Vec3d sumS, sumR;
+            seen[size_t(y) * W + x] = pixel(x, y, k, rng, c, sumS, sumR);
+            store(x, y, sumS, sumR);
         }
-        case RenderMode::Error:
-            out = errorImage(shaded, ref, opt.errorScale, opt.legend);
-            break;
-    }
+    });
+    // Second pass: edgeSamples in place of those, in the pixels whose samples saw different
+    // things or that see something else than one of their eight neighbours (an edge that the
+    // first samples of a pixel all missed).
+    auto onEdge = [&](int x, int y) {
+        const int own = seen[size_t(y) * W + x];
+        if (own == -3) return true;
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const int nx = x + dx, ny = y + dy;
+                if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+                if (seen[size_t(ny) * W + nx] != own) return true;
+            }
+        return false;
+    };
+    if (second)
+        eachRow(0.5, 0.5, [&](int y, Counts& c) {
+            for (int x = 0; x < W; ++x) {
+                if (!onEdge(x, y)) continue;
+                SplitMix64 rng =
+                    SplitMix64::stream(opt.seed, uint64_t(W) * H + uint64_t(y) * W + x);
+                Vec3d sumS, sumR;
+                pixel(x, y, kFine, rng, c, sumS, sumR);
+                store(x, y, sumS, sumR);
+                ++c.dense;
+            }
+        });
+    double exposure = 0;
+    Image out = s.compose(opt, frame, shaded, ref, receiverMask, exposure);
     if (shadedOut) *shadedOut = std::move(shaded);
     if (referenceOut) *referenceOut = std::move(ref);
     if (stats) {
