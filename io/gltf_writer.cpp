@@ -98,96 +98,98 @@ std::array<float, 3> gltfDisplayColour(const Vec3d& b, double exposureStops) {
     return out;
 }
 
-std::string gltfBinary(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
-                       double exposureStops) {
-    if (radiosity.size() != mesh.nodes.size())
-        throw std::logic_error("writeGltf: " + std::to_string(radiosity.size()) + " values for " +
-                               std::to_string(mesh.nodes.size()) + " nodes");
+namespace {
+
+/// The solution's vertex and index arrays, grouped by polygon: each polygon's nodes in node
+/// order, then its visible triangles followed by its hidden ones.
+struct PolygonArrays {
+    std::vector<float> xyz, colour, value;               ///< per vertex, 3 floats each
+    std::vector<uint32_t> indices;                       ///< per polygon, local to its vertices
+    std::vector<size_t> firstVertex, vertexCount;        ///< per polygon
+    std::vector<size_t> firstIndex, indexCount, hidden;  ///< per polygon; hidden triangles
+};
+
+PolygonArrays polygonArrays(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
+                            double exposureStops) {
     const size_t P = mesh.polygons.size();
-    // Vertices grouped by polygon, in node order within each polygon.
     std::vector<std::vector<int>> nodesOf(P);
     for (size_t i = 0; i < mesh.nodes.size(); ++i) {
         const int p = mesh.nodes[i].polygon;
         if (p < 0 || size_t(p) >= P) throw std::logic_error("writeGltf: node without polygon");
         nodesOf[p].push_back(int(i));
     }
-    std::vector<std::vector<uint32_t>> trianglesOf(P);
+    PolygonArrays a;
     std::vector<uint32_t> local(mesh.nodes.size(), 0);
-    std::vector<float> xyz, colour, value;
-    xyz.reserve(mesh.nodes.size() * 3);
-    colour.reserve(mesh.nodes.size() * 3);
-    value.reserve(mesh.nodes.size() * 3);
-    std::vector<size_t> firstVertex(P, 0);
+    a.xyz.reserve(mesh.nodes.size() * 3);
+    a.colour.reserve(mesh.nodes.size() * 3);
+    a.value.reserve(mesh.nodes.size() * 3);
+    a.firstVertex.assign(P, 0);
+    a.vertexCount.assign(P, 0);
     for (size_t p = 0; p < P; ++p) {
-        firstVertex[p] = xyz.size() / 3;
+        a.firstVertex[p] = a.xyz.size() / 3;
+        a.vertexCount[p] = nodesOf[p].size();
         for (size_t k = 0; k < nodesOf[p].size(); ++k) {
             const int n = nodesOf[p][k];
             local[n] = uint32_t(k);
             const Vec3d& x = mesh.vertices[mesh.nodes[n].vertex];
             const auto c = gltfDisplayColour(radiosity[n], exposureStops);
             for (int j = 0; j < 3; ++j) {
-                xyz.push_back(float(x[j]));
-                colour.push_back(c[j]);
-                value.push_back(float(radiosity[n][j]));
+                a.xyz.push_back(float(x[j]));
+                a.colour.push_back(c[j]);
+                a.value.push_back(float(radiosity[n][j]));
             }
         }
     }
-    // Each polygon's visible triangles first, then its hidden ones (counted in the mesh's extras).
-    std::vector<size_t> hiddenOf(P, 0);
+    std::vector<std::vector<uint32_t>> trianglesOf(P);
+    a.hidden.assign(P, 0);
     for (const bool hidden : {false, true})
         for (const MeshTriangle& t : mesh.triangles) {
             if (t.polygon < 0 || size_t(t.polygon) >= P)
                 throw std::logic_error("writeGltf: triangle without polygon");
             if (t.hidden != hidden) continue;
             for (int j = 0; j < 3; ++j) trianglesOf[t.polygon].push_back(local[t.node[j]]);
-            if (hidden) ++hiddenOf[t.polygon];
+            if (hidden) ++a.hidden[t.polygon];
         }
-    std::vector<uint32_t> indices;
-    std::vector<size_t> firstIndex(P, 0);
+    a.firstIndex.assign(P, 0);
+    a.indexCount.assign(P, 0);
     for (size_t p = 0; p < P; ++p) {
-        firstIndex[p] = indices.size();
-        indices.insert(indices.end(), trianglesOf[p].begin(), trianglesOf[p].end());
+        a.firstIndex[p] = a.indices.size();
+        a.indexCount[p] = trianglesOf[p].size();
+        a.indices.insert(a.indices.end(), trianglesOf[p].begin(), trianglesOf[p].end());
     }
+    return a;
+}
 
-    tinygltf::Model m;
-    m.asset.version = "2.0";
-    m.asset.generator = "dmesh";
-    {
-        tinygltf::Value::Object extras;
-        extras["dmesh_exposure_stops"] = tinygltf::Value(exposureStops);
-        m.asset.extras = tinygltf::Value(extras);
-    }
-    m.extensionsUsed = {"KHR_materials_unlit"};
-    m.buffers.emplace_back();
-    Builder b(m);
-    const int vPos = b.view(bytesOf(xyz), TINYGLTF_TARGET_ARRAY_BUFFER, 12);
-    const int vCol = b.view(bytesOf(colour), TINYGLTF_TARGET_ARRAY_BUFFER, 12);
-    const int vVal = b.view(bytesOf(value), TINYGLTF_TARGET_ARRAY_BUFFER, 12);
-    const int vIdx =
-        indices.empty() ? -1 : b.view(bytesOf(indices), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, 0);
+/// One node per polygon (named after it), with a mesh of its triangles when it has any.
+void addPolygonNodes(tinygltf::Model& m, Builder& b, tinygltf::Scene& scene,
+                     const DiscontinuityMesh& mesh, const PolygonArrays& a) {
+    const int vPos = b.view(bytesOf(a.xyz), TINYGLTF_TARGET_ARRAY_BUFFER, 12);
+    const int vCol = b.view(bytesOf(a.colour), TINYGLTF_TARGET_ARRAY_BUFFER, 12);
+    const int vVal = b.view(bytesOf(a.value), TINYGLTF_TARGET_ARRAY_BUFFER, 12);
+    const int vIdx = a.indices.empty()
+                         ? -1
+                         : b.view(bytesOf(a.indices), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, 0);
     const int surface = unlitMaterial(m, "solution", {1, 1, 1});
-    tinygltf::Scene scene;
-    scene.name = "dmesh";
-    for (size_t p = 0; p < P; ++p) {
+    for (size_t p = 0; p < mesh.polygons.size(); ++p) {
         tinygltf::Node node;
         node.name = mesh.polygons[p].name;
-        const size_t n = nodesOf[p].size();
-        if (n > 0 && !trianglesOf[p].empty()) {
+        const size_t n = a.vertexCount[p], first = a.firstVertex[p];
+        if (n > 0 && a.indexCount[p] > 0) {
             tinygltf::Primitive prim;
             prim.mode = TINYGLTF_MODE_TRIANGLES;
             prim.material = surface;
-            prim.attributes["POSITION"] = b.positions(vPos, firstVertex[p], xyz, n);
-            prim.attributes["COLOR_0"] = b.accessor(
-                vCol, firstVertex[p] * 12, n, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
-            prim.attributes["_RADIOSITY"] = b.accessor(
-                vVal, firstVertex[p] * 12, n, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
-            prim.indices = b.accessor(vIdx, firstIndex[p] * 4, trianglesOf[p].size(),
+            prim.attributes["POSITION"] = b.positions(vPos, first, a.xyz, n);
+            prim.attributes["COLOR_0"] =
+                b.accessor(vCol, first * 12, n, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+            prim.attributes["_RADIOSITY"] =
+                b.accessor(vVal, first * 12, n, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+            prim.indices = b.accessor(vIdx, a.firstIndex[p] * 4, a.indexCount[p],
                                       TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR);
             tinygltf::Mesh gm;
             gm.name = node.name;
             gm.primitives.push_back(prim);
             tinygltf::Value::Object extras;
-            extras["dmesh_hidden_triangles"] = tinygltf::Value(int(hiddenOf[p]));
+            extras["dmesh_hidden_triangles"] = tinygltf::Value(int(a.hidden[p]));
             gm.extras = tinygltf::Value(extras);
             m.meshes.push_back(gm);
             node.mesh = int(m.meshes.size()) - 1;
@@ -195,8 +197,11 @@ std::string gltfBinary(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& 
         m.nodes.push_back(node);
         scene.nodes.push_back(int(m.nodes.size()) - 1);
     }
+}
 
-    // The curves: one LINES primitive per type, over the mesh vertices they use.
+/// The curves: one node per type with a LINES primitive over the mesh vertices they use.
+void addCurveNodes(tinygltf::Model& m, Builder& b, tinygltf::Scene& scene,
+                   const DiscontinuityMesh& mesh) {
     struct CurveKind {
         EdgeType type;
         const char* name;
@@ -243,6 +248,31 @@ std::string gltfBinary(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& 
         m.nodes.push_back(node);
         scene.nodes.push_back(int(m.nodes.size()) - 1);
     }
+}
+
+}  // namespace
+
+std::string gltfBinary(const DiscontinuityMesh& mesh, const std::vector<Vec3d>& radiosity,
+                       double exposureStops) {
+    if (radiosity.size() != mesh.nodes.size())
+        throw std::logic_error("writeGltf: " + std::to_string(radiosity.size()) + " values for " +
+                               std::to_string(mesh.nodes.size()) + " nodes");
+    const PolygonArrays arrays = polygonArrays(mesh, radiosity, exposureStops);
+    tinygltf::Model m;
+    m.asset.version = "2.0";
+    m.asset.generator = "dmesh";
+    {
+        tinygltf::Value::Object extras;
+        extras["dmesh_exposure_stops"] = tinygltf::Value(exposureStops);
+        m.asset.extras = tinygltf::Value(extras);
+    }
+    m.extensionsUsed = {"KHR_materials_unlit"};
+    m.buffers.emplace_back();
+    Builder b(m);
+    tinygltf::Scene scene;
+    scene.name = "dmesh";
+    addPolygonNodes(m, b, scene, mesh, arrays);
+    addCurveNodes(m, b, scene, mesh);
     m.scenes.push_back(scene);
     m.defaultScene = 0;
     m.buffers[0].data.resize((m.buffers[0].data.size() + 3) / 4 * 4, 0);
