@@ -4,6 +4,9 @@ include(Catch)
 # Labels: fast (unit tests, seconds), slow (whole-pipeline tests), network (needs PyPI). Every
 # test target compiles with the project's warnings.
 
+# tests/common/ holds what several test files share ("common/test_support.h").
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+
 set(DMESH_SCENES_DIR ${PROJECT_SOURCE_DIR}/scenes)
 set(DMESH_FIXTURES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <string>
 
+#include "common/test_support.h"
 #include "core/scene.h"
 #include "core/srgb.h"
 #include "io/scene_assimp.h"
@@ -28,26 +29,7 @@ const std::string kCornell = std::string(DMESH_SCENES_DIR) + "/cornell-box/corne
 const std::string kModels = std::string(DMESH_ASSIMP_MODELS_DIR) + "/";
 const std::string kLight = std::string(DMESH_FIXTURES_DIR) + "/assimp/light.obj";
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int counter = 0;
-        path = fs::temp_directory_path() /
-               ("dmesh-assimp-test-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string write(const std::string& name, const std::string& text) const {
-        std::ofstream out(path / name, std::ios::binary);
-        out << text;
-        return (path / name).string();
-    }
-    std::string file(const std::string& name) const { return (path / name).string(); }
-};
+using dmesh::test::TempDir;
 
 /// Runs the converter: OBJ -> glTF (.gltf + .bin, or .glb), with extra arguments.
 std::string convert(const std::string& obj, const std::string& out, const std::string& extra = "") {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <set>
 
+#include "common/test_support.h"
 #include "io/scene_obj.h"
 #include "mesher/critical_curves.h"
 #include "mesher/mesher_internal.h"
@@ -60,9 +61,7 @@ struct SegLess {
     }
 };
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
+using dmesh::test::scenePath;
 
 int polygonNamed(const ExactScene& s, const std::string& name) {
     for (size_t i = 0; i < s.polygons.size(); ++i)

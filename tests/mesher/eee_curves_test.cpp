@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "common/test_support.h"
 #include "io/scene_obj.h"
 #include "mesher/eee_curves.h"
 #include "mesher/mesher_internal.h"
@@ -12,9 +13,7 @@ using namespace dmesh::exact;
 
 namespace {
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
+using dmesh::test::scenePath;
 
 int polygonNamed(const ExactMeshing& m, const std::string& name) {
     for (size_t i = 0; i < m.scene.polygons.size(); ++i)

@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/test_support.h"
 #include "io/scene_obj.h"
 #include "mesher/critical_curves.h"
 #include "mesher/event_context.h"
@@ -20,9 +21,7 @@ using namespace dmesh::exact;
 
 namespace {
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
+using dmesh::test::scenePath;
 
 /// The exact test the filter stands for (the one in critical_curves.cpp).
 bool crossesExactly(const Polygon& poly, const Point3& a, const Point3& b) {

@@ -12,6 +12,7 @@
 #include <map>
 #include <set>
 
+#include "common/test_support.h"
 #include "io/mesh_obj_writer.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher_internal.h"
@@ -21,28 +22,8 @@ using namespace dmesh;
 
 namespace {
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
-
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int counter = 0;
-        path = fs::temp_directory_path() /
-               ("dmesh-merge-test-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string write(const std::string& name, const std::string& text) const {
-        std::ofstream(path / name) << text;
-        return (path / name).string();
-    }
-};
+using dmesh::test::scenePath;
+using dmesh::test::TempDir;
 
 std::string number(double v) {
     char buf[32];

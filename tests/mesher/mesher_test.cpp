@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/test_support.h"
 #include "io/mesh_obj_writer.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher_internal.h"
@@ -18,24 +19,8 @@ using namespace dmesh;
 
 namespace {
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
-
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int counter = 0;
-        path = fs::temp_directory_path() /
-               ("dmesh-mesher-test-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-};
+using dmesh::test::scenePath;
+using dmesh::test::TempDir;
 
 std::string readFile(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "common/test_support.h"
 #include "core/scene.h"
 #include "io/scene_obj.h"
 
@@ -19,26 +20,7 @@ const std::string kBad = std::string(DMESH_FIXTURES_DIR) + "/bad/";
 const std::string kScenes = std::string(DMESH_SCENES_DIR) + "/";
 
 /// A fresh temporary folder, removed with its contents at the end of the test.
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int counter = 0;
-        path = fs::temp_directory_path() / ("dmesh-scene-loader-test-" + std::to_string(getpid()) +
-                                            "-" + std::to_string(counter++));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    /// Writes `text` to `name` in the folder and returns its path.
-    std::string write(const std::string& name, const std::string& text) const {
-        std::ofstream out(path / name, std::ios::binary);
-        out << text;
-        return (path / name).string();
-    }
-};
+using dmesh::test::TempDir;
 
 /// Loads `path` expecting a SceneError at `line` whose message contains `text`.
 void requireError(const std::string& path, int line, const std::string& text,

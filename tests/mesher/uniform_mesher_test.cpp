@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 
+#include "common/test_support.h"
 #include "core/geometry.h"
 #include "io/scene_obj.h"
 #include "mesher/mesher.h"
@@ -22,9 +23,8 @@ using geo::dot;
 using geo::norm;
 using geo::sub;
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
+using dmesh::test::scenePath;
+
 std::string fixture(const std::string& name) {
     return std::string(DMESH_FIXTURES_DIR) + "/uniform/" + name;
 }

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <string>
 
+#include "common/test_support.h"
 #include "core/scene.h"
 #include "mesher/mesher.h"
 
@@ -19,9 +20,7 @@ using R = CompletenessReport;
 
 namespace {
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
+using dmesh::test::scenePath;
 
 struct Checked {
     MeshInvariants invariants;

@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/test_support.h"
 #include "core/scene.h"
 #include "io/mesh_obj_reader.h"
 #include "io/mesh_obj_writer.h"
@@ -22,28 +23,12 @@ using namespace dmesh;
 
 namespace {
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
+using dmesh::test::scenePath;
+using dmesh::test::TempDir;
 
 std::string fixture(const std::string& name) {
     return std::string(DMESH_FIXTURES_DIR) + "/bad-mesh/" + name;
 }
-
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int counter = 0;
-        path = fs::temp_directory_path() / ("dmesh-mesh-reader-test-" + std::to_string(getpid()) +
-                                            "-" + std::to_string(counter++));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-};
 
 std::string pointStr(const Vec3d& p) {
     std::ostringstream s;

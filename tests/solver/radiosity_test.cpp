@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "common/test_support.h"
 #include "core/geometry.h"
 #include "core/scene.h"
 #include "io/scene_obj.h"
@@ -23,9 +24,7 @@ using namespace dmesh::geo;
 
 namespace {
 
-std::string scenePath(const std::string& name) {
-    return std::string(DMESH_SCENES_DIR) + "/" + name + "/" + name + ".obj";
-}
+using dmesh::test::scenePath;
 
 /// Writes an OBJ + MTL scene into a fresh temporary folder and returns the OBJ's path.
 std::string writeScene(const std::string& obj, const std::string& mtl) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/test_support.h"
 #include "io/solution_ply.h"
 
 using namespace dmesh;
@@ -20,26 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 
 /// A fresh directory under the system's temp directory, removed with everything in it at the end.
-struct TempDir {
-    std::string path;
-    TempDir() {
-        const char* base = std::getenv("TMPDIR");
-        std::string pattern = std::string(base && *base ? base : "/tmp") + "/dmesh-io-XXXXXX";
-        std::vector<char> buf(pattern.begin(), pattern.end());
-        buf.push_back('\0');
-        REQUIRE(::mkdtemp(buf.data()) != nullptr);
-        path = buf.data();
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::vector<std::string> entries() const {
-        std::vector<std::string> r;
-        for (const auto& e : fs::directory_iterator(path)) r.push_back(e.path().filename());
-        return r;
-    }
-};
+using dmesh::test::TempDir;
 
 /// Two polygons: a receiver "floor tile" (two triangles, the second hidden) and a light "lamp"
 /// (one triangle). Seven nodes on six vertices: nodes 3 and 6 share vertex 5 (a crack).
@@ -160,7 +142,7 @@ TEST_CASE("solution PLY round trip is exact to float", "[solver]") {
     TempDir dir;
     const DiscontinuityMesh mesh = syntheticMesh();
     const Solution sol = syntheticSolution();
-    const std::string ply = dir.path + "/solution.ply";
+    const std::string ply = dir.file("solution.ply");
     writeSolution(mesh, sol, SolveOptions{}, ply, "synthetic");
 
     const SolutionFile f = readSolutionPly(ply);
@@ -196,9 +178,9 @@ TEST_CASE("solution OBJ has one coloured vertex per node, exposed to the visible
     TempDir dir;
     const DiscontinuityMesh mesh = syntheticMesh();
     const Solution sol = syntheticSolution();
-    writeSolution(mesh, sol, SolveOptions{}, dir.path + "/solution.ply", "synthetic");
+    writeSolution(mesh, sol, SolveOptions{}, dir.file("solution.ply"), "synthetic");
 
-    std::ifstream in(dir.path + "/solution.obj");
+    std::ifstream in(dir.file("solution.obj"));
     REQUIRE(in);
     std::vector<std::array<double, 6>> v;
     std::vector<std::string> groups;
@@ -265,10 +247,10 @@ TEST_CASE("solution JSON report holds counts, rays, options and the extra member
     opt.direct = DirectMethod::Sampled;
     opt.directRays = 64;
     opt.seed = 1234567890123ull;
-    writeSolution(mesh, sol, opt, dir.path + "/solution.ply", "cornell box",
+    writeSolution(mesh, sol, opt, dir.file("solution.ply"), "cornell box",
                   nlohmann::ordered_json{{"scene", "scenes/x.obj"}, {"mesh_seconds", 1.5}});
 
-    const auto j = nlohmann::json::parse(readText(dir.path + "/solution.json"));
+    const auto j = nlohmann::json::parse(readText(dir.file("solution.json")));
     CHECK(j["format"] == "dmesh-solution-1");
     CHECK(j["mesh"] == "cornell box");
     CHECK(j["counts"]["nodes"] == 7);
@@ -304,9 +286,9 @@ TEST_CASE("solution JSON report holds counts, rays, options and the extra member
     // that is not an object is ignored.
     Solution quick = sol;
     quick.stats.secondsFormFactors = 0;
-    writeSolution(mesh, quick, opt, dir.path + "/quick.ply", "m",
+    writeSolution(mesh, quick, opt, dir.file("quick.ply"), "m",
                   nlohmann::ordered_json::array({1, 2}));
-    const auto q = nlohmann::json::parse(readText(dir.path + "/quick.json"));
+    const auto q = nlohmann::json::parse(readText(dir.file("quick.json")));
     CHECK(q["rays"]["gather_rays_per_second"].get<double>() == 0.0);
     CHECK(q.size() == j.size() - 2);
 }
@@ -316,7 +298,7 @@ TEST_CASE("solution write failures throw OutputError and leave no file", "[solve
     const DiscontinuityMesh mesh = syntheticMesh();
     const Solution sol = syntheticSolution();
 
-    const std::string missing = dir.path + "/missing/solution.ply";
+    const std::string missing = dir.file("missing/solution.ply");
     try {
         writeSolution(mesh, sol, SolveOptions{}, missing, "m");
         FAIL("no OutputError");
@@ -326,29 +308,29 @@ TEST_CASE("solution write failures throw OutputError and leave no file", "[solve
     CHECK(dir.entries().empty());
 
     // The OBJ's name is taken by a directory: the PLY must not appear either.
-    fs::create_directory(dir.path + "/taken.obj");
-    CHECK_THROWS_AS(writeSolution(mesh, sol, SolveOptions{}, dir.path + "/taken.ply", "m"),
+    fs::create_directory(dir.file("taken.obj"));
+    CHECK_THROWS_AS(writeSolution(mesh, sol, SolveOptions{}, dir.file("taken.ply"), "m"),
                     OutputError);
     CHECK(dir.entries() == std::vector<std::string>{"taken.obj"});
-    CHECK(fs::is_empty(dir.path + "/taken.obj"));
+    CHECK(fs::is_empty(dir.file("taken.obj")));
 }
 
 TEST_CASE("reading a truncated or malformed solution PLY throws SolutionFileError naming it",
           "[solver]") {
     TempDir dir;
-    const std::string good = dir.path + "/solution.ply";
+    const std::string good = dir.file("solution.ply");
     writeSolution(syntheticMesh(), syntheticSolution(), SolveOptions{}, good, "m");
     const std::string bytes = readText(good);
 
     // Cut in the faces, and in the vertices.
     for (size_t cut : {size_t(1), size_t(18 * 3 + 10)}) {
-        const std::string path = dir.path + "/cut" + std::to_string(cut) + ".ply";
+        const std::string path = dir.file("cut") + std::to_string(cut) + ".ply";
         writeText(path, bytes.substr(0, bytes.size() - cut));
         const std::string what = readError(path);
         CHECK(what.rfind(path + ": truncated", 0) == 0);
     }
     // Cut in the header.
-    const std::string cutHeader = dir.path + "/cut-header.ply";
+    const std::string cutHeader = dir.file("cut-header.ply");
     writeText(cutHeader, bytes.substr(0, bytes.find("end_header")));
     CHECK(readError(cutHeader).rfind(cutHeader + ": truncated", 0) == 0);
 
@@ -379,7 +361,7 @@ TEST_CASE("reading a truncated or malformed solution PLY throws SolutionFileErro
          13},
     };
     for (size_t i = 0; i < cases.size(); ++i) {
-        const std::string path = dir.path + "/bad" + std::to_string(i) + ".ply";
+        const std::string path = dir.file("bad") + std::to_string(i) + ".ply";
         writeText(path, cases[i].text + body);
         const std::string what = readError(path);
         INFO(what);
@@ -394,17 +376,17 @@ TEST_CASE("reading a truncated or malformed solution PLY throws SolutionFileErro
         b += '\0';
         return b;
     };
-    const std::string ok = dir.path + "/ok.ply";
+    const std::string ok = dir.file("ok.ply");
     writeText(ok, header + face(3, 0));
     CHECK(readError(ok).empty());
     CHECK(readSolutionPly(ok).polygon == std::vector<int>{7});
-    const std::string quad = dir.path + "/quad.ply";
+    const std::string quad = dir.file("quad.ply");
     writeText(quad, header + face(4, 0));
     CHECK(readError(quad).find(quad + ": face 0 has 4 vertices") == 0);
-    const std::string outOfRange = dir.path + "/range.ply";
+    const std::string outOfRange = dir.file("range.ply");
     writeText(outOfRange, header + face(3, 1));
     CHECK(readError(outOfRange).find(outOfRange + ": face 0: vertex index 1 out of range") == 0);
 
-    const std::string none = dir.path + "/none.ply";
+    const std::string none = dir.file("none.ply");
     CHECK(readError(none).rfind(none + ": cannot open", 0) == 0);
 }

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/test_support.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -24,26 +25,7 @@ using namespace dmesh;
 namespace {
 
 /// A fresh empty folder, removed with everything in it at the end of the test.
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        static int counter = 0;
-        path = fs::temp_directory_path() /
-               ("dmesh-image-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string file(const std::string& name) const { return (path / name).string(); }
-    std::vector<std::string> entries() const {
-        std::vector<std::string> names;
-        for (const auto& e : fs::directory_iterator(path)) names.push_back(e.path().filename());
-        return names;
-    }
-};
+using dmesh::test::TempDir;
 
 std::string bytesOf(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
