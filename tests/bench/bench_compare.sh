@@ -7,19 +7,20 @@
 # Exit status: 0 when every run succeeded, 1 when dmesh failed, 2 for a bad command line.
 set -euo pipefail
 runs=3
-script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-root=$(cd "$script_dir/../.." && pwd)
+me=bench_compare.sh
+# shellcheck source=tests/bench/common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 dmesh="$root/build/dmesh"
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --runs) [[ $# -ge 2 ]] || { echo "bench_compare.sh: --runs needs a value" >&2; exit 2; }; runs=$2; shift 2 ;;
-    --dmesh) [[ $# -ge 2 ]] || { echo "bench_compare.sh: --dmesh needs a value" >&2; exit 2; }; dmesh=$2; shift 2 ;;
+    --runs) bench_need --runs $#; runs=$2; shift 2 ;;
+    --dmesh) bench_need --dmesh $#; dmesh=$2; shift 2 ;;
     -h|--help) echo "Usage: tests/bench/bench_compare.sh [--runs N] [--dmesh PATH]"; exit 0 ;;
     *) echo "bench_compare.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
-[[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "bench_compare.sh: --runs must be a positive integer" >&2; exit 2; }
-[[ -x "$dmesh" ]] || { echo "bench_compare.sh: not executable: $dmesh" >&2; exit 1; }
+bench_positive --runs "$runs"
+bench_tools "$dmesh"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for scene in cube-on-floor wall-light-leak panel-shadow-leak cornell-box; do

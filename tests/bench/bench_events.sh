@@ -32,7 +32,9 @@ EOF
 }
 
 script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-root=$(cd "$script_dir/../.." && pwd)
+me=bench_events.sh
+# shellcheck source=tests/bench/common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 runs=3
 limit=600
@@ -41,26 +43,22 @@ keep=""
 
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --runs) [[ $# -ge 2 ]] || { echo "bench_events.sh: --runs needs a value" >&2; exit 2; }
+    --runs) bench_need --runs $#
       runs=$2; shift 2 ;;
-    --time-limit) [[ $# -ge 2 ]] || { echo "bench_events.sh: --time-limit needs a value" >&2; exit 2; }
+    --time-limit) bench_need --time-limit $#
       limit=$2; shift 2 ;;
-    --dmesh) [[ $# -ge 2 ]] || { echo "bench_events.sh: --dmesh needs a value" >&2; exit 2; }
+    --dmesh) bench_need --dmesh $#
       dmesh=$2; shift 2 ;;
-    --keep) [[ $# -ge 2 ]] || { echo "bench_events.sh: --keep needs a value" >&2; exit 2; }
+    --keep) bench_need --keep $#
       keep=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "bench_events.sh: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
 
-[[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "bench_events.sh: --runs must be a positive integer" >&2; exit 2; }
-[[ "$limit" =~ ^[1-9][0-9]*$ ]] || { echo "bench_events.sh: --time-limit must be a positive integer" >&2; exit 2; }
-if [[ ! -x "$dmesh" || -d "$dmesh" ]]; then
-  echo "bench_events.sh: dmesh binary not found or not executable: $dmesh" >&2
-  exit 1
-fi
-[[ -x /usr/bin/time ]] || { echo "bench_events.sh: /usr/bin/time is required (Debian package 'time')" >&2; exit 1; }
+bench_positive --runs "$runs"
+bench_positive --time-limit "$limit"
+bench_tools "$dmesh"
 command -v python3 >/dev/null || { echo "bench_events.sh: python3 is required" >&2; exit 1; }
 
 if [[ -n "$keep" ]]; then

@@ -28,8 +28,9 @@ Options:
 EOF
 }
 
-script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-root=$(cd "$script_dir/../.." && pwd)
+me=bench_mesher.sh
+# shellcheck source=tests/bench/common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 runs=3
 dmesh="$root/build/dmesh"
@@ -37,11 +38,11 @@ dmesh="$root/build/dmesh"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --runs)
-      [[ $# -ge 2 ]] || { echo "bench_mesher.sh: --runs needs a value" >&2; exit 2; }
+      bench_need --runs $#
       runs=$2; shift 2 ;;
     --runs=*) runs=${1#--runs=}; shift ;;
     --dmesh)
-      [[ $# -ge 2 ]] || { echo "bench_mesher.sh: --dmesh needs a value" >&2; exit 2; }
+      bench_need --dmesh $#
       dmesh=$2; shift 2 ;;
     --dmesh=*) dmesh=${1#--dmesh=}; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -49,18 +50,8 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 
-if ! [[ "$runs" =~ ^[1-9][0-9]*$ ]]; then
-  echo "bench_mesher.sh: --runs must be a positive integer, got '$runs'" >&2
-  exit 2
-fi
-if [[ ! -x "$dmesh" || -d "$dmesh" ]]; then
-  echo "bench_mesher.sh: dmesh binary not found or not executable: $dmesh" >&2
-  exit 1
-fi
-if [[ ! -x /usr/bin/time ]]; then
-  echo "bench_mesher.sh: /usr/bin/time is required (Debian package 'time')" >&2
-  exit 1
-fi
+bench_positive --runs "$runs"
+bench_tools "$dmesh"
 command -v python3 >/dev/null || { echo "bench_mesher.sh: python3 is required" >&2; exit 1; }
 
 scenes=(
@@ -83,28 +74,12 @@ for scene in "${scenes[@]}"; do
     dir="$tmp/$name/$i"
     mkdir -p "$dir"
     echo "bench: $name run $i/$runs" >&2
-    start=$(date +%s.%N)
-    status=0
-    /usr/bin/time -f %M -o "$dir/maxrss" \
-      "$dmesh" mesh "$root/$scene" -o "$dir/OUT.obj" -q \
-      >"$dir/stdout" 2>"$dir/stderr" || status=$?
-    end=$(date +%s.%N)
-    if [[ $status -ne 0 ]]; then
-      echo "bench_mesher.sh: dmesh failed on $scene (run $i, exit $status):" >&2
-      tail -n 20 "$dir/stderr" >&2 || true
-      tail -n 2 "$dir/maxrss" >&2 2>/dev/null || true
-      exit 1
-    fi
-    if [[ ! -s "$dir/OUT.json" ]]; then
-      echo "bench_mesher.sh: dmesh wrote no $dir/OUT.json for $scene" >&2
-      exit 1
-    fi
-    printf '%s %s\n' "$start" "$end" >"$dir/wall"
+    bench_run "$dir" "dmesh mesh of $scene (run $i)" "$dmesh" mesh "$root/$scene" -o "$dir/OUT.obj" -q
+    bench_wrote "$dir/OUT.json" "$scene"
   done
 done
 
-cpu=$(grep -m1 '^model name' /proc/cpuinfo 2>/dev/null | sed 's/^[^:]*:[[:space:]]*//' || true)
-[[ -n "$cpu" ]] || cpu=$(uname -m)
+cpu=$(bench_cpu)
 
 python3 - "$tmp" "$runs" "$(nproc)" "$cpu" "${scenes[@]}" <<'PY'
 import json, os, statistics, sys

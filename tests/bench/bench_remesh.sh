@@ -26,8 +26,9 @@ Options:
 EOF
 }
 
-script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-root=$(cd "$script_dir/../.." && pwd)
+me=bench_remesh.sh
+# shellcheck source=tests/bench/common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 runs=3
 dmesh="$root/build/dmesh"
@@ -36,11 +37,11 @@ scenes=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --runs)
-      [[ $# -ge 2 ]] || { echo "bench_remesh.sh: --runs needs a value" >&2; exit 2; }
+      bench_need --runs $#
       runs=$2; shift 2 ;;
     --runs=*) runs=${1#--runs=}; shift ;;
     --dmesh)
-      [[ $# -ge 2 ]] || { echo "bench_remesh.sh: --dmesh needs a value" >&2; exit 2; }
+      bench_need --dmesh $#
       dmesh=$2; shift 2 ;;
     --dmesh=*) dmesh=${1#--dmesh=}; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -49,14 +50,8 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 
-if ! [[ "$runs" =~ ^[1-9][0-9]*$ ]]; then
-  echo "bench_remesh.sh: --runs must be a positive integer, got '$runs'" >&2
-  exit 2
-fi
-if [[ ! -x "$dmesh" || -d "$dmesh" ]]; then
-  echo "bench_remesh.sh: dmesh binary not found or not executable: $dmesh" >&2
-  exit 1
-fi
+bench_positive --runs "$runs"
+bench_tools "$dmesh"
 command -v python3 >/dev/null || { echo "bench_remesh.sh: python3 is required" >&2; exit 1; }
 if [[ ${#scenes[@]} -eq 0 ]]; then
   scenes=("$root/scenes/cube-on-floor/cube-on-floor.obj" "$root/scenes/table/table.obj")

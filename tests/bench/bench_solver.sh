@@ -34,8 +34,9 @@ Options:
 EOF
 }
 
-script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-root=$(cd "$script_dir/../.." && pwd)
+me=bench_solver.sh
+# shellcheck source=tests/bench/common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 runs=3
 dmesh="$root/build/dmesh"
@@ -45,19 +46,19 @@ gather_rays=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --runs)
-      [[ $# -ge 2 ]] || { echo "bench_solver.sh: --runs needs a value" >&2; exit 2; }
+      bench_need --runs $#
       runs=$2; shift 2 ;;
     --runs=*) runs=${1#--runs=}; shift ;;
     --scenes)
-      [[ $# -ge 2 ]] || { echo "bench_solver.sh: --scenes needs a value" >&2; exit 2; }
+      bench_need --scenes $#
       scene_list=$2; shift 2 ;;
     --scenes=*) scene_list=${1#--scenes=}; shift ;;
     --gather-rays)
-      [[ $# -ge 2 ]] || { echo "bench_solver.sh: --gather-rays needs a value" >&2; exit 2; }
+      bench_need --gather-rays $#
       gather_rays=$2; shift 2 ;;
     --gather-rays=*) gather_rays=${1#--gather-rays=}; shift ;;
     --dmesh)
-      [[ $# -ge 2 ]] || { echo "bench_solver.sh: --dmesh needs a value" >&2; exit 2; }
+      bench_need --dmesh $#
       dmesh=$2; shift 2 ;;
     --dmesh=*) dmesh=${1#--dmesh=}; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -65,14 +66,8 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 
-if ! [[ "$runs" =~ ^[1-9][0-9]*$ ]]; then
-  echo "bench_solver.sh: --runs must be a positive integer, got '$runs'" >&2
-  exit 2
-fi
-if [[ -n "$gather_rays" && ! "$gather_rays" =~ ^[1-9][0-9]*$ ]]; then
-  echo "bench_solver.sh: --gather-rays must be a positive integer, got '$gather_rays'" >&2
-  exit 2
-fi
+bench_positive --runs "$runs"
+[[ -z "$gather_rays" ]] || bench_positive --gather-rays "$gather_rays"
 
 # Rays for --ray-benchmark, per scene.
 declare -A bench_rays=([cornell-box]=20000000 [boxes-100]=50000000)
@@ -94,14 +89,7 @@ for name in "${names[@]}"; do
   seen[$name]=1
 done
 
-if [[ ! -x "$dmesh" || -d "$dmesh" ]]; then
-  echo "bench_solver.sh: dmesh binary not found or not executable: $dmesh" >&2
-  exit 1
-fi
-if [[ ! -x /usr/bin/time ]]; then
-  echo "bench_solver.sh: /usr/bin/time is required (Debian package 'time')" >&2
-  exit 1
-fi
+bench_tools "$dmesh"
 command -v python3 >/dev/null || { echo "bench_solver.sh: python3 is required" >&2; exit 1; }
 
 solve_opts=()
@@ -131,29 +119,13 @@ for name in "${names[@]}"; do
     run="$dir/run$i"
     mkdir -p "$run"
     echo "bench: $name solve run $i/$runs" >&2
-    start=$(date +%s.%N)
-    status=0
-    /usr/bin/time -f %M -o "$run/maxrss" \
-      "$dmesh" solve "$dir/mesh.obj" -o "$run/solved.ply" -q \
-      --ray-benchmark "${bench_rays[$name]}" "${solve_opts[@]}" \
-      >"$run/stdout" 2>"$run/stderr" || status=$?
-    end=$(date +%s.%N)
-    if [[ $status -ne 0 ]]; then
-      echo "bench_solver.sh: dmesh solve failed on $name (run $i, exit $status):" >&2
-      tail -n 20 "$run/stderr" >&2 || true
-      tail -n 2 "$run/maxrss" >&2 2>/dev/null || true
-      exit 1
-    fi
-    if [[ ! -s "$run/solved.json" ]]; then
-      echo "bench_solver.sh: dmesh wrote no $run/solved.json for $name" >&2
-      exit 1
-    fi
-    printf '%s %s\n' "$start" "$end" >"$run/wall"
+    bench_run "$run" "dmesh solve of $name (run $i)" "$dmesh" solve "$dir/mesh.obj" \
+      -o "$run/solved.ply" -q --ray-benchmark "${bench_rays[$name]}" "${solve_opts[@]}"
+    bench_wrote "$run/solved.json" "$name"
   done
 done
 
-cpu=$(grep -m1 '^model name' /proc/cpuinfo 2>/dev/null | sed 's/^[^:]*:[[:space:]]*//' || true)
-[[ -n "$cpu" ]] || cpu=$(uname -m)
+cpu=$(bench_cpu)
 
 python3 - "$tmp" "$runs" "$(nproc)" "$cpu" "${names[@]}" <<'PY'
 import json, os, statistics, sys

@@ -42,8 +42,9 @@ Options:
 EOF
 }
 
-script_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-root=$(cd "$script_dir/../.." && pwd)
+me=bench_viewer.sh
+# shellcheck source=tests/bench/common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 runs=3
 dmesh="$root/build/dmesh"
@@ -52,15 +53,15 @@ scene_list="cornell-box boxes-100"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --runs)
-      [[ $# -ge 2 ]] || { echo "bench_viewer.sh: --runs needs a value" >&2; exit 2; }
+      bench_need --runs $#
       runs=$2; shift 2 ;;
     --runs=*) runs=${1#--runs=}; shift ;;
     --scenes)
-      [[ $# -ge 2 ]] || { echo "bench_viewer.sh: --scenes needs a value" >&2; exit 2; }
+      bench_need --scenes $#
       scene_list=$2; shift 2 ;;
     --scenes=*) scene_list=${1#--scenes=}; shift ;;
     --dmesh)
-      [[ $# -ge 2 ]] || { echo "bench_viewer.sh: --dmesh needs a value" >&2; exit 2; }
+      bench_need --dmesh $#
       dmesh=$2; shift 2 ;;
     --dmesh=*) dmesh=${1#--dmesh=}; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -68,10 +69,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 
-if ! [[ "$runs" =~ ^[1-9][0-9]*$ ]]; then
-  echo "bench_viewer.sh: --runs must be a positive integer, got '$runs'" >&2
-  exit 2
-fi
+bench_positive --runs "$runs"
 
 read -r -a names <<<"$scene_list"
 if [[ ${#names[@]} -eq 0 ]]; then
@@ -96,14 +94,7 @@ if [[ -z "${seen[cornell-box]+x}" ]]; then
   exit 2
 fi
 
-if [[ ! -x "$dmesh" || -d "$dmesh" ]]; then
-  echo "bench_viewer.sh: dmesh binary not found or not executable: $dmesh" >&2
-  exit 1
-fi
-if [[ ! -x /usr/bin/time ]]; then
-  echo "bench_viewer.sh: /usr/bin/time is required (Debian package 'time')" >&2
-  exit 1
-fi
+bench_tools "$dmesh"
 command -v python3 >/dev/null || { echo "bench_viewer.sh: python3 is required" >&2; exit 1; }
 
 for name in "${names[@]}"; do
@@ -201,8 +192,7 @@ if [[ "$(cksum <"$dmesh")" != "$binary_before" ]]; then
   echo "warning: $dmesh changed while the benchmark ran; the figures may mix two builds" >&2
 fi
 
-cpu=$(grep -m1 '^model name' /proc/cpuinfo 2>/dev/null | sed 's/^[^:]*:[[:space:]]*//' || true)
-[[ -n "$cpu" ]] || cpu=$(uname -m)
+cpu=$(bench_cpu)
 
 python3 - "$tmp" "$runs" "$(nproc)" "$cpu" "$size" "$spp" "$bench_start" "$bench_end" \
   "${names[@]}" <<'PY'
