@@ -52,7 +52,7 @@ void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, cons
     emitPieces(rec, p3, d3, pieces, type, gen, out);
 }
 
-HullD HullD::of(const std::vector<std::array<double, 3>>& pts, double scale) {
+HullD HullD::of(const std::vector<std::array<double, 3>>& pts, double scale, double minNormal) {
     HullD h;
     const size_t n = pts.size();
     auto sub = [](const std::array<double, 3>& a, const std::array<double, 3>& b) {
@@ -66,7 +66,7 @@ HullD HullD::of(const std::vector<std::array<double, 3>>& pts, double scale) {
                 std::array<double, 3> nv{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
                                          u[0] * v[1] - u[1] * v[0]};
                 const double len = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
-                if (!(len > 1e-12 * scale * scale)) continue;
+                if (!(len > minNormal * scale * scale)) continue;
                 for (double& c : nv) c /= len;
                 const double d = -(nv[0] * pts[i][0] + nv[1] * pts[i][1] + nv[2] * pts[i][2]);
                 bool below = true, above = true;
@@ -92,6 +92,23 @@ bool HullD::meets(const std::array<double, 3>& a, const std::array<double, 3>& b
         else if (fb > 0)
             hi = std::min(hi, fa / (fa - fb));
         if (hi < lo) return false;
+    }
+    return true;
+}
+
+bool HullD::mayMeet(const std::vector<int>& ids,
+                    const std::vector<std::array<double, 3>>& pts) const {
+    for (const auto& pl : planes) {
+        bool allBeyond = true;
+        for (int i : ids) {
+            const auto& a = pts[i];
+            const double fa = pl[0] * a[0] + pl[1] * a[1] + pl[2] * a[2] + pl[3] - 2 * margin;
+            if (!(fa > 0)) {
+                allBeyond = false;
+                break;
+            }
+        }
+        if (allBeyond) return false;
     }
     return true;
 }
@@ -233,6 +250,10 @@ struct EventPass {
     std::vector<std::array<double, 3>> lightD;         ///< the light's vertices (input doubles)
     std::vector<std::pair<int, int>> silEdges;         ///< edges silhouette from the light
     std::vector<int> silVertices;                      ///< vertices silhouette from the light
+    /// The hull of light and receiver, in double with a margin: every critical line of the
+    /// pair runs inside it, from a light point to a receiver point, so an occluder, edge or
+    /// vertex outside it generates nothing here.
+    HullD shaft;
 
     /// The receiver sees some of the light's front and the light some of the receiver's.
     bool faceEachOther() const {
@@ -287,11 +308,18 @@ void EventPass::lightPlaneCut() {
 bool EventPass::cullOccluders() {
     // Shaft culling: occluders must meet the box of light and receiver and lie partly strictly
     // in front of both planes (every blocking point is between a receiver point and the light).
-    Box3 shaft = rec.box;
-    shaft.add(lit.box);
-    for (int oid : s.tree.query(shaft.padded())) {
+    // The box query comes first; the hull of both then drops the polygons of the box that no
+    // segment from the light to the receiver can reach (most of them, when light and receiver
+    // are far apart and not aligned with the axes).
+    Box3 box = rec.box;
+    box.add(lit.box);
+    std::vector<std::array<double, 3>> shaftPoints = hullPoints(s, rec);
+    for (const auto& p : hullPoints(s, lit)) shaftPoints.push_back(p);
+    shaft = HullD::of(shaftPoints, s.bounds.diagonal(), 1e-6);
+    for (int oid : s.tree.query(box.padded())) {
         if (oid == receiver || oid == light) continue;
         const Polygon& occ = s.polygons[oid];
+        if (!shaft.mayMeet(occ.vertices, s.pointsD)) continue;
         if (!cx.anyStrictlyInFront(occ, receiver) || !cx.anyStrictlyInFront(occ, light)) continue;
         occluders.push_back(oid);
     }
@@ -314,10 +342,17 @@ void EventPass::collectCandidates() {
                 if (ra == 0 && rb == 0) continue;
                 if (la <= 0 && lb <= 0) continue;
                 if (ra <= 0 && rb <= 0) continue;
-                if (seenE.insert(eid).second) edges.emplace_back(eid, oid);
-                if (s.corner[e.a] && la > 0 && ra > 0 && seenV.insert(e.a).second)
+                // Outside the shaft: no critical line of this pair meets it. Each edge and
+                // vertex is still marked seen where it is first met, so that those kept come
+                // in the same order with the same owning polygon.
+                const auto& pa = s.pointsD[e.a];
+                const auto& pb = s.pointsD[e.b];
+                if (seenE.insert(eid).second && shaft.meets(pa, pb)) edges.emplace_back(eid, oid);
+                if (s.corner[e.a] && la > 0 && ra > 0 && seenV.insert(e.a).second &&
+                    shaft.meets(pa, pa))
                     vertices.emplace_back(e.a, oid);
-                if (s.corner[e.b] && lb > 0 && rb > 0 && seenV.insert(e.b).second)
+                if (s.corner[e.b] && lb > 0 && rb > 0 && seenV.insert(e.b).second &&
+                    shaft.meets(pb, pb))
                     vertices.emplace_back(e.b, oid);
             }
     }

@@ -103,9 +103,17 @@ struct HullD {
     double margin = 0;
 
     /// Hull of `pts` (brute force: meant for up to a dozen points); `scale` sets the margin.
-    static HullD of(const std::vector<std::array<double, 3>>& pts, double scale);
+    /// Planes whose unnormalised normal is shorter than `minNormal` scale^2 are left out (the
+    /// hull grows: still conservative); a larger `minNormal` keeps only planes whose direction
+    /// the doubles give well within the margin.
+    static HullD of(const std::vector<std::array<double, 3>>& pts, double scale,
+                    double minNormal = 1e-12);
     /// False only when no point of segment ab is in the hull.
     bool meets(const std::array<double, 3>& a, const std::array<double, 3>& b) const;
+    /// False only when every one of `pts` is beyond one plane of the hull (then their convex
+    /// hull misses it). A segment that meets() rejects with both ends beyond one plane is
+    /// rejected here too (the same arithmetic).
+    bool mayMeet(const std::vector<int>& ids, const std::vector<std::array<double, 3>>& pts) const;
 };
 
 /// The points whose hull bounds `poly`: its vertices, or its box corners past 12 vertices.

@@ -463,16 +463,22 @@ def make_room(sc, rng):
         sc.add("light%d" % (k + 1), lm, light_quad(lx, H - 1 / 64, 2.5, 0.75, 0.375))
 
 
-def make_town(sc, rng):
+def make_town(sc, rng, boxes=1000):
+    """`boxes` buildings on an n x n grid of unit cells with n = 32 sqrt(boxes / 1000) rounded
+    (32 for the default 1,000), the ground and the lights scaled with the grid."""
     ground_m = sc.material("ground", (0.6, 0.6, 0.55))
     house_m = sc.material("buildings", (0.85, 0.8, 0.75))
-    n = 32  # cells of 1 x 1, x and z from -16 to 16
-    sc.add("ground", ground_m, floor(17.0, n=8))
+    n = max(2, int(round(32 * math.sqrt(boxes / 1000.0))))  # cells of 1 x 1, -n/2 to n/2
+    while n * n < boxes:
+        n += 1
+    h0 = n // 2
+    f = n / 32.0  # scale of the light positions (1 for the default town)
+    sc.add("ground", ground_m, floor(h0 + 1.0, n=8))
     cells = [(i, j) for i in range(n) for j in range(n)]
     rng.shuffle(cells)
-    keep = sorted(cells[:1000])
+    keep = sorted(cells[:boxes])
     for k, (i, j) in enumerate(keep):
-        x0c, z0c = -16.0 + i, -16.0 + j
+        x0c, z0c = float(-h0 + i), float(-h0 + j)
         spans = []
         for c0 in (x0c, z0c):
             if rng.random() < 0.25:  # fills its cell: touches a neighbour filling its own
@@ -485,8 +491,8 @@ def make_town(sc, rng):
         sc.add("building%d" % (k + 1), house_m,
                box(spans[0][0], spans[0][1], 0.0, h, spans[1][0], spans[1][1]))
     lm = sc.light_material()
-    sc.add("light1", lm, light_quad(-6.0, 20.0, -4.0, 3.0, 3.0))
-    sc.add("light2", lm, light_quad(7.0, 20.0, 5.0, 3.0, 3.0))
+    sc.add("light1", lm, light_quad(snap(-6.0 * f), 20.0, snap(-4.0 * f), 3.0, 3.0))
+    sc.add("light2", lm, light_quad(snap(7.0 * f), 20.0, snap(5.0 * f), 3.0, 3.0))
 
 
 def make_terrain(sc, rng):
@@ -615,12 +621,17 @@ def main(argv):
     ap.add_argument("--assimp", default=None,
                     help="folder of the assimp test models (default: the first of %s that "
                          "exists)" % ", ".join(ASSIMP_DIRS))
+    ap.add_argument("--town-boxes", type=int, default=1000,
+                    help="buildings of the town (default 1000; fewer make a smaller town on a "
+                         "smaller grid, for measuring how the time grows)")
     ap.add_argument("--fan", action="store_true",
                     help="fan-triangulate the n-gons of the assimp models (default: keep them)")
     a = ap.parse_args(argv)
 
     if not 0.0 < a.kd_max < 1.0:
         ap.error("--kd-max must be in (0, 1)")
+    if a.town_boxes < 1:
+        ap.error("--town-boxes must be at least 1")
     if not a.radiance > 0:
         ap.error("--radiance must be positive")
     names = [n.strip() for n in a.models.split(",") if n.strip()]
@@ -641,7 +652,10 @@ def main(argv):
                   % (name, a.seed, a.kd_max)]
         if name in MAKERS:
             sc = Scene(name, DESCRIPTIONS[name], a.kd_max, a.radiance)
-            MAKERS[name](sc, random.Random("%d-%s" % (a.seed, name)))
+            if name == "town":
+                make_town(sc, random.Random("%d-%s" % (a.seed, name)), a.town_boxes)
+            else:
+                MAKERS[name](sc, random.Random("%d-%s" % (a.seed, name)))
             header.append(DESCRIPTIONS[name] + ".")
             source = "generated"
         else:
