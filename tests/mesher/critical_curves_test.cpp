@@ -146,6 +146,51 @@ TEST_CASE("EV and VE curves of a parallel occluder equal the similar-triangle po
     CHECK(found);
 }
 
+TEST_CASE("shaft culling drops only occluders no light-to-receiver segment meets",
+          "[mesher][exact]") {
+    // Floor y = 0 over [-10, 10]^2, light [-1, 1]^2 at y = 3. At y = 2.5 the hull of the two
+    // spans x, z in [-2.5, 2.5]. Three squares lie in the box of light and floor and in front of
+    // both: one inside the hull, one straddling its side (x from 2 to 4), and one wholly outside
+    // it (x, z from 8 to 9). Only the last is culled, and the floor's curves are those of the
+    // scene without it: 16 EV and 16 VE of the inside square, 6 and 6 of the straddling one.
+    auto build = [](bool withOutside) {
+        SceneBuilder b;
+        b.square(-10, 10, -10, 10, 0, true, false, "floor");
+        b.square(-1, 1, -1, 1, 3, false, true, "light");
+        b.square(-0.5, 0.75, -0.25, 0.5, 1.25, true, false, "inside");
+        b.square(2, 4, -0.5, 0.5, 2.5, true, false, "straddle");
+        if (withOutside) b.square(8, 9, 8, 9, 2.5, true, false, "outside");
+        return b.scene;
+    };
+    const Scene withScene = build(true), withoutScene = build(false);
+    Diagnostics diag;
+    const ExactScene with = buildExactScene(withScene, diag);
+    const ExactScene without = buildExactScene(withoutScene, diag);
+    REQUIRE(with.polygons.size() == 5);
+    EventCounters cw, co;
+    const auto curves = criticalCurves(with, 0, 1, cw);
+    const auto reference = criticalCurves(without, 0, 1, co);
+    CHECK(cw.occluders == 2);  // the box alone keeps 3
+    CHECK(co.occluders == 2);
+    int ev[2] = {0, 0}, ve[2] = {0, 0};
+    for (const auto& c : curves) {
+        REQUIRE((c.gen.occluder == 2 || c.gen.occluder == 3));
+        const int k = c.gen.occluder - 2;
+        if (c.type == EdgeType::EV) ++ev[k];
+        if (c.type == EdgeType::VE) ++ve[k];
+    }
+    CHECK(ev[0] == 16);
+    CHECK(ve[0] == 16);
+    CHECK(ev[1] == 6);
+    CHECK(ve[1] == 6);
+    CHECK(curves.size() == 44);
+    REQUIRE(curves.size() == reference.size());
+    for (size_t i = 0; i < curves.size(); ++i) {
+        CHECK(curves[i].type == reference[i].type);
+        CHECK(curves[i].points == reference[i].points);  // exact, in the same order
+    }
+}
+
 TEST_CASE("no events from occluders behind the light or below the receiver", "[mesher][exact]") {
     SceneBuilder b;
     b.square(-10, 10, -10, 10, 0, true, false, "floor");
