@@ -429,166 +429,186 @@ double diameterOf(const Vec3d* c, int n) {
     return d;
 }
 
-/// Form factors from every visible node to every usable patch in front of it, by shadow rays to
-/// the patch's samples in packets of 16. Sets the pairs, form-factor sums, gather rays and
-/// seconds of `st`. `progress` gets stage "form factors".
+/// The gather's rows of one point at a time (a node, or any point of a polygon): the form
+/// factors from the point to every usable patch in front of it, by shadow rays to the patch's
+/// samples in packets of 16, and the near field. Holds the scratch buffers of one thread.
+class RowBuilder {
+public:
+    explicit RowBuilder(const Setup& su) : su_(su), from_(16) {
+        nearOptions_.factor = su.options.nearField;
+        nearOptions_.depth = su.options.nearDepth;
+        nearOptions_.rays = su.options.nearRays;
+    }
+
+    /// The rows of the point x (unit normal n) of `polygon`, its shadow rays from o; `stream`
+    /// seeds its near-field jitter (the node index for nodes). Returns the sum of its form
+    /// factors; counts its pairs and rays.
+    double build(uint64_t stream, const Vec3d& x, const Vec3d& n, int polygon, const Vec3d& o,
+                 std::vector<std::pair<uint32_t, float>>& row,
+                 std::vector<std::pair<uint32_t, float>>& nrow, int& pairs, int64_t& rays) {
+        const std::vector<Patch>& patches = su_.patches;
+        const int kk = su_.kk;
+        const double nearFactor = su_.options.nearField;
+        double formFactorSum = 0;
+        nodeTerms_.clear();
+        pending_.clear();
+        to_.clear();
+        w_.clear();
+        sampleOf_.clear();
+        const double nx = dot(n, x);
+        for (int j = 0; j < int(patches.size()); ++j) {
+            const Patch& p = patches[j];
+            if (p.polygon == polygon || !su_.patchUsable[j]) continue;
+            // x must be in front of the patch, and the patch partly in front of x.
+            if (!(dot(p.normal, x) > p.offset)) continue;
+            bool ahead = false;
+            for (const auto& c : p.corners) ahead |= dot(n, c) > nx;
+            if (!ahead) continue;
+            if (nearFactor > 0 &&
+                norm(sub(p.centroid, x)) <
+                    nearFactor * diameterOf(p.corners.data(), int(p.corners.size()))) {
+                const double f = nearField(stream, j, x, n, o, rays);
+                if (f > 0) {
+                    ++pairs;
+                    formFactorSum += f;
+                }
+                continue;
+            }
+            Pending pd{j, int(to_.size())};
+            for (int s = 0; s < kk; ++s) {
+                const PatchSample& ps = su_.samples[size_t(j) * kk + s];
+                const Vec3d d = sub(ps.pos, x);
+                const double r2 = dot(d, d);
+                const double cx = dot(n, d), cp = -dot(p.normal, d);
+                if (cx <= 0 || cp <= 0 || r2 == 0) continue;
+                w_.push_back(ps.jac * cx * cp / (r2 * r2));
+                to_.push_back(madd(ps.pos, p.normal, su_.rayOffset));
+                sampleOf_.push_back(uint32_t(size_t(j) * kk + s));
+            }
+            pd.rayCount = int(to_.size()) - pd.firstRay;
+            if (pd.rayCount > 0) pending_.push_back(pd);
+        }
+        visible_.assign(to_.size(), 0);
+        std::fill(from_.begin(), from_.end(), o);
+        bool hit[16];
+        for (size_t r0 = 0; r0 < to_.size(); r0 += 16) {
+            const int batch = int(std::min<size_t>(16, to_.size() - r0));
+            su_.embree.occluded16(batch, from_.data(), to_.data() + r0, 0, 0, hit);
+            for (int m = 0; m < batch; ++m) visible_[r0 + m] = !hit[m];
+        }
+        rays += int64_t(to_.size());
+        for (Pending& pd : pending_) {
+            for (int r = pd.firstRay; r < pd.firstRay + pd.rayCount; ++r) {
+                pd.wSum += w_[r];
+                if (visible_[r]) pd.wVis += w_[r];
+            }
+            // The analytic factor only for patches that some ray reaches: in cluttered
+            // scenes most candidate patches are hidden.
+            if (!(pd.wVis > 0)) continue;
+            const Patch& p = patches[pd.patch];
+            const double fu =
+                pointPolygonFormFactorSmall(x, n, p.corners.data(), int(p.corners.size()));
+            if (!(fu * pd.wVis / pd.wSum > 1e-12)) continue;
+            ++pairs;
+            formFactorSum += fu * pd.wVis / pd.wSum;
+            for (int r = pd.firstRay; r < pd.firstRay + pd.rayCount; ++r)
+                if (visible_[r] && su_.samples[sampleOf_[r]].tri >= 0)
+                    row.push_back({sampleOf_[r], float(fu * w_[r] / pd.wSum)});
+        }
+        // The near field's terms, one per node.
+        std::sort(nodeTerms_.begin(), nodeTerms_.end(),
+                  [](const auto& a, const auto& b) { return a.first < b.first; });
+        for (size_t a = 0; a < nodeTerms_.size();) {
+            double f = 0;
+            size_t b = a;
+            for (; b < nodeTerms_.size() && nodeTerms_[b].first == nodeTerms_[a].first; ++b)
+                f += nodeTerms_[b].second;
+            nrow.push_back({nodeTerms_[a].first, float(f)});
+            a = b;
+        }
+        return formFactorSum;
+    }
+
+private:
+    /// The near field of patch j (nearFieldQuadrature): each point's visibility by a shadow
+    /// ray, its value from the mesh triangle under it, spread onto that triangle's corners.
+    double nearField(uint64_t stream, int j, const Vec3d& x, const Vec3d& n, const Vec3d& o,
+                     int64_t& rays) {
+        const Patch& p = su_.patches[j];
+        const DiscontinuityMesh& mesh = su_.mesh;
+        pts_.clear();
+        nearFieldQuadrature(x, n, p.corners.data(), int(p.corners.size()), nearOptions_,
+                            su_.options.seed, stream * su_.patches.size() + j, pts_);
+        nearTo_.resize(pts_.size());
+        nearFrom_.assign(pts_.size(), o);
+        nearHit_.resize(pts_.size());
+        for (size_t r = 0; r < pts_.size(); ++r)
+            nearTo_[r] = madd(pts_[r].pos, p.normal, su_.rayOffset);
+        bool hit[16];
+        for (size_t r0 = 0; r0 < pts_.size(); r0 += 16) {
+            const int batch = int(std::min<size_t>(16, pts_.size() - r0));
+            su_.embree.occluded16(batch, nearFrom_.data() + r0, nearTo_.data() + r0, 0, 0, hit);
+            for (int r = 0; r < batch; ++r) nearHit_[r0 + r] = hit[r];
+        }
+        rays += int64_t(pts_.size());
+        double sum = 0;
+        for (size_t r = 0; r < pts_.size(); ++r) {
+            if (nearHit_[r]) continue;
+            sum += pts_[r].weight;
+            const auto loc = su_.locator.locate(p.polygon, pts_[r].pos, 1e-7);
+            if (!loc || mesh.triangles[loc->triangle].hidden) continue;
+            const auto& tn = mesh.triangles[loc->triangle].node;
+            const double bc[3] = {1 - loc->b1 - loc->b2, loc->b1, loc->b2};
+            for (int e = 0; e < 3; ++e)
+                if (bc[e] != 0) nodeTerms_.push_back({uint32_t(tn[e]), pts_[r].weight * bc[e]});
+        }
+        return sum;
+    }
+
+    struct Pending {
+        int patch, firstRay, rayCount = 0;
+        double wSum = 0, wVis = 0;
+    };
+    const Setup& su_;
+    NearFieldOptions nearOptions_;
+    // Rays of all the patches of one point go out in full packets of 16.
+    std::vector<Pending> pending_;
+    std::vector<Vec3d> to_, from_;
+    std::vector<double> w_;
+    std::vector<uint32_t> sampleOf_;
+    std::vector<uint8_t> visible_;
+    std::vector<std::pair<uint32_t, double>> nodeTerms_;
+    std::vector<WeightedPoint> pts_;
+    std::vector<Vec3d> nearTo_, nearFrom_;
+    std::vector<uint8_t> nearHit_;
+};
+
+/// Form factors from every visible node to every usable patch in front of it (RowBuilder).
+/// Sets the pairs, form-factor sums, gather rays and seconds of `st`. `progress` gets stage
+/// "form factors".
 GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgressFn& progress,
                        SolveStats& st) {
     const auto t0 = Clock::now();
     const DiscontinuityMesh& mesh = su.mesh;
     const int nNodes = int(mesh.nodes.size());
-    const std::vector<Patch>& patches = su.patches;
-    const int kk = su.kk;
     GatherRows rows;
     rows.samples.resize(nNodes);
     rows.nodes.resize(nNodes);
-    const double nearFactor = su.options.nearField;
-    NearFieldOptions nearOptions;
-    nearOptions.factor = nearFactor;
-    nearOptions.depth = su.options.nearDepth;
-    nearOptions.rays = su.options.nearRays;
     std::vector<int> pairCount(nNodes, 0);
     std::vector<double> formFactorSum(nNodes, 0);
     std::atomic<int64_t> gatherRays{0};
-    if (!patches.empty()) {
+    if (!su.patches.empty()) {
         Progress prog(progress, "form factors", nNodes);
         parallelChunks(arena, nNodes, 16, [&](int begin, int end) {
             int64_t rays = 0;
-            // Rays of all the patches of one node go out in full packets of 16.
-            struct Pending {
-                int patch, firstRay, rayCount = 0;
-                double wSum = 0, wVis = 0;
-            };
-            std::vector<Pending> pending;
-            std::vector<Vec3d> to;
-            std::vector<double> w;
-            std::vector<uint32_t> sampleOf;
-            std::vector<uint8_t> visible;
-            std::vector<Vec3d> from(16);
-            bool hit[16];
-            std::vector<std::pair<uint32_t, double>> nodeTerms;
-            // The near field of patch j (nearFieldQuadrature): each point's visibility by a
-            // shadow ray, its value from the mesh triangle under it, spread onto that
-            // triangle's corners.
-            std::vector<WeightedPoint> pts;
-            std::vector<Vec3d> nearTo, nearFrom;
-            std::vector<uint8_t> nearHit;
-            auto nearField = [&](int i, int j, const Vec3d& x, const Vec3d& n, const Vec3d& o) {
-                const Patch& p = patches[j];
-                pts.clear();
-                nearFieldQuadrature(x, n, p.corners.data(), int(p.corners.size()), nearOptions,
-                                    su.options.seed, uint64_t(i) * patches.size() + j, pts);
-                nearTo.resize(pts.size());
-                nearFrom.assign(pts.size(), o);
-                nearHit.resize(pts.size());
-                for (size_t r = 0; r < pts.size(); ++r)
-                    nearTo[r] = madd(pts[r].pos, p.normal, su.rayOffset);
-                for (size_t r0 = 0; r0 < pts.size(); r0 += 16) {
-                    const int batch = int(std::min<size_t>(16, pts.size() - r0));
-                    su.embree.occluded16(batch, nearFrom.data() + r0, nearTo.data() + r0, 0, 0,
-                                         hit);
-                    for (int r = 0; r < batch; ++r) nearHit[r0 + r] = hit[r];
-                }
-                rays += int64_t(pts.size());
-                double sum = 0;
-                for (size_t r = 0; r < pts.size(); ++r) {
-                    if (nearHit[r]) continue;
-                    sum += pts[r].weight;
-                    const auto loc = su.locator.locate(p.polygon, pts[r].pos, 1e-7);
-                    if (!loc || mesh.triangles[loc->triangle].hidden) continue;
-                    const auto& tn = mesh.triangles[loc->triangle].node;
-                    const double bc[3] = {1 - loc->b1 - loc->b2, loc->b1, loc->b2};
-                    for (int e = 0; e < 3; ++e)
-                        if (bc[e] != 0)
-                            nodeTerms.push_back({uint32_t(tn[e]), pts[r].weight * bc[e]});
-                }
-                return sum;
-            };
+            RowBuilder builder(su);
             for (int i = begin; i < end; ++i) {
                 if (!su.frame.visible[i]) continue;
-                nodeTerms.clear();
-                const Vec3d& x = su.frame.evalPoint[i];
-                const Vec3d& n = su.normalOf(i);
-                const int polygon = mesh.nodes[i].polygon;
-                const Vec3d& o = su.frame.rayOrigin[i];
-                pending.clear();
-                to.clear();
-                w.clear();
-                sampleOf.clear();
-                const double nx = dot(n, x);
-                for (int j = 0; j < int(patches.size()); ++j) {
-                    const Patch& p = patches[j];
-                    if (p.polygon == polygon || !su.patchUsable[j]) continue;
-                    // x must be in front of the patch, and the patch partly in front of x.
-                    if (!(dot(p.normal, x) > p.offset)) continue;
-                    bool ahead = false;
-                    for (const auto& c : p.corners) ahead |= dot(n, c) > nx;
-                    if (!ahead) continue;
-                    if (nearFactor > 0 &&
-                        norm(sub(p.centroid, x)) <
-                            nearFactor * diameterOf(p.corners.data(), int(p.corners.size()))) {
-                        const double f = nearField(i, j, x, n, o);
-                        if (f > 0) {
-                            ++pairCount[i];
-                            formFactorSum[i] += f;
-                        }
-                        continue;
-                    }
-                    Pending pd{j, int(to.size())};
-                    for (int s = 0; s < kk; ++s) {
-                        const PatchSample& ps = su.samples[size_t(j) * kk + s];
-                        const Vec3d d = sub(ps.pos, x);
-                        const double r2 = dot(d, d);
-                        const double cx = dot(n, d), cp = -dot(p.normal, d);
-                        if (cx <= 0 || cp <= 0 || r2 == 0) continue;
-                        w.push_back(ps.jac * cx * cp / (r2 * r2));
-                        to.push_back(madd(ps.pos, p.normal, su.rayOffset));
-                        sampleOf.push_back(uint32_t(size_t(j) * kk + s));
-                    }
-                    pd.rayCount = int(to.size()) - pd.firstRay;
-                    if (pd.rayCount > 0) pending.push_back(pd);
-                }
-                visible.assign(to.size(), 0);
-                std::fill(from.begin(), from.end(), o);
-                for (size_t r0 = 0; r0 < to.size(); r0 += 16) {
-                    const int batch = int(std::min<size_t>(16, to.size() - r0));
-                    su.embree.occluded16(batch, from.data(), to.data() + r0, 0, 0, hit);
-                    for (int m = 0; m < batch; ++m) visible[r0 + m] = !hit[m];
-                }
-                rays += int64_t(to.size());
-                auto& row = rows.samples[i];
-                for (Pending& pd : pending) {
-                    for (int r = pd.firstRay; r < pd.firstRay + pd.rayCount; ++r) {
-                        pd.wSum += w[r];
-                        if (visible[r]) pd.wVis += w[r];
-                    }
-                    // The analytic factor only for patches that some ray reaches: in cluttered
-                    // scenes most candidate patches are hidden.
-                    if (!(pd.wVis > 0)) continue;
-                    const Patch& p = patches[pd.patch];
-                    const double fu =
-                        pointPolygonFormFactorSmall(x, n, p.corners.data(), int(p.corners.size()));
-                    if (!(fu * pd.wVis / pd.wSum > 1e-12)) continue;
-                    ++pairCount[i];
-                    formFactorSum[i] += fu * pd.wVis / pd.wSum;
-                    for (int r = pd.firstRay; r < pd.firstRay + pd.rayCount; ++r)
-                        if (visible[r] && su.samples[sampleOf[r]].tri >= 0)
-                            row.push_back({sampleOf[r], float(fu * w[r] / pd.wSum)});
-                }
-                row.shrink_to_fit();
-                // The near field's terms, one per node.
-                std::sort(nodeTerms.begin(), nodeTerms.end(),
-                          [](const auto& a, const auto& b) { return a.first < b.first; });
-                auto& nrow = rows.nodes[i];
-                for (size_t a = 0; a < nodeTerms.size();) {
-                    double f = 0;
-                    size_t b = a;
-                    for (; b < nodeTerms.size() && nodeTerms[b].first == nodeTerms[a].first; ++b)
-                        f += nodeTerms[b].second;
-                    nrow.push_back({nodeTerms[a].first, float(f)});
-                    a = b;
-                }
-                nrow.shrink_to_fit();
+                formFactorSum[i] = builder.build(
+                    uint64_t(i), su.frame.evalPoint[i], su.normalOf(i), mesh.nodes[i].polygon,
+                    su.frame.rayOrigin[i], rows.samples[i], rows.nodes[i], pairCount[i], rays);
+                rows.samples[i].shrink_to_fit();
+                rows.nodes[i].shrink_to_fit();
             }
             gatherRays += rays;
             prog.add(end - begin);
@@ -598,7 +618,7 @@ GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgr
     int counted = 0;
     for (int i = 0; i < nNodes; ++i) {
         st.pairs += pairCount[i];
-        if (!su.frame.visible[i] || patches.empty()) continue;
+        if (!su.frame.visible[i] || su.patches.empty()) continue;
         const double f = formFactorSum[i];
         fMin = std::min(fMin, f);
         fMax = std::max(fMax, f);
@@ -613,6 +633,34 @@ GatherRows formFactors(const Setup& su, tbb::task_arena& arena, const SolveProgr
     st.gatherRays = gatherRays;
     st.secondsFormFactors = secondsSince(t0);
     return rows;
+}
+
+/// The reflected radiosity at every patch sample, interpolated in the mesh triangle under it.
+void sampleValues(const Setup& su, const std::vector<Vec3d>& reflected,
+                  std::vector<Vec3d>& sampleValue) {
+    sampleValue.resize(su.samples.size());
+    for (size_t s = 0; s < su.samples.size(); ++s) {
+        const PatchSample& ps = su.samples[s];
+        if (ps.tri < 0) {
+            sampleValue[s] = {0, 0, 0};
+            continue;
+        }
+        const auto& tn = su.mesh.triangles[ps.tri].node;
+        const double b0 = 1 - ps.b1 - ps.b2;
+        Vec3d v = mul(reflected[tn[0]], b0);
+        v = madd(v, reflected[tn[1]], ps.b1);
+        sampleValue[s] = madd(v, reflected[tn[2]], ps.b2);
+    }
+}
+
+/// The gathered irradiance of one point's rows.
+Vec3d gathered(const std::vector<std::pair<uint32_t, float>>& row,
+               const std::vector<std::pair<uint32_t, float>>& nrow,
+               const std::vector<Vec3d>& sampleValue, const std::vector<Vec3d>& reflected) {
+    Vec3d g{0, 0, 0};
+    for (const auto& [smp, f] : row) g = madd(g, sampleValue[smp], double(f));
+    for (const auto& [nd, f] : nrow) g = madd(g, reflected[nd], double(f));
+    return g;
 }
 
 /// Gathering iterations (Jacobi: iteration k adds the k-th bounce) from the direct light in
@@ -635,21 +683,10 @@ bool gather(const Setup& su, const GatherRows& rows, tbb::task_arena& arena,
         emitted[i] = su.frame.visible[i] ? mul(m.ke, M_PI) : Vec3d{0, 0, 0};
         for (int c = 0; c < 3; ++c) reflected[i][c] = rho[i][c] * sol.irradiance[i][c];
     }
-    std::vector<Vec3d> sampleValue(su.samples.size());
+    std::vector<Vec3d> sampleValue;
     bool diverged = false;
     for (int it = 0; it < options.maxBounces && !su.patches.empty(); ++it) {
-        for (size_t s = 0; s < su.samples.size(); ++s) {
-            const PatchSample& ps = su.samples[s];
-            if (ps.tri < 0) {
-                sampleValue[s] = {0, 0, 0};
-                continue;
-            }
-            const auto& tn = mesh.triangles[ps.tri].node;
-            const double b0 = 1 - ps.b1 - ps.b2;
-            Vec3d v = mul(reflected[tn[0]], b0);
-            v = madd(v, reflected[tn[1]], ps.b1);
-            sampleValue[s] = madd(v, reflected[tn[2]], ps.b2);
-        }
+        sampleValues(su, reflected, sampleValue);
         double bMax = 0;
         for (int i = 0; i < nNodes; ++i)
             bMax = std::max(bMax, maxComponent(add(reflected[i], emitted[i])));
@@ -657,10 +694,7 @@ bool gather(const Setup& su, const GatherRows& rows, tbb::task_arena& arena,
         std::vector<double> change(nNodes, 0);
         parallelChunks(arena, nNodes, 1024, [&](int begin, int end) {
             for (int i = begin; i < end; ++i) {
-                Vec3d g{0, 0, 0};
-                for (const auto& [smp, f] : rows.samples[i])
-                    g = madd(g, sampleValue[smp], double(f));
-                for (const auto& [nd, f] : rows.nodes[i]) g = madd(g, reflected[nd], double(f));
+                const Vec3d g = gathered(rows.samples[i], rows.nodes[i], sampleValue, reflected);
                 double ch = 0;
                 for (int c = 0; c < 3; ++c) {
                     next[i][c] = rho[i][c] * (sol.irradiance[i][c] + g[c]);
@@ -739,10 +773,50 @@ void warnNotConverged(const DiscontinuityMesh& mesh, const SolveOptions& options
                   ")");
 }
 
+/// The irradiance gathered at each probe from the solution's reflected radiosity (RowBuilder:
+/// the rows a node there would get, seeded past the nodes' streams). `progress` gets stage
+/// "probes".
+void gatherProbes(const Setup& su, tbb::task_arena& arena, const SolveProgressFn& progress,
+                  const Solution& sol, const std::vector<Vec3d>& emitted,
+                  const std::vector<SurfacePoint>& probes, std::vector<Vec3d>& out) {
+    const DiscontinuityMesh& mesh = su.mesh;
+    const int nNodes = int(mesh.nodes.size());
+    std::vector<Vec3d> reflected(nNodes), sampleValue;
+    for (int i = 0; i < nNodes; ++i) reflected[i] = sub(sol.radiosity[i], emitted[i]);
+    sampleValues(su, reflected, sampleValue);
+    const int n = int(probes.size());
+    Progress prog(progress, "probes", n);
+    parallelChunks(arena, n, 16, [&](int begin, int end) {
+        RowBuilder builder(su);
+        std::vector<std::pair<uint32_t, float>> row, nrow;
+        int pairs = 0;
+        int64_t rays = 0;
+        for (int q = begin; q < end; ++q) {
+            const SurfacePoint& p = probes[q];
+            if (p.polygon < 0 || p.polygon >= int(mesh.polygons.size())) continue;
+            const Vec3d& normal = mesh.polygons[p.polygon].normal;
+            row.clear();
+            nrow.clear();
+            builder.build(uint64_t(nNodes) + uint64_t(q), p.pos, normal, p.polygon,
+                          madd(p.pos, normal, su.rayOffset), row, nrow, pairs, rays);
+            out[q] = gathered(row, nrow, sampleValue, reflected);
+        }
+        prog.add(end - begin);
+    });
+}
+
 }  // namespace
 
 Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
                         Diagnostics& diag, const SolveProgressFn& progress) {
+    std::vector<Vec3d> none;
+    return solveRadiosity(mesh, options, diag, progress, {}, none);
+}
+
+Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
+                        Diagnostics& diag, const SolveProgressFn& progress,
+                        const std::vector<SurfacePoint>& probes,
+                        std::vector<Vec3d>& probeGathered) {
     const auto tStart = Clock::now();
     Solution sol;
     SolveStats& st = sol.stats;
@@ -769,6 +843,9 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
     energyBalance(su, emitted, sol);
     st.secondsIterations = secondsSince(t0);  // with the energy balance
     if (!st.converged) warnNotConverged(mesh, options, st, diverged, diag);
+    probeGathered.assign(probes.size(), Vec3d{0, 0, 0});
+    if (!probes.empty() && !su.patches.empty())
+        gatherProbes(su, arena, progress, sol, emitted, probes, probeGathered);
     st.secondsTotal = secondsSince(tStart);
     return sol;
 }

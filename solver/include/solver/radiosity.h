@@ -84,6 +84,21 @@ using SolveProgressFn = std::function<void(const char*, double)>;
 Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
                         Diagnostics& diag, const SolveProgressFn& progress = {});
 
+/// A point of one of the mesh's polygons (on its plane).
+struct SurfacePoint {
+    int polygon = -1;
+    Vec3d pos{0, 0, 0};
+};
+
+/// solveRadiosity, and then the irradiance gathered at each of `probes` from the solution's
+/// reflected radiosity, into `probeGathered` (same indexing): the solver's gather for one point,
+/// as a node placed there would receive it (the same patches and samples, the near field with
+/// its own jitter; shadow rays from just off the polygon's front). Zero without interreflection
+/// (options.maxBounces 0). `progress` also gets stage "probes".
+Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
+                        Diagnostics& diag, const SolveProgressFn& progress,
+                        const std::vector<SurfacePoint>& probes, std::vector<Vec3d>& probeGathered);
+
 }  // namespace dmesh
 
 namespace dmesh {
