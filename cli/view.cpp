@@ -228,6 +228,8 @@ nlohmann::ordered_json runMeshReport(const pipeline::RunResult& r, const RunArgs
           {"rounds", r.adaptive.rounds},
           {"inserted", r.adaptive.inserted},
           {"largest_relative_error", r.adaptive.largestRelativeError},
+          {"indirect_rounds", r.adaptive.indirectRounds},
+          {"largest_relative_error_indirect", r.adaptive.largestIndirectError},
           {"reached_target", r.adaptive.reachedTarget},
           {"reached_budget", r.adaptive.reachedBudget},
           {"seconds", r.adaptive.seconds}}}};
@@ -237,13 +239,19 @@ nlohmann::ordered_json runMeshReport(const pipeline::RunResult& r, const RunArgs
 nlohmann::ordered_json runSolveReport(const pipeline::RunResult& r, const RunArgs& a, double tSolve,
                                       double tWrite) {
     const SolveStats& ss = r.solution.stats;
-    const nlohmann::ordered_json solveSteps = {{"setup", ss.secondsSetup},
-                                               {"direct", ss.secondsDirect},
-                                               {"form_factors", ss.secondsFormFactors},
-                                               {"iterations", ss.secondsIterations},
-                                               {"write", tWrite}};
+    // A solution that the refinement's last round computed (the same mesh and options) took
+    // no time here: its own seconds are in the mesh stage's adaptive step.
+    const nlohmann::ordered_json solveSteps =
+        r.solvedByRefinement
+            ? nlohmann::ordered_json{{"from_refinement", r.seconds.solve}, {"write", tWrite}}
+            : nlohmann::ordered_json{{"setup", ss.secondsSetup},
+                                     {"direct", ss.secondsDirect},
+                                     {"form_factors", ss.secondsFormFactors},
+                                     {"iterations", ss.secondsIterations},
+                                     {"write", tWrite}};
     return {{"seconds", tSolve},
             {"steps", solveSteps},
+            {"solved_in_refinement", r.solvedByRefinement},
             {"seconds_direct", ss.secondsDirect},
             {"seconds_form_factors", ss.secondsFormFactors},
             {"seconds_iterations", ss.secondsIterations},

@@ -32,6 +32,8 @@ void meshStage(const Scene& scene, const Options& opt, Diagnostics& diag,
         AdaptiveOptions ao;
         const double nodes = double(r.mesh.nodes.size());
         ao.threads = opt.solve.threads;
+        ao.solve = opt.solve;
+        if (opt.adaptive <= 0) ao.indirectRounds = opt.indirectRounds;
         if (opt.adaptive > 0) {
             ao.targetNodes = std::lround(opt.adaptive * nodes);
             say("mesh   a posteriori refinement to " + std::to_string(ao.targetNodes) + " nodes");
@@ -46,7 +48,7 @@ void meshStage(const Scene& scene, const Options& opt, Diagnostics& diag,
                           ao.targetError, ao.targetNodes);
             say(buf);
         }
-        r.mesh = refineByError(refinable, ao, diag, &r.adaptive, progress);
+        r.mesh = refineByError(refinable, ao, diag, &r.adaptive, progress, &r.refinementSolution);
     }
     r.seconds.adaptive = r.adaptive.seconds;
     const auto tInvariants = Clock::now();
@@ -107,7 +109,14 @@ RunResult run(const Scene& scene, const Options& opt, Diagnostics& diag, const P
 
     auto t0 = Clock::now();
     if (hooks.log) hooks.log("solve  direct light, form factors, gathering");
-    r.solution = solveRadiosity(r.mesh, opt.solve, diag, progress);
+    if (r.refinementSolution) {
+        // The refinement's last round solved this mesh with these options: the same solution.
+        r.solution = std::move(*r.refinementSolution);
+        r.refinementSolution.reset();
+        r.solvedByRefinement = true;
+    } else {
+        r.solution = solveRadiosity(r.mesh, opt.solve, diag, progress);
+    }
     r.seconds.solve = since(t0);
     if (hooks.solved) hooks.solved(r);
 

@@ -809,14 +809,6 @@ void gatherProbes(const Setup& su, tbb::task_arena& arena, const SolveProgressFn
 
 Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
                         Diagnostics& diag, const SolveProgressFn& progress) {
-    std::vector<Vec3d> none;
-    return solveRadiosity(mesh, options, diag, progress, {}, none);
-}
-
-Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
-                        Diagnostics& diag, const SolveProgressFn& progress,
-                        const std::vector<SurfacePoint>& probes,
-                        std::vector<Vec3d>& probeGathered) {
     const auto tStart = Clock::now();
     Solution sol;
     SolveStats& st = sol.stats;
@@ -843,11 +835,26 @@ Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& optio
     energyBalance(su, emitted, sol);
     st.secondsIterations = secondsSince(t0);  // with the energy balance
     if (!st.converged) warnNotConverged(mesh, options, st, diverged, diag);
-    probeGathered.assign(probes.size(), Vec3d{0, 0, 0});
-    if (!probes.empty() && !su.patches.empty())
-        gatherProbes(su, arena, progress, sol, emitted, probes, probeGathered);
     st.secondsTotal = secondsSince(tStart);
     return sol;
+}
+
+std::vector<Vec3d> gatherAtPoints(const DiscontinuityMesh& mesh, const Solution& solution,
+                                  const SolveOptions& options,
+                                  const std::vector<SurfacePoint>& points,
+                                  const SolveProgressFn& progress) {
+    std::vector<Vec3d> out(points.size(), Vec3d{0, 0, 0});
+    if (points.empty() || options.maxBounces <= 0 || mesh.polygons.empty()) return out;
+    if (solution.radiosity.size() != mesh.nodes.size())
+        throw SceneError({"", 0}, "the solution does not have one value per mesh node");
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+    const Setup su(mesh, options, progress);
+    if (su.patches.empty()) return out;
+    std::vector<Vec3d> emitted(mesh.nodes.size());
+    for (size_t i = 0; i < mesh.nodes.size(); ++i)
+        emitted[i] = su.frame.visible[i] ? mul(su.materialOf(int(i)).ke, M_PI) : Vec3d{0, 0, 0};
+    gatherProbes(su, arena, progress, solution, emitted, points, out);
+    return out;
 }
 }  // namespace dmesh
 

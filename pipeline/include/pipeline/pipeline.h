@@ -46,6 +46,9 @@ struct Options {
     double targetError = 0.01;
     long maxNodes = 0;
     double maxNodesFactor = 20;
+    /// With `targetError` and interreflection: rounds driven by the reflected light with
+    /// interreflection after the direct ones, at most (AdaptiveOptions::indirectRounds).
+    int indirectRounds = 2;
     SolveOptions solve;
     /// The camera, from the mesh (it may frame it); empty: no view stage.
     std::function<Camera(const DiscontinuityMesh&)> camera;
@@ -64,8 +67,12 @@ struct RunResult {
     AdaptiveStats adaptive;  ///< rounds, inserted points (zero without refinement)
     MeshInvariants invariants;
     Solution solution;
-    Camera camera;  ///< when viewed
-    Images images;  ///< when viewed
+    /// The solution came from the refinement's last round (the same mesh and solve options):
+    /// the solve stage did not solve again, and the solution's seconds are in `adaptive`.
+    bool solvedByRefinement = false;
+    std::optional<Solution> refinementSolution;  ///< until the solve stage takes it
+    Camera camera;                               ///< when viewed
+    Images images;                               ///< when viewed
     Seconds seconds;
 };
 

@@ -90,14 +90,16 @@ struct SurfacePoint {
     Vec3d pos{0, 0, 0};
 };
 
-/// solveRadiosity, and then the irradiance gathered at each of `probes` from the solution's
-/// reflected radiosity, into `probeGathered` (same indexing): the solver's gather for one point,
-/// as a node placed there would receive it (the same patches and samples, the near field with
-/// its own jitter; shadow rays from just off the polygon's front). Zero without interreflection
-/// (options.maxBounces 0). `progress` also gets stage "probes".
-Solution solveRadiosity(const DiscontinuityMesh& mesh, const SolveOptions& options,
-                        Diagnostics& diag, const SolveProgressFn& progress,
-                        const std::vector<SurfacePoint>& probes, std::vector<Vec3d>& probeGathered);
+/// The irradiance gathered at each point from the reflected radiosity of `solution` (a solve of
+/// `mesh` with `options`): the solver's gather for one point, as a node placed there would
+/// receive it in one more iteration (the same patches and their samples, the near field with
+/// its own jitter, shadow rays from just off the polygon's front). All zero without
+/// interreflection (options.maxBounces 0). Throws SceneError when the solution is not of the
+/// mesh. `progress` gets stages "setup" and "probes".
+std::vector<Vec3d> gatherAtPoints(const DiscontinuityMesh& mesh, const Solution& solution,
+                                  const SolveOptions& options,
+                                  const std::vector<SurfacePoint>& points,
+                                  const SolveProgressFn& progress = {});
 
 }  // namespace dmesh
 
