@@ -301,7 +301,8 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     // One stratified pass of kk x kk samples over pixel (x, y): the mean shaded and reference
     // values, and what the samples saw: the polygon of all of them, -1 nothing, -2 a back face,
     // -3 different things or shaded values more than aaContrast apart.
-    auto pixel = [&](int x, int y, int kk, SplitMix64& rng, Counts& c, Vec3d& sumS, Vec3d& sumR) {
+    auto pixel = [&](int x, int y, int kk, SplitMix64& rng, Counts& c, Vec3d& sumS, Vec3d& sumR,
+                     bool withReference) {
         sumS = {0, 0, 0};
         sumR = {0, 0, 0};
         int first = -4;
@@ -334,7 +335,7 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                     sumS = add(sumS, opt.mode == RenderMode::Flat
                                          ? mul(s.constant.at(tri, b1, b2), 1 / M_PI)
                                          : lin);
-                if (wantReference) sumR = add(sumR, s.reference(tri, b1, b2, p, c.bps));
+                if (withReference) sumR = add(sumR, s.reference(tri, b1, b2, p, c.bps));
             }
         mixed |= hi > lo && hi - lo > opt.aaContrast * hi;
         const double inv = 1.0 / (kk * kk);
@@ -353,7 +354,24 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
         frontHits += c.front;
         backHits += c.back;
     };
-    // First pass: `samples` per pixel, and what each pixel saw.
+    // The reference of a pixel whose samples all saw one polygon, as its neighbours did: the
+    // exact direct light once, at the sample through the pixel centre (the light is smooth
+    // there: the mesh has an edge at each discontinuity, and such a pixel straddles none), the
+    // interpolated interreflection too. False when that sample sees something else.
+    auto centreReference = [&](int x, int y, int polygon, Counts& c, Vec3d& sumR) {
+        int tri;
+        double b1, b2;
+        Vec3d p;
+        bool front;
+        ++c.rays;
+        if (!s.trace(frame.eye, frame.direction(x + 0.5, y + 0.5), tri, b1, b2, p, front) ||
+            !front || s.mesh.triangles[tri].polygon != polygon)
+            return false;
+        sumR = s.reference(tri, b1, b2, p, c.bps);
+        return true;
+    };
+    // First pass: `samples` per pixel, and what each pixel saw; the reference comes after, once
+    // the pixels of the second pass are known.
     std::vector<int> seen(size_t(W) * H, 0);
     const bool second = kFine > k;
     arena.execute([&] {
@@ -369,7 +387,7 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                 for (int x = 0; x < W; ++x) {
                     SplitMix64 rng = SplitMix64::stream(opt.seed, uint64_t(y) * W + x);
                     Vec3d sumS, sumR;
-                    seen[size_t(y) * W + x] = pixel(x, y, k, rng, c, sumS, sumR);
+                    seen[size_t(y) * W + x] = pixel(x, y, k, rng, c, sumS, sumR, false);
                     store(x, y, sumS, sumR);
                 }
             }
@@ -378,8 +396,9 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     });
     // Second pass: edgeSamples in place of those, in the pixels whose samples saw different
     // things or that see something else than one of their eight neighbours (an edge that the
-    // first samples of a pixel all missed).
-    if (second) {
+    // first samples of a pixel all missed); and the reference of every pixel: at the pixel
+    // centre where the pixel and its neighbours saw one polygon, else at the first samples.
+    if (second || wantReference) {
         rowsDone = 0;
         arena.execute([&] {
             tbb::parallel_for(
@@ -400,11 +419,22 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
                                     if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
                                     edge = seen[size_t(ny) * W + nx] != own;
                                 }
-                            if (!edge) continue;
+                            if (!edge || !second) {
+                                if (!wantReference) continue;
+                                Vec3d rv, sumS;
+                                if (own < 0 || edge || !centreReference(x, y, own, c, rv)) {
+                                    // The first pass's samples again, with their reference.
+                                    SplitMix64 rng =
+                                        SplitMix64::stream(opt.seed, uint64_t(y) * W + x);
+                                    pixel(x, y, k, rng, c, sumS, rv, true);
+                                }
+                                ref.at(x, y) = {float(rv[0]), float(rv[1]), float(rv[2])};
+                                continue;
+                            }
                             SplitMix64 rng =
                                 SplitMix64::stream(opt.seed, uint64_t(W) * H + uint64_t(y) * W + x);
                             Vec3d sumS, sumR;
-                            pixel(x, y, kFine, rng, c, sumS, sumR);
+                            pixel(x, y, kFine, rng, c, sumS, sumR, wantReference);
                             store(x, y, sumS, sumR);
                             ++c.dense;
                         }
