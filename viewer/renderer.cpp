@@ -357,7 +357,8 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     // The reference of a pixel whose samples all saw one polygon, as its neighbours did: the
     // exact direct light once, at the sample through the pixel centre (the light is smooth
     // there: the mesh has an edge at each discontinuity, and such a pixel straddles none), the
-    // interpolated interreflection too. False when that sample sees something else.
+    // interpolated interreflection too; the shaded value there replaces the pixel's, so that the
+    // error image compares the two at one point. False when that sample sees something else.
     auto centreReference = [&](int x, int y, int polygon, Counts& c, Vec3d& sumR) {
         int tri;
         double b1, b2;
@@ -368,6 +369,10 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
             !front || s.mesh.triangles[tri].polygon != polygon)
             return false;
         sumR = s.reference(tri, b1, b2, p, c.bps);
+        const Vec3d lin = mul(
+            opt.mode == RenderMode::Flat ? s.constant.at(tri, b1, b2) : s.linear.at(tri, b1, b2),
+            1 / M_PI);
+        shaded.at(x, y) = {float(lin[0]), float(lin[1]), float(lin[2])};
         return true;
     };
     // First pass: `samples` per pixel, and what each pixel saw; the reference comes after, once
