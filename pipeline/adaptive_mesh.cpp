@@ -8,6 +8,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <unordered_map>
 
@@ -30,6 +31,29 @@ struct Estimate {
     std::vector<Vec3d> centre;
     std::vector<uint8_t> refinable;  ///< visible, with area, and not below the size floor
 };
+
+/// The exact direct irradiance at the centroids of the triangles of earlier rounds, by polygon
+/// and centroid: most triangles of a round are those of the last one.
+struct CentroidKey {
+    int polygon;
+    Vec3d centre;
+    bool operator==(const CentroidKey& o) const {
+        return polygon == o.polygon && centre == o.centre;
+    }
+};
+struct CentroidHash {
+    size_t operator()(const CentroidKey& k) const {
+        uint64_t h = uint64_t(k.polygon) * 0x9E3779B97F4A7C15ull;
+        for (double v : k.centre) {
+            uint64_t bits;
+            std::memcpy(&bits, &v, sizeof bits);
+            h = (h ^ bits) * 0xBF58476D1CE4E5B9ull;
+            h ^= h >> 31;
+        }
+        return size_t(h);
+    }
+};
+using CentroidCache = std::unordered_map<CentroidKey, Vec3d, CentroidHash>;
 
 /// The triangles worth a probe of the indirect rounds: where the gradient of the linearly
 /// interpolated interreflection `g` jumps across an edge to a neighbour (the same nodes, so never
@@ -86,7 +110,8 @@ std::vector<uint8_t> curvedIndirect(const DiscontinuityMesh& mesh, const Estimat
 /// Others keep a zero estimate. The solution is kept in `solved`.
 Estimate estimate(const DiscontinuityMesh& mesh, const AdaptiveOptions& opt, double minSize,
                   bool indirect, Diagnostics& diag, tbb::task_arena& arena,
-                  const std::function<void(const char*, double)>& report, Solution& solved) {
+                  const std::function<void(const char*, double)>& report, Solution& solved,
+                  CentroidCache& cache) {
     const size_t n = mesh.triangles.size();
     Estimate es;
     es.err.assign(n, 0);
@@ -157,6 +182,16 @@ Estimate estimate(const DiscontinuityMesh& mesh, const AdaptiveOptions& opt, dou
     const OccluderSet occ(mesh);
     const std::vector<LightSource> lights = meshLights(mesh);
     std::vector<double> exactReflected(n, 0), interpReflected(n, 0);
+    // The exact direct light at the centroids of earlier rounds' triangles that are still there.
+    std::vector<Vec3d> known(n);
+    std::vector<uint8_t> isKnown(n, 0);
+    for (size_t t = 0; t < n; ++t) {
+        if (!(es.area[t] > 0)) continue;
+        const auto it = cache.find({mesh.triangles[t].polygon, es.centre[t]});
+        if (it == cache.end()) continue;
+        known[t] = it->second;
+        isKnown[t] = 1;
+    }
     arena.execute([&] {
         tbb::parallel_for(
             tbb::blocked_range<size_t>(0, n, 256), [&](const tbb::blocked_range<size_t>& r) {
@@ -165,12 +200,16 @@ Estimate estimate(const DiscontinuityMesh& mesh, const AdaptiveOptions& opt, dou
                     if (!(es.area[t] > 0) || (indirect && probeOf[t] < 0)) continue;
                     const auto& tri = mesh.triangles[t];
                     const MeshPolygon& poly = mesh.polygons[tri.polygon];
-                    Vec3d e{0, 0, 0};
-                    for (const auto& l : lights) {
-                        if (l.polygon == tri.polygon) continue;
-                        e = madd(e, l.radiance,
-                                 M_PI * visibleFormFactor(es.centre[t], poly.normal, tri.polygon, l,
-                                                          occ));
+                    Vec3d e = known[t];
+                    if (!isKnown[t]) {
+                        e = {0, 0, 0};
+                        for (const auto& l : lights) {
+                            if (l.polygon == tri.polygon) continue;
+                            e = madd(e, l.radiance,
+                                     M_PI * visibleFormFactor(es.centre[t], poly.normal,
+                                                              tri.polygon, l, occ));
+                        }
+                        known[t] = e;
                     }
                     double interp = 0;
                     for (int k = 0; k < 3; ++k) interp += nodeValue[tri.node[k]] / 3;
@@ -190,6 +229,9 @@ Estimate estimate(const DiscontinuityMesh& mesh, const AdaptiveOptions& opt, dou
                 }
             });
     });
+    for (size_t t = 0; t < n; ++t)
+        if (es.area[t] > 0 && !isKnown[t] && (!indirect || probeOf[t] >= 0))
+            cache[{mesh.triangles[t].polygon, es.centre[t]}] = known[t];
     for (size_t t = 0; t < n; ++t) brightest = std::max(brightest, exactReflected[t]);
     const double floor = std::max(1e-300, opt.floorRel * brightest);
     for (size_t t = 0; t < n; ++t)
@@ -224,6 +266,7 @@ DiscontinuityMesh refineByError(RefinableMesh& rm, const AdaptiveOptions& opt, D
     int phaseRound = 0;
     tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
     Solution solved;
+    CentroidCache cache;
     bool solvedIsFinal = false;  ///< `solved` is of `mesh`, with the final solve's options
     // Ends the direct phase: true when the indirect phase starts.
     auto nextPhase = [&] {
@@ -238,7 +281,8 @@ DiscontinuityMesh refineByError(RefinableMesh& rm, const AdaptiveOptions& opt, D
             break;
         // The indirect rounds' estimate is a solve of its own: none after the last round.
         if (indirect && phaseRound >= opt.indirectRounds) break;
-        const Estimate es = estimate(mesh, opt, minSize, indirect, diag, arena, report, solved);
+        const Estimate es =
+            estimate(mesh, opt, minSize, indirect, diag, arena, report, solved, cache);
         solvedIsFinal =
             indirect ? opt.estimateGatherRays <= 0 || opt.estimateGatherRays >= opt.solve.gatherRays
                      : opt.solve.maxBounces == 0;
