@@ -84,7 +84,7 @@ Images view(const DiscontinuityMesh& mesh, const Solution& solution, const Camer
         wire.mode = RenderMode::Wire;
         wire.progress = stage("render wire");
         wire.autoExposure = false;
-        wire.edgeSamples = 0;  // lines over the shaded image: its edges need no second pass
+        wire.background = &im.shaded;  // lines over the shaded image, rendered once
         wire.exposure = im.exposure;
         im.wire = sv.render(camera, wire, &im.wireStats);
     }

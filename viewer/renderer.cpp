@@ -378,27 +378,46 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     // First pass: `samples` per pixel, and what each pixel saw; the reference comes after, once
     // the pixels of the second pass are known.
     std::vector<int> seen(size_t(W) * H, 0);
-    const bool second = kFine > k;
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
-            Counts c;
-            for (int y = r.begin(); y < r.end(); ++y) {
-                // Every row: a reference row at many samples a pixel can take a while.
-                const int done = rowsDone.fetch_add(1);
-                if (opt.progress) {
-                    std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
-                    if (lock.owns_lock()) opt.progress((second ? 0.5 : 1.0) * done / H);
-                }
-                for (int x = 0; x < W; ++x) {
-                    SplitMix64 rng = SplitMix64::stream(opt.seed, uint64_t(y) * W + x);
-                    Vec3d sumS, sumR;
-                    seen[size_t(y) * W + x] = pixel(x, y, k, rng, c, sumS, sumR, false);
-                    store(x, y, sumS, sumR);
-                }
+    const bool given = opt.mode == RenderMode::Wire && opt.background &&
+                       opt.background->width == W && opt.background->height == H;
+    const bool second = kFine > k && !given;
+    if (given) {
+        shaded = *opt.background;
+        // Which pixels show a lit receiver (for the exposure): one sample at each centre.
+        for (int y = 0; y < H && opt.autoExposure; ++y)
+            for (int x = 0; x < W; ++x) {
+                int tri;
+                double b1, b2;
+                Vec3d p;
+                bool front;
+                ++rays;
+                if (s.trace(frame.eye, frame.direction(x + 0.5, y + 0.5), tri, b1, b2, p, front) &&
+                    front)
+                    receiverMask[size_t(y) * W + x] =
+                        s.mesh.polygons[s.mesh.triangles[tri].polygon].light ? 2 : 1;
             }
-            addCounts(c);
+    } else
+        arena.execute([&] {
+            tbb::parallel_for(
+                tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& r) {
+                    Counts c;
+                    for (int y = r.begin(); y < r.end(); ++y) {
+                        // Every row: a reference row at many samples a pixel can take a while.
+                        const int done = rowsDone.fetch_add(1);
+                        if (opt.progress) {
+                            std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
+                            if (lock.owns_lock()) opt.progress((second ? 0.5 : 1.0) * done / H);
+                        }
+                        for (int x = 0; x < W; ++x) {
+                            SplitMix64 rng = SplitMix64::stream(opt.seed, uint64_t(y) * W + x);
+                            Vec3d sumS, sumR;
+                            seen[size_t(y) * W + x] = pixel(x, y, k, rng, c, sumS, sumR, false);
+                            store(x, y, sumS, sumR);
+                        }
+                    }
+                    addCounts(c);
+                });
         });
-    });
     // Second pass: edgeSamples in place of those, in the pixels whose samples saw different
     // things or that see something else than one of their eight neighbours (an edge that the
     // first samples of a pixel all missed); and the reference of every pixel: at the pixel

@@ -18,7 +18,7 @@ namespace dmesh::pipeline {
 
 /// The reference and error images take at most this many samples in the pixels of the
 /// renderer's second pass (RenderOptions::edgeSamples): each is an exact direct-light evaluation.
-constexpr int kReferenceEdgeSamples = 16;
+constexpr int kReferenceEdgeSamples = 9;
 
 /// What to render once the mesh is solved.
 struct ViewOptions {

@@ -45,7 +45,10 @@ struct RenderOptions {
     double errorScale = 0.1;   ///< error mode: relative error shown as the top of the colour bar
     bool autoExposure = true;  ///< wire mode: pick the exposure from the shaded image
     double exposure = 0;       ///< stops, used by wire mode when autoExposure is off
-    int threads = 0;           ///< 0: all cores; the image does not depend on it
+    /// Wire mode: the shaded image (linear, the camera's size) under the lines, instead of a
+    /// rendering of its own at `samples` (the shaded mode's image, its edges antialiased).
+    const Image* background = nullptr;
+    int threads = 0;  ///< 0: all cores; the image does not depend on it
     uint64_t seed = 1;
     std::function<void(double)> progress;  ///< fraction of rows done (from any thread, throttled)
 };
