@@ -4,6 +4,9 @@ include(Catch)
 # Labels: fast (unit tests, seconds), slow (whole-pipeline tests), network (needs PyPI). Every
 # test target compiles with the project's warnings.
 
+# tests/common/ holds what several test files share ("common/test_support.h").
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+
 set(DMESH_SCENES_DIR ${PROJECT_SOURCE_DIR}/scenes)
 set(DMESH_FIXTURES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 
@@ -42,6 +45,7 @@ add_executable(mesher_test
   mesher/event_context_test.cpp
   mesher/mesher_test.cpp
   mesher/merge_test.cpp
+  mesher/lazy_once_test.cpp
 )
 target_link_libraries(mesher_test PRIVATE dmesh_mesher dmesh_io CGAL::CGAL TBB::tbb Catch2::Catch2WithMain)
 # White-box: these tests include the mesher's internal headers (mesher/kernel.h, ...), which no
