@@ -477,7 +477,8 @@ Command addRunCommand(CLI::App& dmesh) {
     addNumber(app, "--target-error", a->targetError, "E",
               "refine the mesh a posteriori where linear interpolation of the exact direct "
               "light is worst, until no triangle's relative error (against 1% of the brightest "
-              "reflected light at least) is above E; 0: no refinement",
+              "reflected light at least) is above E, then (with --bounces) two rounds by the "
+              "interreflection gathered at the centroids; 0: no refinement",
               between(0, 1))
         ->group(kGroupMeshing);
     addNumber(app, "--max-nodes", a->maxNodes, "N",

@@ -297,3 +297,68 @@ TEST_CASE("degenerate configurations solve to finite, non-negative values", "[so
         CHECK(s.stats.radiosityPower[0] <= 2 * s.stats.emittedPower[0] * 1.01);
     }
 }
+
+TEST_CASE("a probe at a node gathers the node's interreflection", "[solver]") {
+    // The cube on the floor: nodes at the contact and on open floor, walls and cube faces.
+    const auto m = meshFile(scenePath("cube-on-floor"));
+    Diagnostics diag;
+    SolveOptions opt;
+    opt.tolerance = 1e-6;
+    opt.nearRays = 8;  // 64 per near-field piece: the probe's jitter is not the node's
+    const Solution s = solveRadiosity(m, opt, diag);
+    // Every 5th visible node off the lights and off the creases and the contact (where the
+    // solver starts a node's rays inside its widest corner, and a probe's from the point),
+    // probed where the solver evaluated it. The unit cube stands on the floor y = 0.
+    std::vector<SurfacePoint> probes;
+    std::vector<int> node;
+    std::vector<uint8_t> visible(m.nodes.size(), 0);
+    for (const auto& t : m.triangles)
+        if (!t.hidden)
+            for (int k = 0; k < 3; ++k) visible[t.node[k]] = 1;
+    for (size_t i = 0; i < m.nodes.size(); i += 5) {
+        const int polygon = m.nodes[i].polygon;
+        if (!visible[i] || m.polygons[polygon].light) continue;
+        const Vec3d& v = m.vertices[m.nodes[i].vertex];
+        const bool onCube =
+            std::abs(v[0]) <= 0.5 + 1e-3 && std::abs(v[2]) <= 0.5 + 1e-3 && v[1] <= 1 + 1e-3;
+        const bool onEdge = (std::abs(std::abs(v[0]) - 0.5) < 1e-3) +
+                                (std::abs(std::abs(v[2]) - 0.5) < 1e-3) +
+                                (std::abs(v[1]) < 1e-3 || std::abs(v[1] - 1) < 1e-3) >=
+                            2;
+        if (onCube && onEdge) continue;
+        probes.push_back({polygon, s.evalPoint[i]});
+        node.push_back(int(i));
+    }
+    REQUIRE(probes.size() > 50);
+    const std::vector<Vec3d> g = gatherAtPoints(m, s, opt, probes);
+    REQUIRE(g.size() == probes.size());
+    // The node's own gather: B = rho (E + G), so G = B / rho - E (the scene emits nowhere else).
+    double worst = 0, sumAbs = 0, sumRef = 0;
+    int compared = 0;
+    for (size_t q = 0; q < probes.size(); ++q) {
+        const int i = node[q];
+        const Vec3d& rho = m.materials[m.polygons[m.nodes[i].polygon].material].kd;
+        const double gNode = s.radiosity[i][1] / rho[1] - s.irradiance[i][1];
+        if (!(gNode > 0)) continue;
+        const double rel = std::abs(g[q][1] - gNode) / gNode;
+        worst = std::max(worst, rel);
+        sumAbs += std::abs(g[q][1] - gNode);
+        sumRef += gNode;
+        ++compared;
+    }
+    INFO(compared << " probes: worst relative difference " << worst << ", overall "
+                  << sumAbs / sumRef);
+    REQUIRE(compared > 50);
+    // The same patches and samples; only the near field's jitter and the shadow rays' origin
+    // differ (measured: worst 0.26%, overall 0.04%).
+    CHECK(sumAbs / sumRef < 2e-3);
+    CHECK(worst < 0.01);
+    SECTION("without interreflection, or of another mesh") {
+        SolveOptions direct = opt;
+        direct.maxBounces = 0;
+        for (const Vec3d& v : gatherAtPoints(m, s, direct, probes)) CHECK(maxComponent(v) == 0);
+        Solution wrong = s;
+        wrong.radiosity.pop_back();
+        CHECK_THROWS_AS(gatherAtPoints(m, wrong, opt, probes), SceneError);
+    }
+}
