@@ -103,7 +103,8 @@ std::vector<uint8_t> curvedIndirect(const DiscontinuityMesh& mesh, const Estimat
 
 /// The estimate of one round. Direct (`indirect` false): a direct-only solve, the exact direct
 /// light at each centroid against the interpolated irradiance of the corners. Indirect: a
-/// solve with interreflection (opt.solve, at most opt.estimateGatherRays per patch); the
+/// solve with interreflection (opt.solve, with at most opt.estimateGatherRays per patch and
+/// opt.estimateNearRays per near-field piece side); the
 /// triangles whose corners' interreflected light spans more than the target relative to their
 /// light are probed: the exact direct light plus the irradiance gathered at the centroid
 /// (gatherAtPoints), reflected, against the interpolated reflected radiosity of the corners.
@@ -136,8 +137,10 @@ Estimate estimate(const DiscontinuityMesh& mesh, const AdaptiveOptions& opt, dou
     SolveOptions so = opt.solve;
     so.threads = opt.threads;
     if (!indirect) so.maxBounces = 0;
-    if (indirect && opt.estimateGatherRays > 0)
+    if (indirect && opt.estimateGatherRays > 0) {
         so.gatherRays = std::min(so.gatherRays, opt.estimateGatherRays);
+        if (opt.estimateNearRays > 0) so.nearRays = std::min(so.nearRays, opt.estimateNearRays);
+    }
     solved = solveRadiosity(mesh, so, diag, report);
     const Solution& sol = solved;
     auto kd = [&](int polygon) -> const Vec3d& {
@@ -283,9 +286,11 @@ DiscontinuityMesh refineByError(RefinableMesh& rm, const AdaptiveOptions& opt, D
         if (indirect && phaseRound >= opt.indirectRounds) break;
         const Estimate es =
             estimate(mesh, opt, minSize, indirect, diag, arena, report, solved, cache);
-        solvedIsFinal =
-            indirect ? opt.estimateGatherRays <= 0 || opt.estimateGatherRays >= opt.solve.gatherRays
-                     : opt.solve.maxBounces == 0;
+        // The estimate's solve is the final one when its options are the final solve's.
+        const bool sameRays =
+            (opt.estimateGatherRays <= 0 || opt.estimateGatherRays >= opt.solve.gatherRays) &&
+            (opt.estimateNearRays <= 0 || opt.estimateNearRays >= opt.solve.nearRays);
+        solvedIsFinal = indirect ? sameRays : opt.solve.maxBounces == 0;
         const size_t n = mesh.triangles.size();
         st.estimatedError.push_back(std::accumulate(es.err.begin(), es.err.end(), 0.0));
         double largest = 0;

@@ -36,6 +36,8 @@ struct AdaptiveOptions {
     /// Shadow rays per (node, patch) of the indirect rounds' solves, at most (0: those of
     /// `solve`): their estimate locates the error, the final solve computes the light.
     int estimateGatherRays = 4;
+    /// The same for the near field's samples per piece side (SolveOptions::nearRays).
+    int estimateNearRays = 1;
     /// The solve of the mesh (its direct light, and the interreflection of the indirect
     /// rounds); maxBounces 0: direct rounds only.
     SolveOptions solve = directOnly();
@@ -56,7 +58,9 @@ struct AdaptiveStats {
     int indirectRounds = 0;
     /// Shadow rays per (node, patch) of the indirect rounds' solves, at most (0: those of
     /// `solve`): their estimate locates the error, the final solve computes the light.
-    int estimateGatherRays = 4;  ///< of `rounds`, those driven by the indirect estimate
+    int estimateGatherRays = 4;
+    /// The same for the near field's samples per piece side (SolveOptions::nearRays).
+    int estimateNearRays = 1;    ///< of `rounds`, those driven by the indirect estimate
     bool reachedTarget = false;  ///< the last estimate is at most the target error
     bool reachedBudget = false;  ///< stopped at the node budget
     double seconds = 0;
