@@ -90,8 +90,8 @@ def main(run, glb):
             assert abs(g - w) <= 2e-6, (i, got, want)
     assert max(col[bright]) == 1.0, "the brightest node is not saturated"
     # Node 0 (a floor corner of the Cornell box), as solved and exposed today (with the
-    # near-field gather and the refined mesh of the default run).
-    for g, w in zip(col[0], (0.6206, 0.4348, 0.1216)):
+    # near-field gather and the refined mesh of the default run, its indirect rounds included).
+    for g, w in zip(col[0], (0.6243, 0.4372, 0.1222)):
         assert abs(g - w) < 1e-3, (col[0], "node 0")
     print("ok")
 
