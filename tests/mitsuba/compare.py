@@ -55,13 +55,14 @@ THRESHOLDS = {"direct": 0.01, "interreflection": 0.03}
 #: the non-emitter pixels, and over the 8x8 blocks without emitter pixels, silhouettes, creases
 #: and contacts included, the mean, the 95th percentile and the worst block). Direct light: the
 #: targets of the default `dmesh run`. Interreflection: the targets are a mean of 0.5%, a 95th
-#: percentile of 1.5% and a worst block of 8%; the cube meets them (0.29% / 0.61% / 2.1% at
-#: 128x128), the Cornell box does not yet (0.78% / 2.57% / 16.7%: the indirect light in the
-#: short block's umbra, see docs/validation.md), so these are the Cornell box's figures with a
-#: margin, against regressions.
+#: percentile of 1.5% and a worst block of 8%; the cube meets them (0.27% / 0.55% / 0.7% at
+#: 128x128), the Cornell box meets the worst block since the refinement has rounds driven by the
+#: interreflection (0.52% / 2.04% / 4.1%, from 0.78% / 2.57% / 16.7% before them; see
+#: docs/validation.md), so the worst block is the target and the mean and 95th percentile are
+#: the Cornell box's figures with a margin, against regressions.
 WHOLE_THRESHOLDS = {"direct": {"rel_rms": 0.01, "block_worst": 0.05},
-                    "interreflection": {"block_mean": 0.01, "block_p95": 0.03,
-                                        "block_worst": 0.20}}
+                    "interreflection": {"block_mean": 0.008, "block_p95": 0.025,
+                                        "block_worst": 0.08}}
 #: Mitsuba path max_depth per mode (2: emitted + direct light; -1: unlimited).
 MAX_DEPTH = {"direct": 2, "interreflection": -1}
 #: Starting spp of each of the two reference renders (powers of 4 for Mitsuba's
