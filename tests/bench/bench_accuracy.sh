@@ -56,9 +56,10 @@ print(r["mesh"]["nodes"], "%.2f" % r["seconds_total"], "%.2f" % r["solve"]["seco
 import re, sys
 scene, mode, settings, nodes, run, solve, fig = sys.argv[1:]
 g = lambda k: re.search(k, fig).group(1)
+interior = g(r'interior \(\d+\) mean ([0-9.]+%)')  # no backslash inside an f-string before 3.12
 print(f"| {scene} | {mode} | {settings} | {int(nodes):,} | {run} | {solve} | {g(r'rel RMS ([0-9.]+%)')} "
       f"| {g(r'mean ([0-9.]+%) p95')} | {g(r'p95 ([0-9.]+%)')} | {g(r'worst ([0-9.]+%)')} "
-      f"| {g(r'interior \(\d+\) mean ([0-9.]+%)')} |")
+      f"| {interior} |")
 PY
     done
   done
