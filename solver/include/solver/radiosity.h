@@ -93,9 +93,11 @@ struct SurfacePoint {
 /// The irradiance gathered at each point from the reflected radiosity of `solution` (a solve of
 /// `mesh` with `options`): the solver's gather for one point, as a node placed there would
 /// receive it in one more iteration (the same patches and their samples, the near field with
-/// its own jitter, shadow rays from just off the polygon's front). All zero without
-/// interreflection (options.maxBounces 0). Throws SceneError when the solution is not of the
-/// mesh. `progress` gets stages "setup" and "probes".
+/// its own jitter, shadow rays from just off the polygon's front at the point: unlike a node's,
+/// they are not moved into a corner, so a point on a crease or a contact, where the neighbouring
+/// polygon is within that offset, sees too little; the refinement probes centroids). All zero
+/// without interreflection (options.maxBounces 0). Throws SceneError when the solution is not of
+/// the mesh. `progress` gets stages "setup" and "probes".
 std::vector<Vec3d> gatherAtPoints(const DiscontinuityMesh& mesh, const Solution& solution,
                                   const SolveOptions& options,
                                   const std::vector<SurfacePoint>& points,
