@@ -117,6 +117,11 @@ void drawOverlayLegend(Image& out) {
     }
 }
 
+/// Rays, backprojections, front and back hits and densely sampled pixels of a range of rows.
+struct SampleCounts {
+    int64_t rays = 0, bps = 0, front = 0, back = 0, dense = 0;
+};
+
 }  // namespace
 
 struct SceneView::Impl {
@@ -258,6 +263,70 @@ struct SceneView::Impl {
         return out;
     }
 
+    /// One stratified pass of kk x kk samples over pixel (x, y): the mean shaded (if `shaded`)
+    /// and reference (if `withReference`) values, and what the samples saw: the polygon of all
+    /// of them, -1 nothing, -2 a back face, -3 different things or shaded values more than
+    /// opt.aaContrast apart. `mask` becomes 1 where the pixel shows receivers only, 2 where it
+    /// shows a light.
+    int samplePixel(const CameraFrame& frame, const RenderOptions& opt, int x, int y, int kk,
+                    SplitMix64& rng, SampleCounts& c, uint8_t& mask, bool shaded,
+                    bool withReference, Vec3d& sumS, Vec3d& sumR) const {
+        sumS = {0, 0, 0};
+        sumR = {0, 0, 0};
+        int first = -4;
+        bool mixed = false;
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        for (int a = 0; a < kk; ++a)
+            for (int b = 0; b < kk; ++b) {
+                const double sx = x + (a + rng.uniform()) / kk;
+                const double sy = y + (b + rng.uniform()) / kk;
+                int tri;
+                double b1, b2;
+                Vec3d p;
+                bool front;
+                ++c.rays;
+                const bool hit = trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front);
+                const int what = !hit ? -1 : front ? mesh.triangles[tri].polygon : -2;
+                if (first == -4) first = what;
+                mixed |= what != first;
+                if (!hit) continue;
+                ++(front ? c.front : c.back);
+                if (!front) continue;
+                mask = mesh.polygons[mesh.triangles[tri].polygon].light ? 2 : (mask == 2 ? 2 : 1);
+                const Vec3d lin = mul(linear.at(tri, b1, b2), 1 / M_PI);
+                const double l = luminance(lin);
+                lo = std::min(lo, l);
+                hi = std::max(hi, l);
+                if (shaded)
+                    sumS = add(sumS, opt.mode == RenderMode::Flat
+                                         ? mul(constant.at(tri, b1, b2), 1 / M_PI)
+                                         : lin);
+                if (withReference) sumR = add(sumR, reference(tri, b1, b2, p, c.bps));
+            }
+        mixed |= hi > lo && hi - lo > opt.aaContrast * hi;
+        const double inv = 1.0 / (kk * kk);
+        sumS = mul(sumS, inv);
+        sumR = mul(sumR, inv);
+        return mixed ? -3 : first;
+    }
+
+    /// Sets mask to 1 where the ray through a pixel centre sees a receiver's front, 2 a light's;
+    /// returns the rays traced.
+    int64_t centreMask(const CameraFrame& frame, int W, int H, std::vector<uint8_t>& mask) const {
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                int tri;
+                double b1, b2;
+                Vec3d p;
+                bool front;
+                if (trace(frame.eye, frame.direction(x + 0.5, y + 0.5), tri, b1, b2, p, front) &&
+                    front)
+                    mask[size_t(y) * W + x] =
+                        mesh.polygons[mesh.triangles[tri].polygon].light ? 2 : 1;
+            }
+        return int64_t(W) * H;
+    }
+
     Vec3d reference(int tri, double b1, double b2, const Vec3d& p, int64_t& bps) const {
         const int poly = mesh.triangles[tri].polygon;
         const MeshPolygon& P = mesh.polygons[poly];
@@ -366,54 +435,11 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     std::atomic<int> rowsDone{0};
     std::mutex progressMutex;
     tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
-    // Local counts of a range of rows.
-    struct Counts {
-        int64_t rays = 0, bps = 0, front = 0, back = 0, dense = 0;
-    };
-    // One stratified pass of kk x kk samples over pixel (x, y): the mean shaded and reference
-    // values, and what the samples saw: the polygon of all of them, -1 nothing, -2 a back face,
-    // -3 different things or shaded values more than aaContrast apart.
+    using Counts = SampleCounts;
     auto pixel = [&](int x, int y, int kk, SplitMix64& rng, Counts& c, Vec3d& sumS, Vec3d& sumR,
                      bool withReference) {
-        sumS = {0, 0, 0};
-        sumR = {0, 0, 0};
-        int first = -4;
-        bool mixed = false;
-        double lo = HUGE_VAL, hi = -HUGE_VAL;
-        for (int a = 0; a < kk; ++a)
-            for (int b = 0; b < kk; ++b) {
-                const double sx = x + (a + rng.uniform()) / kk;
-                const double sy = y + (b + rng.uniform()) / kk;
-                int tri;
-                double b1, b2;
-                Vec3d p;
-                bool front;
-                ++c.rays;
-                const bool hit = s.trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front);
-                const int what = !hit ? -1 : front ? s.mesh.triangles[tri].polygon : -2;
-                if (first == -4) first = what;
-                mixed |= what != first;
-                if (!hit) continue;
-                ++(front ? c.front : c.back);
-                if (!front) continue;
-                // 1: receivers only so far; 2: a light is in the pixel
-                uint8_t& m = receiverMask[size_t(y) * W + x];
-                m = s.mesh.polygons[s.mesh.triangles[tri].polygon].light ? 2 : (m == 2 ? 2 : 1);
-                const Vec3d lin = mul(s.linear.at(tri, b1, b2), 1 / M_PI);
-                const double l = luminance(lin);
-                lo = std::min(lo, l);
-                hi = std::max(hi, l);
-                if (wantShaded)
-                    sumS = add(sumS, opt.mode == RenderMode::Flat
-                                         ? mul(s.constant.at(tri, b1, b2), 1 / M_PI)
-                                         : lin);
-                if (withReference) sumR = add(sumR, s.reference(tri, b1, b2, p, c.bps));
-            }
-        mixed |= hi > lo && hi - lo > opt.aaContrast * hi;
-        const double inv = 1.0 / (kk * kk);
-        sumS = mul(sumS, inv);
-        sumR = mul(sumR, inv);
-        return mixed ? -3 : first;
+        return s.samplePixel(frame, opt, x, y, kk, rng, c, receiverMask[size_t(y) * W + x],
+                             wantShaded, withReference, sumS, sumR);
     };
     auto store = [&](int x, int y, const Vec3d& sumS, const Vec3d& sumR) {
         shaded.at(x, y) = {float(sumS[0]), float(sumS[1]), float(sumS[2])};
@@ -475,18 +501,7 @@ Image SceneView::render(const Camera& camera, const RenderOptions& opt, RenderSt
     if (given) {
         shaded = *opt.background;
         // Which pixels show a lit receiver (for the exposure): one sample at each centre.
-        for (int y = 0; y < H && opt.autoExposure; ++y)
-            for (int x = 0; x < W; ++x) {
-                int tri;
-                double b1, b2;
-                Vec3d p;
-                bool front;
-                ++rays;
-                if (s.trace(frame.eye, frame.direction(x + 0.5, y + 0.5), tri, b1, b2, p, front) &&
-                    front)
-                    receiverMask[size_t(y) * W + x] =
-                        s.mesh.polygons[s.mesh.triangles[tri].polygon].light ? 2 : 1;
-            }
+        if (opt.autoExposure) rays += s.centreMask(frame, W, H, receiverMask);
     } else {
         eachRow(0.0, second || wantReference ? 0.5 : 1.0, [&](int y, Counts& c) {
             for (int x = 0; x < W; ++x) {

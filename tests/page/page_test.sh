@@ -42,7 +42,7 @@ node "${node_flags[@]}" "$here/shoot.js" "$chromium" "$page" "$W" "$H" \
   "!click:reset=$out/reset.png" \
   "!wheel:-300=$out/zoom.png" \
   "!click:reset=$out/reset-zoom.png" \
-  "!key:KeyW:400=$out/walk.png"
+  "!key:KeyW:800=$out/walk.png"
 
 o=$out
 # Every check in one run (each image is decoded once); it fails if any fails.

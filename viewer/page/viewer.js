@@ -417,7 +417,9 @@ async function main() {
   let last = performance.now();
   const forward = new THREE.Vector3(), right = new THREE.Vector3(), step = new THREE.Vector3();
   function frame(now) {
-    const dt = Math.min(0.1, (now - last) / 1000);
+    // Walking follows the time a key is held, also where frames are slow (software rendering
+    // of a large mesh); a gap of more than half a second (a hidden tab) moves no further.
+    const dt = Math.min(0.5, (now - last) / 1000);
     last = now;
     if (keys.size) {
       const speed = radius * 0.6 * (fast ? 4 : 1);
