@@ -365,22 +365,6 @@ int SceneView::triangleAt(const Camera& camera, int x, int y) const {
     return tri;
 }
 
-double SceneView::autoExposure(const Image& linear, const Camera& camera) const {
-    const CameraFrame frame(camera);
-    std::vector<uint8_t> mask(linear.pixels.size(), 0);
-    for (int y = 0; y < linear.height; ++y)
-        for (int x = 0; x < linear.width; ++x) {
-            int tri;
-            double b1, b2;
-            Vec3d p;
-            bool front;
-            if (impl_->trace(frame.eye, frame.direction(x + 0.5, y + 0.5), tri, b1, b2, p, front))
-                mask[size_t(y) * linear.width + x] =
-                    !impl_->mesh.polygons[impl_->mesh.triangles[tri].polygon].light;
-        }
-    return exposureOf(linear, mask);
-}
-
 Image errorImage(const Image& shaded, const Image& ref, double scale, bool legend) {
     const int W = ref.width, H = ref.height;
     // Relative difference of luminance; dark reference pixels are compared against 1% of the

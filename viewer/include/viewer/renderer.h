@@ -85,10 +85,6 @@ public:
     /// The mesh triangle seen through the centre of pixel (x, y), or -1.
     int triangleAt(const Camera& camera, int x, int y) const;
 
-    /// Exposure (stops) that maps the 99th percentile of the brightest channel over pixels
-    /// showing receivers (not lights) to 0.9.
-    double autoExposure(const Image& linear, const Camera& camera) const;
-
     /// Overlay type of edge k (corner k to k+1) of triangle t: the curve it lies on (D0 before
     /// EV/VE before EEE; a D0 curve, being a contact, on both polygons that meet along it),
     /// else boundary or refinement.
