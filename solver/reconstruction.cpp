@@ -93,30 +93,36 @@ std::optional<MeshLocation> Reconstruction::locate(int polygon, const Vec3d& p,
     auto pos = [&](int node) -> const Vec3d& { return mesh_.vertices[mesh_.nodes[node].vertex]; };
     std::optional<MeshLocation> best;
     double bestScore = -1e300;
-    for (int dj = -1; dj <= 1; ++dj)
-        for (int di = -1; di <= 1; ++di) {
-            const int ci = i + di, cj = j + dj;
-            if (ci < 0 || cj < 0 || ci >= g.nu || cj >= g.nv) continue;
-            const size_t cell = size_t(cj) * g.nu + ci;
-            for (int k = g.start[cell]; k < g.start[cell + 1]; ++k) {
-                const int t = g.items[k];
-                const auto& tri = mesh_.triangles[t];
-                const Vec3d& a = pos(tri.node[0]);
-                const Vec3d e1 = sub(pos(tri.node[1]), a), e2 = sub(pos(tri.node[2]), a);
-                const Vec3d nn = cross(e1, e2);
-                const double d = dot(nn, nn);
-                if (d == 0) continue;
-                const Vec3d q = sub(p, a);
-                const double b1 = dot(cross(q, e2), nn) / d;
-                const double b2 = dot(cross(e1, q), nn) / d;
-                const double score = std::min({1 - b1 - b2, b1, b2});  // >= 0 inside
-                if (score > bestScore) {
-                    bestScore = score;
-                    best = MeshLocation{t, b1, b2};
-                }
-                if (score >= 0) return best;
+    // Tests the triangles listed in cell (ci, cj); true when p is inside one of them.
+    auto search = [&](int ci, int cj) {
+        if (ci < 0 || cj < 0 || ci >= g.nu || cj >= g.nv) return false;
+        const size_t cell = size_t(cj) * g.nu + ci;
+        for (int k = g.start[cell]; k < g.start[cell + 1]; ++k) {
+            const int t = g.items[k];
+            const auto& tri = mesh_.triangles[t];
+            const Vec3d& a = pos(tri.node[0]);
+            const Vec3d e1 = sub(pos(tri.node[1]), a), e2 = sub(pos(tri.node[2]), a);
+            const Vec3d nn = cross(e1, e2);
+            const double d = dot(nn, nn);
+            if (d == 0) continue;
+            const Vec3d q = sub(p, a);
+            const double b1 = dot(cross(q, e2), nn) / d;
+            const double b2 = dot(cross(e1, q), nn) / d;
+            const double score = std::min({1 - b1 - b2, b1, b2});  // >= 0 inside
+            if (score > bestScore) {
+                bestScore = score;
+                best = MeshLocation{t, b1, b2};
             }
+            if (score >= 0) return true;
         }
+        return false;
+    };
+    // A triangle is listed in every cell its bounding box meets, so one that contains p is in
+    // p's own cell: the neighbours only matter for a point just outside, within rounding.
+    if (search(i, j)) return best;
+    for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di)
+            if ((di != 0 || dj != 0) && search(i + di, j + dj)) return best;
     // On an edge, within rounding: accept the nearest triangle.
     if (best && bestScore > -1e-9) return best;
     return std::nullopt;
