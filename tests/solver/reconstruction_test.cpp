@@ -83,3 +83,39 @@ TEST_CASE("reconstruction keeps D0 cracks as jumps and has a constant mode", "[s
     CHECK(linear.at(5, 0, 1)[0] == values[t.node[2]][0]);
     CHECK(linear.at(5, 0, 0)[0] == values[t.node[0]][0]);
 }
+
+TEST_CASE("locate finds corners and edge midpoints and rejects points just outside", "[solver]") {
+    const auto m = cubeOnFloor();
+    auto f = [](const Vec3d& p) { return Vec3d{2 * p[0] + 3 * p[2] + 1, p[1] - p[0], 0.5}; };
+    std::vector<Vec3d> values(m.nodes.size());
+    for (size_t i = 0; i < m.nodes.size(); ++i) values[i] = f(m.vertices[m.nodes[i].vertex]);
+    const Reconstruction rec(m, values);
+    auto pos = [&](int node) -> const Vec3d& { return m.vertices[m.nodes[node].vertex]; };
+    int points = 0, located = 0;
+    for (const auto& tri : m.triangles)
+        for (int k = 0; k < 3; ++k) {
+            // A corner (often in a neighbouring grid cell of the triangles around it) and the
+            // midpoint of an edge: both lie on two triangles or more, and f is continuous.
+            const Vec3d& a = pos(tri.node[k]);
+            const Vec3d& b = pos(tri.node[(k + 1) % 3]);
+            for (const Vec3d& p : {a, mul(add(a, b), 0.5)}) {
+                ++points;
+                const auto loc = rec.locate(tri.polygon, p);
+                if (!loc) continue;
+                ++located;
+                CHECK(m.triangles[loc->triangle].polygon == tri.polygon);
+                const Vec3d v = rec.at(loc->triangle, loc->b1, loc->b2);
+                for (int c = 0; c < 3; ++c) CHECK(v[c] == Approx(f(p)[c]).margin(1e-9));
+            }
+        }
+    CHECK(located == points);
+    // The floor is the square [-5, 5]^2 at y = 0: a point 1e-12 outside its edge is on it within
+    // rounding, one 1e-6 outside is not.
+    int floor = -1;
+    for (size_t p = 0; p < m.polygons.size(); ++p)
+        if (m.polygons[p].name == "floor") floor = int(p);
+    REQUIRE(floor >= 0);
+    CHECK(rec.locate(floor, {5 + 1e-12, 0, 1.25}).has_value());
+    CHECK_FALSE(rec.locate(floor, {5 + 1e-6, 0, 1.25}).has_value());
+    CHECK_FALSE(rec.locate(floor, {1.25, 0, -5 - 1e-6}).has_value());
+}
