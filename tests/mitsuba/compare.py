@@ -15,8 +15,9 @@ interreflection (dmesh's default bounces, Mitsuba max_depth -1):
 1. runs ``dmesh run scenes/SCENE/SCENE.obj -o WORK/dmesh-b0|dmesh-bdefault
    --size WxH -q`` in the source folder and reads ``shaded.exr`` (linear
    radiance) with ``mi.Bitmap`` and ``seconds_total`` from ``report.json``;
-2. renders Mitsuba twice at N spp with different seeds (``ldsampler``, a
-   randomised low-discrepancy sampler; N a power of 4); the mean relative
+2. renders Mitsuba twice at N spp with different seeds (direct: ``ldsampler``, a
+   randomised low-discrepancy sampler, N a power of 4; interreflection: the
+   ``multijitter`` sampler, see REF_SAMPLER); the mean relative
    difference of the two over the kept blocks is Mitsuba's own noise, and must
    be below a quarter of the mode's threshold (N is raised until it is); the
    reference is the mean of the two renders (2N spp);
@@ -65,6 +66,16 @@ WHOLE_THRESHOLDS = {"direct": {"rel_rms": 0.01, "block_worst": 0.05},
                                         "block_worst": 0.08}}
 #: Mitsuba path max_depth per mode (2: emitted + direct light; -1: unlimited).
 MAX_DEPTH = {"direct": 2, "interreflection": -1}
+#: Mitsuba sampler of the reference renders, per mode. The ldsampler (randomised
+#: low-discrepancy) has far less noise at equal spp, and with direct light it agrees with
+#: dmesh's exact light to 0.05% per block. With interreflection its error is not noise: it does
+#: not average out between seeds. On the Cornell box at 256x256 (2 x 1024 spp) its mean is 1.9%
+#: above independent and multi-jittered renders over the short block's front face (those two
+#: agree to 0.1% on every wall), while its own two seeds agree to 0.36% per block, so the
+#: halves' check cannot see it. Interreflection uses ``multijitter`` (Kensler's correlated
+#: multi-jittered samples, a fresh pattern per pixel): unbiased, and about half the variance of
+#: independent samples at equal spp.
+REF_SAMPLER = {"direct": "ldsampler", "interreflection": "multijitter"}
 #: Starting spp of each of the two reference renders (powers of 4 for Mitsuba's
 #: ldsampler; measured to pass the noise check with a margin on the shipped scenes
 #: at 128x128, and raised automatically when it fails).
@@ -204,8 +215,8 @@ def compare_mode(ms, mode, dmesh_img, report, interior, emitter_pixels, log):
     spp = START_SPP[mode]
     seed = 1
     while True:
-        a, ta = ms.render(depth, spp, seed)
-        b, tb = ms.render(depth, spp, seed + 1)
+        a, ta = ms.render(depth, spp, seed, REF_SAMPLER[mode])
+        b, tb = ms.render(depth, spp, seed + 1, REF_SAMPLER[mode])
         ref = 0.5 * (a + b)
         lum = luminance(ref)
         p99 = float(np.percentile(lum[~emitter_pixels], 99))
@@ -218,7 +229,10 @@ def compare_mode(ms, mode, dmesh_img, report, interior, emitter_pixels, log):
         # Noise falls as 1/sqrt(spp): aim 30% below the limit (the ldsampler takes
         # powers of 4 only).
         factor = (noise / (0.7 * thr / 4)) ** 2
-        spp = min(MAX_SPP, int(4 ** np.ceil(np.log(spp * factor) / np.log(4))))
+        if REF_SAMPLER[mode] == "ldsampler":
+            spp = min(MAX_SPP, int(4 ** np.ceil(np.log(spp * factor) / np.log(4))))
+        else:
+            spp = min(MAX_SPP, int(np.ceil(spp * factor)))
         seed += 2
     d = rel_diff(dmesh_img, ref, keep)
     mean_d = float(d.mean())

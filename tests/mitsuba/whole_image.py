@@ -6,7 +6,8 @@
 
 ``reference`` renders the Mitsuba reference of compare.py for SCENE and MODE
 (direct: path max_depth 2; interreflection: max_depth -1) at WxH as two halves
-of N spp with different seeds (ldsampler), and writes into CACHE the mean
+of N spp with different seeds (compare.REF_SAMPLER: the ldsampler for direct
+light, multijitter with interreflection), and writes into CACHE the mean
 (``SCENE-MODE-WxH.exr``), the two halves' whole-image difference (their noise)
 and the emitter and interior-block masks (``SCENE-WxH-mask.npz``, from the aov
 render of compare.py). A reference of 256x256 at thousands of spp takes minutes:
@@ -41,7 +42,8 @@ def main():
     ap.add_argument("cache")
     ap.add_argument("images", nargs="*")
     ap.add_argument("--size", default="256x256")
-    ap.add_argument("--spp", type=int, default=1024, help="per half (a power of 4)")
+    ap.add_argument("--spp", type=int, default=1024,
+                    help="per half (a power of 4 for the ldsampler)")
     ap.add_argument("--source", default=os.path.dirname(os.path.dirname(HERE)))
     args = ap.parse_args()
     compare.reexec_in_venv(args.python)
@@ -65,14 +67,15 @@ def main():
             interior, emitter = ms.surface_mask()
             np.savez(mask_path, interior=interior, emitter=emitter)
         depth = compare.MAX_DEPTH[args.mode]
-        a, ta = ms.render(depth, args.spp, 1)
-        b, tb = ms.render(depth, args.spp, 2)
+        sampler = compare.REF_SAMPLER[args.mode]
+        a, ta = ms.render(depth, args.spp, 1, sampler)
+        b, tb = ms.render(depth, args.spp, 2, sampler)
         ref = 0.5 * (a + b)
         emitter = np.load(mask_path)["emitter"]
         noise = compare.whole_image_figures(a, b, emitter)
         mi.Bitmap(ref.astype(np.float32)).write(ref_path)
         with open(ref_path + ".json", "w") as f:
-            json.dump({"spp": 2 * args.spp, "seconds": ta + tb,
+            json.dump({"spp": 2 * args.spp, "sampler": sampler, "seconds": ta + tb,
                        "halves_difference": noise}, f, indent=1)
         print(f"{ref_path}: 2 x {args.spp} spp in {ta + tb:.1f} s; halves differ by "
               f"{json.dumps(noise)} (the mean's noise is about half of that)")
