@@ -555,8 +555,12 @@ private:
         for (size_t r = 0; r < pts_.size(); ++r) {
             if (nearHit_[r]) continue;
             sum += pts_[r].weight;
-            const auto loc = su_.locator.locate(p.polygon, pts_[r].pos, 1e-7);
-            if (!loc || mesh.triangles[loc->triangle].hidden) continue;
+            // The points of one piece, and of neighbouring pieces, are near each other: the
+            // last triangle found is the first one tried.
+            const auto loc = su_.locator.locate(p.polygon, pts_[r].pos, 1e-7, lastTriangle_);
+            if (!loc) continue;
+            lastTriangle_ = loc->triangle;
+            if (mesh.triangles[loc->triangle].hidden) continue;
             const auto& tn = mesh.triangles[loc->triangle].node;
             const double bc[3] = {1 - loc->b1 - loc->b2, loc->b1, loc->b2};
             for (int e = 0; e < 3; ++e)
@@ -581,6 +585,7 @@ private:
     std::vector<WeightedPoint> pts_;
     std::vector<Vec3d> nearTo_, nearFrom_;
     std::vector<uint8_t> nearHit_;
+    int lastTriangle_ = -1;  ///< the near field's last located triangle
 };
 
 /// Form factors from every visible node to every usable patch in front of it (RowBuilder).

@@ -13,6 +13,16 @@ Reconstruction::Reconstruction(const DiscontinuityMesh& mesh, const std::vector<
                                ReconstructionMode mode)
     : mesh_(mesh), values_(values), mode_(mode), grids_(mesh.polygons.size()) {
     auto pos = [&](int node) -> const Vec3d& { return mesh.vertices[mesh.nodes[node].vertex]; };
+    frames_.resize(mesh.triangles.size());
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const auto& tri = mesh.triangles[t];
+        Frame& f = frames_[t];
+        f.a = pos(tri.node[0]);
+        f.e1 = sub(pos(tri.node[1]), f.a);
+        f.e2 = sub(pos(tri.node[2]), f.a);
+        f.nn = cross(f.e1, f.e2);
+        f.d = dot(f.nn, f.nn);
+    }
     for (size_t p = 0; p < mesh.polygons.size(); ++p) {
         const MeshPolygon& poly = mesh.polygons[p];
         Grid& g = grids_[p];
@@ -76,8 +86,8 @@ Vec3d Reconstruction::at(int triangle, double b1, double b2) const {
             b0 * a[2] + b1 * b[2] + b2 * c[2]};
 }
 
-std::optional<MeshLocation> Reconstruction::locate(int polygon, const Vec3d& p,
-                                                   double tolerance) const {
+std::optional<MeshLocation> Reconstruction::locate(int polygon, const Vec3d& p, double tolerance,
+                                                   int hint) const {
     if (polygon < 0 || polygon >= int(grids_.size())) return std::nullopt;
     const Grid& g = grids_[polygon];
     if (g.start.empty()) return std::nullopt;
@@ -90,31 +100,30 @@ std::optional<MeshLocation> Reconstruction::locate(int polygon, const Vec3d& p,
     if (std::abs(dot(n, sub(p, any))) > tol) return std::nullopt;
     const int i = int(std::floor((p[g.axisU] - g.u0) / g.cell));
     const int j = int(std::floor((p[g.axisV] - g.v0) / g.cell));
-    auto pos = [&](int node) -> const Vec3d& { return mesh_.vertices[mesh_.nodes[node].vertex]; };
     std::optional<MeshLocation> best;
     double bestScore = -1e300;
+    // Tests triangle t; true when p is inside it.
+    auto test = [&](int t) {
+        const Frame& f = frames_[t];
+        if (f.d == 0) return false;
+        const Vec3d q = sub(p, f.a);
+        const double b1 = dot(cross(q, f.e2), f.nn) / f.d;
+        const double b2 = dot(cross(f.e1, q), f.nn) / f.d;
+        const double score = std::min({1 - b1 - b2, b1, b2});  // >= 0 inside
+        if (score > bestScore) {
+            bestScore = score;
+            best = MeshLocation{t, b1, b2};
+        }
+        return score >= 0;
+    };
+    if (hint >= poly.firstTriangle && hint < poly.firstTriangle + poly.triangleCount && test(hint))
+        return best;
     // Tests the triangles listed in cell (ci, cj); true when p is inside one of them.
     auto search = [&](int ci, int cj) {
         if (ci < 0 || cj < 0 || ci >= g.nu || cj >= g.nv) return false;
         const size_t cell = size_t(cj) * g.nu + ci;
-        for (int k = g.start[cell]; k < g.start[cell + 1]; ++k) {
-            const int t = g.items[k];
-            const auto& tri = mesh_.triangles[t];
-            const Vec3d& a = pos(tri.node[0]);
-            const Vec3d e1 = sub(pos(tri.node[1]), a), e2 = sub(pos(tri.node[2]), a);
-            const Vec3d nn = cross(e1, e2);
-            const double d = dot(nn, nn);
-            if (d == 0) continue;
-            const Vec3d q = sub(p, a);
-            const double b1 = dot(cross(q, e2), nn) / d;
-            const double b2 = dot(cross(e1, q), nn) / d;
-            const double score = std::min({1 - b1 - b2, b1, b2});  // >= 0 inside
-            if (score > bestScore) {
-                bestScore = score;
-                best = MeshLocation{t, b1, b2};
-            }
-            if (score >= 0) return true;
-        }
+        for (int k = g.start[cell]; k < g.start[cell + 1]; ++k)
+            if (test(g.items[k])) return true;
         return false;
     };
     // A triangle is listed in every cell its bounding box meets, so one that contains p is in

@@ -32,8 +32,11 @@ public:
     Vec3d at(int triangle, double b1, double b2) const;
 
     /// Locates p (on, or within `tolerance` times the polygon's size of, the polygon's plane) in
-    /// the polygon's visible or hidden triangles; empty when p is outside the polygon.
-    std::optional<MeshLocation> locate(int polygon, const Vec3d& p, double tolerance = 1e-9) const;
+    /// the polygon's visible or hidden triangles; empty when p is outside the polygon. `hint`, a
+    /// triangle of the polygon that likely contains p (the last one found nearby), is tested
+    /// first; -1 for none.
+    std::optional<MeshLocation> locate(int polygon, const Vec3d& p, double tolerance = 1e-9,
+                                       int hint = -1) const;
 
     /// The value at a point of a polygon; empty when p is outside it.
     std::optional<Vec3d> at(int polygon, const Vec3d& p) const;
@@ -47,10 +50,15 @@ private:
         int nu = 1, nv = 1;
         std::vector<int> start, items;
     };
+    struct Frame {  // of a triangle: corner 0, the edges from it, their cross product
+        Vec3d a, e1, e2, nn;
+        double d;  ///< |nn|^2
+    };
     const DiscontinuityMesh& mesh_;
     const std::vector<Vec3d>& values_;
     ReconstructionMode mode_;
     std::vector<Grid> grids_;
+    std::vector<Frame> frames_;  ///< per triangle, so that locate reads one record per test
 };
 
 }  // namespace dmesh
