@@ -109,6 +109,29 @@ TEST_CASE("locate finds corners and edge midpoints and rejects points just outsi
             }
         }
     CHECK(located == points);
+    // A hint changes nothing but the work: the right triangle, a neighbour that does not hold
+    // the point, a triangle of another polygon or none give the same location.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(0, 1);
+    int same = 0;
+    for (int trial = 0; trial < 500; ++trial) {
+        const int t = int(rng() % m.triangles.size());
+        const auto& tri = m.triangles[t];
+        double b1 = U(rng), b2 = U(rng);
+        if (b1 + b2 > 1) b1 = 1 - b1, b2 = 1 - b2;
+        const Vec3d& a = pos(tri.node[0]);
+        const Vec3d p =
+            add(a, add(mul(sub(pos(tri.node[1]), a), b1), mul(sub(pos(tri.node[2]), a), b2)));
+        const auto plain = rec.locate(tri.polygon, p);
+        REQUIRE(plain);
+        bool all = true;
+        for (int hint : {t, int((t + 1) % m.triangles.size()), int(rng() % m.triangles.size())}) {
+            const auto h = rec.locate(tri.polygon, p, 1e-9, hint);
+            all &= h && h->triangle == plain->triangle && h->b1 == plain->b1 && h->b2 == plain->b2;
+        }
+        same += all;
+    }
+    CHECK(same == 500);
     // The floor is the square [-5, 5]^2 at y = 0: a point 1e-12 outside its edge is on it within
     // rounding, one 1e-6 outside is not.
     int floor = -1;
