@@ -369,11 +369,11 @@ struct ViewArgs {
     std::optional<double> exposure;
 };
 inline void addRenderOptions(CLI::App* app, ViewArgs& v, bool all) {
-    addNumber(app, "--spp", v.render.samples, "N", "samples per pixel, stratified",
+    addNumber(app, "--spp", v.render.samples, "N", "samples per pixel, multi-jittered",
               wholeIn(1, 4096))
         ->group(kGroupRendering);
     addNumber(app, "--edge-spp", v.render.edgeSamples, "N",
-              "samples per pixel, stratified, in place of the --spp ones where those see "
+              "samples per pixel, multi-jittered, in place of the --spp ones where those see "
               "different polygons or shaded values more than 5% apart (silhouettes, creases, "
               "contacts, sharp shadows); at most --spp: none",
               wholeIn(0, 4096))

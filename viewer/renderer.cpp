@@ -124,6 +124,29 @@ struct SampleCounts {
 
 }  // namespace
 
+void multiJittered(int kk, SplitMix64& rng, std::vector<double>& sx, std::vector<double>& sy) {
+    const int n = kk * kk;
+    sx.resize(size_t(n));
+    sy.resize(size_t(n));
+    for (int j = 0; j < kk; ++j)
+        for (int i = 0; i < kk; ++i) {
+            sx[size_t(j * kk + i)] = (i + (j + rng.uniform()) / kk) / kk;
+            sy[size_t(j * kk + i)] = (j + (i + rng.uniform()) / kk) / kk;
+        }
+    // Shuffle the fine columns within each coarse column, and the fine rows within each coarse
+    // row: the points stay in their cells and the fine strata stay filled once each.
+    for (int j = 0; j < kk; ++j)
+        for (int i = 0; i < kk; ++i) {
+            const int k = j + int(rng.uniform() * (kk - j));
+            std::swap(sx[size_t(j * kk + i)], sx[size_t(k * kk + i)]);
+        }
+    for (int i = 0; i < kk; ++i)
+        for (int j = 0; j < kk; ++j) {
+            const int k = i + int(rng.uniform() * (kk - i));
+            std::swap(sy[size_t(j * kk + i)], sy[size_t(j * kk + k)]);
+        }
+}
+
 struct SceneView::Impl {
     const DiscontinuityMesh& mesh;
     const std::vector<Vec3d>& radiosity;
@@ -263,7 +286,7 @@ struct SceneView::Impl {
         return out;
     }
 
-    /// One stratified pass of kk x kk samples over pixel (x, y): the mean shaded (if `shaded`)
+    /// One multi-jittered pass of kk x kk samples over pixel (x, y): the mean shaded (if `shaded`)
     /// and reference (if `withReference`) values, and what the samples saw: the polygon of all
     /// of them, -1 nothing, -2 a back face, -3 different things or shaded values more than
     /// opt.aaContrast apart. `mask` becomes 1 where the pixel shows receivers only, 2 where it
@@ -276,33 +299,33 @@ struct SceneView::Impl {
         int first = -4;
         bool mixed = false;
         double lo = HUGE_VAL, hi = -HUGE_VAL;
-        for (int a = 0; a < kk; ++a)
-            for (int b = 0; b < kk; ++b) {
-                const double sx = x + (a + rng.uniform()) / kk;
-                const double sy = y + (b + rng.uniform()) / kk;
-                int tri;
-                double b1, b2;
-                Vec3d p;
-                bool front;
-                ++c.rays;
-                const bool hit = trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front);
-                const int what = !hit ? -1 : front ? mesh.triangles[tri].polygon : -2;
-                if (first == -4) first = what;
-                mixed |= what != first;
-                if (!hit) continue;
-                ++(front ? c.front : c.back);
-                if (!front) continue;
-                mask = mesh.polygons[mesh.triangles[tri].polygon].light ? 2 : (mask == 2 ? 2 : 1);
-                const Vec3d lin = mul(linear.at(tri, b1, b2), 1 / M_PI);
-                const double l = luminance(lin);
-                lo = std::min(lo, l);
-                hi = std::max(hi, l);
-                if (shaded)
-                    sumS = add(sumS, opt.mode == RenderMode::Flat
-                                         ? mul(constant.at(tri, b1, b2), 1 / M_PI)
-                                         : lin);
-                if (withReference) sumR = add(sumR, reference(tri, b1, b2, p, c.bps));
-            }
+        thread_local std::vector<double> ox, oy;
+        multiJittered(kk, rng, ox, oy);
+        for (size_t i = 0; i < ox.size(); ++i) {
+            const double sx = x + ox[i], sy = y + oy[i];
+            int tri;
+            double b1, b2;
+            Vec3d p;
+            bool front;
+            ++c.rays;
+            const bool hit = trace(frame.eye, frame.direction(sx, sy), tri, b1, b2, p, front);
+            const int what = !hit ? -1 : front ? mesh.triangles[tri].polygon : -2;
+            if (first == -4) first = what;
+            mixed |= what != first;
+            if (!hit) continue;
+            ++(front ? c.front : c.back);
+            if (!front) continue;
+            mask = mesh.polygons[mesh.triangles[tri].polygon].light ? 2 : (mask == 2 ? 2 : 1);
+            const Vec3d lin = mul(linear.at(tri, b1, b2), 1 / M_PI);
+            const double l = luminance(lin);
+            lo = std::min(lo, l);
+            hi = std::max(hi, l);
+            if (shaded)
+                sumS =
+                    add(sumS, opt.mode == RenderMode::Flat ? mul(constant.at(tri, b1, b2), 1 / M_PI)
+                                                           : lin);
+            if (withReference) sumR = add(sumR, reference(tri, b1, b2, p, c.bps));
+        }
         mixed |= hi > lo && hi - lo > opt.aaContrast * hi;
         const double inv = 1.0 / (kk * kk);
         sumS = mul(sumS, inv);

@@ -77,6 +77,43 @@ TEST_CASE("a floor point under the light has radiance rho * E / pi", "[viewer]")
     }
 }
 
+TEST_CASE("multi-jittered pixel samples fill every cell and every fine row and column once",
+          "[viewer]") {
+    // What this buys at an edge: the fraction of a pixel below a horizontal edge at height c is
+    // counted to within one sample in kk^2, where kk x kk jittered samples can be off by kk.
+    for (int kk : {1, 2, 3, 8}) {
+        const int n = kk * kk;
+        std::vector<double> sx, sy;
+        for (uint64_t seed = 0; seed < 50; ++seed) {
+            SplitMix64 rng = SplitMix64::stream(7, seed);
+            multiJittered(kk, rng, sx, sy);
+            REQUIRE(sx.size() == size_t(n));
+            std::vector<int> cell(size_t(n), 0), col(size_t(n), 0), row(size_t(n), 0);
+            for (int i = 0; i < n; ++i) {
+                REQUIRE(sx[size_t(i)] >= 0);
+                REQUIRE(sx[size_t(i)] <= 1);
+                REQUIRE(sy[size_t(i)] >= 0);
+                REQUIRE(sy[size_t(i)] <= 1);
+                const int fx = std::min(n - 1, int(sx[size_t(i)] * n));
+                const int fy = std::min(n - 1, int(sy[size_t(i)] * n));
+                ++cell[size_t((fy / kk) * kk + fx / kk)];
+                ++col[size_t(fx)];
+                ++row[size_t(fy)];
+            }
+            for (int i = 0; i < n; ++i) {
+                CHECK(cell[size_t(i)] == 1);
+                CHECK(col[size_t(i)] == 1);
+                CHECK(row[size_t(i)] == 1);
+            }
+            for (double c = 0.013; c < 1; c += 0.047) {
+                int below = 0;
+                for (double y : sy) below += y < c;
+                CHECK(std::abs(below - c * n) <= 1.0);
+            }
+        }
+    }
+}
+
 TEST_CASE("images do not depend on the number of threads", "[viewer]") {
     const Solved& s = cubeDirect();
     const SceneView view(s.mesh, s.solution.radiosity, s.solution.irradiance);

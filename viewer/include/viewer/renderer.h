@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/rng.h"
 #include "viewer/camera.h"
 #include "viewer/image.h"
 
@@ -30,10 +31,18 @@ Rgb overlayColour(EdgeType type);
 /// in the bottom-left corner when `legend`. Both images linear and of the same size.
 Image errorImage(const Image& shaded, const Image& reference, double scale, bool legend = true);
 
+/// kk x kk sample offsets in [0, 1)^2 (into sx, sy), multi-jittered (Chiu, Shirley & Wang,
+/// "Multi-jittered sampling", Graphics Gems IV, 1994): one sample in each of the kk x kk cells,
+/// and also one in each of the kk^2 columns and each of the kk^2 rows of width 1 / kk^2. The
+/// second property matters at edges: across a nearly horizontal or vertical edge (a floor's
+/// front edge, a wall's side) the covered fraction of a pixel is counted in steps of 1 / kk^2
+/// rather than 1 / kk. The pixel sampler of SceneView uses it.
+void multiJittered(int kk, SplitMix64& rng, std::vector<double>& sx, std::vector<double>& sy);
+
 /// Options of a rendering.
 struct RenderOptions {
     RenderMode mode = RenderMode::Shaded;
-    int samples = 4;  ///< per pixel, stratified (rounded up to a square)
+    int samples = 4;  ///< per pixel, multi-jittered (rounded up to a square)
     /// Pixels whose first samples see different polygons (a silhouette, a crease, a contact)
     /// or whose shaded values differ by more than `aaContrast` of the largest (a D0 crack, a
     /// sharp shadow) are sampled again with this many (rounded up to a square) in their place;
