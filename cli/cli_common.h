@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "core/atomic_file.h"
@@ -108,7 +110,10 @@ public:
         const double now = elapsed();
         {
             std::lock_guard<std::mutex> lock(stageMutex_);
-            if (stage_ != name) stage_ = name;
+            if (stage_ != name) {
+                addStageTime(now);
+                stage_ = name;
+            }
         }
         if (limit_ > 0 && now > limit_) throw LimitError(limitMessage(name));
         // Stages report often, some from worker threads: one thread draws, at most 20 times a
@@ -133,11 +138,32 @@ public:
     bool quiet() const { return quiet_; }
 
 private:
-    std::string limitMessage(const std::string& stage) const {
-        char limit[32];
-        std::snprintf(limit, sizeof limit, "%g", limit_);
-        return std::string("time limit of ") + limit + " s reached during " + stage +
-               " (--time-limit)";
+    /// The message of a stop at the time limit, with the seconds each stage took so far (in
+    /// the order they started; a stage that came back counts all its times): without a
+    /// terminal there are no progress lines, and a stopped command writes no report.
+    std::string limitMessage(const std::string& stage) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%g", limit_);
+        std::string msg =
+            std::string("time limit of ") + buf + " s reached during " + stage + " (--time-limit)";
+        std::lock_guard<std::mutex> lock(stageMutex_);
+        addStageTime(elapsed());
+        msg += "; seconds by stage:";
+        for (size_t i = 0; i < stageSeconds_.size(); ++i) {
+            std::snprintf(buf, sizeof buf, "%s %s %.2f", i ? "," : "",
+                          stageSeconds_[i].first.c_str(), stageSeconds_[i].second);
+            msg += buf;
+        }
+        return msg;
+    }
+    /// Adds the time since the last stage change to the current stage (stageMutex_ held).
+    void addStageTime(double now) {
+        auto it = std::find_if(stageSeconds_.begin(), stageSeconds_.end(),
+                               [&](const auto& e) { return e.first == stage_; });
+        if (it == stageSeconds_.end())
+            it = stageSeconds_.insert(stageSeconds_.end(), {stage_, 0.0});
+        it->second += now - stageSince_;
+        stageSince_ = now;
     }
     std::string currentStage() {
         std::lock_guard<std::mutex> lock(stageMutex_);
@@ -148,7 +174,9 @@ private:
     std::chrono::steady_clock::time_point start_;
     double limit_ = 0;
     std::mutex stageMutex_;
-    std::string stage_ = "start-up";  ///< the last stage reported
+    std::string stage_ = "start-up";                            ///< the last stage reported
+    double stageSince_ = 0;                                     ///< when it was first reported
+    std::vector<std::pair<std::string, double>> stageSeconds_;  ///< seconds per stage so far
     std::mutex drawing_;
     double drawn_ = -1;                ///< when the bar was last drawn
     const char* drawnName_ = nullptr;  ///< the stage it showed

@@ -219,7 +219,8 @@ while IFS=$'\t' read -r name obj faces; do
       cp "$dir/mesh.json" "$dir/run-$i.json"
     else
       if [[ $status -eq 4 ]] && grep -q 'time limit' "$dir/stderr.$i"; then
-        echo "bench: $name stopped at the time limit of $time_limit s" >&2
+        echo "bench: $name stopped at the time limit of $time_limit s;" \
+          "$(sed -n 's/.*\(seconds by stage: .*\)/\1/p' "$dir/stderr.$i" | tail -n 1)" >&2
       elif [[ $status -eq 124 || $status -eq 137 ]]; then
         if [[ ${#limit_args[@]} -eq 0 ]]; then
           echo "bench: $name stopped by timeout at $time_limit s" >&2

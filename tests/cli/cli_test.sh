@@ -612,7 +612,8 @@ expect_error "mesh: --time-limit stops a long run with exit 4 and no output" 4 "
   mesh "$root/scenes/boxes-100/boxes-100.obj" -q --time-limit 1 -o "$work/tl/OUT.obj"
 
 # expect_time_limit NAME LIMIT ARGS...: exit 4 with "time limit of LIMIT s reached during", no
-# OUT.* file, within the limit plus 1 s (every stage reports progress often enough).
+# OUT.* file, within the limit plus 1 s (every stage reports progress often enough), and the
+# seconds by stage so far in the message, adding up to the limit (0.9 x to the limit plus 1 s).
 expect_time_limit() {
   local name=$1 lim=$2
   shift 2
@@ -627,6 +628,10 @@ expect_time_limit() {
     not_ok "$name" "no stage named (stderr: $(first_err))"
   elif (( ms > $(awk -v l="$lim" 'BEGIN { print int(l * 1000) }') + 1000 )); then
     not_ok "$name" "stopped after $ms ms for a limit of $lim s ($(first_err))"
+  elif ! sed -n 's/.*seconds by stage: //p' "$err" | awk -v l="$lim" -F', ' '
+      { for (i = 1; i <= NF; ++i) { n = split($i, w, " "); t += w[n] } }
+      END { exit !(NR == 1 && t >= 0.9 * l && t <= l + 1) }'; then
+    not_ok "$name" "the seconds by stage do not add up to the limit ($(first_err))"
   elif [[ -n "$left" ]]; then
     not_ok "$name" "output files left behind: $left"
   else
