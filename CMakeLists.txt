@@ -29,6 +29,24 @@ if(DMESH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The exact mesher allocates and frees millions of small lazy-number nodes, and glibc's malloc
+# is slow at it (free-list consolidation); with tcmalloc (Debian's libgoogle-perftools-dev) the
+# mesher takes a quarter to a third less time (docs/algorithms.md). Executables that link the
+# mesher take it (mesher/CMakeLists.txt); without it they work the same, only slower. Not with
+# the sanitizers, which bring their own allocator.
+option(DMESH_TCMALLOC "Link the executables with tcmalloc when it is installed" ON)
+set(DMESH_MALLOC_LIBRARY "")
+if(DMESH_TCMALLOC AND NOT DMESH_SANITIZE)
+  find_library(DMESH_TCMALLOC_LIBRARY NAMES tcmalloc_minimal)
+  if(DMESH_TCMALLOC_LIBRARY)
+    set(DMESH_MALLOC_LIBRARY ${DMESH_TCMALLOC_LIBRARY})
+    message(STATUS "dmesh: executables use tcmalloc (${DMESH_TCMALLOC_LIBRARY})")
+  else()
+    message(STATUS "dmesh: tcmalloc not found (libgoogle-perftools-dev): the mesher uses the "
+                   "system malloc, about a quarter slower")
+  endif()
+endif()
+
 # dmesh_room(NAME SOURCES...): a static library for one room. Its public headers live in
 # ROOM/include/ROOM/ and are included as "ROOM/header.h"; headers beside the sources are the
 # room's own and cannot be included from another room (the folder is not exported).

@@ -11,7 +11,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   nlohmann-json3-dev catch2 libcli11-dev
   libembree-dev libtbb-dev zlib1g-dev libopenimageio-dev python3-imath openimageio-tools
-  clang-format libtinygltf-dev libassimp-dev assimp-testmodels chromium
+  clang-format libtinygltf-dev libassimp-dev assimp-testmodels chromium libgoogle-perftools-dev
 )
 # Node.js and npm for three.js and the glTF validator (any install that provides both will do).
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then

@@ -17,3 +17,8 @@ target_link_libraries(dmesh_mesher PUBLIC dmesh_core PRIVATE CGAL::CGAL TBB::tbb
 # (--undefined pulls it from the archive even when no object before the mesher refers to it).
 target_link_options(dmesh_mesher INTERFACE "LINKER:--wrap=pthread_once"
                     "LINKER:--undefined=__wrap_pthread_once")
+# The allocator of the top-level CMakeLists (tcmalloc when installed), for every executable that
+# links the mesher.
+if(DMESH_MALLOC_LIBRARY)
+  target_link_libraries(dmesh_mesher INTERFACE ${DMESH_MALLOC_LIBRARY})
+endif()
