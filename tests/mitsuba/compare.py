@@ -55,14 +55,12 @@ THRESHOLDS = {"direct": 0.01, "interreflection": 0.03}
 #: Thresholds on the whole-image figures (whole_image_figures), per mode (relative RMS over
 #: the non-emitter pixels, and over the 8x8 blocks without emitter pixels, silhouettes, creases
 #: and contacts included, the mean, the 95th percentile and the worst block). Direct light: the
-#: targets of the default `dmesh run`. Interreflection: the targets are a mean of 0.5%, a 95th
-#: percentile of 1.5% and a worst block of 8%; the cube meets them (0.27% / 0.55% / 0.7% at
-#: 128x128), the Cornell box meets the worst block since the refinement has rounds driven by the
-#: interreflection (0.52% / 2.04% / 4.1%, from 0.78% / 2.57% / 16.7% before them; see
-#: docs/validation.md), so the worst block is the target and the mean and 95th percentile are
-#: the Cornell box's figures with a margin, against regressions.
+#: targets of the default `dmesh run`. Interreflection: the targets, a mean of 0.5%, a 95th
+#: percentile of 1.5% and a worst block of 8%. At 128x128 the cube gives 0.25% / 0.47% / 0.7%
+#: and the Cornell box 0.38% / 0.96% / 2.8% against the multi-jittered reference (REF_SAMPLER;
+#: against the ldsampler's it was 0.52% / 2.04% / 4.1%, see docs/validation.md).
 WHOLE_THRESHOLDS = {"direct": {"rel_rms": 0.01, "block_worst": 0.05},
-                    "interreflection": {"block_mean": 0.008, "block_p95": 0.025,
+                    "interreflection": {"block_mean": 0.005, "block_p95": 0.015,
                                         "block_worst": 0.08}}
 #: Mitsuba path max_depth per mode (2: emitted + direct light; -1: unlimited).
 MAX_DEPTH = {"direct": 2, "interreflection": -1}
