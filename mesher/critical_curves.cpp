@@ -144,9 +144,9 @@ Box3 shadowBox(const ExactScene& s, const Polygon& rec,
                const std::vector<std::array<double, 3>>& from,
                const std::vector<std::array<double, 3>>& through) {
     // The receiver plane in double; a relative margin covers its rounding.
-    const Vector3 nv = rec.plane.orthogonal_vector();
-    const double n[3] = {CGAL::to_double(nv.x()), CGAL::to_double(nv.y()), CGAL::to_double(nv.z())};
-    const double d = CGAL::to_double(rec.plane.d());
+    const auto pl = toDouble(rec.plane);
+    const double n[3] = {pl[0], pl[1], pl[2]};
+    const double d = pl[3];
     auto dist = [&](const std::array<double, 3>& p) {
         return n[0] * p[0] + n[1] * p[1] + n[2] * p[2] + d;
     };

@@ -37,8 +37,8 @@ struct PlaneD {
     Real eval(const V3& p) const { return dot(n, p) + d; }
 };
 PlaneD toPlaneD(const Plane3& p) {
-    return {{CGAL::to_double(p.a()), CGAL::to_double(p.b()), CGAL::to_double(p.c())},
-            CGAL::to_double(p.d())};
+    const auto d = toDouble(p);
+    return {{d[0], d[1], d[2]}, d[3]};
 }
 
 FT evalPlane(const Plane3& p, const Point3& q) {
@@ -361,7 +361,7 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     std::vector<std::vector<Knot>> runs;
     Sample lastValid;
     for (size_t k = 0; k + 1 < roots.size(); ++k) {
-        const double t0 = CGAL::to_double(roots[k]), t1 = CGAL::to_double(roots[k + 1]);
+        const double t0 = toDoubleStable(roots[k]), t1 = toDoubleStable(roots[k + 1]);
         if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
         // Samples; the end points stand for the exact bounds, evaluated just inside.
         std::vector<Knot> samples;

@@ -37,54 +37,13 @@ struct FaceInfo {
     bool hidden = false;      ///< covered by a coplanar polygon in contact (not refined)
 };
 
-/// The outline (chart, counter-clockwise or not) and its box of the polygon being refined on
-/// this thread (set by ReceiverMesh::refine; null outside refinement). See MeshTraits.
-struct RefinementChart {
-    const std::vector<Point2>* outline = nullptr;
-    CGAL::Bbox_2 box;
-};
-inline thread_local const RefinementChart* refinementChart = nullptr;
-
-/// The kernel seen by the receiver triangulations: Epeck, except that Delaunay refinement's
-/// circumcentres are rounded to the nearest double point. A Steiner point only has to lie near
-/// the circumcentre, and rounding keeps the bit size of refined coordinates bounded (without
-/// it, each circumcentre of circumcentres multiplies the size of the exact numbers). Points on
-/// constraints (midpoints, crossings, cluster splits) stay exact, so curves are kept exactly.
-///
-/// A nearly flat triangle next to an encroached segment that cluster refinement leaves alone
-/// (two curves meeting at a tiny angle) can have its circumcentre far outside the polygon, even
-/// beyond the range of a double. Inserting it there (as Delaunay refinement would) builds more
-/// flat triangles outside the domain whose circumcentres are further still and exact, and the
-/// exact coordinates then grow by half their size at every step, until one predicate takes
-/// hours. A circumcentre outside the polygon's chart box (padded by its size) is replaced by the
-/// triangle's centroid, which is inside the triangle and so in the domain.
-struct MeshTraits : public K {
-    struct Construct_circumcenter_2 {
-        using result_type = Point2;
-        Point2 operator()(const Point2& p, const Point2& q, const Point2& r) const {
-            const Point2 c = K().construct_circumcenter_2_object()(p, q, r);
-            const double x = CGAL::to_double(c.x()), y = CGAL::to_double(c.y());
-            const RefinementChart* chart = refinementChart;
-            bool outside = !std::isfinite(x) || !std::isfinite(y);
-            if (!outside && chart) {
-                const CGAL::Bbox_2& b = chart->box;
-                outside = x <= b.xmin() || x >= b.xmax() || y <= b.ymin() || y >= b.ymax() ||
-                          CGAL::bounded_side_2(chart->outline->begin(), chart->outline->end(),
-                                               Point2(x, y), K()) != CGAL::ON_BOUNDED_SIDE;
-            }
-            if (!outside) return Point2(x, y);
-            const Point2 g = K().construct_centroid_2_object()(p, q, r);
-            const Point2 gd(CGAL::to_double(g.x()), CGAL::to_double(g.y()));
-            // The rounded centroid where it stays strictly inside the triangle, else the exact one.
-            const auto o = CGAL::orientation(p, q, r);
-            if (CGAL::orientation(p, q, gd) == o && CGAL::orientation(q, r, gd) == o &&
-                CGAL::orientation(r, p, gd) == o)
-                return gd;
-            return g;
-        }
-    };
-    Construct_circumcenter_2 construct_circumcenter_2_object() const { return {}; }
-};
+/// The kernel of the receiver triangulations: Epeck under a type of its own. CGAL turns on
+/// "structural filtering" for Epeck itself: point location first walks with doubles taken from
+/// the points' current intervals (CGAL::to_double), and only then exactly from where that walk
+/// stopped. Those intervals narrow once exact values are computed, so the walk, and with it the
+/// order in which faces and vertices are made (the order of the output), would depend on what
+/// was evaluated before and on which thread. Under this type, location is exact only.
+struct MeshTraits : public K {};
 
 using Vb = CGAL::Delaunay_mesh_vertex_base_2<MeshTraits>;
 using Fbi = CGAL::Triangulation_face_base_with_info_2<
@@ -100,21 +59,55 @@ using CdtPlus = CGAL::Constrained_triangulation_plus_2<Cdt>;
 /// Exact conversion of a double point (every finite double is a rational).
 inline Point3 toExact(const std::array<double, 3>& p) { return Point3(p[0], p[1], p[2]); }
 
-/// A double for an exact number that does not depend on what was computed before: the value
-/// itself when its interval is a point, else the midpoint of the exact value's interval.
-/// (CGAL::to_double of a lazy number takes the midpoint of its current interval, which narrows
-/// once the exact value has been computed for some predicate, so it could depend on the order
-/// of work.)
+/// Doubles of exact values that do not depend on what was computed before. CGAL::to_double of
+/// a lazy number takes the midpoint of its current interval, and that interval narrows once the
+/// exact value has been computed for some predicate, so it depends on the order of work (on
+/// other threads too). These take the value itself when its interval is a point (a double),
+/// else the midpoint of the interval of the exact value, computing that first. Every double
+/// that steers the mesh (refinement measures, Steiner points, sample parameters) or is written
+/// comes from them.
 inline double toDoubleStable(const FT& x) {
     const CGAL::Interval_nt<false>& a = x.approx();
-    if (a.inf() == a.sup()) return a.inf();
+    if (a.is_point()) return a.inf();
     x.exact();  // narrows the interval to the exact value's
     return CGAL::to_double(x.approx());
 }
 
+/// A double point of the chart (see toDoubleStable): the same doubles as toDoubleStable of each
+/// coordinate, without making lazy numbers for them.
+inline std::array<double, 2> toDouble(const Point2& p) {
+    {
+        const auto& a = p.approx();
+        if (a.x().is_point() && a.y().is_point()) return {a.x().inf(), a.y().inf()};
+    }
+    p.exact();  // narrows the point's intervals to those of its exact coordinates
+    const auto& a = p.approx();
+    return {CGAL::to_double(a.x()), CGAL::to_double(a.y())};
+}
+
 /// A double point (the only rounding step of the mesher, done once on export).
 inline std::array<double, 3> toDouble(const Point3& p) {
-    return {toDoubleStable(p.x()), toDoubleStable(p.y()), toDoubleStable(p.z())};
+    {
+        const auto& a = p.approx();
+        if (a.x().is_point() && a.y().is_point() && a.z().is_point())
+            return {a.x().inf(), a.y().inf(), a.z().inf()};
+    }
+    p.exact();
+    const auto& a = p.approx();
+    return {CGAL::to_double(a.x()), CGAL::to_double(a.y()), CGAL::to_double(a.z())};
+}
+
+/// The coefficients (a, b, c, d) of a plane in double (see toDoubleStable).
+inline std::array<double, 4> toDouble(const Plane3& pl) {
+    {
+        const auto& a = pl.approx();
+        if (a.a().is_point() && a.b().is_point() && a.c().is_point() && a.d().is_point())
+            return {a.a().inf(), a.b().inf(), a.c().inf(), a.d().inf()};
+    }
+    pl.exact();
+    const auto& a = pl.approx();
+    return {CGAL::to_double(a.a()), CGAL::to_double(a.b()), CGAL::to_double(a.c()),
+            CGAL::to_double(a.d())};
 }
 
 /// Exact map from a plane to 2D by dropping one coordinate axis, and back through the plane.

@@ -334,29 +334,31 @@ MeshPolygon plainPolygon(const ExactScene& s, int p) {
     mp.light = poly.light;
     mp.outline.reserve(poly.vertices.size());
     for (int v : poly.vertices) mp.outline.push_back(s.pointsD[v]);
-    const Vector3 nv = poly.plane.orthogonal_vector();
-    const double nx = CGAL::to_double(nv.x()), ny = CGAL::to_double(nv.y()),
-                 nz = CGAL::to_double(nv.z());
+    // The plane's normal is (a, b, c).
+    const auto pl = toDouble(poly.plane);
+    const double nx = pl[0], ny = pl[1], nz = pl[2];
     const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
     mp.normal = {nx / len, ny / len, nz / len};
     const double nk = std::abs(mp.normal[poly.proj.dropAxis]);
-    mp.area = std::abs(CGAL::to_double(
+    mp.area = std::abs(toDoubleStable(
                   CGAL::polygon_area_2(poly.outline.begin(), poly.outline.end(), K()))) /
               nk;
     return mp;
 }
 
 /// Shortest edge of a chart triangle, in scene units along the chart (double).
-double shortestEdge(const Point2& a, const Point2& b, const Point2& c) {
-    const double ab = CGAL::to_double(CGAL::squared_distance(a, b));
-    const double bc = CGAL::to_double(CGAL::squared_distance(b, c));
-    const double ca = CGAL::to_double(CGAL::squared_distance(c, a));
-    return std::sqrt(std::min({ab, bc, ca}));
+double shortestEdge(const Point2& a2, const Point2& b2, const Point2& c2) {
+    const auto a = toDouble(a2), b = toDouble(b2), c = toDouble(c2);
+    auto d2 = [](const std::array<double, 2>& p, const std::array<double, 2>& q) {
+        return (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]);
+    };
+    return std::sqrt(std::min({d2(a, b), d2(b, c), d2(c, a)}));
 }
 
-double angleAt(const Point2& a, const Point2& b, const Point2& c) {  // angle at a, degrees
-    const double ux = CGAL::to_double(b.x() - a.x()), uy = CGAL::to_double(b.y() - a.y());
-    const double vx = CGAL::to_double(c.x() - a.x()), vy = CGAL::to_double(c.y() - a.y());
+double angleAt(const Point2& a2, const Point2& b2, const Point2& c2) {  // angle at a, degrees
+    const auto a = toDouble(a2), b = toDouble(b2), c = toDouble(c2);
+    const double ux = b[0] - a[0], uy = b[1] - a[1];
+    const double vx = c[0] - a[0], vy = c[1] - a[1];
     return std::atan2(std::abs(ux * vy - uy * vx), ux * vx + uy * vy) * 180.0 / M_PI;
 }
 

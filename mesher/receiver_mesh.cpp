@@ -7,6 +7,8 @@
 #include <queue>
 #include <set>
 
+#include "core/geometry.h"
+
 namespace dmesh::exact {
 
 namespace {
@@ -85,8 +87,8 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
         for (int i = 0; i < 3; ++i) {
             const Point2& a = f->vertex(CdtPlus::ccw(i))->point();
             const Point2& b = f->vertex(CdtPlus::cw(i))->point();
-            const double dx = CGAL::to_double(a.x()) - CGAL::to_double(b.x());
-            const double dy = CGAL::to_double(a.y()) - CGAL::to_double(b.y());
+            const auto da = toDouble(a), db = toDouble(b);
+            const double dx = da[0] - db[0], dy = da[1] - db[1];
             if (dx * dx + dy * dy > longest2) {
                 longest2 = dx * dx + dy * dy;
                 longest = i;
@@ -140,11 +142,15 @@ void ReceiverMesh::markFaces() {
 
 namespace {
 
-/// Double image of an exact chart point (the refinement's measures need no more).
+/// Double image of an exact chart point (the refinement's measures need no more), the same
+/// whatever was evaluated before (toDouble).
 struct P2 {
     double x, y;
 };
-P2 approx(const Point2& p) { return {CGAL::to_double(p.x()), CGAL::to_double(p.y())}; }
+P2 approx(const Point2& p) {
+    const auto d = toDouble(p);
+    return {d[0], d[1]};
+}
 double dist2(P2 a, P2 b) { return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y); }
 
 /// Shape and size of a triangle, in double.
@@ -167,6 +173,25 @@ TriangleMeasure measure(const Point2& pa, const Point2& pb, const Point2& pc) {
 }
 
 }  // namespace
+
+bool roundedCircumcentre(const Point2& pa, const Point2& pb, const Point2& pc, Point2& out) {
+    const P2 a = approx(pa), b = approx(pb), c = approx(pc);
+    const double bx = b.x - a.x, by = b.y - a.y, cx = c.x - a.x, cy = c.y - a.y;
+    const double d = 2 * (bx * cy - by * cx);
+    const double b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
+    double x, y;
+    if (std::abs(d) > 1e-9 * std::sqrt(b2 * c2)) {
+        x = a.x + (cy * b2 - by * c2) / d;
+        y = a.y + (bx * c2 - cx * b2) / d;
+    } else {
+        const auto e = toDouble(CGAL::circumcenter(pa, pb, pc));
+        x = e[0];
+        y = e[1];
+    }
+    if (!std::isfinite(x) || !std::isfinite(y)) return false;
+    out = Point2(x, y);
+    return true;
+}
 
 /// Delaunay refinement with a size floor ("terminator", after Shewchuk 2002, "Delaunay
 /// refinement algorithms for triangular mesh generation"): a triangle is split for its angle
@@ -238,26 +263,9 @@ private:
         while (++fc != done);
     }
 
-    /// The circumcentre of f rounded to double (exact where double cancels), or false.
     bool circumcentre(FaceH f, Point2& out) const {
-        const P2 a = approx(f->vertex(0)->point()), b = approx(f->vertex(1)->point()),
-                 c = approx(f->vertex(2)->point());
-        const double bx = b.x - a.x, by = b.y - a.y, cx = c.x - a.x, cy = c.y - a.y;
-        const double d = 2 * (bx * cy - by * cx);
-        const double b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
-        double x, y;
-        if (std::abs(d) > 1e-9 * std::sqrt(b2 * c2)) {
-            x = a.x + (cy * b2 - by * c2) / d;
-            y = a.y + (bx * c2 - cx * b2) / d;
-        } else {
-            const Point2 e = CGAL::circumcenter(f->vertex(0)->point(), f->vertex(1)->point(),
-                                                f->vertex(2)->point());
-            x = CGAL::to_double(e.x());
-            y = CGAL::to_double(e.y());
-        }
-        if (!std::isfinite(x) || !std::isfinite(y)) return false;
-        out = Point2(x, y);
-        return true;
+        return roundedCircumcentre(f->vertex(0)->point(), f->vertex(1)->point(),
+                                   f->vertex(2)->point(), out);
     }
 
     /// Faces whose circumcircle contains p, reached from f without crossing a constraint, and
@@ -503,7 +511,7 @@ void ReceiverMesh::presplitShared(double maxEdge) {
     for (const auto& seg : shared_) {
         const Point3 a = poly.proj.lift(seg.source());
         const Point3 b = poly.proj.lift(seg.target());
-        const double len = std::sqrt(CGAL::to_double(CGAL::squared_distance(a, b)));
+        const double len = geo::norm(geo::sub(toDouble(a), toDouble(b)));
         const long k = long(std::ceil(len / maxEdge));
         if (k < 2 || k > 100000) continue;
         // Fractions i/k taken from the lexicographically smaller end, so both orientations of a
@@ -525,11 +533,11 @@ void ReceiverMesh::presplitShared(double maxEdge) {
         const FaceH f = cdt_->locate(p, lt, li);
         if (lt == CdtPlus::VERTEX) continue;
         bool near = false;
+        const P2 pd = approx(p);
         if (lt != CdtPlus::OUTSIDE_AFFINE_HULL)
             for (int k = 0; k < 3 && !near; ++k)
                 near = !cdt_->is_infinite(f->vertex(k)) &&
-                       CGAL::to_double(CGAL::squared_distance(f->vertex(k)->point(), p)) <
-                           minDistance2;
+                       dist2(approx(f->vertex(k)->point()), pd) < minDistance2;
         if (!near) cdt_->insert(p, f);
     }
     markFaces();

@@ -28,6 +28,12 @@ struct RefineCriteria {
     std::function<void(double)> onSteps;
 };
 
+/// The point Delaunay refinement inserts for the triangle (a, b, c): its circumcentre computed
+/// in double from the vertices' doubles (toDouble), or, where that cancels (a nearly flat
+/// triangle), the exact circumcentre rounded the same way. So it is the same point whatever
+/// was evaluated exactly before, and when. False when it is not finite.
+bool roundedCircumcentre(const Point2& a, const Point2& b, const Point2& c, Point2& out);
+
 /// The triangulation of one polygon with its boundary and curves as constraints.
 class ReceiverMesh {
 public:
