@@ -94,31 +94,59 @@ struct Point3Less {
     }
 };
 
-/// Vertices of `mesh` lying on its boundary or D0 curves, lifted to 3D.
-std::vector<Point3> liftedSharedVertices(const ExactScene& s, const ReceiverMesh& mesh) {
-    std::vector<Point3> out;
+/// A conservative double box of an exact point, from its intervals.
+Box3 pointBox(const Point3& p) {
+    Box3 box;
+    const auto x = CGAL::to_interval(p.x()), y = CGAL::to_interval(p.y()),
+               z = CGAL::to_interval(p.z());
+    box.add(std::array<double, 3>{x.first, y.first, z.first});
+    box.add(std::array<double, 3>{x.second, y.second, z.second});
+    return box;
+}
+
+/// The vertices of a polygon's mesh that lie on its boundary or D0 curves, lifted to 3D, with a
+/// box tree over them: a polygon that touches the floor only looks at the floor's vertices
+/// inside its own box, not at every one of them (which made the exchange quadratic in the
+/// number of objects standing on one receiver).
+struct LiftedShared {
+    std::vector<Point3> points;
+    BoxTree tree;
+};
+
+LiftedShared liftedSharedVertices(const ExactScene& s, const ReceiverMesh& mesh) {
+    LiftedShared out;
     const auto& proj = s.polygons[mesh.polygon()].proj;
-    for (auto v : mesh.sharedVertices()) out.push_back(proj.lift(v->point()));
+    std::vector<Box3> boxes;
+    for (auto v : mesh.sharedVertices()) {
+        out.points.push_back(proj.lift(v->point()));
+        boxes.push_back(pointBox(out.points.back()));
+    }
+    out.tree = BoxTree(std::move(boxes));
     return out;
 }
 
 /// The shared vertices of every polygon, lifted to 3D.
-std::vector<std::vector<Point3>> liftedSharedVertices(const ExactMeshing& m) {
-    std::vector<std::vector<Point3>> lifted(m.meshes.size());
+std::vector<LiftedShared> liftedSharedVertices(const ExactMeshing& m) {
+    std::vector<LiftedShared> lifted(m.meshes.size());
     forEachItem(int(m.meshes.size()),
                 [&](int i) { lifted[i] = liftedSharedVertices(m.scene, *m.meshes[i]); });
     return lifted;
 }
 
 /// The shared vertices of the polygons touching polygon b that lie in b's plane, in b's chart.
+/// Only points inside b's box can lie on b's boundary or D0 curves; the others are left out
+/// before any exact test, and the order of those kept is the same.
 std::vector<Point2> incomingShared(const ExactMeshing& m, int b,
-                                   const std::vector<std::vector<Point3>>& lifted) {
+                                   const std::vector<LiftedShared>& lifted) {
     const Polygon& pb = m.scene.polygons[b];
+    const Box3 box = pb.box.padded();
     std::vector<Point2> incoming;
-    for (int a : m.scene.tree.query(pb.box.padded())) {
+    for (int a : m.scene.tree.query(box)) {
         if (a == b) continue;
-        for (const auto& p : lifted[a])
+        for (int k : lifted[a].tree.query(box)) {
+            const Point3& p = lifted[a].points[k];
             if (pb.plane.has_on(p)) incoming.push_back(pb.proj.project(p));
+        }
     }
     return incoming;
 }

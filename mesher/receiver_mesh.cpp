@@ -63,6 +63,15 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
             std::reverse(outline.begin(), outline.end());
         covers_.push_back(std::move(outline));
     }
+    {
+        std::vector<Box3> boxes;
+        for (const auto& cover : covers_) {
+            Box3 box;
+            for (size_t i = 0; i < cover.size(); ++i) box.add(chartBox(cover[i], cover[i]));
+            boxes.push_back(box);
+        }
+        coverTree_ = BoxTree(std::move(boxes));
+    }
     markFaces();
 }
 
@@ -127,9 +136,11 @@ void ReceiverMesh::markFaces() {
             CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
         info.inReceiver = CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), c, K()) ==
                           CGAL::ON_BOUNDED_SIDE;
+        // Only the covers whose boxes hold c can hide it: a floor under many objects has as many
+        // covers, and testing each for every face made marking quadratic in their number.
         if (info.inReceiver)
-            for (const auto& cover : covers_)
-                if (CGAL::bounded_side_2(cover.begin(), cover.end(), c, K()) ==
+            for (int k : coverTree_.query(chartBox(c, c)))
+                if (CGAL::bounded_side_2(covers_[k].begin(), covers_[k].end(), c, K()) ==
                     CGAL::ON_BOUNDED_SIDE) {
                     info.hidden = true;
                     break;

@@ -116,6 +116,7 @@ private:
     CdtPlus::Constraint_id boundaryId_;
     std::map<const void*, EdgeType> constraintType_;
     std::vector<std::vector<Point2>> covers_;  ///< projected outlines of covering polygons
+    BoxTree coverTree_;                        ///< over the covers' boxes (z = 0)
     std::vector<Segment2> shared_;
     BoxTree sharedTree_;               ///< over the shared segments' boxes (z = 0)
     std::vector<Point2> d0Endpoints_;  ///< sorted
