@@ -24,19 +24,52 @@ Box3 chartBox(const Point2& a, const Point2& b) {
 
 }  // namespace
 
+MeshCdt::Constraint_id MeshCdt::insertPolyline(const std::vector<Point2>& points,
+                                               Vertex_handle& near) {
+    // The steps of CGAL's insert_constraint_seq_impl (all points first, then the pieces).
+    Face_handle hint;
+    std::vector<Vertex_handle> vertices;
+    for (size_t i = 0; i < points.size(); ++i) {
+        Vertex_handle vh;
+        if (i == 0 && near != Vertex_handle()) {
+            Locate_type lt;
+            int li;
+            Face_handle loc = locate(points[0], lt, li, near->face());
+            if (lt != FACE && lt != VERTEX) loc = locate(points[0], lt, li);
+            vh = insert(points[0], lt, loc, li);
+        } else {
+            vh = insert(points[i], hint);
+        }
+        hint = vh->face();
+        if (vertices.empty() || vertices.back() != vh) vertices.push_back(vh);
+    }
+    if (!vertices.empty()) near = vertices.back();
+    if (vertices.size() < 2) return Constraint_id(nullptr);
+    const Constraint_id ca = hierarchy.insert_constraint(vertices[0], vertices[1]);
+    insert_subconstraint(vertices[0], vertices[1]);
+    for (size_t j = 1; j + 1 < vertices.size(); ++j) {
+        hierarchy.append_constraint(ca, vertices[j], vertices[j + 1]);
+        insert_subconstraint(vertices[j], vertices[j + 1]);
+    }
+    return ca;
+}
+
 ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
                            std::vector<int> coveredBy)
     : scene_(scene),
       polygon_(polygon),
-      cdt_(std::make_unique<CdtPlus>()),
+      cdt_(std::make_unique<MeshCdt>()),
       curves_(std::move(curves)) {
     const Polygon& poly = scene.polygons[polygon];
     boundaryId_ = cdt_->insert_constraint(poly.outline.begin(), poly.outline.end(), true);
     constraintType_[boundaryId_.vl_ptr()] = EdgeType::Boundary;
     for (size_t i = 0; i < poly.outline.size(); ++i)
         shared_.emplace_back(poly.outline[i], poly.outline[(i + 1) % poly.outline.size()]);
+    // Each curve's first point is looked for from the last point inserted: curves come per
+    // occluder, so the next one usually starts nearby.
+    Vertex near;
     for (const auto& c : curves_) {
-        auto id = cdt_->insert_constraint(c.points.begin(), c.points.end());
+        auto id = cdt_->insertPolyline(c.points, near);
         curveIds_.push_back(id);
         if (id.vl_ptr() == nullptr) continue;
         auto& t = constraintType_[id.vl_ptr()];

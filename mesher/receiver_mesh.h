@@ -28,6 +28,19 @@ struct RefineCriteria {
     std::function<void(double)> onSteps;
 };
 
+/// CdtPlus with a polyline insertion that locates the first point from a given face. CGAL's
+/// insert_constraint walks to each polyline's first point from the convex hull, across about
+/// the square root of the triangulation's faces: on a floor with thousands of curves, most of
+/// its triangulation time. The triangulation built is the same: a walk from anywhere finds the
+/// same face or vertex, and a point found on an edge (where the face found could differ) is
+/// located again from the hull, as CGAL does.
+class MeshCdt : public CdtPlus {
+public:
+    /// `near`: where to start looking for the first point (none: from the hull); on return, the
+    /// vertex at the last point.
+    Constraint_id insertPolyline(const std::vector<Point2>& points, Vertex_handle& near);
+};
+
 /// The triangulation of one polygon with its boundary and curves as constraints.
 class ReceiverMesh {
 public:
@@ -110,7 +123,7 @@ public:
 private:
     const ExactScene& scene_;
     int polygon_;
-    std::unique_ptr<CdtPlus> cdt_;
+    std::unique_ptr<MeshCdt> cdt_;
     std::vector<Curve> curves_;
     std::vector<CdtPlus::Constraint_id> curveIds_;
     CdtPlus::Constraint_id boundaryId_;
