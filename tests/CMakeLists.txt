@@ -46,6 +46,7 @@ add_executable(mesher_test
   mesher/mesher_test.cpp
   mesher/merge_test.cpp
   mesher/lazy_once_test.cpp
+  mesher/receiver_mesh_test.cpp
 )
 target_link_libraries(mesher_test PRIVATE dmesh_mesher dmesh_io CGAL::CGAL TBB::tbb Catch2::Catch2WithMain)
 # White-box: these tests include the mesher's internal headers (mesher/kernel.h, ...), which no

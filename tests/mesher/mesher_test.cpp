@@ -642,7 +642,10 @@ TEST_CASE("mesh size follows the curves: no refinement cascade", "[mesher][size]
 }
 
 TEST_CASE("the mesh does not depend on the number of threads", "[mesher][threads]") {
-    const std::string name = GENERATE(as<std::string>{}, "table", "eee-bars", "cornell-box");
+    // cube-on-floor: a polygon hidden in part by another (covers) and shared vertices
+    // exchanged along contacts, both looked up in box trees.
+    const std::string name =
+        GENERATE(as<std::string>{}, "table", "eee-bars", "cornell-box", "cube-on-floor");
     INFO(name);
     TempDir dir;
     std::string objs[2];
