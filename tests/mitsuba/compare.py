@@ -15,8 +15,9 @@ interreflection (dmesh's default bounces, Mitsuba max_depth -1):
 1. runs ``dmesh run scenes/SCENE/SCENE.obj -o WORK/dmesh-b0|dmesh-bdefault
    --size WxH -q`` in the source folder and reads ``shaded.exr`` (linear
    radiance) with ``mi.Bitmap`` and ``seconds_total`` from ``report.json``;
-2. renders Mitsuba twice at N spp with different seeds (``ldsampler``, a
-   randomised low-discrepancy sampler; N a power of 4); the mean relative
+2. renders Mitsuba twice at N spp with different seeds (direct: ``ldsampler``, a
+   randomised low-discrepancy sampler, N a power of 4; interreflection: the
+   ``multijitter`` sampler, see REF_SAMPLER); the mean relative
    difference of the two over the kept blocks is Mitsuba's own noise, and must
    be below a quarter of the mode's threshold (N is raised until it is); the
    reference is the mean of the two renders (2N spp);
@@ -54,17 +55,25 @@ THRESHOLDS = {"direct": 0.01, "interreflection": 0.03}
 #: Thresholds on the whole-image figures (whole_image_figures), per mode (relative RMS over
 #: the non-emitter pixels, and over the 8x8 blocks without emitter pixels, silhouettes, creases
 #: and contacts included, the mean, the 95th percentile and the worst block). Direct light: the
-#: targets of the default `dmesh run`. Interreflection: the targets are a mean of 0.5%, a 95th
-#: percentile of 1.5% and a worst block of 8%; the cube meets them (0.27% / 0.55% / 0.7% at
-#: 128x128), the Cornell box meets the worst block since the refinement has rounds driven by the
-#: interreflection (0.52% / 2.04% / 4.1%, from 0.78% / 2.57% / 16.7% before them; see
-#: docs/validation.md), so the worst block is the target and the mean and 95th percentile are
-#: the Cornell box's figures with a margin, against regressions.
+#: targets of the default `dmesh run`. Interreflection: the targets, a mean of 0.5%, a 95th
+#: percentile of 1.5% and a worst block of 8%. At 128x128 the cube gives 0.25% / 0.47% / 0.7%
+#: and the Cornell box 0.38% / 0.96% / 2.8% against the multi-jittered reference (REF_SAMPLER;
+#: against the ldsampler's it was 0.52% / 2.04% / 4.1%, see docs/validation.md).
 WHOLE_THRESHOLDS = {"direct": {"rel_rms": 0.01, "block_worst": 0.05},
-                    "interreflection": {"block_mean": 0.008, "block_p95": 0.025,
+                    "interreflection": {"block_mean": 0.005, "block_p95": 0.015,
                                         "block_worst": 0.08}}
 #: Mitsuba path max_depth per mode (2: emitted + direct light; -1: unlimited).
 MAX_DEPTH = {"direct": 2, "interreflection": -1}
+#: Mitsuba sampler of the reference renders, per mode. The ldsampler (randomised
+#: low-discrepancy) has far less noise at equal spp, and with direct light it agrees with
+#: dmesh's exact light to 0.05% per block. With interreflection its error is not noise: it does
+#: not average out between seeds. On the Cornell box at 256x256 (2 x 1024 spp) its mean is 1.9%
+#: above independent and multi-jittered renders over the short block's front face (those two
+#: agree to 0.1% on every wall), while its own two seeds agree to 0.36% per block, so the
+#: halves' check cannot see it. Interreflection uses ``multijitter`` (Kensler's correlated
+#: multi-jittered samples, a fresh pattern per pixel): unbiased, and about half the variance of
+#: independent samples at equal spp.
+REF_SAMPLER = {"direct": "ldsampler", "interreflection": "multijitter"}
 #: Starting spp of each of the two reference renders (powers of 4 for Mitsuba's
 #: ldsampler; measured to pass the noise check with a margin on the shipped scenes
 #: at 128x128, and raised automatically when it fails).
@@ -204,8 +213,8 @@ def compare_mode(ms, mode, dmesh_img, report, interior, emitter_pixels, log):
     spp = START_SPP[mode]
     seed = 1
     while True:
-        a, ta = ms.render(depth, spp, seed)
-        b, tb = ms.render(depth, spp, seed + 1)
+        a, ta = ms.render(depth, spp, seed, REF_SAMPLER[mode])
+        b, tb = ms.render(depth, spp, seed + 1, REF_SAMPLER[mode])
         ref = 0.5 * (a + b)
         lum = luminance(ref)
         p99 = float(np.percentile(lum[~emitter_pixels], 99))
@@ -218,7 +227,10 @@ def compare_mode(ms, mode, dmesh_img, report, interior, emitter_pixels, log):
         # Noise falls as 1/sqrt(spp): aim 30% below the limit (the ldsampler takes
         # powers of 4 only).
         factor = (noise / (0.7 * thr / 4)) ** 2
-        spp = min(MAX_SPP, int(4 ** np.ceil(np.log(spp * factor) / np.log(4))))
+        if REF_SAMPLER[mode] == "ldsampler":
+            spp = min(MAX_SPP, int(4 ** np.ceil(np.log(spp * factor) / np.log(4))))
+        else:
+            spp = min(MAX_SPP, int(np.ceil(spp * factor)))
         seed += 2
     d = rel_diff(dmesh_img, ref, keep)
     mean_d = float(d.mean())
