@@ -34,6 +34,19 @@ struct RefineCriteria {
 /// was evaluated exactly before, and when. False when it is not finite.
 bool roundedCircumcentre(const Point2& a, const Point2& b, const Point2& c, Point2& out);
 
+/// CdtPlus with a polyline insertion that locates the first point from a given face. CGAL's
+/// insert_constraint walks to each polyline's first point from the convex hull, across about
+/// the square root of the triangulation's faces: on a floor with thousands of curves, most of
+/// its triangulation time. The triangulation built is the same: a walk from anywhere finds the
+/// same face or vertex, and a point found on an edge (where the face found could differ) is
+/// located again from the hull, as CGAL does.
+class MeshCdt : public CdtPlus {
+public:
+    /// `near`: where to start looking for the first point (none: from the hull); on return, the
+    /// vertex at the last point.
+    Constraint_id insertPolyline(const std::vector<Point2>& points, Vertex_handle& near);
+};
+
 /// The triangulation of one polygon with its boundary and curves as constraints.
 class ReceiverMesh {
 public:
@@ -116,12 +129,13 @@ public:
 private:
     const ExactScene& scene_;
     int polygon_;
-    std::unique_ptr<CdtPlus> cdt_;
+    std::unique_ptr<MeshCdt> cdt_;
     std::vector<Curve> curves_;
     std::vector<CdtPlus::Constraint_id> curveIds_;
     CdtPlus::Constraint_id boundaryId_;
     std::map<const void*, EdgeType> constraintType_;
     std::vector<std::vector<Point2>> covers_;  ///< projected outlines of covering polygons
+    BoxTree coverTree_;                        ///< over the covers' boxes (z = 0)
     std::vector<Segment2> shared_;
     BoxTree sharedTree_;               ///< over the shared segments' boxes (z = 0)
     std::vector<Point2> d0Endpoints_;  ///< sorted
