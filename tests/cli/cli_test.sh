@@ -608,8 +608,10 @@ fi
 rm -rf "$qs" "$qo"
 
 # ---- resource bounds and warnings ---------------------------------------------------------
+# boxes-100 refined to edges of 1/1000 of its size: about 30 s of work (the defaults take 2 s).
+slow=(--max-edge-rel 0.001)
 expect_error "mesh: --time-limit stops a long run with exit 4 and no output" 4 "time limit" "$work/tl" \
-  mesh "$root/scenes/boxes-100/boxes-100.obj" -q --time-limit 1 -o "$work/tl/OUT.obj"
+  mesh "$root/scenes/boxes-100/boxes-100.obj" "${slow[@]}" -q --time-limit 1 -o "$work/tl/OUT.obj"
 
 # expect_time_limit NAME LIMIT ARGS...: exit 4 with "time limit of LIMIT s reached during", no
 # OUT.* file, within the limit plus 1 s (every stage reports progress often enough), and the
@@ -640,9 +642,9 @@ expect_time_limit() {
   rm -rf "$work/tl"
 }
 expect_time_limit "mesh: --time-limit 0.5 stops within 1 s of the limit" 0.5 \
-  mesh "$boxes" -q -o "$work/tl/OUT.obj"
+  mesh "$boxes" "${slow[@]}" -q -o "$work/tl/OUT.obj"
 expect_time_limit "mesh: --time-limit 2 stops within 1 s of the limit" 2 \
-  mesh "$boxes" -q -o "$work/tl/OUT.obj"
+  mesh "$boxes" "${slow[@]}" -q -o "$work/tl/OUT.obj"
 if [[ -s "$ds/mesh/mesh.obj" ]]; then
   expect_time_limit "solve: --time-limit stops the form factors" 1 \
     solve "$ds/mesh/mesh.obj" -q --gather-rays 65536 -o "$work/tl/OUT.ply"
@@ -651,7 +653,7 @@ if [[ -f "$ds/a/solved.ply" ]]; then
   expect_time_limit "view: --time-limit stops the rendering" 1 \
     view "$ds/a/solved.ply" -q --mode reference --size 1500x1500 --spp 64 -o "$work/tl/OUT.png"
 fi
-run "$work/tl" run "$boxes" -q --time-limit 1 -o "$work/tl/out"
+run "$work/tl" run "$boxes" "${slow[@]}" -q --time-limit 1 -o "$work/tl/out"
 if [[ $rc -eq 4 && ! -e "$work/tl/out" ]]; then
   ok "run: --time-limit leaves no output folder"
 else
