@@ -14,7 +14,10 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <vector>
+
+#include "core/bvh.h"
 
 namespace dmesh::exact {
 
@@ -62,52 +65,60 @@ inline Point3 toExact(const std::array<double, 3>& p) { return Point3(p[0], p[1]
 /// Doubles of exact values that do not depend on what was computed before. CGAL::to_double of
 /// a lazy number takes the midpoint of its current interval, and that interval narrows once the
 /// exact value has been computed for some predicate, so it depends on the order of work (on
-/// other threads too). These take the value itself when its interval is a point (a double),
-/// else the midpoint of the interval of the exact value, computing that first. Every double
-/// that steers the mesh (refinement measures, Steiner points, sample parameters) or is written
-/// comes from them.
+/// other threads too). Every double that steers the mesh (refinement measures, Steiner points,
+/// sample parameters) or is written comes from these instead. stableDoubles gives the N
+/// coordinates `coord(approx, i)` of a lazy object, without making lazy numbers for them: the
+/// intervals' values when they are all points (doubles), else the midpoints of the intervals of
+/// the exact value, computed first.
+template <size_t N, class Lazy, class Coord>
+std::array<double, N> stableDoubles(const Lazy& o, Coord coord) {
+    for (size_t i = 0; i < N; ++i)
+        if (!coord(o.approx(), i).is_point()) {
+            o.exact();  // narrows the intervals to those of the exact coordinates
+            break;
+        }
+    std::array<double, N> d;
+    for (size_t i = 0; i < N; ++i) d[i] = CGAL::to_double(coord(o.approx(), i));
+    return d;
+}
+
+/// A lazy number as a double (see stableDoubles).
 inline double toDoubleStable(const FT& x) {
-    const CGAL::Interval_nt<false>& a = x.approx();
-    if (a.is_point()) return a.inf();
-    x.exact();  // narrows the interval to the exact value's
-    return CGAL::to_double(x.approx());
+    return stableDoubles<1>(x, [](const auto& a, size_t) { return a; })[0];
 }
 
-/// A double point of the chart (see toDoubleStable): the same doubles as toDoubleStable of each
-/// coordinate, without making lazy numbers for them.
+/// A double point of the chart (see stableDoubles).
 inline std::array<double, 2> toDouble(const Point2& p) {
-    {
-        const auto& a = p.approx();
-        if (a.x().is_point() && a.y().is_point()) return {a.x().inf(), a.y().inf()};
-    }
-    p.exact();  // narrows the point's intervals to those of its exact coordinates
-    const auto& a = p.approx();
-    return {CGAL::to_double(a.x()), CGAL::to_double(a.y())};
+    return stableDoubles<2>(p, [](const auto& a, size_t i) { return a[int(i)]; });
 }
 
-/// A double point (the only rounding step of the mesher, done once on export).
+/// A double point (see stableDoubles): the output's coordinates are these.
 inline std::array<double, 3> toDouble(const Point3& p) {
-    {
-        const auto& a = p.approx();
-        if (a.x().is_point() && a.y().is_point() && a.z().is_point())
-            return {a.x().inf(), a.y().inf(), a.z().inf()};
-    }
-    p.exact();
-    const auto& a = p.approx();
-    return {CGAL::to_double(a.x()), CGAL::to_double(a.y()), CGAL::to_double(a.z())};
+    return stableDoubles<3>(p, [](const auto& a, size_t i) { return a[int(i)]; });
 }
 
-/// The coefficients (a, b, c, d) of a plane in double (see toDoubleStable).
+/// The coefficients (a, b, c, d) of a plane in double (see stableDoubles).
 inline std::array<double, 4> toDouble(const Plane3& pl) {
-    {
-        const auto& a = pl.approx();
-        if (a.a().is_point() && a.b().is_point() && a.c().is_point() && a.d().is_point())
-            return {a.a().inf(), a.b().inf(), a.c().inf(), a.d().inf()};
-    }
-    pl.exact();
-    const auto& a = pl.approx();
-    return {CGAL::to_double(a.a()), CGAL::to_double(a.b()), CGAL::to_double(a.c()),
-            CGAL::to_double(a.d())};
+    return stableDoubles<4>(pl, [](const auto& a, size_t i) {
+        return i == 0 ? a.a() : i == 1 ? a.b() : i == 2 ? a.c() : a.d();
+    });
+}
+
+/// A conservative double box of an exact point, from its current intervals (chart points get
+/// z = 0). For culling only: it may be wider than the exact value's.
+inline Box3 intervalBox(const Point2& p) {
+    const auto& a = p.approx();
+    Box3 box;
+    box.add(std::array<double, 3>{a.x().inf(), a.y().inf(), 0.0});
+    box.add(std::array<double, 3>{a.x().sup(), a.y().sup(), 0.0});
+    return box;
+}
+inline Box3 intervalBox(const Point3& p) {
+    const auto& a = p.approx();
+    Box3 box;
+    box.add(std::array<double, 3>{a.x().inf(), a.y().inf(), a.z().inf()});
+    box.add(std::array<double, 3>{a.x().sup(), a.y().sup(), a.z().sup()});
+    return box;
 }
 
 /// Exact map from a plane to 2D by dropping one coordinate axis, and back through the plane.

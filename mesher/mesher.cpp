@@ -94,16 +94,6 @@ struct Point3Less {
     }
 };
 
-/// A conservative double box of an exact point, from its intervals.
-Box3 pointBox(const Point3& p) {
-    Box3 box;
-    const auto x = CGAL::to_interval(p.x()), y = CGAL::to_interval(p.y()),
-               z = CGAL::to_interval(p.z());
-    box.add(std::array<double, 3>{x.first, y.first, z.first});
-    box.add(std::array<double, 3>{x.second, y.second, z.second});
-    return box;
-}
-
 /// The vertices of a polygon's mesh that lie on its boundary or D0 curves, lifted to 3D, with a
 /// box tree over them: a polygon that touches the floor only looks at the floor's vertices
 /// inside its own box, not at every one of them (which made the exchange quadratic in the
@@ -119,7 +109,7 @@ LiftedShared liftedSharedVertices(const ExactScene& s, const ReceiverMesh& mesh)
     std::vector<Box3> boxes;
     for (auto v : mesh.sharedVertices()) {
         out.points.push_back(proj.lift(v->point()));
-        boxes.push_back(pointBox(out.points.back()));
+        boxes.push_back(intervalBox(out.points.back()));
     }
     out.tree = BoxTree(std::move(boxes));
     return out;

@@ -15,12 +15,8 @@ namespace {
 
 /// A conservative double box of the chart points a and b (z = 0), from their intervals.
 Box3 chartBox(const Point2& a, const Point2& b) {
-    Box3 box;
-    for (const Point2* p : {&a, &b}) {
-        const auto x = CGAL::to_interval(p->x()), y = CGAL::to_interval(p->y());
-        box.add(std::array<double, 3>{x.first, y.first, 0.0});
-        box.add(std::array<double, 3>{x.second, y.second, 0.0});
-    }
+    Box3 box = intervalBox(a);
+    box.add(intervalBox(b));
     return box;
 }
 
@@ -102,7 +98,7 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
         std::vector<Box3> boxes;
         for (const auto& cover : covers_) {
             Box3 box;
-            for (size_t i = 0; i < cover.size(); ++i) box.add(chartBox(cover[i], cover[i]));
+            for (const Point2& q : cover) box.add(intervalBox(q));
             boxes.push_back(box);
         }
         coverTree_ = BoxTree(std::move(boxes));
