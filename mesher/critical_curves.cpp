@@ -43,13 +43,33 @@ void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, cons
         rec.plane.oriented_side(apex) == CGAL::ON_ORIENTED_BOUNDARY ? apex : line->point(0);
     const Vector3 d3 = line->to_vector();
     Range r;
-    for (const auto& [c, o] : halfspaces) r.require((p3 - o) * c, d3 * c);
+    for (size_t i = 0; i < halfspaces.size(); ++i) {
+        const auto& [c, o] = halfspaces[i];
+        r.require((p3 - o) * c, d3 * c, int(i));
+    }
     const Vector3 nl = lit.plane.orthogonal_vector();
-    r.require((p3 - lit.plane.point()) * nl, d3 * nl);  // in front of the light
+    r.require((p3 - lit.plane.point()) * nl, d3 * nl, int(halfspaces.size()));  // front of light
     if (r.empty) return;
-    auto pieces =
-        intersect(clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
-    emitPieces(rec, p3, d3, pieces, type, gen, out);
+    std::vector<std::pair<FT, int>> clip;
+    auto pieces = intersect(
+        clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3), &clip), r);
+    if (pieces.empty()) return;
+    // The chart lines of the wedge's plane and of the planes that bound its trace.
+    PieceEnds ends;
+    ends.line = planeLine(rec.proj, planeCoefficients(n, apex));
+    std::vector<ChartLine> lines(halfspaces.size() + 1);
+    for (int src : {r.loSource, r.hiSource}) {
+        if (src < 0) continue;
+        const size_t i = size_t(src);
+        lines[i] =
+            i < halfspaces.size()
+                ? planeLine(rec.proj, planeCoefficients(halfspaces[i].first, halfspaces[i].second))
+                : planeLine(rec.proj, planeCoefficients(lit.plane));
+    }
+    ends.range = &r;
+    ends.rangeLines = &lines;
+    ends.clip = &clip;
+    emitPieces(rec, p3, d3, pieces, type, gen, out, ends);
 }
 
 HullD HullD::of(const std::vector<std::array<double, 3>>& pts, double scale, double minNormal) {
@@ -178,7 +198,8 @@ Box3 shadowBox(const ExactScene& s, const Polygon& rec,
 }
 
 std::vector<Interval> clipLineToPolygon(const std::vector<Point2>& outline, const Point2& p,
-                                        const Vector2& d) {
+                                        const Vector2& d,
+                                        std::vector<std::pair<FT, int>>* sources) {
     std::vector<FT> us;
     const size_t n = outline.size();
     const Point2 q = p + d;
@@ -188,13 +209,17 @@ std::vector<Interval> clipLineToPolygon(const std::vector<Point2>& outline, cons
         const Point2& b = outline[(i + 1) % n];
         const CGAL::Orientation oa = CGAL::orientation(p, q, a);
         const CGAL::Orientation ob = CGAL::orientation(p, q, b);
-        if (oa == CGAL::COLLINEAR) us.push_back(((a - p) * d) / dd);
+        if (oa == CGAL::COLLINEAR) {
+            us.push_back(((a - p) * d) / dd);
+            if (sources) sources->emplace_back(us.back(), -int(i) - 1);
+        }
         if (oa != CGAL::COLLINEAR && ob != CGAL::COLLINEAR && oa != ob) {
             // Proper crossing: solve p + u d = a + t (b - a) for u.
             const Vector2 e = b - a;
             const Vector2 ap = a - p;
             const FT den = d.x() * e.y() - d.y() * e.x();
             us.push_back((ap.x() * e.y() - ap.y() * e.x()) / den);
+            if (sources) sources->emplace_back(us.back(), int(i));
         }
     }
     std::sort(us.begin(), us.end());
@@ -294,12 +319,16 @@ void EventPass::lightPlaneCut() {
                 const Point3 p3 = line->point(0);
                 const Vector3 d3 = line->to_vector();
                 const Range unbounded;
-                auto pieces = intersect(
-                    clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)),
-                    unbounded);
+                std::vector<std::pair<FT, int>> clip;
+                auto pieces = intersect(clipLineToPolygon(rec.outline, rec.proj.project(p3),
+                                                          rec.proj.project(d3), &clip),
+                                        unbounded);
                 CurveGenerators gen;
                 gen.light = light;
-                emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out);
+                PieceEnds ends;
+                ends.line = planeLine(rec.proj, planeCoefficients(lit.plane));
+                ends.clip = &clip;
+                emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out, ends);
             }
         }
     }
@@ -587,9 +616,10 @@ void EventPass::facePlaneCurves() {
         const Vector3 d3 = line->to_vector();
         Range r;
         const Vector3 nl = lit.plane.orthogonal_vector();
-        r.require((p3 - lit.plane.point()) * nl, d3 * nl);  // in front of the light
+        r.require((p3 - lit.plane.point()) * nl, d3 * nl, 0);  // in front of the light
+        std::vector<std::pair<FT, int>> clip;
         const auto allowed = intersect(
-            clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
+            clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3), &clip), r);
         if (allowed.empty()) continue;
         ++counters.facePlanes;
         std::vector<FT> us;
@@ -629,7 +659,13 @@ void EventPass::facePlaneCurves() {
         gen.light = light;
         gen.occluder = fid;
         gen.occluderEdge = f.edges[0];
-        emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out);
+        PieceEnds ends;
+        ends.line = planeLine(rec.proj, planeCoefficients(f.plane));
+        const std::vector<ChartLine> lightLine{planeLine(rec.proj, planeCoefficients(lit.plane))};
+        ends.range = &r;
+        ends.rangeLines = &lightLine;
+        ends.clip = &clip;
+        emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out, ends);
     }
 }
 

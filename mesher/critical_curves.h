@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "core/mesh.h"
@@ -15,6 +16,10 @@ struct Curve {
     EdgeType type = EdgeType::D0;
     CurveGenerators gen;
     std::vector<Point2> points;
+    /// The chart line every segment lies on, when the curve is straight and its line is known
+    /// from input planes (wedge, light or face plane with the receiver's); used to build the
+    /// points where other curves cross it in few exact steps.
+    std::optional<ChartLine> line;
 };
 
 /// Contact information of one receiver.
@@ -165,7 +170,10 @@ std::vector<Curve> clipHiddenCurves(const EventContext& context, int receiver,
                                     const std::function<void()>* poll = nullptr);
 
 /// Parameter intervals [u0, u1] (u0 < u1) where the line p + u d lies in the closed polygon.
-std::vector<std::pair<FT, FT>> clipLineToPolygon(const std::vector<Point2>& outline,
-                                                 const Point2& p, const Vector2& d);
+/// `sources`, when given, receives every parameter made with where it comes from: i for the
+/// crossing with edge (outline[i], outline[i + 1]), -(i + 1) for the vertex outline[i].
+std::vector<std::pair<FT, FT>> clipLineToPolygon(
+    const std::vector<Point2>& outline, const Point2& p, const Vector2& d,
+    std::vector<std::pair<FT, int>>* sources = nullptr);
 
 }  // namespace dmesh::exact

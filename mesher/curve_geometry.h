@@ -19,11 +19,12 @@ using Interval = std::pair<FT, FT>;
 
 /// A parameter range on a line, possibly unbounded on either side.
 struct Range {
-    std::optional<FT> lo, hi;  // nullopt: unbounded
+    std::optional<FT> lo, hi;          // nullopt: unbounded
+    int loSource = -1, hiSource = -1;  ///< the `source` of the require() that set lo, hi
     bool empty = false;
 
-    /// Restricts to {u : f0 + u f1 >= 0}.
-    void require(const FT& f0, const FT& f1) {
+    /// Restricts to {u : f0 + u f1 >= 0}; `source` names the half-space (see loSource).
+    void require(const FT& f0, const FT& f1, int source = -1) {
         if (empty) return;
         const CGAL::Sign s1 = CGAL::sign(f1);
         if (s1 == CGAL::ZERO) {
@@ -41,9 +42,15 @@ struct Range {
         }
         const FT u = -f0 / f1;
         if (s1 == CGAL::POSITIVE) {
-            if (!lo || *lo < u) lo = u;
+            if (!lo || *lo < u) {
+                lo = u;
+                loSource = source;
+            }
         } else {
-            if (!hi || u < *hi) hi = u;
+            if (!hi || u < *hi) {
+                hi = u;
+                hiSource = source;
+            }
         }
         if (lo && hi && *hi < *lo) empty = true;
     }
@@ -80,17 +87,50 @@ inline bool onBoundary(const std::vector<Point2>& outline, const Point2& p) {
     return CGAL::bounded_side_2(outline.begin(), outline.end(), p, K()) == CGAL::ON_BOUNDARY;
 }
 
+/// Where the ends of pieces of a line p3 + u d3 come from, so that each end is built as the
+/// meeting of the line's chart line with the line that bounds it (a few exact steps from the
+/// input) rather than as p + u d: `line`, the chart line of p3 + u d3; `range` and
+/// `rangeLines`, the half-spaces' chart lines by Range source; `clip`, the parameters made by
+/// clipLineToPolygon on the receiver's outline with their sources. An end found in none of them
+/// (by identity of the parameter) is p + u d.
+struct PieceEnds {
+    std::optional<ChartLine> line;
+    const Range* range = nullptr;
+    const std::vector<ChartLine>* rangeLines = nullptr;
+    const std::vector<std::pair<FT, int>>* clip = nullptr;
+};
+
 /// Adds the pieces [u0,u1] of the line p3 + u d3 as curves in the receiver's chart.
 inline void emitPieces(const Polygon& rec, const Point3& p3, const Vector3& d3,
                        const std::vector<Interval>& pieces, EdgeType type,
-                       const CurveGenerators& gen, std::vector<Curve>& out) {
+                       const CurveGenerators& gen, std::vector<Curve>& out,
+                       const PieceEnds& ends = {}) {
     const Point2 p = rec.proj.project(p3);
     const Vector2 d = rec.proj.project(d3);
+    auto endPoint = [&](const FT& u) -> Point2 {
+        if (ends.line) {
+            const Range* r = ends.range;
+            if (r && r->lo && r->loSource >= 0 && u.identical(*r->lo))
+                return meet(*ends.line, (*ends.rangeLines)[size_t(r->loSource)]);
+            if (r && r->hi && r->hiSource >= 0 && u.identical(*r->hi))
+                return meet(*ends.line, (*ends.rangeLines)[size_t(r->hiSource)]);
+            if (ends.clip)
+                for (const auto& [v, source] : *ends.clip) {
+                    if (!u.identical(v)) continue;
+                    const size_t n = rec.outline.size();
+                    if (source < 0) return rec.outline[size_t(-source - 1)];
+                    return meet(*ends.line, lineThrough(rec.outline[size_t(source)],
+                                                        rec.outline[(size_t(source) + 1) % n]));
+                }
+        }
+        return p + u * d;
+    };
     for (const auto& [u0, u1] : pieces) {
         Curve c;
         c.type = type;
         c.gen = gen;
-        c.points = {p + u0 * d, p + u1 * d};
+        c.points = {endPoint(u0), endPoint(u1)};
+        c.line = ends.line;
         out.push_back(std::move(c));
     }
 }

@@ -181,4 +181,43 @@ struct PlaneProjection {
     }
 };
 
+/// A line a x + b y + c = 0 of a chart, with exact coefficients. Built once from input data (a
+/// plane and the chart's plane, or two chart points) and shared by the points made on it, so
+/// that those points are a few exact steps from the input: meet() is one level of Cramer's
+/// rule over the coefficients, whatever made the lines.
+struct ChartLine {
+    FT a, b, c;
+};
+
+/// The line through the chart points p and q (p != q).
+inline ChartLine lineThrough(const Point2& p, const Point2& q) {
+    return {p.y() - q.y(), q.x() - p.x(), p.x() * q.y() - q.x() * p.y()};
+}
+
+/// The point where two chart lines meet (they are not parallel), by Cramer's rule.
+inline Point2 meet(const ChartLine& l, const ChartLine& m) {
+    const FT den = l.a * m.b - m.a * l.b;
+    return Point2((l.b * m.c - m.b * l.c) / den, (l.c * m.a - m.c * l.a) / den);
+}
+
+/// The chart line of the plane P0 x + P1 y + P2 z + P3 = 0 where it cuts the plane of `proj`
+/// (the planes are not parallel): P with the dropped coordinate eliminated through the chart's
+/// plane, so the coefficients are two products each of input-plane coefficients.
+inline ChartLine planeLine(const PlaneProjection& proj, const std::array<FT, 4>& P) {
+    const Plane3& R = proj.plane;
+    const std::array<FT, 4> r{R.a(), R.b(), R.c(), R.d()};
+    const int k = proj.dropAxis;
+    const int iu = k == 0 ? 1 : k == 1 ? 2 : 0;
+    const int iv = k == 0 ? 2 : k == 1 ? 0 : 1;
+    return {r[k] * P[iu] - P[k] * r[iu], r[k] * P[iv] - P[k] * r[iv], r[k] * P[3] - P[k] * r[3]};
+}
+
+/// The coefficients of the plane through `o` with normal `n`.
+inline std::array<FT, 4> planeCoefficients(const Vector3& n, const Point3& o) {
+    return {n.x(), n.y(), n.z(), -(n.x() * o.x() + n.y() * o.y() + n.z() * o.z())};
+}
+inline std::array<FT, 4> planeCoefficients(const Plane3& pl) {
+    return {pl.a(), pl.b(), pl.c(), pl.d()};
+}
+
 }  // namespace dmesh::exact

@@ -399,6 +399,7 @@ struct CurveSegment {
     Point2 a, b;
     CGAL::Bbox_2 box;
     int curve, index;
+    ChartLine line;  ///< the line of ab: the curve's when known, else through a and b
 };
 
 /// The kind of a curve, for its visibility test: EV from a light vertex, VE from a light edge,
@@ -415,89 +416,53 @@ std::optional<Point3> toLight(const Plane3& lightPlane, const Point3& m, const L
     return *q;
 }
 
-/// A cut of segment pq: the point x = p + t (q - p), and how t was made, so that the cuts can be
-/// ordered exactly without evaluating the lazy number t (a chain of some twenty lazy nodes, each
-/// with its own allocation and interval conversion when evaluated).
-struct Cut {
-    Cut(Point2 x_, FT t_, const Point2* oa_ = nullptr, const Point2* ob_ = nullptr)
-        : x(std::move(x_)), t(std::move(t_)), oa(oa_), ob(ob_), iv(t.approx()) {}
-    Point2 x;
-    FT t;  ///< x = p + t (q - p)
-    /// The other segment's ends for a proper crossing (t = op / (op - oq) with op, oq the
-    /// orientations of p, q against it), or null for a point known to lie on pq (t = along(x)).
-    const Point2* oa = nullptr;
-    const Point2* ob = nullptr;
-    /// The current interval of t: t's own interval, narrowed to the exact value's once that is
-    /// computed (as a lazy number's interval would be).
-    mutable CGAL::Interval_nt<false> iv;
-    mutable std::optional<K::Exact_kernel::FT> exact;
-};
-
-/// Orders the cuts of pq by t, exactly, with the results and the side effects of comparing the
-/// lazy numbers t: intervals first; where they cannot decide, the exact value of t, computed once
-/// per cut as a plain rational from the exact points it is made of (the same points the lazy
-/// evaluation of t makes exact), and the cut's interval narrowed to it.
-class CutOrder {
+/// Orders the points of segment pq from p, exactly: by one coordinate, the one along which pq
+/// runs furthest (in the points' intervals), in the direction from p to q. Points on the line
+/// of pq are equal when that coordinate is.
+class AlongSegment {
 public:
-    using ET = K::Exact_kernel::FT;
-    CutOrder(const Point2& p, const Point2& q) : p_(p), q_(q) {}
-
-    bool less(const Cut& a, const Cut& b) const {
-        if (CGAL::identical(a.x, b.x)) return false;
-        const CGAL::Uncertain<bool> r = a.iv < b.iv;
-        if (CGAL::is_certain(r)) return CGAL::get_certain(r);
-        return exactOf(a) < exactOf(b);
+    AlongSegment(const Point2& p, const Point2& q) {
+        const auto& ap = p.approx();
+        const auto& aq = q.approx();
+        auto mid = [](const CGAL::Interval_nt<false>& x) { return 0.5 * (x.inf() + x.sup()); };
+        const double dx = std::abs(mid(aq.x()) - mid(ap.x()));
+        const double dy = std::abs(mid(aq.y()) - mid(ap.y()));
+        axis_ = dx >= dy ? 0 : 1;
+        CGAL::Comparison_result r = compare(p, q);
+        if (r == CGAL::EQUAL) {  // pq is parallel to the other axis
+            axis_ = 1 - axis_;
+            r = compare(p, q);
+        }
+        increasing_ = r == CGAL::SMALLER;
     }
-    bool equal(const Cut& a, const Cut& b) const {
-        if (CGAL::identical(a.x, b.x)) return true;
-        const CGAL::Uncertain<bool> r = a.iv == b.iv;
-        if (CGAL::is_certain(r)) return CGAL::get_certain(r);
-        return exactOf(a) == exactOf(b);
+    /// The order of a and b from p (SMALLER: a nearer p).
+    CGAL::Comparison_result compare(const Point2& a, const Point2& b) const {
+        if (CGAL::identical(a, b)) return CGAL::EQUAL;
+        const CGAL::Comparison_result r =
+            axis_ == 0 ? CGAL::compare_x(a, b) : CGAL::compare_y(a, b);
+        return increasing_ ? r : CGAL::opposite(r);
     }
 
 private:
-    const ET& exactOf(const Cut& c) const {
-        if (c.exact) return *c.exact;
-        const auto& p = CGAL::exact(p_);
-        const auto& q = CGAL::exact(q_);
-        if (c.oa) {
-            const auto& a = CGAL::exact(*c.oa);
-            const auto& b = CGAL::exact(*c.ob);
-            const ET dx = b.x() - a.x(), dy = b.y() - a.y();
-            const ET op = dx * (p.y() - a.y()) - dy * (p.x() - a.x());
-            const ET oq = dx * (q.y() - a.y()) - dy * (q.x() - a.x());
-            c.exact = op / (op - oq);
-        } else {
-            const auto& x = CGAL::exact(c.x);
-            const ET ux = q.x() - p.x(), uy = q.y() - p.y();
-            c.exact = ((x.x() - p.x()) * ux + (x.y() - p.y()) * uy) / (ux * ux + uy * uy);
-        }
-        c.iv = CGAL::Interval_nt<false>(CGAL::to_interval(*c.exact));
-        return *c.exact;
-    }
-    const Point2& p_;
-    const Point2& q_;
+    int axis_ = 0;
+    bool increasing_ = true;
 };
 
-/// The points where the segment pq (segment i of curve ci) meets the other curve segments,
-/// with p and q, ordered from p and each once. The meeting point of two segments is decided by
-/// orientations (filtered predicates) and built only at a proper crossing, as p + t (q - p)
-/// from the parameter t along pq (a ratio of two orientations: no line is constructed, whose
-/// horizontal and vertical special cases compare coordinates exactly); the cuts are ordered and
-/// merged by that parameter (CutOrder), so coinciding cuts are compared as two ratios, not as
-/// points.
+/// The points where the segment pq (segment i of curve ci, on the chart line `line`) meets the
+/// other curve segments, with p and q, ordered from p and each once. The meeting point of two
+/// segments is decided by orientations (filtered predicates) and built only at a proper
+/// crossing, as the meeting of the two segments' chart lines (Cramer's rule: when the lines
+/// come from input planes, the point is a few exact steps from the input whatever made the
+/// segments' ends); the cuts are ordered and merged along pq by one coordinate (AlongSegment).
 std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTree& segTree, int ci,
-                              int i, const Point2& p, const Point2& q, Poller& poller) {
+                              int i, const Point2& p, const Point2& q, const ChartLine& line,
+                              Poller& poller) {
     const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
-    const Vector2 pq = q - p;
     if (CGAL::identical(p, q) || p == q) return {p};
-    // The parameter of a point known to lie on pq.
-    auto along = [&](const Point2& x) { return ((x - p) * pq) / (pq * pq); };
     // Cut points strictly between p and q: crossings with every other curve segment, and the
     // ends of other curves on pq. (p and q are the first and last cuts; a cut known to be
     // strictly inside is never compared with them.)
-    std::vector<Cut> cuts;
-    auto addOn = [&](const Point2& x) { cuts.emplace_back(x, along(x)); };
+    std::vector<Point2> cuts;
     bool atEnd = false;               // a cut of a one-point segment that may be p or q
     const Point2* lastEnd = nullptr;  // the second end of the last segment tested, and its side
     CGAL::Orientation lastSide = CGAL::COLLINEAR;
@@ -528,7 +493,7 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         lastSide = o2;
         if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
             if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q)) {
-                addOn(o.a);  // a segment of one point, on this one
+                cuts.push_back(o.a);  // a segment of one point, on this one
                 atEnd = true;
             }
             continue;
@@ -542,32 +507,32 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         // An end of the other curve on this segment: one point object, often found
         // from both segments at it, kept once (cheap identity, not an exact test).
         auto addEnd = [&](const Point2& x) {
-            for (const Cut& y : cuts)
-                if (CGAL::identical(x, y.x)) return;
-            addOn(x);
+            for (const Point2& y : cuts)
+                if (CGAL::identical(x, y)) return;
+            cuts.push_back(x);
         };
         if (o1 == CGAL::COLLINEAR)
             addEnd(o.a);
         else if (o2 == CGAL::COLLINEAR)
             addEnd(o.b);
-        else {
-            // A proper crossing: p + t (q - p) on the line of o, t = op / (op - oq).
-            const FT op = orient2(o.a, o.b, p), oq = orient2(o.a, o.b, q);
-            const FT t = op / (op - oq);
-            cuts.emplace_back(p + t * pq, t, &o.a, &o.b);
-        }
+        else
+            cuts.push_back(meet(line, o.line));  // a proper crossing
     }
-    const CutOrder order(p, q);
-    std::sort(cuts.begin(), cuts.end(),
-              [&](const Cut& a, const Cut& b) { return order.less(a, b); });
+    const AlongSegment along(p, q);
+    std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
+        return along.compare(a, b) == CGAL::SMALLER;
+    });
     cuts.erase(std::unique(cuts.begin(), cuts.end(),
-                           [&](const Cut& a, const Cut& b) { return order.equal(a, b); }),
+                           [&](const Point2& a, const Point2& b) {
+                               return along.compare(a, b) == CGAL::EQUAL;
+                           }),
                cuts.end());
     std::vector<Point2> out;
     out.reserve(cuts.size() + 2);
     out.push_back(p);
-    for (Cut& c : cuts)
-        if (!atEnd || (CGAL::sign(c.t) != CGAL::ZERO && c.t != 1)) out.push_back(std::move(c.x));
+    for (Point2& c : cuts)
+        if (!atEnd || (along.compare(c, p) != CGAL::EQUAL && along.compare(c, q) != CGAL::EQUAL))
+            out.push_back(std::move(c));
     out.push_back(q);
     return out;
 }
@@ -648,17 +613,24 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     const Polygon& rec = s.polygons[receiver];
     std::vector<CurveSegment> all;
     std::vector<Box3> allBoxes;
-    for (size_t ci = 0; ci < curves.size(); ++ci)
+    std::vector<size_t> firstSegment(curves.size());  // of each curve in `all`
+    for (size_t ci = 0; ci < curves.size(); ++ci) {
+        firstSegment[ci] = all.size();
         for (size_t i = 0; i + 1 < curves[ci].points.size(); ++i) {
             const auto& c = curves[ci];
             all.push_back({c.points[i], c.points[i + 1],
-                           c.points[i].bbox() + c.points[i + 1].bbox(), int(ci), int(i)});
+                           c.points[i].bbox() + c.points[i + 1].bbox(), int(ci), int(i),
+                           c.line ? *c.line : lineThrough(c.points[i], c.points[i + 1])});
             const CGAL::Bbox_2& b = all.back().box;
             Box3 b3;
             b3.lo = {b.xmin(), b.ymin(), 0};
             b3.hi = {b.xmax(), b.ymax(), 0};
             allBoxes.push_back(b3);
         }
+    }
+    auto segLine = [&](size_t ci, size_t i) -> const ChartLine& {
+        return all[firstSegment[ci] + i].line;
+    };
     // The segments that can cross a given one, in their order in `all` (the tree answers in
     // increasing id), so the cut points are built in the same order as by a scan of `all`.
     const BoxTree segTree(std::move(allBoxes));
@@ -731,7 +703,8 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         for (size_t i = 0; i + 1 < c.points.size(); ++i) {
             const Point2& p = c.points[i];
             const Point2& q = c.points[i + 1];
-            const std::vector<Point2> cuts = cutPoints(all, segTree, int(ci), int(i), p, q, poller);
+            const std::vector<Point2> cuts =
+                cutPoints(all, segTree, int(ci), int(i), p, q, segLine(ci, i), poller);
             for (size_t k = 0; k + 1 < cuts.size(); ++k) {
                 const Point2 mid = CGAL::midpoint(cuts[k], cuts[k + 1]);
                 const Point3 m = rec.proj.lift(mid);
