@@ -46,7 +46,40 @@ struct FaceInfo {
 /// stopped. Those intervals narrow once exact values are computed, so the walk, and with it the
 /// order in which faces and vertices are made (the order of the output), would depend on what
 /// was evaluated before and on which thread. Under this type, location is exact only.
-struct MeshTraits : public K {};
+struct MeshTraits;
+
+/// The orientation of three chart points, exact: on the points' intervals first, and where
+/// they cannot decide, on their exact rational coordinates as a determinant of integers (each
+/// point (nx / dx, ny / dy) as the homogeneous row (nx dy, ny dx, dx dy)), which makes no
+/// rational normalisation (gcd) on the way, unlike the rational formula. Same results as
+/// CGAL::orientation.
+CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point2& r);
+
+struct ExactOrientation2 {
+    using result_type = CGAL::Orientation;
+    CGAL::Orientation operator()(const Point2& p, const Point2& q, const Point2& r) const {
+        {
+            CGAL::Protect_FPU_rounding<true> guard;
+            const auto& a = p.approx();
+            const auto& b = q.approx();
+            const auto& c = r.approx();
+            const CGAL::Uncertain<CGAL::Orientation> o =
+                CGAL::orientationC2(a.x(), a.y(), b.x(), b.y(), c.x(), c.y());
+            if (CGAL::is_certain(o)) return CGAL::get_certain(o);
+        }
+        return exactOrientation(p, q, r);
+    }
+};
+
+struct MeshTraits : public K {
+    using Orientation_2 = ExactOrientation2;
+    Orientation_2 orientation_2_object() const { return {}; }
+};
+
+/// CGAL::orientation of three chart points with the exact fallback of ExactOrientation2.
+inline CGAL::Orientation orientation(const Point2& p, const Point2& q, const Point2& r) {
+    return ExactOrientation2()(p, q, r);
+}
 
 using Vb = CGAL::Delaunay_mesh_vertex_base_2<MeshTraits>;
 using Fbi = CGAL::Triangulation_face_base_with_info_2<

@@ -22,6 +22,25 @@ Box3 chartBox(const Point2& a, const Point2& b) {
 
 }  // namespace
 
+CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point2& r) {
+    const auto& a = CGAL::exact(p);
+    const auto& b = CGAL::exact(q);
+    const auto& c = CGAL::exact(r);
+    mpz_class X[3], Y[3], W[3];
+    int i = 0;
+    for (const auto* e : {&a, &b, &c}) {
+        const auto& x = e->x();
+        const auto& y = e->y();
+        X[i] = x.get_num() * y.get_den();
+        Y[i] = y.get_num() * x.get_den();
+        W[i] = x.get_den() * y.get_den();
+        ++i;
+    }
+    const mpz_class det = X[0] * (Y[1] * W[2] - Y[2] * W[1]) - Y[0] * (X[1] * W[2] - X[2] * W[1]) +
+                          W[0] * (X[1] * Y[2] - X[2] * Y[1]);
+    return CGAL::Orientation(sgn(det));
+}
+
 MeshCdt::Constraint_id MeshCdt::insertPolyline(const std::vector<Point2>& points,
                                                Vertex_handle& near) {
     // The steps of CGAL's insert_constraint_seq_impl (all points first, then the pieces).

@@ -487,8 +487,8 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         // Consecutive candidates are often consecutive segments of one curve, whose shared
         // end (one point object) needs one orientation test, not two.
         const CGAL::Orientation o1 =
-            lastEnd && CGAL::identical(*lastEnd, o.a) ? lastSide : CGAL::orientation(p, q, o.a);
-        const CGAL::Orientation o2 = CGAL::orientation(p, q, o.b);
+            lastEnd && CGAL::identical(*lastEnd, o.a) ? lastSide : orientation(p, q, o.a);
+        const CGAL::Orientation o2 = orientation(p, q, o.b);
         lastEnd = &o.b;
         lastSide = o2;
         if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
@@ -499,8 +499,8 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
             continue;
         }
         if (o1 * o2 == CGAL::POSITIVE) continue;
-        const CGAL::Orientation o3 = CGAL::orientation(o.a, o.b, p);
-        const CGAL::Orientation o4 = CGAL::orientation(o.a, o.b, q);
+        const CGAL::Orientation o3 = orientation(o.a, o.b, p);
+        const CGAL::Orientation o4 = orientation(o.a, o.b, q);
         if (o3 * o4 == CGAL::POSITIVE) continue;
         // p or q on the other segment: the point where they meet is that end.
         if (o3 == CGAL::COLLINEAR || o4 == CGAL::COLLINEAR) continue;
