@@ -207,8 +207,8 @@ std::vector<Interval> clipLineToPolygon(const std::vector<Point2>& outline, cons
     for (size_t i = 0; i < n; ++i) {
         const Point2& a = outline[i];
         const Point2& b = outline[(i + 1) % n];
-        const CGAL::Orientation oa = CGAL::orientation(p, q, a);
-        const CGAL::Orientation ob = CGAL::orientation(p, q, b);
+        const CGAL::Orientation oa = orientation(p, q, a);
+        const CGAL::Orientation ob = orientation(p, q, b);
         if (oa == CGAL::COLLINEAR) {
             us.push_back(((a - p) * d) / dd);
             if (sources) sources->emplace_back(us.back(), -int(i) - 1);
@@ -227,7 +227,7 @@ std::vector<Interval> clipLineToPolygon(const std::vector<Point2>& outline, cons
     std::vector<Interval> out;
     for (size_t i = 0; i + 1 < us.size(); ++i) {
         const Point2 mid = p + ((us[i] + us[i + 1]) / 2) * d;
-        if (CGAL::bounded_side_2(outline.begin(), outline.end(), mid, K()) ==
+        if (CGAL::bounded_side_2(outline.begin(), outline.end(), mid, MeshTraits()) ==
             CGAL::ON_UNBOUNDED_SIDE)
             continue;
         if (!out.empty() && out.back().second == us[i])

@@ -84,7 +84,8 @@ inline std::vector<Interval> intersect(const std::vector<Interval>& a,
 }
 
 inline bool onBoundary(const std::vector<Point2>& outline, const Point2& p) {
-    return CGAL::bounded_side_2(outline.begin(), outline.end(), p, K()) == CGAL::ON_BOUNDARY;
+    return CGAL::bounded_side_2(outline.begin(), outline.end(), p, MeshTraits()) ==
+           CGAL::ON_BOUNDARY;
 }
 
 /// Where the ends of pieces of a line p3 + u d3 come from, so that each end is built as the
@@ -236,7 +237,7 @@ inline FT chordParameter(const Point2& x, const Point2& y, const Point2& l1, con
 /// one of the chords, when x is not on f itself. See faceOverlap.
 inline std::optional<Point2> facePlanePoint(const Polygon& f, const Point3& x,
                                             const std::vector<std::pair<Point3, Point3>>& chords) {
-    if (CGAL::bounded_side_2(f.outline.begin(), f.outline.end(), f.proj.project(x), K()) !=
+    if (CGAL::bounded_side_2(f.outline.begin(), f.outline.end(), f.proj.project(x), MeshTraits()) !=
         CGAL::ON_UNBOUNDED_SIDE)
         return std::nullopt;
     for (const auto& [l1, l2] : chords) {

@@ -610,7 +610,7 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
             if (!f->info().inReceiver) continue;
             const Point2 &a = f->vertex(0)->point(), &b = f->vertex(1)->point(),
                          &c = f->vertex(2)->point();
-            if (CGAL::orientation(a, b, c) != CGAL::LEFT_TURN) ++inv.degenerateTriangles;
+            if (orientation(a, b, c) != CGAL::LEFT_TURN) ++inv.degenerateTriangles;
             if (f->info().hidden) continue;
             ++inv.visibleTriangles;
             const double angle = std::min({angleAt(a, b, c), angleAt(b, c, a), angleAt(c, a, b)});

@@ -184,13 +184,13 @@ void ReceiverMesh::markFaces() {
         }
         const Point2 c =
             CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
-        info.inReceiver = CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), c, K()) ==
-                          CGAL::ON_BOUNDED_SIDE;
+        info.inReceiver = CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), c,
+                                               MeshTraits()) == CGAL::ON_BOUNDED_SIDE;
         // Only the covers whose boxes hold c can hide it: a floor under many objects has as many
         // covers, and testing each for every face made marking quadratic in their number.
         if (info.inReceiver)
             for (int k : coverTree_.query(chartBox(c, c)))
-                if (CGAL::bounded_side_2(covers_[k].begin(), covers_[k].end(), c, K()) ==
+                if (CGAL::bounded_side_2(covers_[k].begin(), covers_[k].end(), c, MeshTraits()) ==
                     CGAL::ON_BOUNDED_SIDE) {
                     info.hidden = true;
                     break;
@@ -366,7 +366,7 @@ private:
             // Each new face lies on one side of the split segment's line: its centroid says which.
             const Point2 g0 = CGAL::centroid(fc->vertex(0)->point(), fc->vertex(1)->point(),
                                              fc->vertex(2)->point());
-            const bool isLeft = CGAL::orientation(a->point(), b->point(), g0) == CGAL::LEFT_TURN;
+            const bool isLeft = orientation(a->point(), b->point(), g0) == CGAL::LEFT_TURN;
             fc->info() = isLeft ? left : right;
             fc->set_in_domain(isLeft ? leftIn : rightIn);
         } while (++fc != done);
@@ -397,9 +397,9 @@ private:
                 const auto& p0 = g->vertex(0)->point();
                 const auto& p1 = g->vertex(1)->point();
                 const auto& p2 = g->vertex(2)->point();
-                if (CGAL::orientation(p0, p1, c) != CGAL::RIGHT_TURN &&
-                    CGAL::orientation(p1, p2, c) != CGAL::RIGHT_TURN &&
-                    CGAL::orientation(p2, p0, c) != CGAL::RIGHT_TURN) {
+                if (orientation(p0, p1, c) != CGAL::RIGHT_TURN &&
+                    orientation(p1, p2, c) != CGAL::RIGHT_TURN &&
+                    orientation(p2, p0, c) != CGAL::RIGHT_TURN) {
                     inside = true;
                     where = g;
                     break;
@@ -413,7 +413,7 @@ private:
                 const Point2& a = g->vertex(CdtPlus::ccw(i))->point();  // g on the left
                 const Point2& b = g->vertex(CdtPlus::cw(i))->point();
                 const bool encroached = CGAL::angle(a, c, b) != CGAL::ACUTE ||
-                                        (!inside && CGAL::orientation(a, b, c) != CGAL::LEFT_TURN);
+                                        (!inside && orientation(a, b, c) != CGAL::LEFT_TURN);
                 if (!encroached) continue;
                 const double l2 = dist2(approx(a), approx(b));
                 if (l2 > floor2_ && l2 > bestLength2) {

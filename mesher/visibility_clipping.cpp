@@ -95,7 +95,7 @@ std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box
         std::vector<std::pair<size_t, size_t>> pieces;
         for (size_t i = 0; i + 1 < xs.size(); ++i) {
             const Point2 mid = q.proj.project(CGAL::midpoint(xs[i].x, xs[i + 1].x));
-            if (CGAL::bounded_side_2(q.outline.begin(), q.outline.end(), mid, K()) ==
+            if (CGAL::bounded_side_2(q.outline.begin(), q.outline.end(), mid, MeshTraits()) ==
                 CGAL::ON_UNBOUNDED_SIDE)
                 continue;
             if (!pieces.empty() && pieces.back().second == i)
@@ -151,7 +151,7 @@ std::vector<OverlapVertex> overlapWithSides(const Polygon& f, const std::array<P
         const Point2& b = tri[(i + 1) % 3];
         next.clear();
         std::vector<CGAL::Orientation> o(poly.size());
-        for (size_t j = 0; j < poly.size(); ++j) o[j] = CGAL::orientation(a, b, poly[j].p);
+        for (size_t j = 0; j < poly.size(); ++j) o[j] = orientation(a, b, poly[j].p);
         for (size_t j = 0; j < poly.size(); ++j) {
             const size_t k = (j + 1) % poly.size();
             if (o[j] != CGAL::RIGHT_TURN) next.push_back(poly[j]);
@@ -183,14 +183,14 @@ std::vector<OverlapVertex> overlapWithSides(const Polygon& f, const std::array<P
 bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView& view,
                           Poller& poller) {
     const Point2 m2 = f.proj.project(m);
-    if (CGAL::bounded_side_2(f.outline.begin(), f.outline.end(), m2, K()) !=
+    if (CGAL::bounded_side_2(f.outline.begin(), f.outline.end(), m2, MeshTraits()) !=
         CGAL::ON_UNBOUNDED_SIDE)
         return false;  // m on f: no event here
     bool event = false;
     for (const auto& chord : view.chords) {
         const Point2& a2 = chord.a;
         const Point2& b2 = chord.b;
-        const CGAL::Orientation turn = CGAL::orientation(m2, a2, b2);
+        const CGAL::Orientation turn = orientation(m2, a2, b2);
         if (turn == CGAL::COLLINEAR) continue;
         const bool swapped = turn == CGAL::RIGHT_TURN;
         const std::array<Point2, 3> tri{m2, swapped ? b2 : a2, swapped ? a2 : b2};
@@ -249,9 +249,9 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
                 const Point2& tb = tri[(i + 1) % 3];
                 // The chord's side: the section's ends on the chord's line are known.
                 const CGAL::Orientation o0 =
-                    i == 1 && sec.onChordLine0 ? CGAL::COLLINEAR : CGAL::orientation(ta, tb, s0);
+                    i == 1 && sec.onChordLine0 ? CGAL::COLLINEAR : orientation(ta, tb, s0);
                 const CGAL::Orientation o1 =
-                    i == 1 && sec.onChordLine1 ? CGAL::COLLINEAR : CGAL::orientation(ta, tb, s1);
+                    i == 1 && sec.onChordLine1 ? CGAL::COLLINEAR : orientation(ta, tb, s1);
                 if (o0 != CGAL::RIGHT_TURN && o1 != CGAL::RIGHT_TURN) continue;  // inside
                 if (o0 != CGAL::LEFT_TURN && o1 != CGAL::LEFT_TURN) {
                     empty = true;  // outside, or touching at one end only
@@ -273,7 +273,7 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
             }
             if (empty || !(lo < hi)) continue;
             // Seen edge-on from m: a cover of zero width, which cannot change the outcome.
-            if (CGAL::orientation(s0, s1, m2) == CGAL::COLLINEAR) continue;
+            if (orientation(s0, s1, m2) == CGAL::COLLINEAR) continue;
             const FT t0 = loSide == -1  ? chordParameter(m2, s0, a2, b2)
                           : loSide == 1 ? chordParameter(m2, s0 + lo * (s1 - s0), a2, b2)
                                         : paramOf(s0, loSide);
@@ -319,7 +319,7 @@ bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
     const Point3* p = boost::get<Point3>(&*inter);
     if (!p) return false;
     return CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), poly.proj.project(*p),
-                                K()) == CGAL::ON_BOUNDED_SIDE;
+                                MeshTraits()) == CGAL::ON_BOUNDED_SIDE;
 }
 
 /// Whether the segment ab crosses a polygon other than the receiver, the light and the
