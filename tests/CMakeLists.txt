@@ -40,6 +40,7 @@ target_compile_definitions(uniform_mesher_test PRIVATE
 catch_discover_tests(uniform_mesher_test PROPERTIES LABELS fast)
 
 add_executable(mesher_test
+  mesher/chart_line_test.cpp
   mesher/critical_curves_test.cpp
   mesher/eee_curves_test.cpp
   mesher/event_context_test.cpp
