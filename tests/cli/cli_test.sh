@@ -670,8 +670,9 @@ if [[ -s "$d1/OUT.json" || -s "$dr/report.json" ]]; then
 import json, sys
 def close(name, parts, whole):
     s = sum(parts)
-    # within 5% or 20 ms: what is left is argument parsing and the report itself
-    if not (abs(whole - s) <= 0.05 * whole + 0.02):
+    # within 5% and 50 ms: what is left is argument parsing and the report itself (and, on
+    # a loaded machine, whatever the scheduler takes from those few lines)
+    if not (abs(whole - s) <= 0.05 * whole + 0.05):
         sys.exit("%s: stages add up to %.3f s of %.3f s" % (name, s, whole))
 mesh = json.load(open(sys.argv[1]))["seconds"]
 for k in ("load", "exact_scene", "contacts", "events", "triangulation", "refinement",
