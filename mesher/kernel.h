@@ -8,6 +8,7 @@
 #include <CGAL/Delaunay_mesh_face_base_2.h>
 #include <CGAL/Delaunay_mesh_vertex_base_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 
 #include <CGAL/Polygon_2_algorithms.h>
@@ -58,11 +59,20 @@ CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point
 struct ExactOrientation2 {
     using result_type = CGAL::Orientation;
     CGAL::Orientation operator()(const Point2& p, const Point2& q, const Point2& r) const {
+        const auto& a = p.approx();
+        const auto& b = q.approx();
+        const auto& c = r.approx();
+        // Points that are doubles (input vertices and their projections): Epick's exact
+        // orientation of doubles, whose static filter needs no rounding-mode switch.
+        if (a.x().is_point() && a.y().is_point() && b.x().is_point() && b.y().is_point() &&
+            c.x().is_point() && c.y().is_point()) {
+            using P = CGAL::Epick::Point_2;
+            return CGAL::Epick().orientation_2_object()(P(a.x().inf(), a.y().inf()),
+                                                        P(b.x().inf(), b.y().inf()),
+                                                        P(c.x().inf(), c.y().inf()));
+        }
         {
             CGAL::Protect_FPU_rounding<true> guard;
-            const auto& a = p.approx();
-            const auto& b = q.approx();
-            const auto& c = r.approx();
             const CGAL::Uncertain<CGAL::Orientation> o =
                 CGAL::orientationC2(a.x(), a.y(), b.x(), b.y(), c.x(), c.y());
             if (CGAL::is_certain(o)) return CGAL::get_certain(o);
