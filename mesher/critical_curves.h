@@ -158,11 +158,14 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& scene, int receiver,
 
 /// clipHiddenCurves with the scene's per-scene filters built once (see event_context.h), and
 /// `poll` (when set and non-empty) called every few hundred tests, so that a caller can report
-/// progress and stop at a time limit inside one receiver.
+/// progress and stop at a time limit inside one receiver. Curves are clipped in parallel. With
+/// a `sink`, the pieces are handed to it instead of returned, one call at a time and in the
+/// order of the returned vector, each as soon as it and every piece before it are known.
 std::vector<Curve> clipHiddenCurves(const EventContext& context, int receiver,
                                     std::vector<Curve> curves, double& removedLength,
                                     double& totalLength,
-                                    const std::function<void()>* poll = nullptr);
+                                    const std::function<void()>* poll = nullptr,
+                                    const std::function<void(Curve&&)>* sink = nullptr);
 
 /// Parameter intervals [u0, u1] (u0 < u1) where the line p + u d lies in the closed polygon.
 std::vector<std::pair<FT, FT>> clipLineToPolygon(const std::vector<Point2>& outline,

@@ -2,6 +2,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
@@ -58,6 +59,59 @@ void forEachItem(int n, Body&& body) {
             for (int i = range.begin(); i != range.end(); ++i) body(i);
         },
         tbb::simple_partitioner());
+}
+
+/// Runs body(i) for every i of `order`, in parallel, starting them in that order: each thread
+/// takes the next item not yet started. With the costliest items first, the long ones do not
+/// start last while the other threads have nothing left to do. An item's own parallel loops
+/// are isolated: a thread waiting inside one for help does not start another item meanwhile
+/// (which would hold up the long item it came from). An exception stops the items not yet
+/// started and reaches the caller.
+template <class Body>
+void forEachLongestFirst(const std::vector<int>& order, Body&& body) {
+    std::atomic<size_t> next{0};
+    std::atomic<bool> failed{false};
+    tbb::task_group group;
+    const int workers = std::max(1, tbb::this_task_arena::max_concurrency());
+    for (int k = 0; k < workers; ++k)
+        group.run([&] {
+            while (!failed) {
+                const size_t i = next++;
+                if (i >= order.size()) break;
+                try {
+                    tbb::this_task_arena::isolate([&] { body(order[i]); });
+                } catch (...) {
+                    failed = true;
+                    throw;
+                }
+            }
+        });
+    group.wait();
+}
+
+/// The polygons in decreasing order of a rough cost of their curves (then by index): the
+/// polygons whose boxes meet the polygon's, and for a receiver those whose boxes meet the box
+/// of the receiver and each light (the shaft culling's first query). Only the order of work
+/// depends on it.
+std::vector<int> workEstimates(const ExactScene& s) {
+    const int n = int(s.polygons.size());
+    std::vector<long> cost(n, 0);
+    forEachItem(n, [&](int r) {
+        const Polygon& p = s.polygons[r];
+        long c = 1;
+        s.tree.visit(p.box.padded(), [&](int) { ++c; });
+        if (!p.light)
+            for (int l : s.lights) {
+                Box3 box = p.box;
+                box.add(s.polygons[l].box);
+                s.tree.visit(box.padded(), [&](int) { ++c; });
+            }
+        cost[r] = c;
+    });
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cost[a] > cost[b]; });
+    return order;
 }
 
 /// Progress of a stage whose items run in parallel: the callback (which may throw to stop the
@@ -419,93 +473,135 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
     st.secondsExactScene = secondsSince(t0);
 
     const int n = int(s.polygons.size());
-    std::vector<std::vector<Curve>> curves(n);
-    std::vector<std::vector<int>> covered(n);
-    long totalCurves = 0;
-    auto checkCurves = [&] {
-        if (totalCurves > opt.maxCurves)
+    auto checkCurves = [&](long total) {
+        if (total > opt.maxCurves)
             throw LimitError(
                 "more than " + std::to_string(opt.maxCurves) +
                 " discontinuity curves (--max-curves); raise it or simplify the scene");
     };
+    RefineCriteria crit;
+    crit.minAngleDegrees = opt.minAngleDegrees;
+    crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
+    crit.minFeature = std::max(opt.minFeatureRelative, 1e-6) * crit.maxEdge;
+    if (opt.refine) m->minFeature = crit.minFeature;
 
-    t0 = Clock::now();
-    if (opt.curves) {
-        StageProgress stage(progress, "contacts", n);
-        forEachItem(n, [&](int r) {
-            Contacts c = contactCurves(s, r);
-            curves[r] = std::move(c.curves);
-            covered[r] = std::move(c.coveredBy);
-            stage.done();
-        });
-    }
-    for (int r = 0; r < n; ++r) {
-        st.curvesD0 += int(curves[r].size());
-        totalCurves += long(curves[r].size());
-    }
-    checkCurves();
-    st.secondsContacts = secondsSince(t0);
-
+    // Each polygon goes through contacts, events, clipping, triangulation and refinement in one
+    // task, with no barrier between the steps: the few polygons that take most of the time (a
+    // floor under everything) start first and the others fill the remaining threads meanwhile.
+    // Each writes only its own slots, so the order of work changes nothing.
     t0 = Clock::now();
     EventOptions eventOptions;
     eventOptions.eeeTolerance = opt.eeeTolerance;
     const EventContext eventContext(s);
-    // Per receiver, in its own slots: counters, clipped lengths and the seconds of its two
-    // steps, summed in receiver order afterwards (the same totals for any thread count).
-    struct EventWork {
+    const double contextSeconds = secondsSince(t0);
+    struct PolygonWork {
         EventCounters counters;
+        int curvesD0 = 0;
         double lengthRemoved = 0, lengthTotal = 0;
-        double eventSeconds = 0, clipSeconds = 0;
+        /// Seconds of contacts, events, clipping, triangulation and refinement (the calling
+        /// thread's wall time; clipping is helped by other threads when they are free).
+        double seconds[5] = {0, 0, 0, 0, 0};
+        bool stopped = false;
     };
-    std::vector<EventWork> work(n);
-    std::atomic<long> curvesSoFar{totalCurves};
-    if (opt.curves) {
-        StageProgress stage(progress, "events", n);
-        const std::function<void()> poll = [&] { stage.tick(); };
+    std::vector<PolygonWork> work(n);
+    m->meshes.resize(n);
+    {
+        StageProgress contactsStage(progress, "contacts", n);
+        StageProgress eventsStage(progress, "events", st.receivers);
+        StageProgress triangulationStage(progress, "triangulation", n);
+        StageProgress refinementStage(progress, "refinement", n);
+        const std::function<void()> poll = [&] { eventsStage.tick(); };
         EventOptions taskOptions = eventOptions;
         taskOptions.poll = progress ? &poll : nullptr;
-        forEachItem(n, [&](int r) {
-            if (s.polygons[r].light) {
-                stage.done();
-                return;
+        RefineCriteria taskCrit = crit;
+        if (progress) taskCrit.onSteps = [&](double) { refinementStage.tick(); };
+        std::atomic<long> curvesSoFar{0};
+        std::atomic<long> vertices{0};
+        forEachLongestFirst(workEstimates(s), [&](int r) {
+            PolygonWork& w = work[r];
+            auto t = Clock::now();
+            auto lap = [&](int step) {
+                const auto now = Clock::now();
+                w.seconds[step] += std::chrono::duration<double>(now - t).count();
+                t = now;
+            };
+            const bool receiver = !s.polygons[r].light;
+            std::vector<Curve> curves;
+            std::vector<int> covered;
+            if (opt.curves) {
+                Contacts c = contactCurves(s, r);
+                curves = std::move(c.curves);
+                covered = std::move(c.coveredBy);
+                w.curvesD0 = int(curves.size());
+                checkCurves(curvesSoFar += long(curves.size()));
             }
-            EventWork& w = work[r];
-            const auto tEvents = Clock::now();
-            for (int l : s.lights) {
-                for (auto& c : criticalCurves(eventContext, r, l, w.counters, taskOptions)) {
-                    curves[r].push_back(std::move(c));
-                    ++curvesSoFar;
+            contactsStage.done();
+            lap(0);
+            if (opt.curves && receiver) {
+                for (int l : s.lights) {
+                    auto more = criticalCurves(eventContext, r, l, w.counters, taskOptions);
+                    checkCurves(curvesSoFar += long(more.size()));
+                    for (auto& c : more) curves.push_back(std::move(c));
+                    eventsStage.tick();
                 }
-                if (curvesSoFar > opt.maxCurves)
-                    throw LimitError("more than " + std::to_string(opt.maxCurves) +
-                                     " discontinuity curves (--max-curves); raise it or simplify "
-                                     "the scene");
-                stage.tick();
             }
-            const auto tClip = Clock::now();
-            w.eventSeconds = std::chrono::duration<double>(tClip - tEvents).count();
-            if (opt.clipHidden)
-                curves[r] = clipHiddenCurves(eventContext, r, std::move(curves[r]), w.lengthRemoved,
-                                             w.lengthTotal, taskOptions.poll);
-            w.clipSeconds = secondsSince(tClip);
-            stage.done();
+            lap(1);
+            if (opt.curves && receiver && opt.clipHidden) {
+                // The pieces of each curve are inserted as soon as it and the curves before it
+                // are clipped, while the clipping of later curves goes on.
+                m->meshes[r] = std::make_unique<ReceiverMesh>(s, r, std::move(covered));
+                ReceiverMesh& rm = *m->meshes[r];
+                double insertSeconds = 0;
+                const std::function<void(Curve &&)> insert = [&](Curve&& c) {
+                    const auto a = Clock::now();
+                    rm.addCurve(std::move(c));
+                    insertSeconds += secondsSince(a);
+                };
+                clipHiddenCurves(eventContext, r, std::move(curves), w.lengthRemoved, w.lengthTotal,
+                                 taskOptions.poll, &insert);
+                lap(2);
+                w.seconds[2] -= insertSeconds;
+                w.seconds[3] += insertSeconds;
+                eventsStage.done();
+                rm.finish();
+            } else {
+                if (receiver) eventsStage.done();
+                m->meshes[r] =
+                    std::make_unique<ReceiverMesh>(s, r, std::move(curves), std::move(covered));
+            }
+            triangulationStage.done();
+            lap(3);
+            if (opt.refine) {
+                m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
+                w.stopped = !m->meshes[r]->refine(taskCrit);
+                vertices += long(m->meshes[r]->cdt().number_of_vertices());
+                if (vertices > opt.maxVertices)
+                    throw LimitError(
+                        "more than " + std::to_string(opt.maxVertices) +
+                        " mesh vertices (--max-vertices); raise it, or raise --max-edge");
+                refinementStage.done();
+            }
+            lap(4);
         });
     }
+    // Counts and seconds summed in polygon order (the same totals for any thread count).
     EventCounters counters;
-    double eventSeconds = 0, clipSeconds = 0;
+    double busy[5] = {0, 0, 0, 0, 0};
+    busy[1] = contextSeconds;
     for (int r = 0; r < n; ++r) {
-        const EventWork& w = work[r];
+        const PolygonWork& w = work[r];
         counters.occluders += w.counters.occluders;
         counters.eeeConsidered += w.counters.eeeConsidered;
         counters.eeeKept += w.counters.eeeKept;
         counters.eeeOccluderConsidered += w.counters.eeeOccluderConsidered;
         counters.eeeOccluderKept += w.counters.eeeOccluderKept;
+        st.curvesD0 += w.curvesD0;
         st.curveLengthRemoved += w.lengthRemoved;
         st.curveLengthTotal += w.lengthTotal;
-        eventSeconds += w.eventSeconds;
-        clipSeconds += w.clipSeconds;
-        if (s.polygons[r].light) continue;
-        for (const auto& c : curves[r]) {
+        for (int k = 0; k < 5; ++k) busy[k] += w.seconds[k];
+        for (const auto& c : m->meshes[r]->curves()) {
+            st.curveSegments += long(c.points.size()) - 1;
+            if (s.polygons[r].light) continue;
             if (c.type == EdgeType::EV) ++st.curvesEV;
             if (c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.occluderVertex >= 0)
                 ++st.curvesEVOccluder;
@@ -514,60 +610,25 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
             if (c.type == EdgeType::EEE) ++st.curvesEEE;
             if (c.type == EdgeType::EEE && c.gen.occluderEdge3 >= 0) ++st.curvesEEEOccluder;
         }
+        if (work[r].stopped)
+            diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +
+                                           " stopped at its step budget (features below "
+                                           "double precision); its mesh is valid but coarser");
     }
     st.occluderCandidates = int(counters.occluders);
     st.eeeConsidered = counters.eeeConsidered;
     st.eeeKept = counters.eeeKept;
     st.eeeOccluderConsidered = counters.eeeOccluderConsidered;
     st.eeeOccluderKept = counters.eeeOccluderKept;
-    // The stage's wall time, split between events and clipping by their share of the work.
-    const double wall = secondsSince(t0);
-    const double busy = eventSeconds + clipSeconds;
-    st.secondsClipping = busy > 0 ? wall * clipSeconds / busy : 0;
-    st.secondsEvents = wall - st.secondsClipping;
-
-    for (const auto& cs : curves)
-        for (const auto& c : cs) st.curveSegments += long(c.points.size()) - 1;
-
-    t0 = Clock::now();
-    m->meshes.resize(n);
+    // The steps overlap: the wall time of all of them is split by their shares of the work.
     {
-        StageProgress stage(progress, "triangulation", n);
-        forEachItem(n, [&](int r) {
-            m->meshes[r] =
-                std::make_unique<ReceiverMesh>(s, r, std::move(curves[r]), std::move(covered[r]));
-            stage.done();
-        });
+        const double wall = secondsSince(t0);
+        const double total = busy[0] + busy[1] + busy[2] + busy[3] + busy[4];
+        double* out[5] = {&st.secondsContacts, &st.secondsEvents, &st.secondsClipping,
+                          &st.secondsTriangulation, &st.secondsRefinement};
+        for (int k = 0; k < 5; ++k) *out[k] = total > 0 ? wall * busy[k] / total : 0;
+        if (!(total > 0)) st.secondsContacts = wall;
     }
-    st.secondsTriangulation = secondsSince(t0);
-
-    t0 = Clock::now();
-    RefineCriteria crit;
-    crit.minAngleDegrees = opt.minAngleDegrees;
-    crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
-    crit.minFeature = std::max(opt.minFeatureRelative, 1e-6) * crit.maxEdge;
-    if (opt.refine) m->minFeature = crit.minFeature;
-    if (opt.refine) {
-        StageProgress stage(progress, "refinement", n);
-        if (progress) crit.onSteps = [&](double) { stage.tick(); };
-        std::vector<char> stopped(n, 0);
-        std::atomic<long> vertices{0};
-        forEachItem(n, [&](int r) {
-            m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
-            stopped[r] = !m->meshes[r]->refine(crit);
-            vertices += long(m->meshes[r]->cdt().number_of_vertices());
-            if (vertices > opt.maxVertices)
-                throw LimitError("more than " + std::to_string(opt.maxVertices) +
-                                 " mesh vertices (--max-vertices); raise it, or raise --max-edge");
-            stage.done();
-        });
-        for (int r = 0; r < n; ++r)
-            if (stopped[r])
-                diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +
-                                               " stopped at its step budget (features below "
-                                               "double precision); its mesh is valid but coarser");
-    }
-    st.secondsRefinement = secondsSince(t0);
 
     t0 = Clock::now();
     st.syncRounds = exchangeSharedVertices(*m, opt, progress);

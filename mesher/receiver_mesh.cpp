@@ -54,31 +54,43 @@ MeshCdt::Constraint_id MeshCdt::insertPolyline(const std::vector<Point2>& points
 
 ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
                            std::vector<int> coveredBy)
-    : scene_(scene),
-      polygon_(polygon),
-      cdt_(std::make_unique<MeshCdt>()),
-      curves_(std::move(curves)) {
+    : ReceiverMesh(scene, polygon, std::move(coveredBy)) {
+    curves_.reserve(curves.size());
+    for (Curve& c : curves) addCurve(std::move(c));
+    finish();
+}
+
+ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<int> coveredBy)
+    : scene_(scene), polygon_(polygon), cdt_(std::make_unique<MeshCdt>()) {
     const Polygon& poly = scene.polygons[polygon];
     boundaryId_ = cdt_->insert_constraint(poly.outline.begin(), poly.outline.end(), true);
     constraintType_[boundaryId_.vl_ptr()] = EdgeType::Boundary;
     for (size_t i = 0; i < poly.outline.size(); ++i)
         shared_.emplace_back(poly.outline[i], poly.outline[(i + 1) % poly.outline.size()]);
+    coveredBy_ = std::move(coveredBy);
+}
+
+void ReceiverMesh::addCurve(Curve curve) {
+    curves_.push_back(std::move(curve));
+    const Curve& c = curves_.back();
     // Each curve's first point is looked for from the last point inserted: curves come per
     // occluder, so the next one usually starts nearby.
-    Vertex near;
-    for (const auto& c : curves_) {
-        auto id = cdt_->insertPolyline(c.points, near);
-        curveIds_.push_back(id);
-        if (id.vl_ptr() == nullptr) continue;
-        auto& t = constraintType_[id.vl_ptr()];
-        t = std::max(t, c.type);
-        if (c.type == EdgeType::D0) {
-            for (size_t i = 0; i + 1 < c.points.size(); ++i)
-                shared_.emplace_back(c.points[i], c.points[i + 1]);
-            d0Endpoints_.push_back(c.points.front());
-            d0Endpoints_.push_back(c.points.back());
-        }
+    auto id = cdt_->insertPolyline(c.points, near_);
+    curveIds_.push_back(id);
+    if (id.vl_ptr() == nullptr) return;
+    auto& t = constraintType_[id.vl_ptr()];
+    t = std::max(t, c.type);
+    if (c.type == EdgeType::D0) {
+        for (size_t i = 0; i + 1 < c.points.size(); ++i)
+            shared_.emplace_back(c.points[i], c.points[i + 1]);
+        d0Endpoints_.push_back(c.points.front());
+        d0Endpoints_.push_back(c.points.back());
     }
+}
+
+void ReceiverMesh::finish() {
+    const Polygon& poly = scene_.polygons[polygon_];
+    near_ = Vertex();
     {
         std::vector<Box3> boxes;
         for (const auto& seg : shared_) boxes.push_back(chartBox(seg.source(), seg.target()));
@@ -86,14 +98,15 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
     }
     std::sort(d0Endpoints_.begin(), d0Endpoints_.end());
     d0Endpoints_.erase(std::unique(d0Endpoints_.begin(), d0Endpoints_.end()), d0Endpoints_.end());
-    for (int cid : coveredBy) {
+    for (int cid : coveredBy_) {
         std::vector<Point2> outline;
-        for (int v : scene.polygons[cid].vertices)
-            outline.push_back(poly.proj.project(scene.points[v]));
+        for (int v : scene_.polygons[cid].vertices)
+            outline.push_back(poly.proj.project(scene_.points[v]));
         if (CGAL::orientation_2(outline.begin(), outline.end(), K()) == CGAL::CLOCKWISE)
             std::reverse(outline.begin(), outline.end());
         covers_.push_back(std::move(outline));
     }
+    coveredBy_.clear();
     {
         std::vector<Box3> boxes;
         for (const auto& cover : covers_) {

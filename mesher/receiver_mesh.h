@@ -57,6 +57,14 @@ public:
     ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
                  std::vector<int> coveredBy);
 
+    /// The same mesh built in steps, so that curves can be inserted while later ones are still
+    /// being computed: this constructor inserts the outline, addCurve each curve (in the order
+    /// of the one-step constructor's `curves`), and finish() marks the faces. Until finish()
+    /// the mesh is incomplete.
+    ReceiverMesh(const ExactScene& scene, int polygon, std::vector<int> coveredBy);
+    void addCurve(Curve curve);
+    void finish();
+
     int polygon() const { return polygon_; }
     const std::vector<Curve>& curves() const { return curves_; }
     CdtPlus& cdt() { return *cdt_; }
@@ -140,6 +148,8 @@ private:
     BoxTree sharedTree_;               ///< over the shared segments' boxes (z = 0)
     std::vector<Point2> d0Endpoints_;  ///< sorted
     std::vector<Point2> received_;     ///< sorted
+    std::vector<int> coveredBy_;       ///< until finish(): the covering polygons
+    Vertex near_;                      ///< until finish(): the last curve's last vertex
 };
 
 }  // namespace dmesh::exact

@@ -2,8 +2,9 @@
 // to the light is not blocked), with the face-plane visibility test; see critical_curves.h.
 #include <CGAL/FPU.h>
 #include <CGAL/Polygon_2_algorithms.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -643,7 +644,8 @@ std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vect
 
 std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::vector<Curve> curves,
                                     double& removedLength, double& totalLength,
-                                    const std::function<void()>* poll) {
+                                    const std::function<void()>* poll,
+                                    const std::function<void(Curve&&)>* sink) {
     const ExactScene& s = cx.scene;
     const Polygon& rec = s.polygons[receiver];
     std::vector<CurveSegment> all;
@@ -750,18 +752,46 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         }
         flush();
     };
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, nc),
-                      [&](const tbb::blocked_range<size_t>& range) {
-                          Poller poller(poll);
-                          for (size_t ci = range.begin(); ci != range.end(); ++ci)
-                              clipOne(ci, poller);
-                      });
+    // Chunks of curves are clipped in parallel and handed over in curve order, as each is done
+    // and those before it: the caller can insert a curve's pieces while later curves are
+    // still being clipped. The lengths are summed in curve order.
     std::vector<Curve> out;
-    for (size_t ci = 0; ci < nc; ++ci) {
-        removedLength += removedOf[ci];
-        totalLength += totalOf[ci];
-        for (Curve& piece : outs[ci]) out.push_back(std::move(piece));
-    }
+    const std::function<void(Curve &&)> keep = [&](Curve&& piece) {
+        out.push_back(std::move(piece));
+    };
+    const std::function<void(Curve &&)>& give = sink ? *sink : keep;
+    tbb::enumerable_thread_specific<Poller> pollers([&] { return Poller(poll); });
+    const size_t chunk = std::clamp<size_t>(nc / 512, 1, 32);
+    size_t nextCurve = 0;
+    tbb::parallel_pipeline(
+        size_t(4 * tbb::this_task_arena::max_concurrency()),
+        tbb::make_filter<void, size_t>(tbb::filter_mode::serial_in_order,
+                                       [&](tbb::flow_control& fc) -> size_t {
+                                           if (nextCurve >= nc) {
+                                               fc.stop();
+                                               return 0;
+                                           }
+                                           const size_t first = nextCurve;
+                                           nextCurve = std::min(nc, first + chunk);
+                                           return first;
+                                       }) &
+            tbb::make_filter<size_t, size_t>(tbb::filter_mode::parallel,
+                                             [&](size_t first) {
+                                                 Poller& poller = pollers.local();
+                                                 const size_t last = std::min(nc, first + chunk);
+                                                 for (size_t ci = first; ci < last; ++ci)
+                                                     clipOne(ci, poller);
+                                                 return first;
+                                             }) &
+            tbb::make_filter<size_t, void>(tbb::filter_mode::serial_in_order, [&](size_t first) {
+                const size_t last = std::min(nc, first + chunk);
+                for (size_t ci = first; ci < last; ++ci) {
+                    removedLength += removedOf[ci];
+                    totalLength += totalOf[ci];
+                    for (Curve& piece : outs[ci]) give(std::move(piece));
+                    std::vector<Curve>().swap(outs[ci]);
+                }
+            }));
     return out;
 }
 

@@ -648,8 +648,8 @@ TEST_CASE("the mesh does not depend on the number of threads", "[mesher][threads
         GENERATE(as<std::string>{}, "table", "eee-bars", "cornell-box", "cube-on-floor");
     INFO(name);
     TempDir dir;
-    std::string objs[2];
-    for (int threads : {1, 2}) {
+    std::string objs[3];
+    for (int threads : {1, 2, 3}) {
         Diagnostics diag;
         Scene scene = loadScene(scenePath(name), diag);
         MeshOptions opt;
@@ -665,4 +665,5 @@ TEST_CASE("the mesh does not depend on the number of threads", "[mesher][threads
     }
     REQUIRE(objs[0].size() > 1000);
     CHECK(objs[0] == objs[1]);
+    CHECK(objs[0] == objs[2]);
 }
