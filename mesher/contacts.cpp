@@ -134,51 +134,82 @@ std::vector<Curve> uniteCollinear(std::vector<Curve> pieces) {
 
 }  // namespace
 
+namespace {
+
+/// The polygons covering a receiver, in the order found (joined in chunk order).
+struct Covers {
+    std::vector<int> ids;
+    Covers& operator+=(const Covers& o) {
+        ids.insert(ids.end(), o.ids.begin(), o.ids.end());
+        return *this;
+    }
+};
+
+}  // namespace
+
 Contacts contactCurves(const ExactScene& s, int receiver) {
     const Polygon& rec = s.polygons[receiver];
     Contacts result;
     std::vector<Curve> raw;
-    for (int oid : s.tree.query(rec.box.padded())) {
-        if (oid == receiver) continue;
-        const Polygon& occ = s.polygons[oid];
-        CurveGenerators gen;
-        gen.occluder = oid;
-        if (allOnPlane(s, occ, rec.plane)) {
-            // Coplanar overlap: the other polygon's edges, clipped to the receiver, bound it.
-            const bool opposite =
-                CGAL::sign(rec.plane.orthogonal_vector() * occ.plane.orthogonal_vector()) < 0;
-            const bool onTop =
-                opposite || (occ.light && !rec.light) || (occ.light == rec.light && oid < receiver);
-            if (onTop) result.coveredBy.push_back(oid);
-            for (size_t i = 0; i < occ.vertices.size(); ++i) {
-                const Point3& a = s.points[occ.vertices[i]];
-                const Point3& b = s.points[occ.vertices[(i + 1) % occ.vertices.size()]];
-                const Point2 a2 = rec.proj.project(a);
-                const Vector2 d2 = rec.proj.project(b - a);
-                auto pieces = intersect(clipLineToPolygon(rec.outline, a2, d2),
-                                        std::vector<Interval>{{FT(0), FT(1)}});
-                emitPieces(rec, a, b - a, pieces, EdgeType::D0, gen, raw);
+    // The polygons near the receiver in parallel chunks (a floor has thousands), each into its
+    // own pieces, joined in polygon order.
+    const std::vector<int> near = s.tree.query(rec.box.padded());
+    Covers covers;
+    Poller poller(nullptr);
+    forEachInOrder(
+        near.size(), 32, raw, covers, poller,
+        [&](size_t item, std::vector<Curve>& into, Covers& coveredBy, Poller&) {
+            const int oid = near[item];
+            if (oid == receiver) return;
+            const Polygon& occ = s.polygons[oid];
+            CurveGenerators gen;
+            gen.occluder = oid;
+            if (allOnPlane(s, occ, rec.plane)) {
+                // Coplanar overlap: the other polygon's edges, clipped to the receiver, bound it.
+                const bool opposite =
+                    CGAL::sign(rec.plane.orthogonal_vector() * occ.plane.orthogonal_vector()) < 0;
+                const bool onTop = opposite || (occ.light && !rec.light) ||
+                                   (occ.light == rec.light && oid < receiver);
+                if (onTop) coveredBy.ids.push_back(oid);
+                for (size_t i = 0; i < occ.vertices.size(); ++i) {
+                    const Point3& a = s.points[occ.vertices[i]];
+                    const Point3& b = s.points[occ.vertices[(i + 1) % occ.vertices.size()]];
+                    const Point2 a2 = rec.proj.project(a);
+                    const Vector2 d2 = rec.proj.project(b - a);
+                    auto pieces = intersect(clipLineToPolygon(rec.outline, a2, d2),
+                                            std::vector<Interval>{{FT(0), FT(1)}});
+                    emitPieces(rec, a, b - a, pieces, EdgeType::D0, gen, into);
+                }
+                return;
             }
-            continue;
-        }
-        if (!anyStrictlyInFront(s, occ, rec)) continue;
-        auto inter = CGAL::intersection(rec.plane, occ.plane);
-        if (!inter) continue;
-        const Line3* line = boost::get<Line3>(&*inter);
-        if (!line) continue;
-        const Point3 p3 = line->point(0);
-        const Vector3 d3 = line->to_vector();
-        auto inRec = clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3));
-        if (inRec.empty()) continue;
-        auto inOcc = clipLineToPolygon(occ.outline, occ.proj.project(p3), occ.proj.project(d3));
-        emitPieces(rec, p3, d3, intersect(inRec, inOcc), EdgeType::D0, gen, raw);
-    }
-    // Drop pieces along the receiver's boundary, and exact duplicates (a cube's bottom face and
-    // its side faces give the same footprint segments).
+            if (!anyStrictlyInFront(s, occ, rec)) return;
+            auto inter = CGAL::intersection(rec.plane, occ.plane);
+            if (!inter) return;
+            const Line3* line = boost::get<Line3>(&*inter);
+            if (!line) return;
+            const Point3 p3 = line->point(0);
+            const Vector3 d3 = line->to_vector();
+            auto inRec = clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3));
+            if (inRec.empty()) return;
+            auto inOcc = clipLineToPolygon(occ.outline, occ.proj.project(p3), occ.proj.project(d3));
+            emitPieces(rec, p3, d3, intersect(inRec, inOcc), EdgeType::D0, gen, into);
+        });
+    result.coveredBy = std::move(covers.ids);
+    // Drop pieces along the receiver's boundary (tested in parallel), and exact duplicates (a
+    // cube's bottom face and its side faces give the same footprint segments).
+    std::vector<char> along(raw.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, raw.size(), 64),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t i = range.begin(); i != range.end(); ++i) {
+                              const Curve& c = raw[i];
+                              along[i] = onBoundary(
+                                  rec.outline, CGAL::midpoint(c.points.front(), c.points.back()));
+                          }
+                      });
     std::set<std::pair<Point2, Point2>> seen;
-    for (auto& c : raw) {
-        const Point2 mid = CGAL::midpoint(c.points.front(), c.points.back());
-        if (onBoundary(rec.outline, mid)) continue;
+    for (size_t i = 0; i < raw.size(); ++i) {
+        Curve& c = raw[i];
+        if (along[i]) continue;
         auto key = std::minmax(c.points.front(), c.points.back());
         if (!seen.insert({key.first, key.second}).second) continue;
         result.curves.push_back(std::move(c));

@@ -274,6 +274,12 @@ struct EventPass {
                   EdgeType type, const CurveGenerators& gen) {
         traceWedge(rec, lit, apex, n, halfspaces, type, gen, counters, out);
     }
+    /// The same into a chunk's own curves and counters (see forEachInOrder).
+    void addWedge(const Point3& apex, const Vector3& n, const std::vector<HalfSpace>& halfspaces,
+                  EdgeType type, const CurveGenerators& gen, std::vector<Curve>& into,
+                  EventCounters& tally) {
+        traceWedge(rec, lit, apex, n, halfspaces, type, gen, tally, into);
+    }
 };
 
 void EventPass::lightPlaneCut() {
@@ -364,28 +370,32 @@ void EventPass::evCurves() {
         const int vid = lit.vertices[i];
         const Point3& v = s.points[vid];
         if (cx.side(receiver, vid) <= 0 || !ringCorner(s, lit, i)) continue;  // no corner: no event
-        for (const auto& [eid, oid] : edges) {
-            const Edge& e = s.edges[eid];
-            poller.tick();
-            if (!cx.silhouette(e, {vid})) continue;
-            // The wedge lies in plane(v, a, b): nothing when the receiver is strictly on one
-            // side of it (decided exactly on the input points, before any construction).
-            if (cx.planeMisses(vid, e.a, e.b, rec)) continue;
-            const Point3& a = s.points[e.a];
-            const Point3& b = s.points[e.b];
-            const Vector3 n = CGAL::cross_product(a - v, b - v);
-            if (n == CGAL::NULL_VECTOR) continue;
-            CurveGenerators gen;
-            gen.light = light;
-            gen.lightVertex = vid;
-            gen.occluder = oid;
-            gen.occluderEdge = eid;
-            addWedge(v, n,
-                     {{CGAL::cross_product(n, a - v), v},
-                      {CGAL::cross_product(b - v, n), v},
-                      {CGAL::cross_product(b - a, n), a}},
-                     EdgeType::EV, gen);
-        }
+        forEachInOrder(
+            edges.size(), 64, out, counters, poller,
+            [&](size_t k, std::vector<Curve>& into, EventCounters& tally, Poller& ticker) {
+                const auto& [eid, oid] = edges[k];
+                const Edge& e = s.edges[eid];
+                ticker.tick();
+                if (!cx.silhouette(e, {vid})) return;
+                // The wedge lies in plane(v, a, b): nothing when the receiver is
+                // strictly on one side of it (decided exactly on the input points,
+                // before any construction).
+                if (cx.planeMisses(vid, e.a, e.b, rec)) return;
+                const Point3& a = s.points[e.a];
+                const Point3& b = s.points[e.b];
+                const Vector3 n = CGAL::cross_product(a - v, b - v);
+                if (n == CGAL::NULL_VECTOR) return;
+                CurveGenerators gen;
+                gen.light = light;
+                gen.lightVertex = vid;
+                gen.occluder = oid;
+                gen.occluderEdge = eid;
+                addWedge(v, n,
+                         {{CGAL::cross_product(n, a - v), v},
+                          {CGAL::cross_product(b - v, n), v},
+                          {CGAL::cross_product(b - a, n), a}},
+                         EdgeType::EV, gen, into, tally);
+            });
     }
 }
 
@@ -397,29 +407,32 @@ void EventPass::veCurves() {
         const Point3& q1 = s.points[le.a];
         const Point3& q2 = s.points[le.b];
         if (cx.side(receiver, le.a) <= 0 && cx.side(receiver, le.b) <= 0) continue;
-        for (const auto& [w_id, oid] : vertices) {
-            poller.tick();
-            // The wedge lies in plane(q1, q2, w).
-            if (cx.planeMisses(le.a, le.b, w_id, rec)) continue;
-            bool generates = false;
-            for (int eid : s.vertexEdges[w_id])
-                if (cx.silhouette(s.edges[eid], {le.a, le.b})) {
-                    generates = true;
-                    break;
-                }
-            if (!generates) continue;
-            const Point3& w = s.points[w_id];
-            const Vector3 d1 = w - q1, d2 = w - q2;
-            const Vector3 n = CGAL::cross_product(d1, d2);
-            if (n == CGAL::NULL_VECTOR) continue;
-            CurveGenerators gen;
-            gen.light = light;
-            gen.lightEdge = leid;
-            gen.occluder = oid;
-            gen.occluderVertex = w_id;
-            addWedge(w, n, {{CGAL::cross_product(d2, n), w}, {CGAL::cross_product(n, d1), w}},
-                     EdgeType::VE, gen);
-        }
+        forEachInOrder(
+            vertices.size(), 64, out, counters, poller,
+            [&](size_t k, std::vector<Curve>& into, EventCounters& tally, Poller& ticker) {
+                const auto& [w_id, oid] = vertices[k];
+                ticker.tick();
+                // The wedge lies in plane(q1, q2, w).
+                if (cx.planeMisses(le.a, le.b, w_id, rec)) return;
+                bool generates = false;
+                for (int eid : s.vertexEdges[w_id])
+                    if (cx.silhouette(s.edges[eid], {le.a, le.b})) {
+                        generates = true;
+                        break;
+                    }
+                if (!generates) return;
+                const Point3& w = s.points[w_id];
+                const Vector3 d1 = w - q1, d2 = w - q2;
+                const Vector3 n = CGAL::cross_product(d1, d2);
+                if (n == CGAL::NULL_VECTOR) return;
+                CurveGenerators gen;
+                gen.light = light;
+                gen.lightEdge = leid;
+                gen.occluder = oid;
+                gen.occluderVertex = w_id;
+                addWedge(w, n, {{CGAL::cross_product(d2, n), w}, {CGAL::cross_product(n, d1), w}},
+                         EdgeType::VE, gen, into, tally);
+            });
     }
 }
 
@@ -463,92 +476,95 @@ void EventPass::occluderOccluderCurves() {
         // The vertices near each edge come from two box trees rather than a scan of all of
         // them; merged in increasing index, they are visited in the order of the scan.
         const BoxTree pointTree(std::move(vertexPoint)), shadowTree(vertexShadow);
-        std::vector<int> near;
-        for (const auto& [eid, oid] : silEdges) {
-            const Edge& e = s.edges[eid];
-            if (!hull.meets(s.pointsD[e.a], s.pointsD[e.b])) continue;
-            const Point3& a = s.points[e.a];
-            const Point3& b = s.points[e.b];
-            const Box3 edgeShadow = shadowBox(s, rec, lightD, {s.pointsD[e.a], s.pointsD[e.b]});
-            Box3 edgeBox;
-            edgeBox.add(s.pointsD[e.a]);
-            edgeBox.add(s.pointsD[e.b]);
-            {
-                const std::vector<int> byEdge = pointTree.query(edgeShadow);
-                const std::vector<int> byVertex = shadowTree.query(edgeBox.padded());
-                near.clear();
-                std::set_union(byEdge.begin(), byEdge.end(), byVertex.begin(), byVertex.end(),
-                               std::back_inserter(near));
-            }
-            for (const int k : near) {
-                const int wid = silVertices[k];
-                if (wid == e.a || wid == e.b) continue;
-                poller.tick();
-                // Another occluder: w on a face of ab would make the plane that face's own.
-                bool sameFace = false;
-                for (int pid : e.polygons) sameFace |= hasVertex(s.polygons[pid], wid);
-                if (sameFace) continue;
-                // The curve lies in plane(w, a, b): nothing when the receiver misses it.
-                if (cx.planeMisses(wid, e.a, e.b, rec)) continue;
-                const Point3& w = s.points[wid];
-                if (!cx.silhouette(e, {wid})) continue;
-                bool vertexSil = false;
-                for (int we : s.vertexEdges[wid])
-                    if (cx.silhouette(s.edges[we], {e.a, e.b})) {
-                        vertexSil = true;
-                        break;
-                    }
-                if (!vertexSil) continue;
-                ++counters.occluderPairs;
-                const Vector3 n = CGAL::cross_product(a - w, b - w);
-                if (n == CGAL::NULL_VECTOR) continue;
-                int above = 0, below = 0;
-                for (int q : lit.vertices) {
-                    // sign((q - w) . ((a - w) x (b - w))), on the input points
-                    const int sg = cx.orientation(wid, e.a, e.b, q);
-                    above += sg > 0;
-                    below += sg < 0;
+        forEachInOrder(
+            silEdges.size(), 16, out, counters, poller,
+            [&](size_t item, std::vector<Curve>& into, EventCounters& tally, Poller& ticker) {
+                const auto& [eid, oid] = silEdges[item];
+                const Edge& e = s.edges[eid];
+                if (!hull.meets(s.pointsD[e.a], s.pointsD[e.b])) return;
+                std::vector<int> near;
+                const Point3& a = s.points[e.a];
+                const Point3& b = s.points[e.b];
+                const Box3 edgeShadow = shadowBox(s, rec, lightD, {s.pointsD[e.a], s.pointsD[e.b]});
+                Box3 edgeBox;
+                edgeBox.add(s.pointsD[e.a]);
+                edgeBox.add(s.pointsD[e.b]);
+                {
+                    const std::vector<int> byEdge = pointTree.query(edgeShadow);
+                    const std::vector<int> byVertex = shadowTree.query(edgeBox.padded());
+                    near.clear();
+                    std::set_union(byEdge.begin(), byEdge.end(), byVertex.begin(), byVertex.end(),
+                                   std::back_inserter(near));
                 }
-                if (above == int(lit.vertices.size()) || below == int(lit.vertices.size()))
-                    continue;
-                auto inter = CGAL::intersection(Plane3(w, n), lit.plane);
-                const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
-                if (!line) continue;
-                const Point3 lp = line->point(0);
-                const Vector3 ld = line->to_vector();
-                CurveGenerators gen;
-                gen.light = light;
-                gen.occluder = oid;
-                gen.occluderVertex = wid;
-                gen.occluderEdge = eid;
-                for (const auto& [u0, u1] :
-                     clipLineToPolygon(lit.outline, lit.proj.project(lp), lit.proj.project(ld))) {
-                    const Point3 l1 = lp + u0 * ld, l2 = lp + u1 * ld;
-                    // ab nearer the light: its part strictly in front of the light's plane.
-                    const FT da = lit.plane.a() * a.x() + lit.plane.b() * a.y() +
-                                  lit.plane.c() * a.z() + lit.plane.d();
-                    const FT db = lit.plane.a() * b.x() + lit.plane.b() * b.y() +
-                                  lit.plane.c() * b.z() + lit.plane.d();
-                    if (CGAL::sign(da) > 0 || CGAL::sign(db) > 0) {
-                        const Point3 cut = a + (da / (da - db)) * (b - a);
-                        const Point3 a1 = CGAL::sign(da) > 0 ? a : cut;
-                        const Point3 b1 = CGAL::sign(db) > 0 ? b : cut;
-                        if (a1 != b1) {
-                            std::vector<HalfSpace> hs;
-                            addCone(hs, w, n, w - a1, w - b1);
-                            addCone(hs, w, n, w - l1, w - l2);
-                            addWedge(w, n, hs, EdgeType::EV, gen);
+                for (const int k : near) {
+                    const int wid = silVertices[k];
+                    if (wid == e.a || wid == e.b) continue;
+                    ticker.tick();
+                    // Another occluder: w on a face of ab would make the plane that face's own.
+                    bool sameFace = false;
+                    for (int pid : e.polygons) sameFace |= hasVertex(s.polygons[pid], wid);
+                    if (sameFace) continue;
+                    // The curve lies in plane(w, a, b): nothing when the receiver misses it.
+                    if (cx.planeMisses(wid, e.a, e.b, rec)) continue;
+                    const Point3& w = s.points[wid];
+                    if (!cx.silhouette(e, {wid})) continue;
+                    bool vertexSil = false;
+                    for (int we : s.vertexEdges[wid])
+                        if (cx.silhouette(s.edges[we], {e.a, e.b})) {
+                            vertexSil = true;
+                            break;
                         }
+                    if (!vertexSil) continue;
+                    ++tally.occluderPairs;
+                    const Vector3 n = CGAL::cross_product(a - w, b - w);
+                    if (n == CGAL::NULL_VECTOR) continue;
+                    int above = 0, below = 0;
+                    for (int q : lit.vertices) {
+                        // sign((q - w) . ((a - w) x (b - w))), on the input points
+                        const int sg = cx.orientation(wid, e.a, e.b, q);
+                        above += sg > 0;
+                        below += sg < 0;
                     }
-                    // w nearer the light: beyond ab.
-                    std::vector<HalfSpace> hs;
-                    addCone(hs, w, n, a - w, b - w);
-                    addCone(hs, w, n, w - l1, w - l2);
-                    hs.emplace_back(CGAL::cross_product(b - a, n), a);
-                    addWedge(w, n, hs, EdgeType::EV, gen);
+                    if (above == int(lit.vertices.size()) || below == int(lit.vertices.size()))
+                        continue;
+                    auto inter = CGAL::intersection(Plane3(w, n), lit.plane);
+                    const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
+                    if (!line) continue;
+                    const Point3 lp = line->point(0);
+                    const Vector3 ld = line->to_vector();
+                    CurveGenerators gen;
+                    gen.light = light;
+                    gen.occluder = oid;
+                    gen.occluderVertex = wid;
+                    gen.occluderEdge = eid;
+                    for (const auto& [u0, u1] : clipLineToPolygon(lit.outline, lit.proj.project(lp),
+                                                                  lit.proj.project(ld))) {
+                        const Point3 l1 = lp + u0 * ld, l2 = lp + u1 * ld;
+                        // ab nearer the light: its part strictly in front of the light's plane.
+                        const FT da = lit.plane.a() * a.x() + lit.plane.b() * a.y() +
+                                      lit.plane.c() * a.z() + lit.plane.d();
+                        const FT db = lit.plane.a() * b.x() + lit.plane.b() * b.y() +
+                                      lit.plane.c() * b.z() + lit.plane.d();
+                        if (CGAL::sign(da) > 0 || CGAL::sign(db) > 0) {
+                            const Point3 cut = a + (da / (da - db)) * (b - a);
+                            const Point3 a1 = CGAL::sign(da) > 0 ? a : cut;
+                            const Point3 b1 = CGAL::sign(db) > 0 ? b : cut;
+                            if (a1 != b1) {
+                                std::vector<HalfSpace> hs;
+                                addCone(hs, w, n, w - a1, w - b1);
+                                addCone(hs, w, n, w - l1, w - l2);
+                                addWedge(w, n, hs, EdgeType::EV, gen, into, tally);
+                            }
+                        }
+                        // w nearer the light: beyond ab.
+                        std::vector<HalfSpace> hs;
+                        addCone(hs, w, n, a - w, b - w);
+                        addCone(hs, w, n, w - l1, w - l2);
+                        hs.emplace_back(CGAL::cross_product(b - a, n), a);
+                        addWedge(w, n, hs, EdgeType::EV, gen, into, tally);
+                    }
                 }
-            }
-        }
+            });
     }
 }
 
@@ -560,77 +576,81 @@ void EventPass::facePlaneCurves() {
     // segment from x to the light's chord P ∩ light passes through f. That changes only where x
     // crosses the line through a vertex of f and a chord end, or enters f (a contact, D0): test
     // the midpoint of each piece between those parameters. Typed EV; see CurveGenerators.
-    for (int fid : occluders) {
-        const Polygon& f = s.polygons[fid];
-        // The curve lies in f's plane: nothing when the receiver is strictly on one side.
-        if (cx.planeMisses(fid, rec)) continue;
-        if (CGAL::cross_product(f.plane.orthogonal_vector(), rec.plane.orthogonal_vector()) ==
-            CGAL::NULL_VECTOR)
-            continue;
-        // Cheap before exact: some light vertex strictly on each side of P, and the face's
-        // shadow volume reaching the receiver (the event's points are on lines from the light
-        // through f, beyond it).
-        bool pos = false, neg = false;
-        for (int v : lit.vertices) {
-            const int sd = cx.side(fid, v);
-            pos |= sd > 0;
-            neg |= sd < 0;
-        }
-        if (!pos || !neg) continue;
-        if (!shadowBox(s, rec, lightD, hullPoints(s, f)).overlaps(rec.box.padded())) continue;
-        const auto chords = facePlaneChords(s, rec, lit, f);
-        if (chords.empty()) continue;
-        auto inter = CGAL::intersection(f.plane, rec.plane);
-        const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
-        if (!line) continue;
-        const Point3 p3 = line->point(0);
-        const Vector3 d3 = line->to_vector();
-        Range r;
-        const Vector3 nl = lit.plane.orthogonal_vector();
-        r.require((p3 - lit.plane.point()) * nl, d3 * nl);  // in front of the light
-        const auto allowed = intersect(
-            clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
-        if (allowed.empty()) continue;
-        ++counters.facePlanes;
-        std::vector<FT> us;
-        for (const auto& [u0, u1] : allowed) {
-            us.push_back(u0);
-            us.push_back(u1);
-        }
-        for (const auto& [u0, u1] :
-             clipLineToPolygon(f.outline, f.proj.project(p3), f.proj.project(d3))) {
-            us.push_back(u0);
-            us.push_back(u1);
-        }
-        // x = p3 + u d3 on the line through vertex w and chord end l: (w - l) x (x - l) . nf = 0.
-        const Vector3 nf = f.plane.orthogonal_vector();
-        for (const auto& chord : chords)
-            for (const Point3* l : {&chord.first, &chord.second})
-                for (int wid : f.vertices) {
-                    const Vector3 wl = s.points[wid] - *l;
-                    const FT b = CGAL::cross_product(wl, d3) * nf;
-                    if (CGAL::sign(b) == CGAL::ZERO) continue;
-                    us.push_back(-(CGAL::cross_product(wl, p3 - *l) * nf) / b);
-                }
-        std::sort(us.begin(), us.end());
-        us.erase(std::unique(us.begin(), us.end()), us.end());
-        std::vector<Interval> pieces;
-        for (size_t i = 0; i + 1 < us.size(); ++i) {
-            const FT mid = (us[i] + us[i + 1]) / 2;
-            bool in = false;
-            for (const auto& [u0, u1] : allowed) in |= u0 <= mid && mid <= u1;
-            if (!in || !facePlanePoint(f, p3 + mid * d3, chords)) continue;
-            if (!pieces.empty() && pieces.back().second == us[i])
-                pieces.back().second = us[i + 1];
-            else
-                pieces.emplace_back(us[i], us[i + 1]);
-        }
-        CurveGenerators gen;
-        gen.light = light;
-        gen.occluder = fid;
-        gen.occluderEdge = f.edges[0];
-        emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out);
-    }
+    forEachInOrder(
+        occluders.size(), 16, out, counters, poller,
+        [&](size_t item, std::vector<Curve>& into, EventCounters& tally, Poller&) {
+            const int fid = occluders[item];
+            const Polygon& f = s.polygons[fid];
+            // The curve lies in f's plane: nothing when the receiver is strictly on one side.
+            if (cx.planeMisses(fid, rec)) return;
+            if (CGAL::cross_product(f.plane.orthogonal_vector(), rec.plane.orthogonal_vector()) ==
+                CGAL::NULL_VECTOR)
+                return;
+            // Cheap before exact: some light vertex strictly on each side of P, and the face's
+            // shadow volume reaching the receiver (the event's points are on lines from the light
+            // through f, beyond it).
+            bool pos = false, neg = false;
+            for (int v : lit.vertices) {
+                const int sd = cx.side(fid, v);
+                pos |= sd > 0;
+                neg |= sd < 0;
+            }
+            if (!pos || !neg) return;
+            if (!shadowBox(s, rec, lightD, hullPoints(s, f)).overlaps(rec.box.padded())) return;
+            const auto chords = facePlaneChords(s, rec, lit, f);
+            if (chords.empty()) return;
+            auto inter = CGAL::intersection(f.plane, rec.plane);
+            const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
+            if (!line) return;
+            const Point3 p3 = line->point(0);
+            const Vector3 d3 = line->to_vector();
+            Range r;
+            const Vector3 nl = lit.plane.orthogonal_vector();
+            r.require((p3 - lit.plane.point()) * nl, d3 * nl);  // in front of the light
+            const auto allowed = intersect(
+                clipLineToPolygon(rec.outline, rec.proj.project(p3), rec.proj.project(d3)), r);
+            if (allowed.empty()) return;
+            ++tally.facePlanes;
+            std::vector<FT> us;
+            for (const auto& [u0, u1] : allowed) {
+                us.push_back(u0);
+                us.push_back(u1);
+            }
+            for (const auto& [u0, u1] :
+                 clipLineToPolygon(f.outline, f.proj.project(p3), f.proj.project(d3))) {
+                us.push_back(u0);
+                us.push_back(u1);
+            }
+            // x = p3 + u d3 on the line through vertex w and chord end l: (w - l) x (x - l) . nf =
+            // 0.
+            const Vector3 nf = f.plane.orthogonal_vector();
+            for (const auto& chord : chords)
+                for (const Point3* l : {&chord.first, &chord.second})
+                    for (int wid : f.vertices) {
+                        const Vector3 wl = s.points[wid] - *l;
+                        const FT b = CGAL::cross_product(wl, d3) * nf;
+                        if (CGAL::sign(b) == CGAL::ZERO) continue;
+                        us.push_back(-(CGAL::cross_product(wl, p3 - *l) * nf) / b);
+                    }
+            std::sort(us.begin(), us.end());
+            us.erase(std::unique(us.begin(), us.end()), us.end());
+            std::vector<Interval> pieces;
+            for (size_t i = 0; i + 1 < us.size(); ++i) {
+                const FT mid = (us[i] + us[i + 1]) / 2;
+                bool in = false;
+                for (const auto& [u0, u1] : allowed) in |= u0 <= mid && mid <= u1;
+                if (!in || !facePlanePoint(f, p3 + mid * d3, chords)) continue;
+                if (!pieces.empty() && pieces.back().second == us[i])
+                    pieces.back().second = us[i + 1];
+                else
+                    pieces.emplace_back(us[i], us[i + 1]);
+            }
+            CurveGenerators gen;
+            gen.light = light;
+            gen.occluder = fid;
+            gen.occluderEdge = f.edges[0];
+            emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, into);
+        });
 }
 
 }  // namespace

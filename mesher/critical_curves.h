@@ -49,6 +49,18 @@ struct EventCounters {
     long eeeOccluderKept = 0;        ///< ... of which gave at least one curve piece
     long facePlanes = 0;  ///< (occluder face, light) pairs whose face plane meets the receiver
                           ///< in front of the light, computed exactly
+
+    EventCounters& operator+=(const EventCounters& o) {
+        occluders += o.occluders;
+        wedges += o.wedges;
+        occluderPairs += o.occluderPairs;
+        eeeConsidered += o.eeeConsidered;
+        eeeKept += o.eeeKept;
+        eeeOccluderConsidered += o.eeeOccluderConsidered;
+        eeeOccluderKept += o.eeeOccluderKept;
+        facePlanes += o.facePlanes;
+        return *this;
+    }
 };
 
 /// Critical curves of `light` on `receiver`, from silhouette generators only, cut by the

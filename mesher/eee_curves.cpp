@@ -504,88 +504,93 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
             std::sort(pairs.begin(), pairs.end());
             pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
         }
-        for (const auto& [pi, pj] : pairs) {
-            const size_t i = size_t(pi), j = size_t(pj);
-            poller.tick();
-            const Edge& e1 = s.edges[cands[i].eid];
-            const Edge& e2 = s.edges[cands[j].eid];
-            if (shareVertex(e1, e2) || shareFace(e1, e2)) continue;
-            // A common line through the light edge, e1 and e2 puts one edge in the other's
-            // shadow (between it and the receiver).
-            if (!cands[i].shadow.overlaps(cands[j].box) && !cands[j].shadow.overlaps(cands[i].box))
-                continue;
-            g.a1 = toV3(s.pointsD[e1.a]);
-            g.b1 = toV3(s.pointsD[e1.b]);
-            g.a2 = toV3(s.pointsD[e2.a]);
-            g.b2 = toV3(s.pointsD[e2.b]);
-            if (!ShadowWedge(g.q1, g.q2, g.a1, g.b1, g.rec, scale).meets(g.a2, g.b2) &&
-                !ShadowWedge(g.q1, g.q2, g.a2, g.b2, g.rec, scale).meets(g.a1, g.b1))
-                continue;
-            ++counters.eeeConsidered;
-            const Point3 &a1 = s.points[e1.a], &b1 = s.points[e1.b];
-            const Point3 &a2 = s.points[e2.a], &b2 = s.points[e2.b];
-            const size_t before = out.size();
-            CurveGenerators gen;
-            gen.light = light;
-            gen.lightEdge = leid;
+        forEachInOrder(
+            pairs.size(), 8, out, counters, poller,
+            [&](size_t item, std::vector<Curve>& into, EventCounters& tally, Poller& ticker) {
+                const auto& [pi, pj] = pairs[item];
+                Triple gc = g;
+                const size_t i = size_t(pi), j = size_t(pj);
+                ticker.tick();
+                const Edge& e1 = s.edges[cands[i].eid];
+                const Edge& e2 = s.edges[cands[j].eid];
+                if (shareVertex(e1, e2) || shareFace(e1, e2)) return;
+                // A common line through the light edge, e1 and e2 puts one edge in the other's
+                // shadow (between it and the receiver).
+                if (!cands[i].shadow.overlaps(cands[j].box) &&
+                    !cands[j].shadow.overlaps(cands[i].box))
+                    return;
+                gc.a1 = toV3(s.pointsD[e1.a]);
+                gc.b1 = toV3(s.pointsD[e1.b]);
+                gc.a2 = toV3(s.pointsD[e2.a]);
+                gc.b2 = toV3(s.pointsD[e2.b]);
+                if (!ShadowWedge(gc.q1, gc.q2, gc.a1, gc.b1, gc.rec, scale).meets(gc.a2, gc.b2) &&
+                    !ShadowWedge(gc.q1, gc.q2, gc.a2, gc.b2, gc.rec, scale).meets(gc.a1, gc.b1))
+                    return;
+                ++tally.eeeConsidered;
+                const Point3 &a1 = s.points[e1.a], &b1 = s.points[e1.b];
+                const Point3 &a2 = s.points[e2.a], &b2 = s.points[e2.b];
+                const size_t before = into.size();
+                CurveGenerators gen;
+                gen.light = light;
+                gen.lightEdge = leid;
 
-            if (CGAL::coplanar(a1, b1, a2, b2)) {
-                // Lines meeting both lie in their plane (or pass through their common point,
-                // which is on neither segment here): the fan from where e0 crosses the plane.
-                Vector3 n = CGAL::cross_product(b1 - a1, a2 - a1);
-                if (n == CGAL::NULL_VECTOR) n = CGAL::cross_product(b1 - a1, b2 - a1);
-                if (n == CGAL::NULL_VECTOR) continue;  // collinear edges
-                const Plane3 pl(a1, n);
-                const FT f1 = evalPlane(pl, q1), f2 = evalPlane(pl, q2);
-                if (CGAL::sign(f1) == CGAL::ZERO || CGAL::sign(f2) == CGAL::ZERO ||
-                    CGAL::sign(f1) == CGAL::sign(f2))
-                    continue;
-                const Point3 p = q1 + (f1 / (f1 - f2)) * (q2 - q1);
-                if (CGAL::collinear(p, a1, b1) || CGAL::collinear(p, a2, b2)) continue;
-                if (!isSilhouette(s, e1, {&p}) || !isSilhouette(s, e2, {&p})) continue;
-                const bool firstNearer =
-                    CGAL::compare_distance_to_point(p, CGAL::midpoint(a1, b1),
-                                                    CGAL::midpoint(a2, b2)) != CGAL::LARGER;
-                gen.occluder = firstNearer ? cands[i].oid : cands[j].oid;
-                gen.occluderEdge = firstNearer ? cands[i].eid : cands[j].eid;
-                gen.occluderEdge2 = firstNearer ? cands[j].eid : cands[i].eid;
-                std::vector<HalfSpace> hs;
-                addCone(hs, p, n, a1 - p, b1 - p);
-                addCone(hs, p, n, a2 - p, b2 - p);
-                // Beyond both edges, seen from p.
-                for (const auto& [a, b] : {std::make_pair(a1, b1), std::make_pair(a2, b2)}) {
-                    Vector3 c = CGAL::cross_product(b - a, n);
-                    if (CGAL::sign((p - a) * c) == CGAL::POSITIVE) c = -c;
-                    hs.emplace_back(c, a);
+                if (CGAL::coplanar(a1, b1, a2, b2)) {
+                    // Lines meeting both lie in their plane (or pass through their common point,
+                    // which is on neither segment here): the fan from where e0 crosses the plane.
+                    Vector3 n = CGAL::cross_product(b1 - a1, a2 - a1);
+                    if (n == CGAL::NULL_VECTOR) n = CGAL::cross_product(b1 - a1, b2 - a1);
+                    if (n == CGAL::NULL_VECTOR) return;  // collinear edges
+                    const Plane3 pl(a1, n);
+                    const FT f1 = evalPlane(pl, q1), f2 = evalPlane(pl, q2);
+                    if (CGAL::sign(f1) == CGAL::ZERO || CGAL::sign(f2) == CGAL::ZERO ||
+                        CGAL::sign(f1) == CGAL::sign(f2))
+                        return;
+                    const Point3 p = q1 + (f1 / (f1 - f2)) * (q2 - q1);
+                    if (CGAL::collinear(p, a1, b1) || CGAL::collinear(p, a2, b2)) return;
+                    if (!isSilhouette(s, e1, {&p}) || !isSilhouette(s, e2, {&p})) return;
+                    const bool firstNearer =
+                        CGAL::compare_distance_to_point(p, CGAL::midpoint(a1, b1),
+                                                        CGAL::midpoint(a2, b2)) != CGAL::LARGER;
+                    gen.occluder = firstNearer ? cands[i].oid : cands[j].oid;
+                    gen.occluderEdge = firstNearer ? cands[i].eid : cands[j].eid;
+                    gen.occluderEdge2 = firstNearer ? cands[j].eid : cands[i].eid;
+                    std::vector<HalfSpace> hs;
+                    addCone(hs, p, n, a1 - p, b1 - p);
+                    addCone(hs, p, n, a2 - p, b2 - p);
+                    // Beyond both edges, seen from p.
+                    for (const auto& [a, b] : {std::make_pair(a1, b1), std::make_pair(a2, b2)}) {
+                        Vector3 c = CGAL::cross_product(b - a, n);
+                        if (CGAL::sign((p - a) * c) == CGAL::POSITIVE) c = -c;
+                        hs.emplace_back(c, a);
+                    }
+                    traceWedge(rec, lit, p, n, hs, EdgeType::EEE, gen, tally, into);
+                    if (into.size() > before) ++tally.eeeKept;
+                    return;
                 }
-                traceWedge(rec, lit, p, n, hs, EdgeType::EEE, gen, counters, out);
-                if (out.size() > before) ++counters.eeeKept;
-                continue;
-            }
 
-            g.faces1 = facePlanes(e1);
-            g.faces2 = facePlanes(e2);
-            TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
-            for (const Edge* e : {&e1, &e2})
-                for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
-            x.planes.push_back(&rec.plane);
-            std::vector<PlaneD> planesD = g.faces1;
-            planesD.insert(planesD.end(), g.faces2.begin(), g.faces2.end());
-            planesD.push_back(g.rec);
-            const int ci = int(i), cj = int(j);
-            traceTriple(
-                rec, g, x, planesD, tol,
-                [&](const Sample& sm) {
-                    const bool firstNearer = sm.s1 <= sm.s2;
-                    CurveGenerators gn = gen;
-                    gn.occluder = firstNearer ? cands[ci].oid : cands[cj].oid;
-                    gn.occluderEdge = firstNearer ? cands[ci].eid : cands[cj].eid;
-                    gn.occluderEdge2 = firstNearer ? cands[cj].eid : cands[ci].eid;
-                    return gn;
-                },
-                out);
-            if (out.size() > before) ++counters.eeeKept;
-        }
+                gc.faces1 = facePlanes(e1);
+                gc.faces2 = facePlanes(e2);
+                TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
+                for (const Edge* e : {&e1, &e2})
+                    for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
+                x.planes.push_back(&rec.plane);
+                std::vector<PlaneD> planesD = gc.faces1;
+                planesD.insert(planesD.end(), gc.faces2.begin(), gc.faces2.end());
+                planesD.push_back(gc.rec);
+                const int ci = int(i), cj = int(j);
+                traceTriple(
+                    rec, gc, x, planesD, tol,
+                    [&](const Sample& sm) {
+                        const bool firstNearer = sm.s1 <= sm.s2;
+                        CurveGenerators gn = gen;
+                        gn.occluder = firstNearer ? cands[ci].oid : cands[cj].oid;
+                        gn.occluderEdge = firstNearer ? cands[ci].eid : cands[cj].eid;
+                        gn.occluderEdge2 = firstNearer ? cands[cj].eid : cands[ci].eid;
+                        return gn;
+                    },
+                    into);
+                if (into.size() > before) ++tally.eeeKept;
+            });
     }
 }
 

@@ -5,7 +5,10 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Interval_nt.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <array>
 #include <functional>
 #include <initializer_list>
@@ -131,10 +134,38 @@ public:
         if (poll_ && *poll_ && ++count_ % every_ == 0) (*poll_)();
     }
 
+    const std::function<void()>* hook() const { return poll_; }
+
 private:
     const std::function<void()>* poll_;
     int every_;
     long count_ = 0;
 };
+
+/// The loop `for k in [0, n): body(k, out, counters, poller)`, run in parallel chunks of `grain`
+/// items when there are more than one chunk's worth: each chunk appends to curves and adds to
+/// counters of its own, joined afterwards in the order of k (counters with +=), so the result
+/// is that of the loop. `body` must write nothing else.
+template <class Item, class Counters, class Body>
+void forEachInOrder(size_t n, size_t grain, std::vector<Item>& out, Counters& counters,
+                    Poller& poller, Body&& body) {
+    if (n <= grain) {
+        for (size_t k = 0; k < n; ++k) body(k, out, counters, poller);
+        return;
+    }
+    const size_t chunks = (n + grain - 1) / grain;
+    std::vector<std::vector<Item>> outs(chunks);
+    std::vector<Counters> parts(chunks);
+    tbb::enumerable_thread_specific<Poller> pollers([&] { return Poller(poller.hook()); });
+    tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+        Poller& local = pollers.local();
+        const size_t last = std::min(n, (c + 1) * grain);
+        for (size_t k = c * grain; k < last; ++k) body(k, outs[c], parts[c], local);
+    });
+    for (size_t c = 0; c < chunks; ++c) {
+        for (Item& item : outs[c]) out.push_back(std::move(item));
+        counters += parts[c];
+    }
+}
 
 }  // namespace dmesh::exact
