@@ -114,6 +114,18 @@ std::vector<int> workEstimates(const ExactScene& s) {
     return order;
 }
 
+/// The polygons of a meshing in decreasing order of their vertex counts (then by index): the
+/// order in which the steps after refinement start them (see forEachLongestFirst).
+std::vector<int> largestFirst(const ExactMeshing& m) {
+    const int n = int(m.meshes.size());
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return m.meshes[a]->cdt().number_of_vertices() > m.meshes[b]->cdt().number_of_vertices();
+    });
+    return order;
+}
+
 /// Progress of a stage whose items run in parallel: the callback (which may throw to stop the
 /// run) is called under a lock, with the fraction of items finished.
 class StageProgress {
@@ -172,8 +184,8 @@ LiftedShared liftedSharedVertices(const ExactScene& s, const ReceiverMesh& mesh)
 /// The shared vertices of every polygon, lifted to 3D.
 std::vector<LiftedShared> liftedSharedVertices(const ExactMeshing& m) {
     std::vector<LiftedShared> lifted(m.meshes.size());
-    forEachItem(int(m.meshes.size()),
-                [&](int i) { lifted[i] = liftedSharedVertices(m.scene, *m.meshes[i]); });
+    forEachLongestFirst(largestFirst(m),
+                        [&](int i) { lifted[i] = liftedSharedVertices(m.scene, *m.meshes[i]); });
     return lifted;
 }
 
@@ -205,7 +217,7 @@ long exchangeOnce(ExactMeshing& m, const std::function<void(double)>& report) {
     std::mutex mutex;
     int done = 0;
     // Each polygon only receives (into its own mesh) from the vertices lifted before.
-    forEachItem(n, [&](int b) {
+    forEachLongestFirst(largestFirst(m), [&](int b) {
         const auto incoming = incomingShared(m, b, lifted);
         if (!incoming.empty()) inserted += m.meshes[b]->insertOnShared(incoming);
         if (report) {
@@ -662,7 +674,8 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
     const int n = int(m.meshes.size());
     std::vector<MeshInvariants> parts(n);
     StageProgress stage(progress, "invariants", 2 * n);
-    forEachItem(n, [&](int r) {
+    const std::vector<int> order = largestFirst(m);
+    forEachLongestFirst(order, [&](int r) {
         MeshInvariants& inv = parts[r];
         stage.done();
         const ReceiverMesh& rm = *m.meshes[r];
@@ -773,7 +786,7 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
     }
     const auto lifted = liftedSharedVertices(m);
     std::atomic<int> tJunctions{0};
-    forEachItem(n, [&](int b) {
+    forEachLongestFirst(order, [&](int b) {
         tJunctions += int(m.meshes[b]->missingOnShared(incomingShared(m, b, lifted)).size());
         stage.done();
     });
@@ -803,12 +816,23 @@ void plainPart(const ExactMeshing& m, int r, std::vector<Point3>& points,
     const CdtPlus& cdt = rm.cdt();
     const Polygon& poly = s.polygons[r];
     std::unordered_map<const void*, int> local;
-    points.reserve(cdt.number_of_vertices());
+    std::vector<CdtPlus::Vertex_handle> vertices;
+    vertices.reserve(cdt.number_of_vertices());
+    const size_t first = points.size();
     for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) {
-        local.emplace(&*v, int(points.size()));
-        points.push_back(poly.proj.lift(v->point()));
-        rounded.push_back(toDouble(points.back()));
+        local.emplace(&*v, int(first + vertices.size()));
+        vertices.push_back(v);
     }
+    // Lifted and rounded in parallel (the exact work of this step; a floor has many).
+    points.resize(first + vertices.size());
+    rounded.resize(first + vertices.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, vertices.size(), 256),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t i = range.begin(); i != range.end(); ++i) {
+                              points[first + i] = poly.proj.lift(vertices[i]->point());
+                              rounded[first + i] = toDouble(points[first + i]);
+                          }
+                      });
     auto lid = [&](CdtPlus::Vertex_handle v) { return local.at(&*v); };
     std::vector<CdtPlus::Face_handle> faces;
     std::unordered_map<const void*, int> faceIndex;
@@ -906,6 +930,15 @@ void plainPart(const ExactMeshing& m, int r, std::vector<Point3>& points,
 
 }  // namespace
 
+void releaseMeshing(std::unique_ptr<ExactMeshing>& m) {
+    if (!m) return;
+    // The meshes' exact numbers are freed in parallel, the largest first, then the scene's.
+    tbb::task_arena arena(std::max(1, m->threads));
+    arena.execute(
+        [&] { forEachLongestFirst(largestFirst(*m), [&](int r) { m->meshes[r].reset(); }); });
+    m.reset();
+}
+
 DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress) {
     DiscontinuityMesh out;
     const ExactScene& s = m.scene;
@@ -927,7 +960,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress)
         tbb::task_arena arena(std::max(1, m.threads));
         std::atomic<int> done{0};
         arena.execute([&] {
-            forEachItem(int(m.meshes.size()), [&](int r) {
+            forEachLongestFirst(largestFirst(m), [&](int r) {
                 plainPart(m, r, parts[r].points, parts[r].rounded, parts[r].nodeVertex,
                           parts[r].triangles, parts[r].curves);
                 const int d = ++done;
@@ -1011,7 +1044,7 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
     }
     DiscontinuityMesh plain = exact::toPlainMesh(*m, progress);
     const auto t0 = std::chrono::steady_clock::now();
-    m.reset();  // the exact numbers' DAGs: milliseconds to seconds on large scenes
+    exact::releaseMeshing(m);  // the exact numbers' DAGs: milliseconds to seconds on large scenes
     plain.stats.secondsRelease =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return plain;
@@ -1031,7 +1064,7 @@ RefinableMesh::~RefinableMesh() = default;
 
 double RefinableMesh::release() {
     const auto t0 = std::chrono::steady_clock::now();
-    impl_->m.reset();
+    exact::releaseMeshing(impl_->m);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -26,6 +26,9 @@ std::unique_ptr<ExactMeshing> meshExact(const Scene& scene, const MeshOptions& o
 MeshInvariants checkInvariants(const ExactMeshing& m, double minAngleDegrees,
                                const ProgressFn& progress = {});
 
+/// Frees the exact meshing (its meshes in parallel, on its threads) and resets `m`.
+void releaseMeshing(std::unique_ptr<ExactMeshing>& m);
+
 /// Converts to the plain mesh (the one rounding step), with nodes cracked along D0 curves
 /// (stage "nodes" of `progress`).
 DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress = {});

@@ -1,6 +1,8 @@
 #include "receiver_mesh.h"
 
 #include <CGAL/Polygon_2_algorithms.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -169,12 +171,17 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
 
 void ReceiverMesh::markFaces() {
     const Polygon& poly = scene_.polygons[polygon_];
-    for (auto f = cdt_->all_faces_begin(); f != cdt_->all_faces_end(); ++f) {
+    // Each face on its own (in parallel: a floor has a hundred thousand): only its own marks
+    // are written.
+    std::vector<FaceH> faces;
+    faces.reserve(cdt_->number_of_faces() + 8);
+    for (auto f = cdt_->all_faces_begin(); f != cdt_->all_faces_end(); ++f) faces.push_back(f);
+    auto mark = [&](FaceH f) {
         FaceInfo& info = f->info();
         info = FaceInfo{};
         if (cdt_->is_infinite(f)) {
             f->set_in_domain(false);
-            continue;
+            return;
         }
         const Point2 c =
             CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
@@ -190,7 +197,11 @@ void ReceiverMesh::markFaces() {
                     break;
                 }
         f->set_in_domain(info.inReceiver && !info.hidden);
-    }
+    };
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, faces.size(), 256),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t i = range.begin(); i != range.end(); ++i) mark(faces[i]);
+                      });
 }
 
 namespace {
@@ -518,26 +529,39 @@ std::vector<ReceiverMesh::Vertex> ReceiverMesh::sharedVertices() const {
 }
 
 std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& points) const {
-    std::vector<Point2> out;
-    // Each walk starts from the face of the last point: the points come along the shared
+    // Chunks of points in parallel (a floor receives thousands), joined in order. Each walk
+    // starts from the face of the last point of its chunk: the points come along the shared
     // segments, so the next is usually near (a walk from far away crosses most of the mesh).
     // Only the kind of location is used, which does not depend on where the walk starts.
-    FaceH hint;
-    for (const auto& p : points) {
-        // Only the segments whose boxes hold p can hold it: testing every segment made the
-        // exchange quadratic (minutes on a floor with a few thousand shared vertices).
-        bool on = false;
-        for (int k : sharedTree_.query(chartBox(p, p)))
-            if (shared_[k].has_on(p)) {
-                on = true;
-                break;
-            }
-        if (!on) continue;
-        CdtPlus::Locate_type lt;
-        int li;
-        hint = cdt_->locate(p, lt, li, hint);
-        if (lt != CdtPlus::VERTEX) out.push_back(p);
-    }
+    constexpr size_t grain = 256;
+    const size_t chunks = (points.size() + grain - 1) / grain;
+    std::vector<std::vector<Point2>> outs(chunks);
+    auto chunk = [&](size_t c) {
+        FaceH hint;
+        for (size_t i = c * grain; i < std::min(points.size(), (c + 1) * grain); ++i) {
+            const Point2& p = points[i];
+            // Only the segments whose boxes hold p can hold it: testing every segment made the
+            // exchange quadratic (minutes on a floor with a few thousand shared vertices).
+            bool on = false;
+            for (int k : sharedTree_.query(chartBox(p, p)))
+                if (shared_[k].has_on(p)) {
+                    on = true;
+                    break;
+                }
+            if (!on) continue;
+            CdtPlus::Locate_type lt;
+            int li;
+            hint = cdt_->locate(p, lt, li, hint);
+            if (lt != CdtPlus::VERTEX) outs[c].push_back(p);
+        }
+    };
+    if (chunks > 1)
+        tbb::parallel_for(size_t(0), chunks, chunk);
+    else if (chunks == 1)
+        chunk(0);
+    std::vector<Point2> out;
+    for (auto& o : outs)
+        for (auto& p : o) out.push_back(std::move(p));
     return out;
 }
 
