@@ -760,6 +760,16 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         out.push_back(std::move(piece));
     };
     const std::function<void(Curve &&)>& give = sink ? *sink : keep;
+    if (nc <= 4) {  // a few curves: not worth a pipeline
+        Poller poller(poll);
+        for (size_t ci = 0; ci < nc; ++ci) {
+            clipOne(ci, poller);
+            removedLength += removedOf[ci];
+            totalLength += totalOf[ci];
+            for (Curve& piece : outs[ci]) give(std::move(piece));
+        }
+        return out;
+    }
     tbb::enumerable_thread_specific<Poller> pollers([&] { return Poller(poll); });
     const size_t chunk = std::clamp<size_t>(nc / 512, 1, 32);
     size_t nextCurve = 0;
