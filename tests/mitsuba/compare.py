@@ -147,15 +147,16 @@ def whole_image_figures(test, ref, emitter_pixels, interior=None):
 
 
 class MitsubaScene:
-    def __init__(self, scene, camera, size):
-        self.scene, self.camera, self.size = scene, camera, size
+    def __init__(self, scene, camera, size, crop=None):
+        self.scene, self.camera, self.size, self.crop = scene, camera, size, crop
         self.loaded = {}
 
     def get(self, max_depth, sampler):
         key = (max_depth, sampler)
         if key not in self.loaded:
             self.loaded[key] = mi.load_dict(export_mitsuba.scene_dict(
-                mi, self.scene, self.camera, max_depth, self.size, sampler=sampler))
+                mi, self.scene, self.camera, max_depth, self.size, sampler=sampler,
+                crop=self.crop))
         return self.loaded[key]
 
     def render(self, max_depth, spp, seed, sampler="ldsampler"):

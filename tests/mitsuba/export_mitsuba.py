@@ -233,8 +233,21 @@ def make_mesh(mi, name, m):
     return mesh
 
 
-def sensor_dict(mi, camera, size=None, sampler="ldsampler"):
+def sensor_dict(mi, camera, size=None, sampler="ldsampler", crop=None):
     w, h = size if size else camera["size"]
+    film = {
+        "type": "hdrfilm",
+        "width": int(w),
+        "height": int(h),
+        "pixel_format": "rgb",
+        "component_format": "float32",
+        "rfilter": {"type": "box"},
+    }
+    if crop:
+        # Only the pixels x0..x0+cw-1, y0..y0+ch-1 of the w x h image (the same pixels and
+        # rays as in the whole image).
+        x0, y0, cw, ch = (int(c) for c in crop)
+        film.update(crop_offset_x=x0, crop_offset_y=y0, crop_width=cw, crop_height=ch)
     return {
         "type": "perspective",
         "fov": float(camera["fov"]),
@@ -245,14 +258,7 @@ def sensor_dict(mi, camera, size=None, sampler="ldsampler"):
             origin=[float(c) for c in camera["eye"]],
             target=[float(c) for c in camera["target"]],
             up=[float(c) for c in camera["up"]]),
-        "film": {
-            "type": "hdrfilm",
-            "width": int(w),
-            "height": int(h),
-            "pixel_format": "rgb",
-            "component_format": "float32",
-            "rfilter": {"type": "box"},
-        },
+        "film": film,
         # Default: Mitsuba's low-discrepancy sampler (randomised by the seed; spp a
         # power of 4): at the same spp its noise is 2-10x lower than the independent
         # sampler's on these scenes.
@@ -264,16 +270,18 @@ def path_integrator(max_depth):
     return {"type": "path", "max_depth": int(max_depth), "hide_emitters": False}
 
 
-def scene_dict(mi, scene, camera, max_depth=2, size=None, integrator=None, sampler="ldsampler"):
+def scene_dict(mi, scene, camera, max_depth=2, size=None, integrator=None, sampler="ldsampler",
+               crop=None):
     """The Mitsuba scene of a loaded dmesh scene, as a dict for mi.load_dict.
 
     scene: from load_obj; camera: from load_camera; size: (w, h) overriding the
     camera's; integrator: a dict replacing the path integrator (e.g. an aov);
-    sampler: the sensor's sampler plugin ("ldsampler": spp must be a power of 4).
+    sampler: the sensor's sampler plugin ("ldsampler": spp must be a power of 4); crop:
+    (x0, y0, w, h) renders only those pixels of the image (hdrfilm's crop window).
     """
     d = {"type": "scene",
          "integrator": integrator if integrator else path_integrator(max_depth),
-         "sensor": sensor_dict(mi, camera, size, sampler)}
+         "sensor": sensor_dict(mi, camera, size, sampler, crop)}
     for i, (name, m) in enumerate(sorted(material_meshes(scene).items())):
         d[f"mesh_{i}_{name}"] = make_mesh(mi, name, m)
     return d
