@@ -991,8 +991,26 @@ int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points
             m.scene.polygons[poly].proj.project(exact::Point3(p[0], p[1], p[2])));
     }
     int inserted = 0;
-    for (size_t i = 0; i < perPolygon.size(); ++i)
-        if (!perPolygon[i].empty()) inserted += m.meshes[i]->insertInterior(perPolygon[i]);
+    // Midpoints of boundary edges and D0 curves, lifted: the polygons that share the segment
+    // get the vertex too (as the vertex exchange would give it), so no T-junction appears.
+    std::vector<exact::Point3> splits;
+    for (size_t i = 0; i < perPolygon.size(); ++i) {
+        if (perPolygon[i].empty()) continue;
+        std::vector<exact::Point2> shared;
+        inserted += m.meshes[i]->insertInterior(perPolygon[i], &shared);
+        for (const auto& q : shared) splits.push_back(m.scene.polygons[i].proj.lift(q));
+    }
+    std::vector<std::vector<exact::Point2>> incoming(m.meshes.size());
+    for (const exact::Point3& p : splits) {
+        const Box3 box = exact::intervalBox(p).padded();
+        for (int b : m.scene.tree.query(box))
+            if (m.scene.polygons[b].plane.has_on(p))
+                incoming[b].push_back(m.scene.polygons[b].proj.project(p));
+    }
+    // insertOnShared keeps the points on the polygon's own shared segments that are not
+    // vertices yet (the polygon that split the segment has it already).
+    for (size_t b = 0; b < incoming.size(); ++b)
+        if (!incoming[b].empty()) m.meshes[b]->insertOnShared(incoming[b]);
     return inserted;
 }
 

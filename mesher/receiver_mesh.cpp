@@ -106,7 +106,8 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
     markFaces();
 }
 
-int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
+int ReceiverMesh::insertInterior(const std::vector<Point2>& points,
+                                 std::vector<Point2>* sharedSplits) {
     int inserted = 0;
     for (const Point2& p : points) {
         CdtPlus::Locate_type lt;
@@ -119,7 +120,9 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
         // midpoint instead (Ruppert's rule for encroached segments). Otherwise the refinement
         // only ever adds points beside a long curve segment, along which linear interpolation
         // is as wrong as before: its triangles turn into slivers and the error stays.
-        // Boundary and D0 segments are left alone: another polygon shares their vertices.
+        // A boundary edge or a D0 curve is split the same way (the light along a polygon's
+        // edge is interpolated along that edge alone): another polygon may share its vertices,
+        // so the midpoint goes into `sharedSplits` for the caller to insert there too.
         int longest = 0;
         double longest2 = -1;
         for (int i = 0; i < 3; ++i) {
@@ -136,15 +139,23 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
         const FaceH across = f->neighbor(longest);
         const Point2& ea = f->vertex(CdtPlus::ccw(longest))->point();
         const Point2& eb = f->vertex(CdtPlus::cw(longest))->point();
-        const Point2 at = (lt2 == EdgeType::EV || lt2 == EdgeType::VE || lt2 == EdgeType::EEE) &&
-                                  !cdt_->is_infinite(across) && across->info().inReceiver &&
-                                  !across->info().hidden && CGAL::angle(ea, p, eb) != CGAL::ACUTE
-                              ? CGAL::midpoint(ea, eb)
-                              : p;
+        const bool curve = (lt2 == EdgeType::EV || lt2 == EdgeType::VE || lt2 == EdgeType::EEE) &&
+                           !cdt_->is_infinite(across) && across->info().inReceiver &&
+                           !across->info().hidden;
+        const bool shared = lt2 == EdgeType::D0 || lt2 == EdgeType::Boundary;
+        const bool split = (curve || shared) && CGAL::angle(ea, p, eb) != CGAL::ACUTE;
+        const Point2 at = split ? CGAL::midpoint(ea, eb) : p;
         const Vertex v = cdt_->insert(at, f);
         ++inserted;
+        if (split && shared && sharedSplits) sharedSplits->push_back(at);
         auto fc = cdt_->incident_faces(v), done = fc;
         do {
+            if (split && shared) {
+                // The faces beyond a boundary edge or a D0 curve are outside (the infinite
+                // face too) or hidden.
+                markFace(fc);
+                continue;
+            }
             if (cdt_->is_infinite(fc)) continue;
             fc->info() = FaceInfo{};
             fc->info().inReceiver = true;
@@ -155,29 +166,31 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
 }
 
 void ReceiverMesh::markFaces() {
+    for (auto f = cdt_->all_faces_begin(); f != cdt_->all_faces_end(); ++f) markFace(f);
+}
+
+void ReceiverMesh::markFace(FaceH f) {
     const Polygon& poly = scene_.polygons[polygon_];
-    for (auto f = cdt_->all_faces_begin(); f != cdt_->all_faces_end(); ++f) {
-        FaceInfo& info = f->info();
-        info = FaceInfo{};
-        if (cdt_->is_infinite(f)) {
-            f->set_in_domain(false);
-            continue;
-        }
-        const Point2 c =
-            CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
-        info.inReceiver = CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), c, K()) ==
-                          CGAL::ON_BOUNDED_SIDE;
-        // Only the covers whose boxes hold c can hide it: a floor under many objects has as many
-        // covers, and testing each for every face made marking quadratic in their number.
-        if (info.inReceiver)
-            for (int k : coverTree_.query(chartBox(c, c)))
-                if (CGAL::bounded_side_2(covers_[k].begin(), covers_[k].end(), c, K()) ==
-                    CGAL::ON_BOUNDED_SIDE) {
-                    info.hidden = true;
-                    break;
-                }
-        f->set_in_domain(info.inReceiver && !info.hidden);
+    FaceInfo& info = f->info();
+    info = FaceInfo{};
+    if (cdt_->is_infinite(f)) {
+        f->set_in_domain(false);
+        return;
     }
+    const Point2 c =
+        CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
+    info.inReceiver = CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), c, K()) ==
+                      CGAL::ON_BOUNDED_SIDE;
+    // Only the covers whose boxes hold c can hide it: a floor under many objects has as many
+    // covers, and testing each for every face made marking quadratic in their number.
+    if (info.inReceiver)
+        for (int k : coverTree_.query(chartBox(c, c)))
+            if (CGAL::bounded_side_2(covers_[k].begin(), covers_[k].end(), c, K()) ==
+                CGAL::ON_BOUNDED_SIDE) {
+                info.hidden = true;
+                break;
+            }
+    f->set_in_domain(info.inReceiver && !info.hidden);
 }
 
 namespace {

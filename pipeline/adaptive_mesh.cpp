@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <numeric>
 #include <unordered_map>
 
@@ -54,6 +55,59 @@ struct CentroidHash {
     }
 };
 using CentroidCache = std::unordered_map<CentroidKey, Vec3d, CentroidHash>;
+
+/// Per triangle: whether the mesher splits its longest edge at the midpoint instead of inserting
+/// its centroid (RefinableMesh::insertPoints: the centroid always lies in the diametral circle of
+/// the longest edge, so the edge's type decides): a boundary edge, a D0 curve, or a D1/D2 curve
+/// with a visible triangle on its other side. In doubles, the mesher decides exactly in its
+/// chart: where two edges are about as long, it may split the other one or insert the centroid.
+std::vector<uint8_t> splitsLongestEdge(const DiscontinuityMesh& mesh) {
+    const size_t n = mesh.triangles.size();
+    auto pos = [&](int node) -> const Vec3d& { return mesh.vertices[mesh.nodes[node].vertex]; };
+    // An edge of a polygon: its two vertices (the smaller first) and the polygon.
+    using EdgeKey = std::pair<uint64_t, int>;
+    auto key = [&](const MeshTriangle& tri, int k) {
+        const uint32_t u = uint32_t(mesh.nodes[tri.node[k]].vertex);
+        const uint32_t v = uint32_t(mesh.nodes[tri.node[(k + 1) % 3]].vertex);
+        return EdgeKey{uint64_t(std::min(u, v)) << 32 | std::max(u, v), tri.polygon};
+    };
+    std::vector<int> longest(n, -1);
+    std::map<EdgeKey, int> visibleSides;  ///< of the curve edges that are some triangle's longest
+    for (size_t t = 0; t < n; ++t) {
+        const auto& tri = mesh.triangles[t];
+        if (tri.hidden) continue;
+        double best = -1;
+        for (int k = 0; k < 3; ++k) {
+            const Vec3d d = sub(pos(tri.node[(k + 1) % 3]), pos(tri.node[k]));
+            if (dot(d, d) > best) {
+                best = dot(d, d);
+                longest[t] = k;
+            }
+        }
+        const EdgeType e = tri.edge[longest[t]];
+        if (e == EdgeType::EV || e == EdgeType::VE || e == EdgeType::EEE)
+            visibleSides.emplace(key(tri, longest[t]), 0);
+    }
+    for (size_t t = 0; t < n; ++t) {
+        const auto& tri = mesh.triangles[t];
+        if (tri.hidden) continue;
+        for (int k = 0; k < 3; ++k) {
+            const auto it = visibleSides.find(key(tri, k));
+            if (it != visibleSides.end()) ++it->second;
+        }
+    }
+    std::vector<uint8_t> out(n, 0);
+    for (size_t t = 0; t < n; ++t) {
+        if (longest[t] < 0) continue;
+        const auto& tri = mesh.triangles[t];
+        const EdgeType e = tri.edge[longest[t]];
+        if (e == EdgeType::Boundary || e == EdgeType::D0)
+            out[t] = 1;
+        else if (e != EdgeType::Refinement)
+            out[t] = visibleSides.at(key(tri, longest[t])) == 2;
+    }
+    return out;
+}
 
 /// The triangles worth a probe of the indirect rounds: where the gradient of the linearly
 /// interpolated interreflection `g` jumps across an edge to a neighbour (the same nodes, so never
@@ -120,6 +174,7 @@ Estimate estimate(const DiscontinuityMesh& mesh, const AdaptiveOptions& opt, dou
     es.area.assign(n, 0);
     es.centre.resize(n);
     es.refinable.assign(n, 0);
+    const std::vector<uint8_t> splits = splitsLongestEdge(mesh);
     for (size_t t = 0; t < n; ++t) {
         const auto& tri = mesh.triangles[t];
         if (tri.hidden) continue;
@@ -131,8 +186,9 @@ Estimate estimate(const DiscontinuityMesh& mesh, const AdaptiveOptions& opt, dou
         es.area[t] = area;
         es.centre[t] = mul(add(add(a, b), c), 1.0 / 3);
         const double longest = std::max({norm(sub(b, a)), norm(sub(c, b)), norm(sub(a, c))});
-        // The smallest altitude: slivers along a shadow boundary stop too.
-        es.refinable[t] = 2 * area / longest >= minSize;
+        // The smallest altitude: slivers along a shadow boundary stop too, unless the insertion
+        // splits their longest edge (a curve, boundary or D0 edge), which halves it.
+        es.refinable[t] = 2 * area / longest >= minSize || (splits[t] && longest / 2 >= minSize);
     }
     SolveOptions so = opt.solve;
     so.threads = opt.threads;

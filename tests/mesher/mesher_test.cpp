@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "common/test_support.h"
@@ -576,6 +577,88 @@ TEST_CASE("a point that encroaches a long curve segment splits the curve at its 
     const MeshInvariants inv = rm.invariants();
     CHECK(inv.ok());
     CHECK(inv.tJunctions == 0);
+}
+
+TEST_CASE("a point that encroaches a boundary edge or D0 curve splits it on both polygons",
+          "[mesher][exact]") {
+    Diagnostics diag;
+    // A table: its legs are long and thin, so their triangles' longest edges are the legs' edges.
+    const Scene scene = loadScene(scenePath("table"), diag);
+    RefinableMesh rm(scene, MeshOptions{}, diag);
+    const DiscontinuityMesh before = rm.plain();
+    auto vertex = [](const DiscontinuityMesh& m, int node) -> const Vec3d& {
+        return m.vertices[m.nodes[node].vertex];
+    };
+    auto length2 = [](const Vec3d& a, const Vec3d& b) {
+        return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+               (a[2] - b[2]) * (a[2] - b[2]);
+    };
+    // The first visible triangle of `polygonName` whose longest edge is of type `type` and lies
+    // on the line where the polygon meets another one: a leg's vertical edge (`crease`), or
+    // the floor's y = 0 under a leg.
+    auto find = [&](const std::string& polygonName, EdgeType type, bool crease, int& edge) {
+        for (size_t t = 0; t < before.triangles.size(); ++t) {
+            const MeshTriangle& tri = before.triangles[t];
+            if (tri.hidden || before.polygons[tri.polygon].name != polygonName) continue;
+            int longest = 0;
+            for (int i = 1; i < 3; ++i)
+                if (length2(vertex(before, tri.node[i]), vertex(before, tri.node[(i + 1) % 3])) >
+                    length2(vertex(before, tri.node[longest]),
+                            vertex(before, tri.node[(longest + 1) % 3])))
+                    longest = i;
+            const Vec3d& a = vertex(before, tri.node[longest]);
+            const Vec3d& b = vertex(before, tri.node[(longest + 1) % 3]);
+            const bool onLine = crease ? a[0] == b[0] && a[2] == b[2] : a[1] == 0 && b[1] == 0;
+            if (tri.edge[longest] == type && onLine) {
+                edge = longest;
+                return int(t);
+            }
+        }
+        return -1;
+    };
+    int creaseEdge = -1, footEdge = -1;
+    const int creaseTri = find("leg2", EdgeType::Boundary, true, creaseEdge);
+    const int footTri = find("floor", EdgeType::D0, false, footEdge);
+    REQUIRE(creaseTri >= 0);
+    REQUIRE(footTri >= 0);
+    // Just inside each triangle, next to the midpoint of its longest edge.
+    auto nearMid = [&](int t, int edge, Vec3d& mid) {
+        const MeshTriangle& tri = before.triangles[t];
+        const Vec3d& a = vertex(before, tri.node[edge]);
+        const Vec3d& b = vertex(before, tri.node[(edge + 1) % 3]);
+        const Vec3d& c = vertex(before, tri.node[(edge + 2) % 3]);
+        Vec3d near;
+        for (int i = 0; i < 3; ++i) {
+            mid[i] = (a[i] + b[i]) / 2;
+            near[i] = mid[i] + 0.01 * (c[i] - mid[i]);
+        }
+        return near;
+    };
+    Vec3d creaseMid, footMid;
+    const Vec3d creaseNear = nearMid(creaseTri, creaseEdge, creaseMid);
+    const Vec3d footNear = nearMid(footTri, footEdge, footMid);
+    REQUIRE(rm.insertPoints({{before.triangles[creaseTri].polygon, creaseNear},
+                             {before.triangles[footTri].polygon, footNear}}) == 2);
+    const DiscontinuityMesh after = rm.plain();
+    // The polygons with a visible triangle cornered at x.
+    auto polygonsAt = [&](const Vec3d& x) {
+        std::set<int> out;
+        for (const MeshTriangle& t : after.triangles)
+            for (int k : t.node)
+                if (!t.hidden && length2(vertex(after, k), x) < 1e-24) out.insert(t.polygon);
+        return out;
+    };
+    // The crease's midpoint is a vertex of both faces of the leg along it, the footprint's of
+    // the floor and of the leg's face standing on it; the points asked for are not vertices.
+    CHECK(polygonsAt(creaseMid).size() == 2);
+    CHECK(polygonsAt(footMid).size() == 2);
+    CHECK(polygonsAt(footMid).count(before.triangles[footTri].polygon) == 1);
+    CHECK(polygonsAt(creaseNear).empty());
+    CHECK(polygonsAt(footNear).empty());
+    const MeshInvariants inv = rm.invariants();
+    CHECK(inv.ok());
+    CHECK(inv.tJunctions == 0);
+    CHECK(inv.areaMismatches == 0);
 }
 
 TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the mesh",
