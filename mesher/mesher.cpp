@@ -982,7 +982,8 @@ MeshInvariants RefinableMesh::invariants(double minAngleDegrees, const ProgressF
     return exact::checkInvariants(*impl_->m, minAngleDegrees, progress);
 }
 
-int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points) {
+int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points,
+                                bool splitShared) {
     exact::ExactMeshing& m = *impl_->m;
     std::vector<std::vector<exact::Point2>> perPolygon(m.meshes.size());
     for (const auto& [poly, p] : points) {
@@ -997,7 +998,7 @@ int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points
     for (size_t i = 0; i < perPolygon.size(); ++i) {
         if (perPolygon[i].empty()) continue;
         std::vector<exact::Point2> shared;
-        inserted += m.meshes[i]->insertInterior(perPolygon[i], &shared);
+        inserted += m.meshes[i]->insertInterior(perPolygon[i], splitShared ? &shared : nullptr);
         for (const auto& q : shared) splits.push_back(m.scene.polygons[i].proj.lift(q));
     }
     std::vector<std::vector<exact::Point2>> incoming(m.meshes.size());

@@ -120,9 +120,10 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points,
         // midpoint instead (Ruppert's rule for encroached segments). Otherwise the refinement
         // only ever adds points beside a long curve segment, along which linear interpolation
         // is as wrong as before: its triangles turn into slivers and the error stays.
-        // A boundary edge or a D0 curve is split the same way (the light along a polygon's
-        // edge is interpolated along that edge alone): another polygon may share its vertices,
-        // so the midpoint goes into `sharedSplits` for the caller to insert there too.
+        // With `sharedSplits`, a boundary edge or a D0 curve is split the same way (the light
+        // along a polygon's edge is interpolated along that edge alone): another polygon may
+        // share its vertices, so the midpoint goes into `sharedSplits` for the caller to insert
+        // there too.
         int longest = 0;
         double longest2 = -1;
         for (int i = 0; i < 3; ++i) {
@@ -142,12 +143,12 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points,
         const bool curve = (lt2 == EdgeType::EV || lt2 == EdgeType::VE || lt2 == EdgeType::EEE) &&
                            !cdt_->is_infinite(across) && across->info().inReceiver &&
                            !across->info().hidden;
-        const bool shared = lt2 == EdgeType::D0 || lt2 == EdgeType::Boundary;
+        const bool shared = sharedSplits && (lt2 == EdgeType::D0 || lt2 == EdgeType::Boundary);
         const bool split = (curve || shared) && CGAL::angle(ea, p, eb) != CGAL::ACUTE;
         const Point2 at = split ? CGAL::midpoint(ea, eb) : p;
         const Vertex v = cdt_->insert(at, f);
         ++inserted;
-        if (split && shared && sharedSplits) sharedSplits->push_back(at);
+        if (split && shared) sharedSplits->push_back(at);
         auto fc = cdt_->incident_faces(v), done = fc;
         do {
             if (split && shared) {

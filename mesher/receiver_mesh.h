@@ -119,10 +119,10 @@ public:
     /// Inserts the points that lie strictly inside a visible face (not on an edge or a vertex,
     /// not in a hidden or outside face); returns how many were inserted. A point that encroaches
     /// the face's longest edge (lies in its diametral circle), when that edge is a D1/D2 curve
-    /// with visible faces on both sides, a boundary edge or a D0 curve, is replaced by the
-    /// edge's midpoint; the midpoints of boundary edges and D0 curves, shared segments, are
-    /// appended to `sharedSplits` (the touching polygons need them as well). The faces around a
-    /// new vertex stay in the visible region of the face it fell in.
+    /// with visible faces on both sides, or (with `sharedSplits`) a boundary edge or a D0 curve,
+    /// is replaced by the edge's midpoint; the midpoints of boundary edges and D0 curves, shared
+    /// segments, are appended to `sharedSplits` (the touching polygons need them as well). The
+    /// faces around a new vertex stay in the visible region of the face it fell in.
     int insertInterior(const std::vector<Point2>& points,
                        std::vector<Point2>* sharedSplits = nullptr);
 

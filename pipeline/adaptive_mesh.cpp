@@ -57,10 +57,11 @@ struct CentroidHash {
 using CentroidCache = std::unordered_map<CentroidKey, Vec3d, CentroidHash>;
 
 /// Per triangle: whether the mesher splits its longest edge at the midpoint instead of inserting
-/// its centroid (RefinableMesh::insertPoints: the centroid always lies in the diametral circle of
-/// the longest edge, so the edge's type decides): a boundary edge, a D0 curve, or a D1/D2 curve
-/// with a visible triangle on its other side. In doubles, the mesher decides exactly in its
-/// chart: where two edges are about as long, it may split the other one or insert the centroid.
+/// its centroid (RefinableMesh::insertPoints with splitShared; the centroid always lies in the
+/// diametral circle of the longest edge, so the edge's type decides): a boundary edge, a D0
+/// curve, or a D1/D2 curve with a visible triangle on its other side. In doubles, the mesher
+/// decides exactly in its chart: where two edges are about as long, it may split the other one
+/// or insert the centroid.
 std::vector<uint8_t> splitsLongestEdge(const DiscontinuityMesh& mesh) {
     const size_t n = mesh.triangles.size();
     auto pos = [&](int node) -> const Vec3d& { return mesh.vertices[mesh.nodes[node].vertex]; };
@@ -386,7 +387,10 @@ DiscontinuityMesh refineByError(RefinableMesh& rm, const AdaptiveOptions& opt, D
         std::vector<std::pair<int, Vec3d>> points;
         for (long i = 0; i < take && key[order[i]] > 0; ++i)
             points.push_back({mesh.triangles[order[i]].polygon, es.centre[order[i]]});
-        const int inserted = rm.insertPoints(points);
+        // To a relative target, boundary edges and D0 curves are split too (their slivers are
+        // refinable, see splitsLongestEdge); the refinement to a node budget keeps to the
+        // interior and D1/D2 curves.
+        const int inserted = rm.insertPoints(points, relative);
         st.inserted += inserted;
         st.rounds = round + 1;
         if (indirect) ++st.indirectRounds;

@@ -638,7 +638,8 @@ TEST_CASE("a point that encroaches a boundary edge or D0 curve splits it on both
     const Vec3d creaseNear = nearMid(creaseTri, creaseEdge, creaseMid);
     const Vec3d footNear = nearMid(footTri, footEdge, footMid);
     REQUIRE(rm.insertPoints({{before.triangles[creaseTri].polygon, creaseNear},
-                             {before.triangles[footTri].polygon, footNear}}) == 2);
+                             {before.triangles[footTri].polygon, footNear}},
+                            true) == 2);
     const DiscontinuityMesh after = rm.plain();
     // The polygons with a visible triangle cornered at x.
     auto polygonsAt = [&](const Vec3d& x) {

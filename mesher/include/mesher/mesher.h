@@ -64,9 +64,12 @@ public:
     /// dropped axis onto its plane, if it falls strictly inside a visible triangle; others are
     /// skipped. A point that encroaches its triangle's longest edge, when that edge is a D1/D2
     /// curve between visible triangles, splits the curve at its midpoint instead, so that the
-    /// light along long curve segments is refined too. Boundary edges and D0 curves are never
-    /// split, so no T-junction can appear. Returns how many points were inserted.
-    int insertPoints(const std::vector<std::pair<int, Vec3d>>& points);
+    /// light along long curve segments is refined too. With `splitShared`, so does a point that
+    /// encroaches a boundary edge or a D0 curve: the midpoint is then inserted into every polygon
+    /// whose boundary or D0 curves hold it, so no T-junction appears; without, those are never
+    /// split. Returns how many points were inserted (the midpoints given to the touching
+    /// polygons not counted).
+    int insertPoints(const std::vector<std::pair<int, Vec3d>>& points, bool splitShared = false);
 
     /// Frees the exact structures now (the destructor would), so that the caller can time it;
     /// returns the seconds it took. Nothing but destruction may follow.
