@@ -2,6 +2,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
@@ -58,6 +59,71 @@ void forEachItem(int n, Body&& body) {
             for (int i = range.begin(); i != range.end(); ++i) body(i);
         },
         tbb::simple_partitioner());
+}
+
+/// Runs body(i) for every i of `order`, in parallel, starting them in that order: each thread
+/// takes the next item not yet started. With the costliest items first, the long ones do not
+/// start last while the other threads have nothing left to do. An item's own parallel loops
+/// are isolated: a thread waiting inside one for help does not start another item meanwhile
+/// (which would hold up the long item it came from). An exception stops the items not yet
+/// started and reaches the caller.
+template <class Body>
+void forEachLongestFirst(const std::vector<int>& order, Body&& body) {
+    std::atomic<size_t> next{0};
+    std::atomic<bool> failed{false};
+    tbb::task_group group;
+    const int workers = std::max(1, tbb::this_task_arena::max_concurrency());
+    for (int k = 0; k < workers; ++k)
+        group.run([&] {
+            while (!failed) {
+                const size_t i = next++;
+                if (i >= order.size()) break;
+                try {
+                    tbb::this_task_arena::isolate([&] { body(order[i]); });
+                } catch (...) {
+                    failed = true;
+                    throw;
+                }
+            }
+        });
+    group.wait();
+}
+
+/// The polygons in decreasing order of a rough cost of their curves (then by index): the
+/// polygons whose boxes meet the polygon's, and for a receiver those whose boxes meet the box
+/// of the receiver and each light (the shaft culling's first query). Only the order of work
+/// depends on it.
+std::vector<int> workEstimates(const ExactScene& s) {
+    const int n = int(s.polygons.size());
+    std::vector<long> cost(n, 0);
+    forEachItem(n, [&](int r) {
+        const Polygon& p = s.polygons[r];
+        long c = 1;
+        s.tree.visit(p.box.padded(), [&](int) { ++c; });
+        if (!p.light)
+            for (int l : s.lights) {
+                Box3 box = p.box;
+                box.add(s.polygons[l].box);
+                s.tree.visit(box.padded(), [&](int) { ++c; });
+            }
+        cost[r] = c;
+    });
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cost[a] > cost[b]; });
+    return order;
+}
+
+/// The polygons of a meshing in decreasing order of their vertex counts (then by index): the
+/// order in which the steps after refinement start them (see forEachLongestFirst).
+std::vector<int> largestFirst(const ExactMeshing& m) {
+    const int n = int(m.meshes.size());
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return m.meshes[a]->cdt().number_of_vertices() > m.meshes[b]->cdt().number_of_vertices();
+    });
+    return order;
 }
 
 /// Progress of a stage whose items run in parallel: the callback (which may throw to stop the
@@ -118,8 +184,8 @@ LiftedShared liftedSharedVertices(const ExactScene& s, const ReceiverMesh& mesh)
 /// The shared vertices of every polygon, lifted to 3D.
 std::vector<LiftedShared> liftedSharedVertices(const ExactMeshing& m) {
     std::vector<LiftedShared> lifted(m.meshes.size());
-    forEachItem(int(m.meshes.size()),
-                [&](int i) { lifted[i] = liftedSharedVertices(m.scene, *m.meshes[i]); });
+    forEachLongestFirst(largestFirst(m),
+                        [&](int i) { lifted[i] = liftedSharedVertices(m.scene, *m.meshes[i]); });
     return lifted;
 }
 
@@ -151,7 +217,7 @@ long exchangeOnce(ExactMeshing& m, const std::function<void(double)>& report) {
     std::mutex mutex;
     int done = 0;
     // Each polygon only receives (into its own mesh) from the vertices lifted before.
-    forEachItem(n, [&](int b) {
+    forEachLongestFirst(largestFirst(m), [&](int b) {
         const auto incoming = incomingShared(m, b, lifted);
         if (!incoming.empty()) inserted += m.meshes[b]->insertOnShared(incoming);
         if (report) {
@@ -419,93 +485,135 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
     st.secondsExactScene = secondsSince(t0);
 
     const int n = int(s.polygons.size());
-    std::vector<std::vector<Curve>> curves(n);
-    std::vector<std::vector<int>> covered(n);
-    long totalCurves = 0;
-    auto checkCurves = [&] {
-        if (totalCurves > opt.maxCurves)
+    auto checkCurves = [&](long total) {
+        if (total > opt.maxCurves)
             throw LimitError(
                 "more than " + std::to_string(opt.maxCurves) +
                 " discontinuity curves (--max-curves); raise it or simplify the scene");
     };
+    RefineCriteria crit;
+    crit.minAngleDegrees = opt.minAngleDegrees;
+    crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
+    crit.minFeature = std::max(opt.minFeatureRelative, 1e-6) * crit.maxEdge;
+    if (opt.refine) m->minFeature = crit.minFeature;
 
-    t0 = Clock::now();
-    if (opt.curves) {
-        StageProgress stage(progress, "contacts", n);
-        forEachItem(n, [&](int r) {
-            Contacts c = contactCurves(s, r);
-            curves[r] = std::move(c.curves);
-            covered[r] = std::move(c.coveredBy);
-            stage.done();
-        });
-    }
-    for (int r = 0; r < n; ++r) {
-        st.curvesD0 += int(curves[r].size());
-        totalCurves += long(curves[r].size());
-    }
-    checkCurves();
-    st.secondsContacts = secondsSince(t0);
-
+    // Each polygon goes through contacts, events, clipping, triangulation and refinement in one
+    // task, with no barrier between the steps: the few polygons that take most of the time (a
+    // floor under everything) start first and the others fill the remaining threads meanwhile.
+    // Each writes only its own slots, so the order of work changes nothing.
     t0 = Clock::now();
     EventOptions eventOptions;
     eventOptions.eeeTolerance = opt.eeeTolerance;
     const EventContext eventContext(s);
-    // Per receiver, in its own slots: counters, clipped lengths and the seconds of its two
-    // steps, summed in receiver order afterwards (the same totals for any thread count).
-    struct EventWork {
+    const double contextSeconds = secondsSince(t0);
+    struct PolygonWork {
         EventCounters counters;
+        int curvesD0 = 0;
         double lengthRemoved = 0, lengthTotal = 0;
-        double eventSeconds = 0, clipSeconds = 0;
+        /// Seconds of contacts, events, clipping, triangulation and refinement (the calling
+        /// thread's wall time; clipping is helped by other threads when they are free).
+        double seconds[5] = {0, 0, 0, 0, 0};
+        bool stopped = false;
     };
-    std::vector<EventWork> work(n);
-    std::atomic<long> curvesSoFar{totalCurves};
-    if (opt.curves) {
-        StageProgress stage(progress, "events", n);
-        const std::function<void()> poll = [&] { stage.tick(); };
+    std::vector<PolygonWork> work(n);
+    m->meshes.resize(n);
+    {
+        StageProgress contactsStage(progress, "contacts", n);
+        StageProgress eventsStage(progress, "events", st.receivers);
+        StageProgress triangulationStage(progress, "triangulation", n);
+        StageProgress refinementStage(progress, "refinement", n);
+        const std::function<void()> poll = [&] { eventsStage.tick(); };
         EventOptions taskOptions = eventOptions;
         taskOptions.poll = progress ? &poll : nullptr;
-        forEachItem(n, [&](int r) {
-            if (s.polygons[r].light) {
-                stage.done();
-                return;
+        RefineCriteria taskCrit = crit;
+        if (progress) taskCrit.onSteps = [&](double) { refinementStage.tick(); };
+        std::atomic<long> curvesSoFar{0};
+        std::atomic<long> vertices{0};
+        forEachLongestFirst(workEstimates(s), [&](int r) {
+            PolygonWork& w = work[r];
+            auto t = Clock::now();
+            auto lap = [&](int step) {
+                const auto now = Clock::now();
+                w.seconds[step] += std::chrono::duration<double>(now - t).count();
+                t = now;
+            };
+            const bool receiver = !s.polygons[r].light;
+            std::vector<Curve> curves;
+            std::vector<int> covered;
+            if (opt.curves) {
+                Contacts c = contactCurves(s, r);
+                curves = std::move(c.curves);
+                covered = std::move(c.coveredBy);
+                w.curvesD0 = int(curves.size());
+                checkCurves(curvesSoFar += long(curves.size()));
             }
-            EventWork& w = work[r];
-            const auto tEvents = Clock::now();
-            for (int l : s.lights) {
-                for (auto& c : criticalCurves(eventContext, r, l, w.counters, taskOptions)) {
-                    curves[r].push_back(std::move(c));
-                    ++curvesSoFar;
+            contactsStage.done();
+            lap(0);
+            if (opt.curves && receiver) {
+                for (int l : s.lights) {
+                    auto more = criticalCurves(eventContext, r, l, w.counters, taskOptions);
+                    checkCurves(curvesSoFar += long(more.size()));
+                    for (auto& c : more) curves.push_back(std::move(c));
+                    eventsStage.tick();
                 }
-                if (curvesSoFar > opt.maxCurves)
-                    throw LimitError("more than " + std::to_string(opt.maxCurves) +
-                                     " discontinuity curves (--max-curves); raise it or simplify "
-                                     "the scene");
-                stage.tick();
             }
-            const auto tClip = Clock::now();
-            w.eventSeconds = std::chrono::duration<double>(tClip - tEvents).count();
-            if (opt.clipHidden)
-                curves[r] = clipHiddenCurves(eventContext, r, std::move(curves[r]), w.lengthRemoved,
-                                             w.lengthTotal, taskOptions.poll);
-            w.clipSeconds = secondsSince(tClip);
-            stage.done();
+            lap(1);
+            if (opt.curves && receiver && opt.clipHidden) {
+                // The pieces of each curve are inserted as soon as it and the curves before it
+                // are clipped, while the clipping of later curves goes on.
+                m->meshes[r] = std::make_unique<ReceiverMesh>(s, r, std::move(covered));
+                ReceiverMesh& rm = *m->meshes[r];
+                double insertSeconds = 0;
+                const std::function<void(Curve &&)> insert = [&](Curve&& c) {
+                    const auto a = Clock::now();
+                    rm.addCurve(std::move(c));
+                    insertSeconds += secondsSince(a);
+                };
+                clipHiddenCurves(eventContext, r, std::move(curves), w.lengthRemoved, w.lengthTotal,
+                                 taskOptions.poll, &insert);
+                lap(2);
+                w.seconds[2] -= insertSeconds;
+                w.seconds[3] += insertSeconds;
+                eventsStage.done();
+                rm.finish();
+            } else {
+                if (receiver) eventsStage.done();
+                m->meshes[r] =
+                    std::make_unique<ReceiverMesh>(s, r, std::move(curves), std::move(covered));
+            }
+            triangulationStage.done();
+            lap(3);
+            if (opt.refine) {
+                m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
+                w.stopped = !m->meshes[r]->refine(taskCrit);
+                vertices += long(m->meshes[r]->cdt().number_of_vertices());
+                if (vertices > opt.maxVertices)
+                    throw LimitError(
+                        "more than " + std::to_string(opt.maxVertices) +
+                        " mesh vertices (--max-vertices); raise it, or raise --max-edge");
+                refinementStage.done();
+            }
+            lap(4);
         });
     }
+    // Counts and seconds summed in polygon order (the same totals for any thread count).
     EventCounters counters;
-    double eventSeconds = 0, clipSeconds = 0;
+    double busy[5] = {0, 0, 0, 0, 0};
+    busy[1] = contextSeconds;
     for (int r = 0; r < n; ++r) {
-        const EventWork& w = work[r];
+        const PolygonWork& w = work[r];
         counters.occluders += w.counters.occluders;
         counters.eeeConsidered += w.counters.eeeConsidered;
         counters.eeeKept += w.counters.eeeKept;
         counters.eeeOccluderConsidered += w.counters.eeeOccluderConsidered;
         counters.eeeOccluderKept += w.counters.eeeOccluderKept;
+        st.curvesD0 += w.curvesD0;
         st.curveLengthRemoved += w.lengthRemoved;
         st.curveLengthTotal += w.lengthTotal;
-        eventSeconds += w.eventSeconds;
-        clipSeconds += w.clipSeconds;
-        if (s.polygons[r].light) continue;
-        for (const auto& c : curves[r]) {
+        for (int k = 0; k < 5; ++k) busy[k] += w.seconds[k];
+        for (const auto& c : m->meshes[r]->curves()) {
+            st.curveSegments += long(c.points.size()) - 1;
+            if (s.polygons[r].light) continue;
             if (c.type == EdgeType::EV) ++st.curvesEV;
             if (c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.occluderVertex >= 0)
                 ++st.curvesEVOccluder;
@@ -514,60 +622,25 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
             if (c.type == EdgeType::EEE) ++st.curvesEEE;
             if (c.type == EdgeType::EEE && c.gen.occluderEdge3 >= 0) ++st.curvesEEEOccluder;
         }
+        if (work[r].stopped)
+            diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +
+                                           " stopped at its step budget (features below "
+                                           "double precision); its mesh is valid but coarser");
     }
     st.occluderCandidates = int(counters.occluders);
     st.eeeConsidered = counters.eeeConsidered;
     st.eeeKept = counters.eeeKept;
     st.eeeOccluderConsidered = counters.eeeOccluderConsidered;
     st.eeeOccluderKept = counters.eeeOccluderKept;
-    // The stage's wall time, split between events and clipping by their share of the work.
-    const double wall = secondsSince(t0);
-    const double busy = eventSeconds + clipSeconds;
-    st.secondsClipping = busy > 0 ? wall * clipSeconds / busy : 0;
-    st.secondsEvents = wall - st.secondsClipping;
-
-    for (const auto& cs : curves)
-        for (const auto& c : cs) st.curveSegments += long(c.points.size()) - 1;
-
-    t0 = Clock::now();
-    m->meshes.resize(n);
+    // The steps overlap: the wall time of all of them is split by their shares of the work.
     {
-        StageProgress stage(progress, "triangulation", n);
-        forEachItem(n, [&](int r) {
-            m->meshes[r] =
-                std::make_unique<ReceiverMesh>(s, r, std::move(curves[r]), std::move(covered[r]));
-            stage.done();
-        });
+        const double wall = secondsSince(t0);
+        const double total = busy[0] + busy[1] + busy[2] + busy[3] + busy[4];
+        double* out[5] = {&st.secondsContacts, &st.secondsEvents, &st.secondsClipping,
+                          &st.secondsTriangulation, &st.secondsRefinement};
+        for (int k = 0; k < 5; ++k) *out[k] = total > 0 ? wall * busy[k] / total : 0;
+        if (!(total > 0)) st.secondsContacts = wall;
     }
-    st.secondsTriangulation = secondsSince(t0);
-
-    t0 = Clock::now();
-    RefineCriteria crit;
-    crit.minAngleDegrees = opt.minAngleDegrees;
-    crit.maxEdge = opt.maxEdge > 0 ? opt.maxEdge : opt.maxEdgeRelative * s.bounds.diagonal();
-    crit.minFeature = std::max(opt.minFeatureRelative, 1e-6) * crit.maxEdge;
-    if (opt.refine) m->minFeature = crit.minFeature;
-    if (opt.refine) {
-        StageProgress stage(progress, "refinement", n);
-        if (progress) crit.onSteps = [&](double) { stage.tick(); };
-        std::vector<char> stopped(n, 0);
-        std::atomic<long> vertices{0};
-        forEachItem(n, [&](int r) {
-            m->meshes[r]->presplitShared(0.5 * crit.maxEdge);
-            stopped[r] = !m->meshes[r]->refine(crit);
-            vertices += long(m->meshes[r]->cdt().number_of_vertices());
-            if (vertices > opt.maxVertices)
-                throw LimitError("more than " + std::to_string(opt.maxVertices) +
-                                 " mesh vertices (--max-vertices); raise it, or raise --max-edge");
-            stage.done();
-        });
-        for (int r = 0; r < n; ++r)
-            if (stopped[r])
-                diag.warn({scene.path, 0}, "refinement of " + s.polygonName(r) +
-                                               " stopped at its step budget (features below "
-                                               "double precision); its mesh is valid but coarser");
-    }
-    st.secondsRefinement = secondsSince(t0);
 
     t0 = Clock::now();
     st.syncRounds = exchangeSharedVertices(*m, opt, progress);
@@ -601,7 +674,8 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
     const int n = int(m.meshes.size());
     std::vector<MeshInvariants> parts(n);
     StageProgress stage(progress, "invariants", 2 * n);
-    forEachItem(n, [&](int r) {
+    const std::vector<int> order = largestFirst(m);
+    forEachLongestFirst(order, [&](int r) {
         MeshInvariants& inv = parts[r];
         stage.done();
         const ReceiverMesh& rm = *m.meshes[r];
@@ -712,7 +786,7 @@ MeshInvariants checkInvariantsHere(const ExactMeshing& m, double minAngleDegrees
     }
     const auto lifted = liftedSharedVertices(m);
     std::atomic<int> tJunctions{0};
-    forEachItem(n, [&](int b) {
+    forEachLongestFirst(order, [&](int b) {
         tJunctions += int(m.meshes[b]->missingOnShared(incomingShared(m, b, lifted)).size());
         stage.done();
     });
@@ -742,12 +816,23 @@ void plainPart(const ExactMeshing& m, int r, std::vector<Point3>& points,
     const CdtPlus& cdt = rm.cdt();
     const Polygon& poly = s.polygons[r];
     std::unordered_map<const void*, int> local;
-    points.reserve(cdt.number_of_vertices());
+    std::vector<CdtPlus::Vertex_handle> vertices;
+    vertices.reserve(cdt.number_of_vertices());
+    const size_t first = points.size();
     for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) {
-        local.emplace(&*v, int(points.size()));
-        points.push_back(poly.proj.lift(v->point()));
-        rounded.push_back(toDouble(points.back()));
+        local.emplace(&*v, int(first + vertices.size()));
+        vertices.push_back(v);
     }
+    // Lifted and rounded in parallel (the exact work of this step; a floor has many).
+    points.resize(first + vertices.size());
+    rounded.resize(first + vertices.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, vertices.size(), 256),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t i = range.begin(); i != range.end(); ++i) {
+                              points[first + i] = poly.proj.lift(vertices[i]->point());
+                              rounded[first + i] = toDouble(points[first + i]);
+                          }
+                      });
     auto lid = [&](CdtPlus::Vertex_handle v) { return local.at(&*v); };
     std::vector<CdtPlus::Face_handle> faces;
     std::unordered_map<const void*, int> faceIndex;
@@ -845,6 +930,15 @@ void plainPart(const ExactMeshing& m, int r, std::vector<Point3>& points,
 
 }  // namespace
 
+void releaseMeshing(std::unique_ptr<ExactMeshing>& m) {
+    if (!m) return;
+    // The meshes' exact numbers are freed in parallel, the largest first, then the scene's.
+    tbb::task_arena arena(std::max(1, m->threads));
+    arena.execute(
+        [&] { forEachLongestFirst(largestFirst(*m), [&](int r) { m->meshes[r].reset(); }); });
+    m.reset();
+}
+
 DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress) {
     DiscontinuityMesh out;
     const ExactScene& s = m.scene;
@@ -866,7 +960,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress)
         tbb::task_arena arena(std::max(1, m.threads));
         std::atomic<int> done{0};
         arena.execute([&] {
-            forEachItem(int(m.meshes.size()), [&](int r) {
+            forEachLongestFirst(largestFirst(m), [&](int r) {
                 plainPart(m, r, parts[r].points, parts[r].rounded, parts[r].nodeVertex,
                           parts[r].triangles, parts[r].curves);
                 const int d = ++done;
@@ -950,7 +1044,7 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
     }
     DiscontinuityMesh plain = exact::toPlainMesh(*m, progress);
     const auto t0 = std::chrono::steady_clock::now();
-    m.reset();  // the exact numbers' DAGs: milliseconds to seconds on large scenes
+    exact::releaseMeshing(m);  // the exact numbers' DAGs: milliseconds to seconds on large scenes
     plain.stats.secondsRelease =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return plain;
@@ -970,7 +1064,7 @@ RefinableMesh::~RefinableMesh() = default;
 
 double RefinableMesh::release() {
     const auto t0 = std::chrono::steady_clock::now();
-    impl_->m.reset();
+    exact::releaseMeshing(impl_->m);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -982,7 +1076,8 @@ MeshInvariants RefinableMesh::invariants(double minAngleDegrees, const ProgressF
     return exact::checkInvariants(*impl_->m, minAngleDegrees, progress);
 }
 
-int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points) {
+int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points,
+                                bool splitShared) {
     exact::ExactMeshing& m = *impl_->m;
     std::vector<std::vector<exact::Point2>> perPolygon(m.meshes.size());
     for (const auto& [poly, p] : points) {
@@ -991,8 +1086,26 @@ int RefinableMesh::insertPoints(const std::vector<std::pair<int, Vec3d>>& points
             m.scene.polygons[poly].proj.project(exact::Point3(p[0], p[1], p[2])));
     }
     int inserted = 0;
-    for (size_t i = 0; i < perPolygon.size(); ++i)
-        if (!perPolygon[i].empty()) inserted += m.meshes[i]->insertInterior(perPolygon[i]);
+    // Midpoints of boundary edges and D0 curves, lifted: the polygons that share the segment
+    // get the vertex too (as the vertex exchange would give it), so no T-junction appears.
+    std::vector<exact::Point3> splits;
+    for (size_t i = 0; i < perPolygon.size(); ++i) {
+        if (perPolygon[i].empty()) continue;
+        std::vector<exact::Point2> shared;
+        inserted += m.meshes[i]->insertInterior(perPolygon[i], splitShared ? &shared : nullptr);
+        for (const auto& q : shared) splits.push_back(m.scene.polygons[i].proj.lift(q));
+    }
+    std::vector<std::vector<exact::Point2>> incoming(m.meshes.size());
+    for (const exact::Point3& p : splits) {
+        const Box3 box = exact::intervalBox(p).padded();
+        for (int b : m.scene.tree.query(box))
+            if (m.scene.polygons[b].plane.has_on(p))
+                incoming[b].push_back(m.scene.polygons[b].proj.project(p));
+    }
+    // insertOnShared keeps the points on the polygon's own shared segments that are not
+    // vertices yet (the polygon that split the segment has it already).
+    for (size_t b = 0; b < incoming.size(); ++b)
+        if (!incoming[b].empty()) m.meshes[b]->insertOnShared(incoming[b]);
     return inserted;
 }
 

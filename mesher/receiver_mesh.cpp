@@ -1,6 +1,8 @@
 #include "receiver_mesh.h"
 
 #include <CGAL/Polygon_2_algorithms.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -73,31 +75,43 @@ MeshCdt::Constraint_id MeshCdt::insertPolyline(const std::vector<Point2>& points
 
 ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
                            std::vector<int> coveredBy)
-    : scene_(scene),
-      polygon_(polygon),
-      cdt_(std::make_unique<MeshCdt>()),
-      curves_(std::move(curves)) {
+    : ReceiverMesh(scene, polygon, std::move(coveredBy)) {
+    curves_.reserve(curves.size());
+    for (Curve& c : curves) addCurve(std::move(c));
+    finish();
+}
+
+ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<int> coveredBy)
+    : scene_(scene), polygon_(polygon), cdt_(std::make_unique<MeshCdt>()) {
     const Polygon& poly = scene.polygons[polygon];
     boundaryId_ = cdt_->insert_constraint(poly.outline.begin(), poly.outline.end(), true);
     constraintType_[boundaryId_.vl_ptr()] = EdgeType::Boundary;
     for (size_t i = 0; i < poly.outline.size(); ++i)
         shared_.emplace_back(poly.outline[i], poly.outline[(i + 1) % poly.outline.size()]);
+    coveredBy_ = std::move(coveredBy);
+}
+
+void ReceiverMesh::addCurve(Curve curve) {
+    curves_.push_back(std::move(curve));
+    const Curve& c = curves_.back();
     // Each curve's first point is looked for from the last point inserted: curves come per
     // occluder, so the next one usually starts nearby.
-    Vertex near;
-    for (const auto& c : curves_) {
-        auto id = cdt_->insertPolyline(c.points, near);
-        curveIds_.push_back(id);
-        if (id.vl_ptr() == nullptr) continue;
-        auto& t = constraintType_[id.vl_ptr()];
-        t = std::max(t, c.type);
-        if (c.type == EdgeType::D0) {
-            for (size_t i = 0; i + 1 < c.points.size(); ++i)
-                shared_.emplace_back(c.points[i], c.points[i + 1]);
-            d0Endpoints_.push_back(c.points.front());
-            d0Endpoints_.push_back(c.points.back());
-        }
+    auto id = cdt_->insertPolyline(c.points, near_);
+    curveIds_.push_back(id);
+    if (id.vl_ptr() == nullptr) return;
+    auto& t = constraintType_[id.vl_ptr()];
+    t = std::max(t, c.type);
+    if (c.type == EdgeType::D0) {
+        for (size_t i = 0; i + 1 < c.points.size(); ++i)
+            shared_.emplace_back(c.points[i], c.points[i + 1]);
+        d0Endpoints_.push_back(c.points.front());
+        d0Endpoints_.push_back(c.points.back());
     }
+}
+
+void ReceiverMesh::finish() {
+    const Polygon& poly = scene_.polygons[polygon_];
+    near_ = Vertex();
     {
         std::vector<Box3> boxes;
         for (const auto& seg : shared_) boxes.push_back(chartBox(seg.source(), seg.target()));
@@ -105,14 +119,15 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
     }
     std::sort(d0Endpoints_.begin(), d0Endpoints_.end());
     d0Endpoints_.erase(std::unique(d0Endpoints_.begin(), d0Endpoints_.end()), d0Endpoints_.end());
-    for (int cid : coveredBy) {
+    for (int cid : coveredBy_) {
         std::vector<Point2> outline;
-        for (int v : scene.polygons[cid].vertices)
-            outline.push_back(poly.proj.project(scene.points[v]));
+        for (int v : scene_.polygons[cid].vertices)
+            outline.push_back(poly.proj.project(scene_.points[v]));
         if (CGAL::orientation_2(outline.begin(), outline.end(), K()) == CGAL::CLOCKWISE)
             std::reverse(outline.begin(), outline.end());
         covers_.push_back(std::move(outline));
     }
+    coveredBy_.clear();
     {
         std::vector<Box3> boxes;
         for (const auto& cover : covers_) {
@@ -125,7 +140,8 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Cur
     markFaces();
 }
 
-int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
+int ReceiverMesh::insertInterior(const std::vector<Point2>& points,
+                                 std::vector<Point2>* sharedSplits) {
     int inserted = 0;
     for (const Point2& p : points) {
         CdtPlus::Locate_type lt;
@@ -138,7 +154,10 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
         // midpoint instead (Ruppert's rule for encroached segments). Otherwise the refinement
         // only ever adds points beside a long curve segment, along which linear interpolation
         // is as wrong as before: its triangles turn into slivers and the error stays.
-        // Boundary and D0 segments are left alone: another polygon shares their vertices.
+        // With `sharedSplits`, a boundary edge or a D0 curve is split the same way (the light
+        // along a polygon's edge is interpolated along that edge alone): another polygon may
+        // share its vertices, so the midpoint goes into `sharedSplits` for the caller to insert
+        // there too.
         int longest = 0;
         double longest2 = -1;
         for (int i = 0; i < 3; ++i) {
@@ -155,15 +174,23 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
         const FaceH across = f->neighbor(longest);
         const Point2& ea = f->vertex(CdtPlus::ccw(longest))->point();
         const Point2& eb = f->vertex(CdtPlus::cw(longest))->point();
-        const Point2 at = (lt2 == EdgeType::EV || lt2 == EdgeType::VE || lt2 == EdgeType::EEE) &&
-                                  !cdt_->is_infinite(across) && across->info().inReceiver &&
-                                  !across->info().hidden && CGAL::angle(ea, p, eb) != CGAL::ACUTE
-                              ? CGAL::midpoint(ea, eb)
-                              : p;
+        const bool curve = (lt2 == EdgeType::EV || lt2 == EdgeType::VE || lt2 == EdgeType::EEE) &&
+                           !cdt_->is_infinite(across) && across->info().inReceiver &&
+                           !across->info().hidden;
+        const bool shared = sharedSplits && (lt2 == EdgeType::D0 || lt2 == EdgeType::Boundary);
+        const bool split = (curve || shared) && CGAL::angle(ea, p, eb) != CGAL::ACUTE;
+        const Point2 at = split ? CGAL::midpoint(ea, eb) : p;
         const Vertex v = cdt_->insert(at, f);
         ++inserted;
+        if (split && shared) sharedSplits->push_back(at);
         auto fc = cdt_->incident_faces(v), done = fc;
         do {
+            if (split && shared) {
+                // The faces beyond a boundary edge or a D0 curve are outside (the infinite
+                // face too) or hidden.
+                markFace(fc);
+                continue;
+            }
             if (cdt_->is_infinite(fc)) continue;
             fc->info() = FaceInfo{};
             fc->info().inReceiver = true;
@@ -174,29 +201,39 @@ int ReceiverMesh::insertInterior(const std::vector<Point2>& points) {
 }
 
 void ReceiverMesh::markFaces() {
+    // Each face on its own (in parallel: a floor has a hundred thousand): only its own marks
+    // are written.
+    std::vector<FaceH> faces;
+    faces.reserve(cdt_->number_of_faces() + 8);
+    for (auto f = cdt_->all_faces_begin(); f != cdt_->all_faces_end(); ++f) faces.push_back(f);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, faces.size(), 256),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t i = range.begin(); i != range.end(); ++i) markFace(faces[i]);
+                      });
+}
+
+void ReceiverMesh::markFace(FaceH f) {
     const Polygon& poly = scene_.polygons[polygon_];
-    for (auto f = cdt_->all_faces_begin(); f != cdt_->all_faces_end(); ++f) {
-        FaceInfo& info = f->info();
-        info = FaceInfo{};
-        if (cdt_->is_infinite(f)) {
-            f->set_in_domain(false);
-            continue;
-        }
-        const Point2 c =
-            CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
-        info.inReceiver = CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), c,
-                                               MeshTraits()) == CGAL::ON_BOUNDED_SIDE;
-        // Only the covers whose boxes hold c can hide it: a floor under many objects has as many
-        // covers, and testing each for every face made marking quadratic in their number.
-        if (info.inReceiver)
-            for (int k : coverTree_.query(chartBox(c, c)))
-                if (CGAL::bounded_side_2(covers_[k].begin(), covers_[k].end(), c, MeshTraits()) ==
-                    CGAL::ON_BOUNDED_SIDE) {
-                    info.hidden = true;
-                    break;
-                }
-        f->set_in_domain(info.inReceiver && !info.hidden);
+    FaceInfo& info = f->info();
+    info = FaceInfo{};
+    if (cdt_->is_infinite(f)) {
+        f->set_in_domain(false);
+        return;
     }
+    const Point2 c =
+        CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
+    info.inReceiver = CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), c,
+                                           MeshTraits()) == CGAL::ON_BOUNDED_SIDE;
+    // Only the covers whose boxes hold c can hide it: a floor under many objects has as many
+    // covers, and testing each for every face made marking quadratic in their number.
+    if (info.inReceiver)
+        for (int k : coverTree_.query(chartBox(c, c)))
+            if (CGAL::bounded_side_2(covers_[k].begin(), covers_[k].end(), c, MeshTraits()) ==
+                CGAL::ON_BOUNDED_SIDE) {
+                info.hidden = true;
+                break;
+            }
+    f->set_in_domain(info.inReceiver && !info.hidden);
 }
 
 namespace {
@@ -524,26 +561,39 @@ std::vector<ReceiverMesh::Vertex> ReceiverMesh::sharedVertices() const {
 }
 
 std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& points) const {
-    std::vector<Point2> out;
-    // Each walk starts from the face of the last point: the points come along the shared
+    // Chunks of points in parallel (a floor receives thousands), joined in order. Each walk
+    // starts from the face of the last point of its chunk: the points come along the shared
     // segments, so the next is usually near (a walk from far away crosses most of the mesh).
     // Only the kind of location is used, which does not depend on where the walk starts.
-    FaceH hint;
-    for (const auto& p : points) {
-        // Only the segments whose boxes hold p can hold it: testing every segment made the
-        // exchange quadratic (minutes on a floor with a few thousand shared vertices).
-        bool on = false;
-        for (int k : sharedTree_.query(chartBox(p, p)))
-            if (shared_[k].has_on(p)) {
-                on = true;
-                break;
-            }
-        if (!on) continue;
-        CdtPlus::Locate_type lt;
-        int li;
-        hint = cdt_->locate(p, lt, li, hint);
-        if (lt != CdtPlus::VERTEX) out.push_back(p);
-    }
+    constexpr size_t grain = 256;
+    const size_t chunks = (points.size() + grain - 1) / grain;
+    std::vector<std::vector<Point2>> outs(chunks);
+    auto chunk = [&](size_t c) {
+        FaceH hint;
+        for (size_t i = c * grain; i < std::min(points.size(), (c + 1) * grain); ++i) {
+            const Point2& p = points[i];
+            // Only the segments whose boxes hold p can hold it: testing every segment made the
+            // exchange quadratic (minutes on a floor with a few thousand shared vertices).
+            bool on = false;
+            for (int k : sharedTree_.query(chartBox(p, p)))
+                if (shared_[k].has_on(p)) {
+                    on = true;
+                    break;
+                }
+            if (!on) continue;
+            CdtPlus::Locate_type lt;
+            int li;
+            hint = cdt_->locate(p, lt, li, hint);
+            if (lt != CdtPlus::VERTEX) outs[c].push_back(p);
+        }
+    };
+    if (chunks > 1)
+        tbb::parallel_for(size_t(0), chunks, chunk);
+    else if (chunks == 1)
+        chunk(0);
+    std::vector<Point2> out;
+    for (auto& o : outs)
+        for (auto& p : o) out.push_back(std::move(p));
     return out;
 }
 

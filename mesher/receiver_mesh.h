@@ -57,6 +57,14 @@ public:
     ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
                  std::vector<int> coveredBy);
 
+    /// The same mesh built in steps, so that curves can be inserted while later ones are still
+    /// being computed: this constructor inserts the outline, addCurve each curve (in the order
+    /// of the one-step constructor's `curves`), and finish() marks the faces. Until finish()
+    /// the mesh is incomplete.
+    ReceiverMesh(const ExactScene& scene, int polygon, std::vector<int> coveredBy);
+    void addCurve(Curve curve);
+    void finish();
+
     int polygon() const { return polygon_; }
     const std::vector<Curve>& curves() const { return curves_; }
     CdtPlus& cdt() { return *cdt_; }
@@ -119,12 +127,17 @@ public:
     /// Inserts the points that lie strictly inside a visible face (not on an edge or a vertex,
     /// not in a hidden or outside face); returns how many were inserted. A point that encroaches
     /// the face's longest edge (lies in its diametral circle), when that edge is a D1/D2 curve
-    /// with visible faces on both sides, is replaced by the edge's midpoint. The faces around a
-    /// new vertex stay in the visible region of the face it fell in.
-    int insertInterior(const std::vector<Point2>& points);
+    /// with visible faces on both sides, or (with `sharedSplits`) a boundary edge or a D0 curve,
+    /// is replaced by the edge's midpoint; the midpoints of boundary edges and D0 curves, shared
+    /// segments, are appended to `sharedSplits` (the touching polygons need them as well). The
+    /// faces around a new vertex stay in the visible region of the face it fell in.
+    int insertInterior(const std::vector<Point2>& points,
+                       std::vector<Point2>* sharedSplits = nullptr);
 
     /// Recomputes inReceiver / hidden of every face from exact point-in-polygon tests.
     void markFaces();
+    /// The same for one face.
+    void markFace(FaceH f);
 
 private:
     const ExactScene& scene_;
@@ -140,6 +153,8 @@ private:
     BoxTree sharedTree_;               ///< over the shared segments' boxes (z = 0)
     std::vector<Point2> d0Endpoints_;  ///< sorted
     std::vector<Point2> received_;     ///< sorted
+    std::vector<int> coveredBy_;       ///< until finish(): the covering polygons
+    Vertex near_;                      ///< until finish(): the last curve's last vertex
 };
 
 }  // namespace dmesh::exact
