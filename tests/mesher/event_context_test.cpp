@@ -201,7 +201,10 @@ TEST_CASE("the poll hook reaches inside the events and the clipping of one recei
     EventOptions options;
     options.poll = &stop;
     CHECK_THROWS_AS(criticalCurves(cx, floor, s.lights[0], counters, options), std::runtime_error);
-    CHECK(polls == 3);
+    // The events of one receiver run in parallel chunks too: each other thread stops at its
+    // first poll after the third.
+    CHECK(polls >= 3);
+    CHECK(polls <= 2 + int(tbb::this_task_arena::max_concurrency()));
     // Without the hook the same receiver gives curves, whose clipping polls too.
     EventCounters c2;
     auto curves = criticalCurves(cx, floor, s.lights[0], c2);
@@ -209,7 +212,6 @@ TEST_CASE("the poll hook reaches inside the events and the clipping of one recei
     polls = 0;
     double removed = 0, total = 0;
     CHECK_THROWS_AS(clipHiddenCurves(cx, floor, curves, removed, total, &stop), std::runtime_error);
-    // Each thread stops at its first poll after the third: one more poll per other thread.
     CHECK(polls >= 3);
     CHECK(polls <= 2 + int(tbb::this_task_arena::max_concurrency()));
 }
