@@ -36,6 +36,26 @@ int polygonNamed(const exact::ExactMeshing& m, const std::string& name) {
     return -1;
 }
 
+/// The position of a node's vertex.
+const Vec3d& vertex(const DiscontinuityMesh& m, int node) {
+    return m.vertices[m.nodes[node].vertex];
+}
+
+double length2(const Vec3d& a, const Vec3d& b) {
+    return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+           (a[2] - b[2]) * (a[2] - b[2]);
+}
+
+/// The corner i of a triangle whose edge (i, i + 1) is its longest.
+int longestEdge(const DiscontinuityMesh& m, const MeshTriangle& tri) {
+    int longest = 0;
+    for (int i = 1; i < 3; ++i)
+        if (length2(vertex(m, tri.node[i]), vertex(m, tri.node[(i + 1) % 3])) >
+            length2(vertex(m, tri.node[longest]), vertex(m, tri.node[(longest + 1) % 3])))
+            longest = i;
+    return longest;
+}
+
 }  // namespace
 
 TEST_CASE("cube on floor: four D0 segments form the footprint, its inside is hidden", "[mesher]") {
@@ -513,25 +533,13 @@ TEST_CASE("a point that encroaches a long curve segment splits the curve at its 
     const Scene scene = loadScene(scenePath("cube-on-floor"), diag);
     RefinableMesh rm(scene, MeshOptions{}, diag);
     const DiscontinuityMesh before = rm.plain();
-    auto vertex = [&](const DiscontinuityMesh& m, int node) -> const Vec3d& {
-        return m.vertices[m.nodes[node].vertex];
-    };
-    auto length2 = [](const Vec3d& a, const Vec3d& b) {
-        return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-               (a[2] - b[2]) * (a[2] - b[2]);
-    };
     // A visible floor triangle whose longest edge is a critical curve (EV or VE), and one whose
     // longest edge is not a constraint.
     int curveTri = -1, plainTri = -1, curveEdge = -1;
     for (size_t t = 0; t < before.triangles.size(); ++t) {
         const MeshTriangle& tri = before.triangles[t];
         if (tri.hidden || before.polygons[tri.polygon].name != "floor") continue;
-        int longest = 0;
-        for (int i = 1; i < 3; ++i)
-            if (length2(vertex(before, tri.node[i]), vertex(before, tri.node[(i + 1) % 3])) >
-                length2(vertex(before, tri.node[longest]),
-                        vertex(before, tri.node[(longest + 1) % 3])))
-                longest = i;
+        const int longest = longestEdge(before, tri);
         const EdgeType type = tri.edge[longest];
         if (curveTri < 0 && (type == EdgeType::EV || type == EdgeType::VE)) {
             curveTri = int(t);
@@ -586,13 +594,6 @@ TEST_CASE("a point that encroaches a boundary edge or D0 curve splits it on both
     const Scene scene = loadScene(scenePath("table"), diag);
     RefinableMesh rm(scene, MeshOptions{}, diag);
     const DiscontinuityMesh before = rm.plain();
-    auto vertex = [](const DiscontinuityMesh& m, int node) -> const Vec3d& {
-        return m.vertices[m.nodes[node].vertex];
-    };
-    auto length2 = [](const Vec3d& a, const Vec3d& b) {
-        return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-               (a[2] - b[2]) * (a[2] - b[2]);
-    };
     // The first visible triangle of `polygonName` whose longest edge is of type `type` and lies
     // on the line where the polygon meets another one: a leg's vertical edge (`crease`), or
     // the floor's y = 0 under a leg.
@@ -600,12 +601,7 @@ TEST_CASE("a point that encroaches a boundary edge or D0 curve splits it on both
         for (size_t t = 0; t < before.triangles.size(); ++t) {
             const MeshTriangle& tri = before.triangles[t];
             if (tri.hidden || before.polygons[tri.polygon].name != polygonName) continue;
-            int longest = 0;
-            for (int i = 1; i < 3; ++i)
-                if (length2(vertex(before, tri.node[i]), vertex(before, tri.node[(i + 1) % 3])) >
-                    length2(vertex(before, tri.node[longest]),
-                            vertex(before, tri.node[(longest + 1) % 3])))
-                    longest = i;
+            const int longest = longestEdge(before, tri);
             const Vec3d& a = vertex(before, tri.node[longest]);
             const Vec3d& b = vertex(before, tri.node[(longest + 1) % 3]);
             const bool onLine = crease ? a[0] == b[0] && a[2] == b[2] : a[1] == 0 && b[1] == 0;
