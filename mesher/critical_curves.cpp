@@ -20,16 +20,52 @@
 
 namespace dmesh::exact {
 
-void addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, Vector3 u1,
+bool addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, Vector3 u1,
              Vector3 u2) {
-    if (CGAL::sign(CGAL::cross_product(u1, u2) * n) == CGAL::NEGATIVE) std::swap(u1, u2);
+    const bool swapped = CGAL::sign(CGAL::cross_product(u1, u2) * n) == CGAL::NEGATIVE;
+    if (swapped) std::swap(u1, u2);
     hs.emplace_back(CGAL::cross_product(n, u1), apex);
     hs.emplace_back(CGAL::cross_product(u2, n), apex);
+    return swapped;
+}
+
+SharedEnds::SharedEnds(const EventContext& context, int receiver)
+    : cx_(context), receiver_(receiver) {}
+
+Point2 SharedEnds::at(int i, int j) {
+    if (j < i) std::swap(i, j);
+    {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        const auto it = points_.find({i, j});
+        if (it != points_.end()) return it->second;
+    }
+    const ExactScene& s = cx_.scene;
+    const Polygon& rec = s.polygons[receiver_];
+    const Point3& a = s.points[i];
+    const Point3& b = s.points[j];
+    Point2 x;
+    if (cx_.side(receiver_, i) == 0) {
+        x = rec.proj.project(a);
+    } else if (cx_.side(receiver_, j) == 0) {
+        x = rec.proj.project(b);
+    } else {
+        // With ra, rb the values of the receiver's plane equation at a and b, the point is
+        // (ra b - rb a) / (ra - rb).
+        const Plane3& R = rec.plane;
+        const FT ra = R.a() * a.x() + R.b() * a.y() + R.c() * a.z() + R.d();
+        const FT rb = R.a() * b.x() + R.b() * b.y() + R.c() * b.z() + R.d();
+        const Point2 a2 = rec.proj.project(a), b2 = rec.proj.project(b);
+        const FT den = ra - rb;
+        x = Point2((ra * b2.x() - rb * a2.x()) / den, (ra * b2.y() - rb * a2.y()) / den);
+    }
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return points_.emplace(std::make_pair(i, j), x).first->second;
 }
 
 void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, const Vector3& n,
                 const std::vector<HalfSpace>& halfspaces, EdgeType type, const CurveGenerators& gen,
-                EventCounters& counters, std::vector<Curve>& out) {
+                EventCounters& counters, std::vector<Curve>& out, SharedEnds* shared,
+                const std::vector<std::pair<int, int>>* endKeys) {
     // The wedge lies in plane(apex, n); its trace on the receiver plane is a line.
     if (CGAL::cross_product(n, rec.plane.orthogonal_vector()) == CGAL::NULL_VECTOR) return;
     auto inter = CGAL::intersection(Plane3(apex, n), rec.plane);
@@ -65,6 +101,16 @@ void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, cons
             i < halfspaces.size()
                 ? planeLine(rec.proj, planeCoefficients(halfspaces[i].first, halfspaces[i].second))
                 : planeLine(rec.proj, planeCoefficients(lit.plane));
+    }
+    std::vector<std::optional<Point2>> points;
+    if (shared && endKeys) {
+        points.resize(halfspaces.size() + 1);
+        for (int src : {r.loSource, r.hiSource}) {
+            if (src < 0 || size_t(src) >= endKeys->size()) continue;
+            const auto& [vi, vj] = (*endKeys)[size_t(src)];
+            if (vi >= 0 && vj >= 0) points[size_t(src)] = shared->at(vi, vj);
+        }
+        ends.rangePoints = &points;
     }
     ends.range = &r;
     ends.rangeLines = &lines;
@@ -259,7 +305,8 @@ struct EventPass {
           lit(s.polygons[lightId]),
           counters(c),
           options(o),
-          poller(o.poll) {}
+          poller(o.poll),
+          sharedEnds(context, receiverId) {}
 
     const EventContext& cx;
     const ExactScene& s;
@@ -279,6 +326,7 @@ struct EventPass {
     /// pair runs inside it, from a light point to a receiver point, so an occluder, edge or
     /// vertex outside it generates nothing here.
     HullD shaft;
+    SharedEnds sharedEnds;  ///< curve ends at the same place, one object each
 
     /// The receiver sees some of the light's front and the light some of the receiver's.
     bool faceEachOther() const {
@@ -299,11 +347,12 @@ struct EventPass {
                   EdgeType type, const CurveGenerators& gen) {
         traceWedge(rec, lit, apex, n, halfspaces, type, gen, counters, out);
     }
-    /// The same into a chunk's own curves and counters (see forEachInOrder).
+    /// The same into a chunk's own curves and counters (see forEachInOrder), with the input
+    /// vertices of each half-space's boundary line in the wedge's plane (see traceWedge).
     void addWedge(const Point3& apex, const Vector3& n, const std::vector<HalfSpace>& halfspaces,
                   EdgeType type, const CurveGenerators& gen, std::vector<Curve>& into,
-                  EventCounters& tally) {
-        traceWedge(rec, lit, apex, n, halfspaces, type, gen, tally, into);
+                  EventCounters& tally, const std::vector<std::pair<int, int>>& endKeys) {
+        traceWedge(rec, lit, apex, n, halfspaces, type, gen, tally, into, &sharedEnds, &endKeys);
     }
 };
 
@@ -423,7 +472,7 @@ void EventPass::evCurves() {
                          {{CGAL::cross_product(n, a - v), v},
                           {CGAL::cross_product(b - v, n), v},
                           {CGAL::cross_product(b - a, n), a}},
-                         EdgeType::EV, gen, into, tally);
+                         EdgeType::EV, gen, into, tally, {{vid, e.a}, {vid, e.b}, {e.a, e.b}});
             });
     }
 }
@@ -460,7 +509,7 @@ void EventPass::veCurves() {
                 gen.occluder = oid;
                 gen.occluderVertex = w_id;
                 addWedge(w, n, {{CGAL::cross_product(d2, n), w}, {CGAL::cross_product(n, d1), w}},
-                         EdgeType::VE, gen, into, tally);
+                         EdgeType::VE, gen, into, tally, {{le.b, w_id}, {le.a, w_id}});
             });
     }
 }
@@ -566,6 +615,7 @@ void EventPass::occluderOccluderCurves() {
                     gen.occluder = oid;
                     gen.occluderVertex = wid;
                     gen.occluderEdge = eid;
+                    const std::pair<int, int> none(-1, -1);
                     for (const auto& [u0, u1] : clipLineToPolygon(lit.outline, lit.proj.project(lp),
                                                                   lit.proj.project(ld))) {
                         const Point3 l1 = lp + u0 * ld, l2 = lp + u1 * ld;
@@ -580,17 +630,25 @@ void EventPass::occluderOccluderCurves() {
                             const Point3 b1 = CGAL::sign(db) > 0 ? b : cut;
                             if (a1 != b1) {
                                 std::vector<HalfSpace> hs;
-                                addCone(hs, w, n, w - a1, w - b1);
+                                // The lines from w through a and b, where a1, b1 are those.
+                                const std::pair<int, int> ka =
+                                    CGAL::sign(da) > 0 ? std::pair(wid, e.a) : none;
+                                const std::pair<int, int> kb =
+                                    CGAL::sign(db) > 0 ? std::pair(wid, e.b) : none;
+                                const bool swapped = addCone(hs, w, n, w - a1, w - b1);
                                 addCone(hs, w, n, w - l1, w - l2);
-                                addWedge(w, n, hs, EdgeType::EV, gen, into, tally);
+                                addWedge(w, n, hs, EdgeType::EV, gen, into, tally,
+                                         {swapped ? kb : ka, swapped ? ka : kb, none, none});
                             }
                         }
                         // w nearer the light: beyond ab.
                         std::vector<HalfSpace> hs;
-                        addCone(hs, w, n, a - w, b - w);
+                        const bool swapped = addCone(hs, w, n, a - w, b - w);
                         addCone(hs, w, n, w - l1, w - l2);
                         hs.emplace_back(CGAL::cross_product(b - a, n), a);
-                        addWedge(w, n, hs, EdgeType::EV, gen, into, tally);
+                        const std::pair<int, int> ka(wid, e.a), kb(wid, e.b);
+                        addWedge(w, n, hs, EdgeType::EV, gen, into, tally,
+                                 {swapped ? kb : ka, swapped ? ka : kb, none, none, {e.a, e.b}});
                     }
                 }
             });

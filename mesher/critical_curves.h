@@ -3,7 +3,10 @@
 #pragma once
 
 #include <functional>
+#include <map>
+#include <mutex>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "core/mesh.h"
@@ -101,16 +104,42 @@ std::vector<Curve> criticalCurves(const EventContext& context, int receiver, int
 using HalfSpace = std::pair<Vector3, Point3>;
 
 /// Appends to `hs` the two half-spaces that bound apex + cone(u1, u2) inside the plane of normal
-/// n (u1, u2 orthogonal to n and not parallel; either order).
-void addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, Vector3 u1,
+/// n (u1, u2 orthogonal to n and not parallel; either order): first the one whose boundary runs
+/// along u1, unless the result is true (then u2's comes first).
+bool addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, Vector3 u1,
              Vector3 u2);
+
+/// Curve ends shared by the curves of one receiver: the point where the line through two input
+/// vertices meets the receiver's plane (the shadow of an occluder vertex cast from a light
+/// vertex, the point where an occluder edge meets the receiver), one point object per pair of
+/// vertices. Every curve that ends there holds that object, so it is evaluated exactly at most
+/// once, and the clipping and the triangulation see the curves meet by identity
+/// (CGAL::identical) rather than by exact tests. The point is built from the pair alone, so it
+/// is the same whichever curve asks first. Thread-safe.
+class SharedEnds {
+public:
+    SharedEnds(const EventContext& context, int receiver);
+    /// The point where the line through input vertices i and j (i != j) meets the receiver's
+    /// plane, in the receiver's chart. The line must not be parallel to the plane.
+    Point2 at(int i, int j);
+
+private:
+    const EventContext& cx_;
+    const int receiver_;
+    std::mutex mutex_;
+    std::map<std::pair<int, int>, Point2> points_;
+};
 
 /// Appends the trace on the receiver of the planar region {x in plane(apex, n) : every
 /// half-space holds, x in front of the light's plane}, clipped to the receiver, as straight
-/// curves of `type`. Nothing when the plane is parallel to the receiver's. Exact.
+/// curves of `type`. Nothing when the plane is parallel to the receiver's. Exact. With `shared`
+/// and `endKeys` (one per half-space): an end set by half-space k whose boundary meets the
+/// region's plane in the line through input vertices endKeys[k] is shared->at(endKeys[k])
+/// ({-1, -1}: no such pair).
 void traceWedge(const Polygon& receiver, const Polygon& light, const Point3& apex, const Vector3& n,
                 const std::vector<HalfSpace>& halfspaces, EdgeType type, const CurveGenerators& gen,
-                EventCounters& counters, std::vector<Curve>& out);
+                EventCounters& counters, std::vector<Curve>& out, SharedEnds* shared = nullptr,
+                const std::vector<std::pair<int, int>>* endKeys = nullptr);
 
 /// The convex hull of a few points as outward face planes, in double with a margin: a
 /// conservative test of whether a segment can meet it (shaft culling of generators: a line from

@@ -99,6 +99,9 @@ struct PieceEnds {
     const Range* range = nullptr;
     const std::vector<ChartLine>* rangeLines = nullptr;
     const std::vector<std::pair<FT, int>>* clip = nullptr;
+    /// By Range source: the point object of an end set by that source, when it is shared with
+    /// other curves (see SharedEnds); else the end is built from `rangeLines`.
+    const std::vector<std::optional<Point2>>* rangePoints = nullptr;
 };
 
 /// Adds the pieces [u0,u1] of the line p3 + u d3 as curves in the receiver's chart.
@@ -109,12 +112,16 @@ inline void emitPieces(const Polygon& rec, const Point3& p3, const Vector3& d3,
     const Point2 p = rec.proj.project(p3);
     const Vector2 d = rec.proj.project(d3);
     auto endPoint = [&](const FT& u) -> Point2 {
+        auto rangeEnd = [&](int source) -> Point2 {
+            const size_t k = size_t(source);
+            if (ends.rangePoints && k < ends.rangePoints->size() && (*ends.rangePoints)[k])
+                return *(*ends.rangePoints)[k];
+            return meet(*ends.line, (*ends.rangeLines)[k]);
+        };
         if (ends.line) {
             const Range* r = ends.range;
-            if (r && r->lo && r->loSource >= 0 && u.identical(*r->lo))
-                return meet(*ends.line, (*ends.rangeLines)[size_t(r->loSource)]);
-            if (r && r->hi && r->hiSource >= 0 && u.identical(*r->hi))
-                return meet(*ends.line, (*ends.rangeLines)[size_t(r->hiSource)]);
+            if (r && r->lo && r->loSource >= 0 && u.identical(*r->lo)) return rangeEnd(r->loSource);
+            if (r && r->hi && r->hiSource >= 0 && u.identical(*r->hi)) return rangeEnd(r->hiSource);
             if (ends.clip)
                 for (const auto& [v, source] : *ends.clip) {
                     if (!u.identical(v)) continue;

@@ -59,6 +59,10 @@ CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point
 struct ExactOrientation2 {
     using result_type = CGAL::Orientation;
     CGAL::Orientation operator()(const Point2& p, const Point2& q, const Point2& r) const {
+        // Two of the points one object (curves that share an end, a point inserted where it
+        // already is): collinear, with no arithmetic.
+        if (CGAL::identical(p, q) || CGAL::identical(q, r) || CGAL::identical(p, r))
+            return CGAL::COLLINEAR;
         const auto& a = p.approx();
         const auto& b = q.approx();
         const auto& c = r.approx();
