@@ -50,7 +50,11 @@ MeshCdt::Constraint_id MeshCdt::insertPolyline(const std::vector<Point2>& points
     std::vector<Vertex_handle> vertices;
     for (size_t i = 0; i < points.size(); ++i) {
         Vertex_handle vh;
-        if (i == 0 && near != Vertex_handle()) {
+        // A vertex already at this point object: the one a location would find (inserting a
+        // point where a vertex is changes nothing).
+        if (const auto it = byPoint_.find(points[i].id()); it != byPoint_.end()) {
+            vh = it->second.second;
+        } else if (i == 0 && near != Vertex_handle()) {
             Locate_type lt;
             int li;
             Face_handle loc = locate(points[0], lt, li, near->face());
@@ -60,6 +64,8 @@ MeshCdt::Constraint_id MeshCdt::insertPolyline(const std::vector<Point2>& points
             vh = insert(points[i], hint);
         }
         hint = vh->face();
+        remember(vh);
+        byPoint_.emplace(points[i].id(), std::make_pair(points[i], vh));
         if (vertices.empty() || vertices.back() != vh) vertices.push_back(vh);
     }
     if (!vertices.empty()) near = vertices.back();
@@ -71,6 +77,10 @@ MeshCdt::Constraint_id MeshCdt::insertPolyline(const std::vector<Point2>& points
         insert_subconstraint(vertices[j], vertices[j + 1]);
     }
     return ca;
+}
+
+void MeshCdt::remember(Vertex_handle v) {
+    byPoint_.emplace(v->point().id(), std::make_pair(v->point(), v));
 }
 
 ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<Curve> curves,
@@ -85,6 +95,9 @@ ReceiverMesh::ReceiverMesh(const ExactScene& scene, int polygon, std::vector<int
     : scene_(scene), polygon_(polygon), cdt_(std::make_unique<MeshCdt>()) {
     const Polygon& poly = scene.polygons[polygon];
     boundaryId_ = cdt_->insert_constraint(poly.outline.begin(), poly.outline.end(), true);
+    for (auto it = cdt_->vertices_in_constraint_begin(boundaryId_);
+         it != cdt_->vertices_in_constraint_end(boundaryId_); ++it)
+        cdt_->remember(*it);
     constraintType_[boundaryId_.vl_ptr()] = EdgeType::Boundary;
     for (size_t i = 0; i < poly.outline.size(); ++i)
         shared_.emplace_back(poly.outline[i], poly.outline[(i + 1) % poly.outline.size()]);

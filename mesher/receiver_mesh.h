@@ -39,12 +39,20 @@ bool roundedCircumcentre(const Point2& a, const Point2& b, const Point2& c, Poin
 /// the square root of the triangulation's faces: on a floor with thousands of curves, most of
 /// its triangulation time. The triangulation built is the same: a walk from anywhere finds the
 /// same face or vertex, and a point found on an edge (where the face found could differ) is
-/// located again from the hull, as CGAL does.
+/// located again from the hull, as CGAL does. A point object that is already a vertex (curves
+/// that share an end or a crossing hold one object) is that vertex, with no location.
 class MeshCdt : public CdtPlus {
 public:
     /// `near`: where to start looking for the first point (none: from the hull); on return, the
     /// vertex at the last point.
     Constraint_id insertPolyline(const std::vector<Point2>& points, Vertex_handle& near);
+    /// Makes insertPolyline find vertex v by its point object.
+    void remember(Vertex_handle v);
+
+private:
+    /// The vertices made by insertPolyline and remember(), by their point object (whose copy
+    /// here keeps the object's address from being reused).
+    std::unordered_map<CGAL::Handle::Id_type, std::pair<Point2, Vertex_handle>> byPoint_;
 };
 
 /// The triangulation of one polygon with its boundary and curves as constraints.

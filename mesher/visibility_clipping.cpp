@@ -8,11 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <iterator>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <set>
+#include <unordered_map>
 
 #include "critical_curves.h"
 #include "curve_geometry.h"
@@ -449,15 +452,43 @@ private:
     bool increasing_ = true;
 };
 
-/// The points where the segment pq (segment i of curve ci, on the chart line `line`) meets the
-/// other curve segments, with p and q, ordered from p and each once. The meeting point of two
-/// segments is decided by orientations (filtered predicates) and built only at a proper
-/// crossing, as the meeting of the two segments' chart lines (Cramer's rule: when the lines
-/// come from input planes, the point is a few exact steps from the input whatever made the
-/// segments' ends); the cuts are ordered and merged along pq by one coordinate (AlongSegment).
+/// The points where two curve segments cross, one object per pair of segments: both segments
+/// cut at the same object, which is then evaluated exactly at most once and inserted into the
+/// triangulation once. Built from the pair alone (the meeting of the lines of the segment of
+/// lower index and of higher index), so the same whichever segment asks first. Thread-safe.
+class Crossings {
+public:
+    explicit Crossings(const std::vector<CurveSegment>& all) : all_(all) {}
+    /// The crossing of segments i and j of `all` (their lines are not parallel).
+    Point2 at(size_t i, size_t j) {
+        if (j < i) std::swap(i, j);
+        const uint64_t key = (uint64_t(i) << 32) | uint64_t(j);
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            const auto it = points_.find(key);
+            if (it != points_.end()) return it->second;
+        }
+        const Point2 x = meet(all_[i].line, all_[j].line);
+        const std::lock_guard<std::mutex> lock(mutex_);
+        return points_.emplace(key, x).first->second;
+    }
+
+private:
+    const std::vector<CurveSegment>& all_;
+    std::mutex mutex_;
+    std::unordered_map<uint64_t, Point2> points_;
+};
+
+/// The points where the segment pq (segment i of curve ci, all[self]) meets the other curve
+/// segments, with p and q, ordered from p and each once. The meeting point of two segments is
+/// decided by orientations (filtered predicates) and built only at a proper crossing, once for
+/// both segments (`crossings`), as the meeting of the two segments' chart lines (Cramer's rule:
+/// when the lines come from input planes, the point is a few exact steps from the input whatever
+/// made the segments' ends); the cuts are ordered and merged along pq by one coordinate
+/// (AlongSegment).
 std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTree& segTree, int ci,
-                              int i, const Point2& p, const Point2& q, const ChartLine& line,
-                              Poller& poller) {
+                              int i, const Point2& p, const Point2& q, size_t self,
+                              Crossings& crossings, Poller& poller) {
     const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
     if (CGAL::identical(p, q) || p == q) return {p};
     // Cut points strictly between p and q: crossings with every other curve segment, and the
@@ -517,7 +548,7 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         else if (o2 == CGAL::COLLINEAR)
             addEnd(o.b);
         else
-            cuts.push_back(meet(line, o.line));  // a proper crossing
+            cuts.push_back(crossings.at(self, size_t(oi)));  // a proper crossing
     }
     const AlongSegment along(p, q);
     std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
@@ -630,12 +661,10 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             allBoxes.push_back(b3);
         }
     }
-    auto segLine = [&](size_t ci, size_t i) -> const ChartLine& {
-        return all[firstSegment[ci] + i].line;
-    };
     // The segments that can cross a given one, in their order in `all` (the tree answers in
     // increasing id), so the cut points are built in the same order as by a scan of `all`.
     const BoxTree segTree(std::move(allBoxes));
+    Crossings crossings(all);
     // Each curve is clipped on its own (against the segments of all), curves in parallel, and
     // the pieces are joined in curve order with their lengths summed in that order.
     const size_t nc = curves.size();
@@ -705,8 +734,8 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
         for (size_t i = 0; i + 1 < c.points.size(); ++i) {
             const Point2& p = c.points[i];
             const Point2& q = c.points[i + 1];
-            const std::vector<Point2> cuts =
-                cutPoints(all, segTree, int(ci), int(i), p, q, segLine(ci, i), poller);
+            const std::vector<Point2> cuts = cutPoints(all, segTree, int(ci), int(i), p, q,
+                                                       firstSegment[ci] + i, crossings, poller);
             for (size_t k = 0; k + 1 < cuts.size(); ++k) {
                 const Point2 mid = CGAL::midpoint(cuts[k], cuts[k + 1]);
                 const Point3 m = rec.proj.lift(mid);
