@@ -30,35 +30,39 @@ bool addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, V
 }
 
 SharedEnds::SharedEnds(const EventContext& context, int receiver)
-    : cx_(context), receiver_(receiver) {}
+    : cx_(context),
+      receiver_(receiver),
+      plane_(planeCoefficients(context.scene.polygons[receiver].plane)) {}
+
+const SharedEnds::Lifted& SharedEnds::lifted(int v) {
+    const auto it = lifted_.find(v);
+    if (it != lifted_.end()) return it->second;
+    const ExactScene& s = cx_.scene;
+    const auto& d = s.pointsD[v];  // the input doubles, exact
+    const FT r = plane_[0] * d[0] + plane_[1] * d[1] + plane_[2] * d[2] + plane_[3];
+    return lifted_.emplace(v, Lifted{r, s.polygons[receiver_].proj.project(s.points[v])})
+        .first->second;
+}
 
 Point2 SharedEnds::at(int i, int j) {
     if (j < i) std::swap(i, j);
-    {
-        const std::lock_guard<std::mutex> lock(mutex_);
-        const auto it = points_.find({i, j});
-        if (it != points_.end()) return it->second;
-    }
-    const ExactScene& s = cx_.scene;
-    const Polygon& rec = s.polygons[receiver_];
-    const Point3& a = s.points[i];
-    const Point3& b = s.points[j];
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = points_.find({i, j});
+    if (it != points_.end()) return it->second;
+    const Polygon& rec = cx_.scene.polygons[receiver_];
     Point2 x;
     if (cx_.side(receiver_, i) == 0) {
-        x = rec.proj.project(a);
+        x = rec.proj.project(cx_.scene.points[i]);
     } else if (cx_.side(receiver_, j) == 0) {
-        x = rec.proj.project(b);
+        x = rec.proj.project(cx_.scene.points[j]);
     } else {
         // With ra, rb the values of the receiver's plane equation at a and b, the point is
         // (ra b - rb a) / (ra - rb).
-        const Plane3& R = rec.plane;
-        const FT ra = R.a() * a.x() + R.b() * a.y() + R.c() * a.z() + R.d();
-        const FT rb = R.a() * b.x() + R.b() * b.y() + R.c() * b.z() + R.d();
-        const Point2 a2 = rec.proj.project(a), b2 = rec.proj.project(b);
-        const FT den = ra - rb;
-        x = Point2((ra * b2.x() - rb * a2.x()) / den, (ra * b2.y() - rb * a2.y()) / den);
+        const Lifted& a = lifted(i);
+        const Lifted& b = lifted(j);
+        const FT den = a.r - b.r;
+        x = Point2((a.r * b.p.x() - b.r * a.p.x()) / den, (a.r * b.p.y() - b.r * a.p.y()) / den);
     }
-    const std::lock_guard<std::mutex> lock(mutex_);
     return points_.emplace(std::make_pair(i, j), x).first->second;
 }
 

@@ -2,6 +2,7 @@
 // (light x occluder and occluder x occluder) and EEE conics. Mesher-internal (exact types).
 #pragma once
 
+#include <array>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -124,10 +125,19 @@ public:
     Point2 at(int i, int j);
 
 private:
+    /// The value of the receiver's plane equation at input vertex v and v's chart point.
+    struct Lifted {
+        FT r;
+        Point2 p;
+    };
+    const Lifted& lifted(int v);  // under mutex_
+
     const EventContext& cx_;
     const int receiver_;
+    std::array<FT, 4> plane_;
     std::mutex mutex_;
     std::map<std::pair<int, int>, Point2> points_;
+    std::map<int, Lifted> lifted_;
 };
 
 /// Appends the trace on the receiver of the planar region {x in plane(apex, n) : every

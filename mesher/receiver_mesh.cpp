@@ -125,6 +125,7 @@ void ReceiverMesh::addCurve(Curve curve) {
 void ReceiverMesh::finish() {
     const Polygon& poly = scene_.polygons[polygon_];
     near_ = Vertex();
+    cdt_->forgetPoints();
     {
         std::vector<Box3> boxes;
         for (const auto& seg : shared_) boxes.push_back(chartBox(seg.source(), seg.target()));

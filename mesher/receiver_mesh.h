@@ -48,6 +48,11 @@ public:
     Constraint_id insertPolyline(const std::vector<Point2>& points, Vertex_handle& near);
     /// Makes insertPolyline find vertex v by its point object.
     void remember(Vertex_handle v);
+    /// Forgets the point objects of insertPolyline (after the last one).
+    void forgetPoints() {
+        std::unordered_map<CGAL::Handle::Id_type, std::pair<Point2, Vertex_handle>>().swap(
+            byPoint_);
+    }
 
 private:
     /// The vertices made by insertPolyline and remember(), by their point object (whose copy

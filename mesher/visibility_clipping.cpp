@@ -410,7 +410,17 @@ struct CurveSegment {
 /// occluder-occluder EV, EEE of occluder edges, face plane.
 struct ClipKind {
     bool ev, ve, oo, eee, fp;
+    bool any() const { return ev || ve || oo || eee || fp; }  ///< clipped at all
 };
+
+ClipKind clipKindOf(const Curve& c) {
+    const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
+    const bool ve = c.type == EdgeType::VE && c.gen.lightEdge >= 0 && c.gen.occluderVertex >= 0;
+    const bool oo = c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.occluderVertex >= 0 &&
+                    c.gen.occluderEdge >= 0;
+    const bool eee = c.type == EdgeType::EEE && c.gen.occluderEdge >= 0 && c.gen.occluderEdge2 >= 0;
+    return {ev, ve, oo, eee, isFacePlane(c)};
+}
 
 /// The point where a line from m to the light element crosses the light's plane.
 std::optional<Point3> toLight(const Plane3& lightPlane, const Point3& m, const Line3& l) {
@@ -455,26 +465,41 @@ private:
 /// The points where two curve segments cross, one object per pair of segments: both segments
 /// cut at the same object, which is then evaluated exactly at most once and inserted into the
 /// triangulation once. Built from the pair alone (the meeting of the lines of the segment of
-/// lower index and of higher index), so the same whichever segment asks first. Thread-safe.
+/// lower index and of higher index), so the same whichever segment asks first. A crossing is
+/// kept only until the second segment takes it (the test that finds it is symmetric, so each
+/// segment of a clipped curve asks once), and not at all when the other segment's curve is not
+/// clipped (`clipped`, by curve). Thread-safe.
 class Crossings {
 public:
-    explicit Crossings(const std::vector<CurveSegment>& all) : all_(all) {}
-    /// The crossing of segments i and j of `all` (their lines are not parallel).
-    Point2 at(size_t i, size_t j) {
-        if (j < i) std::swap(i, j);
+    Crossings(const std::vector<CurveSegment>& all, const std::vector<char>& clipped)
+        : all_(all), clipped_(clipped) {}
+    /// The crossing of segment `self` of `all` with segment `other` (not parallel).
+    Point2 at(size_t self, size_t other) {
+        const size_t i = std::min(self, other), j = std::max(self, other);
+        if (!clipped_[size_t(all_[other].curve)]) return meet(all_[i].line, all_[j].line);
         const uint64_t key = (uint64_t(i) << 32) | uint64_t(j);
         {
             const std::lock_guard<std::mutex> lock(mutex_);
             const auto it = points_.find(key);
-            if (it != points_.end()) return it->second;
+            if (it != points_.end()) {
+                Point2 x = std::move(it->second);
+                points_.erase(it);
+                return x;
+            }
         }
         const Point2 x = meet(all_[i].line, all_[j].line);
         const std::lock_guard<std::mutex> lock(mutex_);
-        return points_.emplace(key, x).first->second;
+        const auto [it, made] = points_.emplace(key, x);
+        if (made) return x;
+        // The other segment built it meanwhile: take that one.
+        Point2 y = std::move(it->second);
+        points_.erase(it);
+        return y;
     }
 
 private:
     const std::vector<CurveSegment>& all_;
+    const std::vector<char>& clipped_;
     std::mutex mutex_;
     std::unordered_map<uint64_t, Point2> points_;
 };
@@ -664,7 +689,9 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     // The segments that can cross a given one, in their order in `all` (the tree answers in
     // increasing id), so the cut points are built in the same order as by a scan of `all`.
     const BoxTree segTree(std::move(allBoxes));
-    Crossings crossings(all);
+    std::vector<char> clipped(curves.size());
+    for (size_t ci = 0; ci < curves.size(); ++ci) clipped[ci] = clipKindOf(curves[ci]).any();
+    Crossings crossings(all, clipped);
     // Each curve is clipped on its own (against the segments of all), curves in parallel, and
     // the pieces are joined in curve order with their lengths summed in that order.
     const size_t nc = curves.size();
@@ -673,15 +700,9 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     auto clipOne = [&](size_t ci, Poller& poller) {
         std::vector<Curve>& out = outs[ci];
         auto& c = curves[ci];
-        const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
-        const bool ve = c.type == EdgeType::VE && c.gen.lightEdge >= 0 && c.gen.occluderVertex >= 0;
-        const bool oo = c.type == EdgeType::EV && c.gen.lightVertex < 0 &&
-                        c.gen.occluderVertex >= 0 && c.gen.occluderEdge >= 0;
-        const bool eee =
-            c.type == EdgeType::EEE && c.gen.occluderEdge >= 0 && c.gen.occluderEdge2 >= 0;
-        const bool fp = isFacePlane(c);
-        const ClipKind kind{ev, ve, oo, eee, fp};
-        if (!ev && !ve && !oo && !eee && !fp) {
+        const ClipKind kind = clipKindOf(c);
+        const bool ev = kind.ev, ve = kind.ve, oo = kind.oo, eee = kind.eee, fp = kind.fp;
+        if (!kind.any()) {
             out.push_back(std::move(c));
             return;
         }
