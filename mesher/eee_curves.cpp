@@ -198,22 +198,83 @@ double boundary(const Triple& g, double valid, double invalid) {
     return valid;
 }
 
-void addRoot(const FT& f0, const FT& f1, std::vector<FT>& ts) {
-    if (CGAL::sign(f1) == CGAL::ZERO) return;
-    const FT t = -f0 / f1;
-    if (CGAL::sign(t) == CGAL::POSITIVE && t < 1) ts.push_back(t);
-}
-
 void addRootD(Real f0, Real f1, std::vector<Real>& ts) {
     if (f1 == 0) return;
     const Real t = -f0 / f1;
     if (t > 0 && t < 1) ts.push_back(t);
 }
 
+/// A chart point in double from its current interval: the centre and a radius that covers the
+/// interval (conservative whatever the interval is).
+struct DiscD {
+    double x = 0, y = 0, r = 0;
+};
+DiscD discOf(const Point2& p) {
+    const auto& a = p.approx();
+    const double x = 0.5 * (a.x().inf() + a.x().sup()), y = 0.5 * (a.y().inf() + a.y().sup());
+    const double hx = std::max(a.x().sup() - x, x - a.x().inf());
+    const double hy = std::max(a.y().sup() - y, y - a.y().inf());
+    return {x, y, std::sqrt(hx * hx + hy * hy) * (1 + 1e-15)};
+}
+
+/// The receiver's outline in double, to show cheaply that a chord lies inside it.
+struct OutlineD {
+    std::vector<DiscD> v;
+    double margin = 0;  ///< covers the rounding of the tests and the outline's intervals
+
+    explicit OutlineD(const Polygon& rec) {
+        double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL}, r = 0;
+        for (const Point2& p : rec.outline) {
+            v.push_back(discOf(p));
+            lo[0] = std::min(lo[0], v.back().x);
+            lo[1] = std::min(lo[1], v.back().y);
+            hi[0] = std::max(hi[0], v.back().x);
+            hi[1] = std::max(hi[1], v.back().y);
+            r = std::max(r, v.back().r);
+        }
+        margin = 1e-9 * std::hypot(hi[0] - lo[0], hi[1] - lo[1]) + r;
+    }
+
+    static double segmentDistance(double px, double py, double ax, double ay, double bx,
+                                  double by) {
+        const double ex = bx - ax, ey = by - ay, len2 = ex * ex + ey * ey;
+        double u = len2 > 0 ? ((px - ax) * ex + (py - ay) * ey) / len2 : 0;
+        u = std::clamp(u, 0.0, 1.0);
+        return std::hypot(px - (ax + u * ex), py - (ay + u * ey));
+    }
+
+    /// True only when every point of every segment between the discs of p and q is strictly
+    /// inside the outline: then the exact clip of chord pq is pq itself.
+    bool holds(const DiscD& p, const DiscD& q) const {
+        const double m = margin + std::max(p.r, q.r);
+        if (!std::isfinite(m) || !std::isfinite(p.x + p.y + q.x + q.y)) return false;
+        bool in = false;
+        for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
+            const DiscD &a = v[i], &b = v[j];
+            // Crossing the chord (double orientations), or nearer to it than the margin.
+            const double oa = (q.x - p.x) * (a.y - p.y) - (q.y - p.y) * (a.x - p.x);
+            const double ob = (q.x - p.x) * (b.y - p.y) - (q.y - p.y) * (b.x - p.x);
+            const double op = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+            const double oq = (b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x);
+            if ((oa > 0) != (ob > 0) && (op > 0) != (oq > 0)) return false;
+            if (!(segmentDistance(p.x, p.y, a.x, a.y, b.x, b.y) > m) ||
+                !(segmentDistance(q.x, q.y, a.x, a.y, b.x, b.y) > m) ||
+                !(segmentDistance(a.x, a.y, p.x, p.y, q.x, q.y) > m) ||
+                !(segmentDistance(b.x, b.y, p.x, p.y, q.x, q.y) > m))
+                return false;
+            // Crossing parity of p's horizontal ray (p is far from every edge).
+            if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
+                in = !in;
+        }
+        return in;
+    }
+};
+
 /// Splits the 2D polyline into its parts inside the receiver (chords clipped exactly) and
 /// appends them as curves.
 void emitClipped(const Polygon& rec, const std::vector<Point2>& pts, const CurveGenerators& gen,
                  std::vector<Curve>& out) {
+    const OutlineD outlineD(rec);
     Curve cur;
     cur.type = EdgeType::EEE;
     cur.gen = gen;
@@ -225,6 +286,16 @@ void emitClipped(const Polygon& rec, const std::vector<Point2>& pts, const Curve
         const Point2& p = pts[i];
         const Point2& q = pts[i + 1];
         if (p == q) continue;
+        if (outlineD.holds(discOf(p), discOf(q))) {
+            // The chord is inside: its clip is itself (the same points as the exact clip's).
+            if (cur.points.empty() ||
+                (!CGAL::identical(cur.points.back(), p) && cur.points.back() != p)) {
+                flush();
+                cur.points.push_back(p);
+            }
+            cur.points.push_back(q);
+            continue;
+        }
         for (const auto& [u0, u1] : clipLineToPolygon(rec.outline, p, q - p)) {
             const FT lo = CGAL::max(u0, FT(0)), hi = CGAL::min(u1, FT(1));
             if (!(lo < hi)) continue;
@@ -334,45 +405,120 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         }
     if (!any) return false;
 
-    std::vector<FT> roots{FT(0), FT(1)};
-    for (const auto& [v, a, b] : {std::make_tuple(&a1, &a2, &b2), std::make_tuple(&b1, &a2, &b2),
-                                  std::make_tuple(&a2, &a1, &b1), std::make_tuple(&b2, &a1, &b1)}) {
-        const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
-        addRoot((q1 - *v) * c, (q2 - q1) * c, roots);
+    // The same bounds exactly, each with its value in long double from the double data (what
+    // the samples start from: no exact value is made for a bound that no curve ends at).
+    struct Root {
+        FT t;
+        double approx;
+        bool stable = false;  ///< approx is the exact value's double
+    };
+    std::vector<Root> roots{{FT(0), 0.0, true}, {FT(1), 1.0, true}};
+    auto addRootX = [&](const FT& f0, const FT& f1, Real f0d, Real f1d) {
+        if (CGAL::sign(f1) == CGAL::ZERO) return;
+        const FT t = -f0 / f1;
+        if (CGAL::sign(t) != CGAL::POSITIVE || !(t < 1)) return;
+        const Real td = f1d != 0 ? std::clamp(-f0d / f1d, Real(0), Real(1)) : Real(0.5);
+        roots.push_back({t, double(td), false});
+    };
+    {
+        const std::array<std::tuple<const Point3*, const Point3*, const Point3*>, 4> vx{
+            std::make_tuple(&a1, &a2, &b2), std::make_tuple(&b1, &a2, &b2),
+            std::make_tuple(&a2, &a1, &b1), std::make_tuple(&b2, &a1, &b1)};
+        const std::array<std::tuple<V3, V3, V3>, 4> vd{
+            std::make_tuple(g.a1, g.a2, g.b2), std::make_tuple(g.b1, g.a2, g.b2),
+            std::make_tuple(g.a2, g.a1, g.b1), std::make_tuple(g.b2, g.a1, g.b1)};
+        for (size_t i = 0; i < vx.size(); ++i) {
+            const auto& [v, a, b] = vx[i];
+            const auto& [vD, aD, bD] = vd[i];
+            const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
+            addRootX((q1 - *v) * c, (q2 - q1) * c, detD(g.q1 - vD, aD - vD, bD - vD),
+                     detD(g.q2 - g.q1, aD - vD, bD - vD));
+        }
     }
     // Where an edge crosses the receiver's plane, the line through the crossing point ends the
     // valid part exactly there (on the D0 curve of that contact).
-    for (const auto& [a, b, c, d] :
-         {std::make_tuple(&a1, &b1, &a2, &b2), std::make_tuple(&a2, &b2, &a1, &b1)}) {
-        const FT ha = evalPlane(rec.plane, *a), hb = evalPlane(rec.plane, *b);
-        if (CGAL::sign(ha) * CGAL::sign(hb) >= 0) continue;
-        const Point3 xp = *a + (ha / (ha - hb)) * (*b - *a);
-        const Vector3 cr = CGAL::cross_product(*c - xp, *d - xp);
-        addRoot((q1 - xp) * cr, (q2 - q1) * cr, roots);
+    {
+        const std::array<std::tuple<const Point3*, const Point3*, const Point3*, const Point3*>, 2>
+            ex{std::make_tuple(&a1, &b1, &a2, &b2), std::make_tuple(&a2, &b2, &a1, &b1)};
+        const std::array<std::tuple<V3, V3, V3, V3>, 2> ed{std::make_tuple(g.a1, g.b1, g.a2, g.b2),
+                                                           std::make_tuple(g.a2, g.b2, g.a1, g.b1)};
+        for (size_t i = 0; i < ex.size(); ++i) {
+            const auto& [a, b, c, d] = ex[i];
+            const FT ha = evalPlane(rec.plane, *a), hb = evalPlane(rec.plane, *b);
+            if (CGAL::sign(ha) * CGAL::sign(hb) >= 0) continue;
+            const Point3 xp = *a + (ha / (ha - hb)) * (*b - *a);
+            const Vector3 cr = CGAL::cross_product(*c - xp, *d - xp);
+            const auto& [aD, bD, cD, dD] = ed[i];
+            const Real haD = g.rec.eval(aD), hbD = g.rec.eval(bD);
+            const Real w = haD != hbD ? haD / (haD - hbD) : Real(0.5);
+            const V3 xpD = aD + w * (bD - aD);
+            addRootX((q1 - xp) * cr, (q2 - q1) * cr, detD(g.q1 - xpD, cD - xpD, dD - xpD),
+                     detD(g.q2 - g.q1, cD - xpD, dD - xpD));
+        }
     }
-    for (const Plane3* pl : x.planes) {
+    for (size_t i = 0; i < x.planes.size(); ++i) {
+        const Plane3* pl = x.planes[i];
         const FT f0 = evalPlane(*pl, q1);
-        addRoot(f0, evalPlane(*pl, q2) - f0, roots);
+        const Real f0d = planesD[i].eval(g.q1);
+        addRootX(f0, evalPlane(*pl, q2) - f0, f0d, planesD[i].eval(g.q2) - f0d);
     }
-    std::sort(roots.begin(), roots.end());
-    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+    std::sort(roots.begin(), roots.end(), [](const Root& u, const Root& v) { return u.t < v.t; });
+    roots.erase(std::unique(roots.begin(), roots.end(),
+                            [](const Root& u, const Root& v) { return u.t == v.t; }),
+                roots.end());
 
     // Valid runs of t, each a list of knots.
     std::vector<std::vector<Knot>> runs;
     Sample lastValid;
-    for (size_t k = 0; k + 1 < roots.size(); ++k) {
-        const double t0 = toDoubleStable(roots[k]), t1 = toDoubleStable(roots[k + 1]);
-        if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
-        // Samples; the end points stand for the exact bounds, evaluated just inside.
-        std::vector<Knot> samples;
-        samples.push_back({t0 + 1e-9 * (t1 - t0), roots[k]});
+    // A bound's double from its exact value (as every double that steers the curve), made only
+    // for the bounds of intervals where some sample is valid.
+    auto stable = [&](Root& r) {
+        if (!r.stable) {
+            r.approx = toDoubleStable(r.t);
+            r.stable = true;
+        }
+    };
+    std::vector<Knot> samples;
+    std::vector<Sample> ev;
+    // Samples of [t0, t1]; the end points stand for the exact bounds, evaluated just inside.
+    auto sampleInterval = [&](double t0, double t1, size_t k) {
+        samples.clear();
+        ev.clear();
+        samples.push_back({t0 + 1e-9 * (t1 - t0), roots[k].t});
         for (int m = 1; m < kSamples; ++m) {
             const double t = t0 + (t1 - t0) * m / kSamples;
             samples.push_back({t, FT(t)});
         }
-        samples.push_back({t1 - 1e-9 * (t1 - t0), roots[k + 1]});
-        std::vector<Sample> ev;
-        for (const Knot& kn : samples) ev.push_back(evaluate(g, kn.t));
+        samples.push_back({t1 - 1e-9 * (t1 - t0), roots[k + 1].t});
+        bool anyValid = false;
+        for (const Knot& kn : samples) {
+            ev.push_back(evaluate(g, kn.t));
+            anyValid |= ev.back().valid;
+        }
+        return anyValid;
+    };
+    for (size_t k = 0; k + 1 < roots.size(); ++k) {
+        // First with the bounds' long double values, then (where a sample is valid, or the
+        // interval looks too short) again with their exact values' doubles.
+        double t0 = roots[k].approx, t1 = roots[k + 1].approx;
+        if (!(t1 - t0 > 1e-12)) {
+            stable(roots[k]);
+            stable(roots[k + 1]);
+            t0 = roots[k].approx;
+            t1 = roots[k + 1].approx;
+            if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
+        }
+        if (!sampleInterval(t0, t1, k)) continue;
+        if (!roots[k].stable || !roots[k + 1].stable) {
+            stable(roots[k]);
+            stable(roots[k + 1]);
+            if (t0 != roots[k].approx || t1 != roots[k + 1].approx) {
+                t0 = roots[k].approx;
+                t1 = roots[k + 1].approx;
+                if (!(t1 - t0 > 1e-12)) continue;
+                sampleInterval(t0, t1, k);
+            }
+        }
         std::vector<Knot> run;
         for (size_t m = 0; m < samples.size(); ++m) {
             if (ev[m].valid) {
