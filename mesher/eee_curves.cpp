@@ -49,6 +49,7 @@ FT evalPlane(const Plane3& p, const Point3& q) {
 struct Triple {
     V3 q1, q2, a1, b1, a2, b2;
     PlaneD rec, light;
+    Real lightNorm = 0;                  ///< norm(light.n)
     std::vector<PlaneD> faces1, faces2;  ///< face planes of e1, e2 (not two: always silhouette)
     V3 lo, hi;                           ///< the receiver's box, padded
     /// Three occluder edges: q1q2 is the occluder edge e0 (not on the light), the line through
@@ -92,6 +93,10 @@ Sample evaluate(const Triple& g, Real t) {
     Sample out;
     if (!(t >= 0 && t <= 1)) return out;
     const V3 P = g.q1 + t * (g.q2 - g.q1);
+    // On a light edge the line starts at P: its conditions on P alone first (they are cheap).
+    if (!g.viaOccluder &&
+        (!(g.rec.eval(P) > 0) || !silhouetteFrom(g.faces1, P) || !silhouetteFrom(g.faces2, P)))
+        return out;
     const V3 n1 = cross(g.a1 - P, g.b1 - P), n2 = cross(g.a2 - P, g.b2 - P);
     V3 d = cross(n1, n2);
     const Real dn = norm(d);
@@ -101,7 +106,7 @@ Sample evaluate(const Triple& g, Real t) {
     V3 L = P;
     if (g.viaOccluder) {
         const Real hd = dot(g.light.n, d);
-        if (!(std::abs(hd) > 1e-12L * dn * norm(g.light.n))) return out;
+        if (!(std::abs(hd) > 1e-12L * dn * g.lightNorm)) return out;
         L = P + (-g.light.eval(P) / hd) * d;
         if (!insideLight(g, L)) return out;
     }
@@ -110,7 +115,7 @@ Sample evaluate(const Triple& g, Real t) {
         d = Real(-1) * d;
         dl = -dl;
     }
-    if (!(dl > 1e-12L * dn * norm(g.light.n))) return out;  // must go to the light's front
+    if (!(dl > 1e-12L * dn * g.lightNorm)) return out;  // must go to the light's front
     const Real hL = g.rec.eval(L), hd = dot(g.rec.n, d);
     if (!(hL > 0) || !(hd < 0)) return out;
     const Real sR = -hL / hd;
@@ -411,14 +416,21 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         FT t;
         double approx;
         bool stable = false;  ///< approx is the exact value's double
+        double err = 0;       ///< approx is within err of t
     };
-    std::vector<Root> roots{{FT(0), 0.0, true}, {FT(1), 1.0, true}};
-    auto addRootX = [&](const FT& f0, const FT& f1, Real f0d, Real f1d) {
+    std::vector<Root> roots{{FT(0), 0.0, true, 0.0}, {FT(1), 1.0, true, 0.0}};
+    // f0d, f1d: f0 and f1 in long double, both within err of them. A bound whose long double
+    // value may be off by more than 1e-12 takes its exact value's double at once.
+    auto addRootX = [&](const FT& f0, const FT& f1, Real f0d, Real f1d, Real err) {
         if (CGAL::sign(f1) == CGAL::ZERO) return;
         const FT t = -f0 / f1;
         if (CGAL::sign(t) != CGAL::POSITIVE || !(t < 1)) return;
-        const Real td = f1d != 0 ? std::clamp(-f0d / f1d, Real(0), Real(1)) : Real(0.5);
-        roots.push_back({t, double(td), false});
+        const Real td = std::clamp(-f0d / f1d, Real(0), Real(1));
+        const Real errT = err * 2 / std::abs(f1d);
+        if (std::abs(f1d) > 2 * err && std::isfinite(td) && errT < 1e-9L)
+            roots.push_back({t, double(td), false, double(errT)});
+        else
+            roots.push_back({t, toDoubleStable(t), true, 0.0});
     };
     {
         const std::array<std::tuple<const Point3*, const Point3*, const Point3*>, 4> vx{
@@ -431,8 +443,10 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
             const auto& [v, a, b] = vx[i];
             const auto& [vD, aD, bD] = vd[i];
             const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
+            const Real err =
+                1e-17L * (norm(g.q1 - vD) + norm(g.q2 - g.q1)) * norm(aD - vD) * norm(bD - vD);
             addRootX((q1 - *v) * c, (q2 - q1) * c, detD(g.q1 - vD, aD - vD, bD - vD),
-                     detD(g.q2 - g.q1, aD - vD, bD - vD));
+                     detD(g.q2 - g.q1, aD - vD, bD - vD), err);
         }
     }
     // Where an edge crosses the receiver's plane, the line through the crossing point ends the
@@ -452,20 +466,47 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
             const Real haD = g.rec.eval(aD), hbD = g.rec.eval(bD);
             const Real w = haD != hbD ? haD / (haD - hbD) : Real(0.5);
             const V3 xpD = aD + w * (bD - aD);
+            // (rare: the exact value's double at once)
             addRootX((q1 - xp) * cr, (q2 - q1) * cr, detD(g.q1 - xpD, cD - xpD, dD - xpD),
-                     detD(g.q2 - g.q1, cD - xpD, dD - xpD));
+                     detD(g.q2 - g.q1, cD - xpD, dD - xpD), HUGE_VALL);
         }
     }
     for (size_t i = 0; i < x.planes.size(); ++i) {
         const Plane3* pl = x.planes[i];
         const FT f0 = evalPlane(*pl, q1);
         const Real f0d = planesD[i].eval(g.q1);
-        addRootX(f0, evalPlane(*pl, q2) - f0, f0d, planesD[i].eval(g.q2) - f0d);
+        // The double coefficients are within a relative 2^-52 of the plane's.
+        const PlaneD& pd = planesD[i];
+        const Real err = 1e-15L * (norm(pd.n) * (norm(g.q1) + norm(g.q2)) + std::abs(pd.d));
+        addRootX(f0, evalPlane(*pl, q2) - f0, f0d, pd.eval(g.q2) - f0d, err);
     }
     std::sort(roots.begin(), roots.end(), [](const Root& u, const Root& v) { return u.t < v.t; });
-    roots.erase(std::unique(roots.begin(), roots.end(),
-                            [](const Root& u, const Root& v) { return u.t == v.t; }),
-                roots.end());
+    {
+        // Equal bounds are one, with the best of their values.
+        size_t n = 0;
+        for (size_t k = 0; k < roots.size(); ++k) {
+            if (n > 0 && roots[n - 1].t == roots[k].t) {
+                Root& r = roots[n - 1];
+                if (roots[k].stable || (!r.stable && roots[k].err < r.err)) r = roots[k];
+                continue;
+            }
+            roots[n++] = roots[k];
+        }
+        roots.resize(n);
+    }
+    // The first and last samples of an interval are 1e-9 of its width inside its bounds: a bound
+    // whose long double value may be off by a sizeable part of that takes its exact double.
+    for (size_t k = 0; k < roots.size(); ++k) {
+        Root& r = roots[k];
+        if (r.stable) continue;
+        double width = HUGE_VAL;
+        if (k > 0) width = std::min(width, r.approx - roots[k - 1].approx);
+        if (k + 1 < roots.size()) width = std::min(width, roots[k + 1].approx - r.approx);
+        if (!(r.err < 1e-13 * width)) {
+            r.approx = toDoubleStable(r.t);
+            r.stable = true;
+        }
+    }
 
     // Valid runs of t, each a list of knots.
     std::vector<std::vector<Knot>> runs;
@@ -597,6 +638,7 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
     Triple g;
     g.rec = toPlaneD(rec.plane);
     g.light = toPlaneD(lit.plane);
+    g.lightNorm = norm(g.light.n);
     {
         const double pad = 0.02 * rec.box.diagonal();
         g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
@@ -637,6 +679,18 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
         }
         g.q1 = toV3(s.pointsD[le.a]);
         g.q2 = toV3(s.pointsD[le.b]);
+        // Per candidate, shared by its pairs: its shadow wedge from the light edge and its face
+        // planes in double.
+        std::vector<ShadowWedge> wedges;
+        std::vector<std::vector<PlaneD>> facesOf;
+        wedges.reserve(cands.size());
+        facesOf.reserve(cands.size());
+        for (const Cand& c : cands) {
+            const Edge& e = s.edges[c.eid];
+            wedges.emplace_back(g.q1, g.q2, toV3(s.pointsD[e.a]), toV3(s.pointsD[e.b]), g.rec,
+                                scale);
+            facesOf.push_back(facePlanes(e));
+        }
         // The pairs with one edge in the other's shadow box, from a box tree of the candidates
         // (not a scan of all pairs), visited in increasing (i, j) as a scan would.
         std::vector<std::pair<int, int>> pairs;
@@ -669,9 +723,7 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
                 gc.b1 = toV3(s.pointsD[e1.b]);
                 gc.a2 = toV3(s.pointsD[e2.a]);
                 gc.b2 = toV3(s.pointsD[e2.b]);
-                if (!ShadowWedge(gc.q1, gc.q2, gc.a1, gc.b1, gc.rec, scale).meets(gc.a2, gc.b2) &&
-                    !ShadowWedge(gc.q1, gc.q2, gc.a2, gc.b2, gc.rec, scale).meets(gc.a1, gc.b1))
-                    return;
+                if (!wedges[i].meets(gc.a2, gc.b2) && !wedges[j].meets(gc.a1, gc.b1)) return;
                 ++tally.eeeConsidered;
                 const Point3 &a1 = s.points[e1.a], &b1 = s.points[e1.b];
                 const Point3 &a2 = s.points[e2.a], &b2 = s.points[e2.b];
@@ -714,8 +766,8 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
                     return;
                 }
 
-                gc.faces1 = facePlanes(e1);
-                gc.faces2 = facePlanes(e2);
+                gc.faces1 = facesOf[i];
+                gc.faces2 = facesOf[j];
                 TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
                 for (const Edge* e : {&e1, &e2})
                     for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
@@ -756,6 +808,7 @@ Triple occluderTripleFrame(const ExactScene& s, const Polygon& rec, const Polygo
     g.viaOccluder = true;
     g.rec = toPlaneD(rec.plane);
     g.light = toPlaneD(lit.plane);
+    g.lightNorm = norm(g.light.n);
     const double pad = 0.02 * rec.box.diagonal();
     g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
     g.hi = {rec.box.hi[0] + pad, rec.box.hi[1] + pad, rec.box.hi[2] + pad};
