@@ -369,7 +369,102 @@ struct ShadowWedge {
 struct TripleExact {
     const Point3 *q1, *q2, *a1, *b1, *a2, *b2;
     std::vector<const Plane3*> planes;
+    /// Per plane, three input vertices of its polygon that span it (in double, exact values):
+    /// where L(t) crosses it is then found in long double from exact data.
+    std::vector<std::array<V3, 3>> planeVertices;
+
+    void addPlane(const ExactScene& s, const Polygon& p) {
+        planes.push_back(&p.plane);
+        // The first vertex, the one farthest from it, and the one farthest from their line.
+        const V3 p0 = toV3(s.pointsD[p.vertices[0]]);
+        V3 p1 = p0, p2 = p0;
+        Real best = -1;
+        for (int v : p.vertices) {
+            const V3 q = toV3(s.pointsD[v]);
+            if (dot(q - p0, q - p0) > best) best = dot(q - p0, q - p0), p1 = q;
+        }
+        best = -1;
+        for (int v : p.vertices) {
+            const V3 q = toV3(s.pointsD[v]), c = cross(p1 - p0, q - p0);
+            if (dot(c, c) > best) best = dot(c, c), p2 = q;
+        }
+        planeVertices.push_back({p0, p1, p2});
+    }
 };
+
+/// False only when no line through a point of segment ab and a point of segment cd meets the
+/// light's plane within the convex outline `target` (in the chart of the light's plane that
+/// drops axis `drop`; two points: a segment), with a wide margin: every critical line of a
+/// triple passes through each of its three edges and meets the light's plane on the light edge
+/// or in the light. For A on ab and B on cd (where the light's plane function h differs) that
+/// point is X = (h(A) B - h(B) A) / (h(A) - h(B)): with the sign of h(A) - h(B) the same at the
+/// four corners, X runs over a region inside the convex hull of the images of the corners, which
+/// is tested for a separating line with the target.
+bool pairMayReach(const PlaneD& light, int drop, const V3& a, const V3& b, const V3& c, const V3& d,
+                  const std::vector<std::array<Real, 2>>& target) {
+    const Real h[4] = {light.eval(a), light.eval(b), light.eval(c), light.eval(d)};
+    const V3* pts[4] = {&a, &b, &c, &d};
+    const Real hMax = std::max({std::abs(h[0]), std::abs(h[1]), std::abs(h[2]), std::abs(h[3])});
+    std::array<std::array<Real, 2>, 4> x;
+    int sign = 0, n = 0;
+    const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
+    Real extent = 0;
+    for (int i = 0; i < 2; ++i)
+        for (int j = 2; j < 4; ++j) {
+            const Real dh = h[i] - h[j];
+            if (!(std::abs(dh) > 1e-2L * hMax)) return true;  // near parallel: no bound
+            const int sg = dh > 0 ? 1 : -1;
+            if (sign != 0 && sg != sign) return true;  // through infinity
+            sign = sg;
+            const V3 X = (1 / dh) * (h[i] * *pts[j] - h[j] * *pts[i]);
+            const Real c3[3] = {X.x, X.y, X.z};
+            x[size_t(n++)] = {c3[u], c3[v]};
+            extent = std::max({extent, std::abs(c3[u]), std::abs(c3[v])});
+        }
+    for (const auto& t : target) extent = std::max({extent, std::abs(t[0]), std::abs(t[1])});
+    if (!std::isfinite(extent)) return true;
+    const Real margin = 1e-6L * extent;
+    // A line through p and q with every point of `in` on its left (or on it) and every point of
+    // `out` to its right by more than the margin separates them.
+    auto separates = [&](const std::array<Real, 2>& p, const std::array<Real, 2>& q, const auto& in,
+                         const auto& outside) {
+        const Real ex = q[0] - p[0], ey = q[1] - p[1], len = std::sqrt(ex * ex + ey * ey);
+        if (!(len > margin)) return false;
+        auto side = [&](const std::array<Real, 2>& r) {
+            return (ex * (r[1] - p[1]) - ey * (r[0] - p[0])) / len;
+        };
+        Real inMin = HUGE_VALL, outMax = -HUGE_VALL;
+        for (const auto& r : in) inMin = std::min(inMin, side(r));
+        for (const auto& r : outside) outMax = std::max(outMax, side(r));
+        if (inMin >= -margin && outMax < -2 * margin) return true;
+        Real inMax = -HUGE_VALL, outMin = HUGE_VALL;
+        for (const auto& r : in) inMax = std::max(inMax, side(r));
+        for (const auto& r : outside) outMin = std::min(outMin, side(r));
+        return inMax <= margin && outMin > 2 * margin;
+    };
+    for (size_t i = 0; i < target.size(); ++i)
+        if (separates(target[i], target[(i + 1) % target.size()], target, x)) return false;
+    for (size_t i = 0; i < x.size(); ++i)
+        for (size_t j = i + 1; j < x.size(); ++j)
+            if (separates(x[i], x[j], x, target)) return false;
+    return true;
+}
+
+/// False only when the triple has no critical line (pairMayReach on its pairs of edges).
+bool tripleMayReach(const Triple& g) {
+    const V3 n = g.light.n;
+    const Real ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+    const int drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+    if (!g.viaOccluder) {
+        const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
+        const Real c1[3] = {g.q1.x, g.q1.y, g.q1.z}, c2[3] = {g.q2.x, g.q2.y, g.q2.z};
+        const std::vector<std::array<Real, 2>> edge{{c1[u], c1[v]}, {c2[u], c2[v]}};
+        return pairMayReach(g.light, drop, g.a1, g.b1, g.a2, g.b2, edge);
+    }
+    return pairMayReach(g.light, drop, g.a1, g.b1, g.a2, g.b2, g.light2) &&
+           pairMayReach(g.light, drop, g.q1, g.q2, g.a1, g.b1, g.light2) &&
+           pairMayReach(g.light, drop, g.q1, g.q2, g.a2, g.b2, g.light2);
+}
 
 /// One triple (see eeeCurves): the valid t-ranges (exact bounds where a condition is linear in
 /// t: `x.planes` in exact arithmetic and `planesD` in long double, the lines through an end point
@@ -383,6 +478,7 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
                  std::vector<Curve>& out) {
     const Point3 &q1 = *x.q1, &q2 = *x.q2, &a1 = *x.a1, &b1 = *x.b1, &a2 = *x.a2, &b2 = *x.b2;
     const size_t before = out.size();
+    if (!tripleMayReach(g)) return false;
     // Bounds of the t-intervals where the linear conditions keep one value: the line through
     // L(t) and an end point of one edge meets the other's line; L(t) on one of the planes.
     auto detD = [](const V3& p, const V3& q, const V3& r) { return dot(p, cross(q, r)); };
@@ -474,11 +570,11 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     for (size_t i = 0; i < x.planes.size(); ++i) {
         const Plane3* pl = x.planes[i];
         const FT f0 = evalPlane(*pl, q1);
-        const Real f0d = planesD[i].eval(g.q1);
-        // The double coefficients are within a relative 2^-52 of the plane's.
-        const PlaneD& pd = planesD[i];
-        const Real err = 1e-15L * (norm(pd.n) * (norm(g.q1) + norm(g.q2)) + std::abs(pd.d));
-        addRootX(f0, evalPlane(*pl, q2) - f0, f0d, pd.eval(g.q2) - f0d, err);
+        const auto& [p0, p1, p2] = x.planeVertices[i];
+        const Real err =
+            1e-17L * (norm(g.q1 - p0) + norm(g.q2 - g.q1)) * norm(p1 - p0) * norm(p2 - p0);
+        addRootX(f0, evalPlane(*pl, q2) - f0, detD(g.q1 - p0, p1 - p0, p2 - p0),
+                 detD(g.q2 - g.q1, p1 - p0, p2 - p0), err);
     }
     std::sort(roots.begin(), roots.end(), [](const Root& u, const Root& v) { return u.t < v.t; });
     {
@@ -768,10 +864,10 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
 
                 gc.faces1 = facesOf[i];
                 gc.faces2 = facesOf[j];
-                TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
+                TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
                 for (const Edge* e : {&e1, &e2})
-                    for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
-                x.planes.push_back(&rec.plane);
+                    for (int p : e->polygons) x.addPlane(s, s.polygons[p]);
+                x.addPlane(s, rec);
                 std::vector<PlaneD> planesD = gc.faces1;
                 planesD.insert(planesD.end(), gc.faces2.begin(), gc.faces2.end());
                 planesD.push_back(gc.rec);
@@ -839,11 +935,11 @@ bool traceOccluderTriple(const ExactScene& s, const Polygon& rec, const Polygon&
     g.faces0 = facePlanesD(s, ea);
     g.faces1 = facePlanesD(s, eb);
     g.faces2 = facePlanesD(s, ec);
-    TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
+    TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
     for (const Edge* e : {&eb, &ec})
-        for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
-    x.planes.push_back(&rec.plane);
-    x.planes.push_back(&lit.plane);
+        for (int p : e->polygons) x.addPlane(s, s.polygons[p]);
+    x.addPlane(s, rec);
+    x.addPlane(s, lit);
     std::vector<PlaneD> planesD = g.faces1;
     planesD.insert(planesD.end(), g.faces2.begin(), g.faces2.end());
     planesD.push_back(g.rec);
