@@ -15,7 +15,8 @@ namespace dmesh::exact {
 /// EEE curves of `light` on `receiver`, appended to `out`. For each light edge e0 = q1q2 and
 /// each pair of occluder edges e1, e2 among `edges` ((edge id, polygon id), silhouettes from the
 /// light) that are silhouettes from e0, do not share a vertex or a face, and pass the
-/// shadow-box test (one lies in the other's shadow box from e0), the critical lines are the
+/// shadow-box test (one lies in the other's shadow box from e0) and have lines through both
+/// that can meet the light's plane on e0 (a double test with a margin), the critical lines are the
 /// lines through L(t) = q1 + t (q2 - q1), t in [0, 1], that meet e1 and e2. A line is valid
 /// where it crosses both segments, between the light (going to its front) and the receiver,
 /// with both edges silhouettes from L(t); its trace R(t) on the receiver plane runs along the
@@ -41,7 +42,8 @@ void eeeCurves(const EventContext& context, int receiver, int light,
 /// on the light's boundary meet the light-edge EEE curves (eeeCurves). Pruned in double before
 /// any exact work: the edges in the shaft of light and receiver, each in the shadow box of the
 /// previous one from the light and in the hull of it and the receiver, silhouettes from each
-/// other; triples with two coplanar edges are left out. Generators: lightEdge -1, occluderEdge,
+/// other, every two with lines through both that can meet the light's plane inside the light;
+/// triples with two coplanar edges are left out. Generators: lightEdge -1, occluderEdge,
 /// occluderEdge2, occluderEdge3 in order from the light, occluder = a polygon of occluderEdge.
 /// Polyline vertices are R(t) exactly (on the quadric of the three edges).
 void eeeOccluderCurves(const EventContext& context, int receiver, int light,
