@@ -710,6 +710,19 @@ bool shareFace(const Edge& e, const Edge& f) {
 
 }  // namespace
 
+bool eeePairMayReachLight(const std::array<double, 4>& light, const std::array<double, 3>& a,
+                          const std::array<double, 3>& b, const std::array<double, 3>& c,
+                          const std::array<double, 3>& d,
+                          const std::vector<std::array<double, 3>>& target) {
+    const PlaneD pl{{light[0], light[1], light[2]}, light[3]};
+    const Real ax = std::abs(pl.n.x), ay = std::abs(pl.n.y), az = std::abs(pl.n.z);
+    const int drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+    const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
+    std::vector<std::array<Real, 2>> t2;
+    for (const auto& p : target) t2.push_back({p[size_t(u)], p[size_t(v)]});
+    return pairMayReach(pl, drop, toV3(a), toV3(b), toV3(c), toV3(d), t2);
+}
+
 std::optional<Point3> eeePoint(const Point3& q1, const Point3& q2, const Point3& a1,
                                const Point3& b1, const Point3& a2, const Point3& b2,
                                const Plane3& plane, const FT& t) {

@@ -50,6 +50,15 @@ void eeeOccluderCurves(const EventContext& context, int receiver, int light,
                        const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
                        EventCounters& counters, std::vector<Curve>& out);
 
+/// The cull of EEE triples on one pair of edges, in double: false only when no line through a
+/// point of segment ab and a point of segment cd meets the plane `light` (a, b, c, d of
+/// a x + b y + c z + d = 0) inside the convex hull of `target` (points of that plane: the light
+/// polygon, or a light edge's two end points).
+bool eeePairMayReachLight(const std::array<double, 4>& light, const std::array<double, 3>& a,
+                          const std::array<double, 3>& b, const std::array<double, 3>& c,
+                          const std::array<double, 3>& d,
+                          const std::vector<std::array<double, 3>>& target);
+
 /// R(t): the point of `plane` on the line through q1 + t (q2 - q1) that meets the lines a1b1 and
 /// a2b2, exactly; nullopt where that line is not unique or is parallel to the plane.
 std::optional<Point3> eeePoint(const Point3& q1, const Point3& q2, const Point3& a1,

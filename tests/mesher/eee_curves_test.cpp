@@ -396,3 +396,73 @@ TEST_CASE("three bars: EEE curves of three occluder edges lie exactly on their q
     CHECK(meshed == m->stats.curvesEEEOccluder);
     CHECK(worst < tol);
 }
+
+TEST_CASE("EEE cull: lines through two segments reach the light plane where expected", "[mesher]") {
+    // Light plane z = 0; e1 at height 1 along x, e2 at height 2 along y. A line through
+    // A = (x, 0, 1) and B = (0, y, 2) meets z = 0 at 2A - B = (2x, -y, 0): the rectangle
+    // [-2, 2] x [-1, 1].
+    const std::array<double, 4> light{0, 0, 1, 0};
+    const std::array<double, 3> a1{-1, 0, 1}, b1{1, 0, 1}, a2{0, -1, 2}, b2{0, 1, 2};
+    auto square = [](double x0, double y0, double x1, double y1) {
+        return std::vector<std::array<double, 3>>{
+            {x0, y0, 0}, {x1, y0, 0}, {x1, y1, 0}, {x0, y1, 0}};
+    };
+    CHECK(eeePairMayReachLight(light, a1, b1, a2, b2, square(-0.5, -0.5, 0.5, 0.5)));
+    CHECK(eeePairMayReachLight(light, a1, b1, a2, b2, square(1.9, 0.9, 3, 3)));
+    CHECK_FALSE(eeePairMayReachLight(light, a1, b1, a2, b2, square(5, 5, 6, 6)));
+    CHECK_FALSE(eeePairMayReachLight(light, a1, b1, a2, b2, square(2.1, -5, 3, 5)));
+    // A light edge: the segment x = 1.9 is reached, x = 2.1 is not.
+    CHECK(eeePairMayReachLight(light, a1, b1, a2, b2, {{1.9, -5, 0}, {1.9, 5, 0}}));
+    CHECK_FALSE(eeePairMayReachLight(light, a1, b1, a2, b2, {{2.1, -5, 0}, {2.1, 5, 0}}));
+    // The segments given in the other order, and the plane with the opposite orientation.
+    CHECK_FALSE(eeePairMayReachLight({0, 0, -1, 0}, a2, b2, a1, b1, square(2.1, -5, 3, 5)));
+    CHECK(eeePairMayReachLight({0, 0, -1, 0}, a2, b2, a1, b1, square(1.9, 0.9, 3, 3)));
+    // A segment crossing the height of the other: some lines are parallel to the plane, no
+    // bound is claimed.
+    CHECK(eeePairMayReachLight(light, a1, b1, {0, -1, 0.5}, {0, 1, 1.5}, square(50, 50, 60, 60)));
+}
+
+TEST_CASE("EEE cull: never drops a pair with a line to a small target around its hit point",
+          "[mesher]") {
+    // Random tilted plane and segments in front of it; a line through random points of both
+    // segments meets the plane at X: a tiny triangle around X must never be culled.
+    uint64_t state = 12345;
+    auto rnd = [&] {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return double(state >> 11) / double(1ull << 53);
+    };
+    int tested = 0;
+    for (int it = 0; it < 2000; ++it) {
+        const std::array<double, 3> n{rnd() - 0.5, rnd() - 0.5, 1.0};
+        const std::array<double, 4> pl{n[0], n[1], n[2], rnd() - 0.5};
+        auto h = [&](const std::array<double, 3>& p) {
+            return pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] + pl[3];
+        };
+        auto point = [&] {
+            return std::array<double, 3>{4 * rnd() - 2, 4 * rnd() - 2, 1 + 3 * rnd()};
+        };
+        const auto a = point(), b = point(), c = point(), d = point();
+        const double la = rnd(), lc = rnd();
+        std::array<double, 3> A, C, X;
+        for (int k = 0; k < 3; ++k) {
+            A[size_t(k)] = a[size_t(k)] + la * (b[size_t(k)] - a[size_t(k)]);
+            C[size_t(k)] = c[size_t(k)] + lc * (d[size_t(k)] - c[size_t(k)]);
+        }
+        const double hA = h(A), hC = h(C);
+        if (!(std::abs(hA - hC) > 1e-3)) continue;
+        for (int k = 0; k < 3; ++k)
+            X[size_t(k)] = (hA * C[size_t(k)] - hC * A[size_t(k)]) / (hA - hC);
+        if (std::abs(X[0]) > 1e3 || std::abs(X[1]) > 1e3) continue;
+        // A small triangle of the plane around X (z from the plane equation).
+        std::vector<std::array<double, 3>> tri;
+        for (const auto& [dx, dy] : {std::make_pair(1e-3, 0.0), std::make_pair(-1e-3, 1e-3),
+                                     std::make_pair(-1e-3, -1e-3)}) {
+            const double x = X[0] + dx, y = X[1] + dy;
+            tri.push_back({x, y, -(pl[0] * x + pl[1] * y + pl[3]) / pl[2]});
+        }
+        ++tested;
+        INFO("iteration " << it);
+        REQUIRE(eeePairMayReachLight(pl, a, b, c, d, tri));
+    }
+    CHECK(tested > 1000);
+}
