@@ -131,6 +131,23 @@ struct FacePlaneView {
     std::vector<FaceSection> sections;
 };
 
+using IvPoint2 = CGAL::Simple_cartesian<Iv>::Point_2;
+
+/// An interval that encloses a result also when an input was unbounded (no NaN bounds).
+Iv sane(const Iv& x) { return x.inf() <= x.sup() ? x : Iv::largest(); }
+
+/// orient2 on intervals (under Protect_FPU_rounding).
+Iv orient2Iv(const IvPoint2& a, const IvPoint2& b, const IvPoint2& x) {
+    return (b.x() - a.x()) * (x.y() - a.y()) - (b.y() - a.y()) * (x.x() - a.x());
+}
+
+/// chordParameter on intervals (under Protect_FPU_rounding): unbounded when the denominator's
+/// interval holds 0.
+Iv chordParameterIv(const IvPoint2& x, const IvPoint2& y, const IvPoint2& l1, const IvPoint2& l2) {
+    const Iv den = (y.x() - x.x()) * (l2.y() - l1.y()) - (y.y() - x.y()) * (l2.x() - l1.x());
+    return sane(-orient2Iv(x, y, l1) / den);
+}
+
 /// A vertex of the overlap of f with the triangle (m, l1, l2), with the side of the triangle
 /// through m that made it (0: the side from m to tri[1], 2: the side from tri[2] to m, -1: a
 /// vertex of f or a point of the chord). Its direction from m is then exactly that of the
@@ -165,12 +182,101 @@ std::vector<OverlapVertex> overlapWithSides(const Polygon& f, const std::array<P
         std::swap(poly, next);
     }
     if (poly.size() < 3) return {};
+    // The area's sign on the points' intervals first, exactly when they cannot decide.
+    {
+        CGAL::Protect_FPU_rounding<true> guard;
+        Iv area(0);
+        const IvPoint2& p0 = CGAL::approx(poly[0].p);
+        for (size_t j = 0; j < poly.size(); ++j)
+            area +=
+                orient2Iv(p0, CGAL::approx(poly[j].p), CGAL::approx(poly[(j + 1) % poly.size()].p));
+        if (area.inf() > 0 || area.sup() < 0) return poly;
+    }
     FT area = 0;
     for (size_t j = 0; j < poly.size(); ++j)
         area += orient2(poly[0].p, poly[j].p, poly[(j + 1) % poly.size()].p);
     if (CGAL::sign(area) == CGAL::ZERO) return {};
     return poly;
 }
+
+/// A number of facePlaneEventHidden (a chord parameter, or a parameter along a section): an
+/// interval that encloses it, and what it is made of, to compute it exactly only when intervals
+/// cannot decide a comparison.
+struct FilteredParam {
+    enum class Kind : unsigned char {
+        Constant,       ///< the integer iv.inf() (0 or 1)
+        Seen,           ///< chordParameter(m, *p, a, b)
+        ChordCrossing,  ///< the chord parameter of the meeting of the chord's line and sec
+        Clip,           ///< the parameter along sec where triangle side `side` crosses it
+    };
+    Iv iv;
+    Kind kind = Kind::Constant;
+    const Point2* p = nullptr;
+    const FaceSection* sec = nullptr;
+    int side = -1;
+    std::optional<FT> exact;
+};
+
+/// The numbers of one chord of facePlaneEventHidden and their exact comparison, on intervals
+/// first.
+class ChordParams {
+public:
+    ChordParams(const Point2& m, const Point2& a, const Point2& b, const std::array<Point2, 3>& tri)
+        : m_(m), a_(a), b_(b), tri_(tri) {
+        ps_.push_back({Iv(0), FilteredParam::Kind::Constant, nullptr, nullptr, -1, {}});
+        ps_.push_back({Iv(1), FilteredParam::Kind::Constant, nullptr, nullptr, -1, {}});
+    }
+    static constexpr int zero = 0, one = 1;  ///< the constants 0 and 1
+
+    int add(const FilteredParam& p) {
+        ps_.push_back(p);
+        return int(ps_.size()) - 1;
+    }
+
+    /// Whether number i < number j, exactly.
+    bool less(int i, int j) {
+        if (i == j) return false;
+        const CGAL::Uncertain<bool> r = ps_[size_t(i)].iv < ps_[size_t(j)].iv;
+        if (CGAL::is_certain(r)) return CGAL::get_certain(r);
+        return exact(i) < exact(j);
+    }
+
+private:
+    const FT& exact(int i) {
+        FilteredParam& p = ps_[size_t(i)];
+        if (!p.exact) p.exact = compute(p);
+        return *p.exact;
+    }
+
+    FT compute(const FilteredParam& p) const {
+        switch (p.kind) {
+            case FilteredParam::Kind::Constant:
+                return FT(int(p.iv.inf()));
+            case FilteredParam::Kind::Seen:
+                return chordParameter(m_, *p.p, a_, b_);
+            case FilteredParam::Kind::ChordCrossing: {
+                // The point a + t (b - a) on the line of the section: orient2 is affine in
+                // its last point.
+                const FT oa = orient2(p.sec->s0, p.sec->s1, a_);
+                const FT ob = orient2(p.sec->s0, p.sec->s1, b_);
+                return oa / (oa - ob);
+            }
+            case FilteredParam::Kind::Clip: {
+                const Point2& ta = tri_[size_t(p.side)];
+                const Point2& tb = tri_[size_t(p.side + 1) % 3];
+                const bool chord = p.side == 1;
+                const FT f0 = chord && p.sec->onChordLine0 ? FT(0) : orient2(ta, tb, p.sec->s0);
+                const FT f1 = chord && p.sec->onChordLine1 ? FT(0) : orient2(ta, tb, p.sec->s1);
+                return f0 / (f0 - f1);
+            }
+        }
+        return FT(0);
+    }
+
+    const Point2 &m_, &a_, &b_;
+    const std::array<Point2, 3>& tri_;
+    std::vector<FilteredParam> ps_;
+};
 
 /// Visibility of a face-plane event at receiver point m (in plane(f)): whether m is strictly
 /// outside f and, through f, sees a chord (the event exists: see facePlanePoint), and the
@@ -179,8 +285,9 @@ std::vector<OverlapVertex> overlapWithSides(const Polygon& f, const std::array<P
 /// of f's overlap with the triangle from m); it is hidden when the sections, clipped to the
 /// triangle and projected from m the same way, cover it. Exact. Parameters of points on the two
 /// sides through m are the chord ends' (0 or 1) without construction, sections on the chord's
-/// line are known from their set-up, and signs come from filtered predicates, so the exact
-/// fallback runs only at true coincidences.
+/// line are known from their set-up, and signs come from filtered predicates. The parameters
+/// are only compared with each other: they are intervals from the points' approximations, and
+/// a parameter's exact value is computed only when a comparison is uncertain on them.
 bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView& view,
                           Poller& poller) {
     const Point2 m2 = f.proj.project(m);
@@ -188,6 +295,13 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
         CGAL::ON_UNBOUNDED_SIDE)
         return false;  // m on f: no event here
     bool event = false;
+    // A cover of the chord parameter (numbers of ChordParams), with the class of the section
+    // end that bounds it on each side (-1: a point made by clipping).
+    struct Cover {
+        int lo, hi;
+        int loId, hiId;
+    };
+    std::vector<Cover> covers;
     for (const auto& chord : view.chords) {
         const Point2& a2 = chord.a;
         const Point2& b2 = chord.b;
@@ -195,31 +309,38 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
         if (turn == CGAL::COLLINEAR) continue;
         const bool swapped = turn == CGAL::RIGHT_TURN;
         const std::array<Point2, 3> tri{m2, swapped ? b2 : a2, swapped ? a2 : b2};
-        // The chord parameter of a point made on side 0 (m to tri[1]) or side 2 (tri[2] to m).
-        const FT tEnd1(swapped ? 1 : 0), tEnd2(swapped ? 0 : 1);
-        auto paramOf = [&](const Point2& p, int side) -> FT {
-            if (side == 0) return tEnd1;
-            if (side == 2) return tEnd2;
-            return chordParameter(m2, p, a2, b2);
-        };
         const auto poly = overlapWithSides(f, tri);
         if (poly.empty()) continue;
         event = true;
-        FT tlo = paramOf(poly[0].p, poly[0].side), thi = tlo;
-        for (size_t j = 1; j < poly.size(); ++j) {
-            const FT t = paramOf(poly[j].p, poly[j].side);
-            if (t < tlo) tlo = t;
-            if (thi < t) thi = t;
-        }
-        const std::array<CGAL::Simple_cartesian<Iv>::Point_2, 3> triA{
-            CGAL::approx(tri[0]), CGAL::approx(tri[1]), CGAL::approx(tri[2])};
-        // A cover of the chord parameter, with the class of the section end that bounds it on
-        // each side (-1: a point made by clipping).
-        struct Cover {
-            FT lo, hi;
-            int loId, hiId;
+        const std::array<IvPoint2, 3> triA{CGAL::approx(tri[0]), CGAL::approx(tri[1]),
+                                           CGAL::approx(tri[2])};
+        const IvPoint2& mA = triA[0];
+        const IvPoint2& aA = swapped ? triA[2] : triA[1];
+        const IvPoint2& bA = swapped ? triA[1] : triA[2];
+        ChordParams ps(m2, a2, b2, tri);
+        // The chord parameter of a point made on side 0 (m to tri[1]) or side 2 (tri[2] to m).
+        const int tEnd1 = swapped ? ChordParams::one : ChordParams::zero;
+        const int tEnd2 = swapped ? ChordParams::zero : ChordParams::one;
+        auto seen = [&](const Point2& p, const IvPoint2& pa) {
+            FilteredParam fp;
+            fp.kind = FilteredParam::Kind::Seen;
+            fp.p = &p;
+            CGAL::Protect_FPU_rounding<true> guard;
+            fp.iv = chordParameterIv(mA, pa, aA, bA);
+            return ps.add(fp);
         };
-        std::vector<Cover> covers;
+        auto paramOf = [&](const OverlapVertex& v) {
+            if (v.side == 0) return tEnd1;
+            if (v.side == 2) return tEnd2;
+            return seen(v.p, CGAL::approx(v.p));
+        };
+        int tlo = paramOf(poly[0]), thi = tlo;
+        for (size_t j = 1; j < poly.size(); ++j) {
+            const int t = paramOf(poly[j]);
+            if (ps.less(t, tlo)) tlo = t;
+            if (ps.less(thi, t)) thi = t;
+        }
+        covers.clear();
         for (const FaceSection& sec : view.sections) {
             poller.tick();
             // Along the chord's line: in the light's plane (a ceiling around the light), not
@@ -230,59 +351,78 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
             bool outside = false;
             {
                 CGAL::Protect_FPU_rounding<true> guard;
-                auto orient = [](const auto& a, const auto& b, const auto& x) {
-                    return (b.x() - a.x()) * (x.y() - a.y()) - (b.y() - a.y()) * (x.x() - a.x());
-                };
                 for (int i = 0; i < 3 && !outside; ++i)
-                    outside = orient(triA[i], triA[(i + 1) % 3], sec.a0).sup() < 0 &&
-                              orient(triA[i], triA[(i + 1) % 3], sec.a1).sup() < 0;
+                    outside = orient2Iv(triA[i], triA[(i + 1) % 3], sec.a0).sup() < 0 &&
+                              orient2Iv(triA[i], triA[(i + 1) % 3], sec.a1).sup() < 0;
             }
             if (outside) continue;
             // The section s0 + u (s1 - s0), u in [lo, hi], clipped to the triangle; loSide and
             // hiSide: the side that set each bound (-1: the section's own end).
             const Point2& s0 = sec.s0;
             const Point2& s1 = sec.s1;
-            FT lo = 0, hi = 1;
+            int lo = ChordParams::zero, hi = ChordParams::one;
             int loSide = -1, hiSide = -1;
             bool empty = false;
             for (int i = 0; i < 3 && !empty; ++i) {
                 const Point2& ta = tri[i];
                 const Point2& tb = tri[(i + 1) % 3];
                 // The chord's side: the section's ends on the chord's line are known.
-                const CGAL::Orientation o0 =
-                    i == 1 && sec.onChordLine0 ? CGAL::COLLINEAR : orientation(ta, tb, s0);
-                const CGAL::Orientation o1 =
-                    i == 1 && sec.onChordLine1 ? CGAL::COLLINEAR : orientation(ta, tb, s1);
+                const bool c0 = i == 1 && sec.onChordLine0, c1 = i == 1 && sec.onChordLine1;
+                const CGAL::Orientation o0 = c0 ? CGAL::COLLINEAR : orientation(ta, tb, s0);
+                const CGAL::Orientation o1 = c1 ? CGAL::COLLINEAR : orientation(ta, tb, s1);
                 if (o0 != CGAL::RIGHT_TURN && o1 != CGAL::RIGHT_TURN) continue;  // inside
                 if (o0 != CGAL::LEFT_TURN && o1 != CGAL::LEFT_TURN) {
                     empty = true;  // outside, or touching at one end only
                     break;
                 }
-                // A strict crossing at u = f0 / (f0 - f1).
-                const FT f0 = i == 1 && sec.onChordLine0 ? FT(0) : orient2(ta, tb, s0);
-                const FT f1 = i == 1 && sec.onChordLine1 ? FT(0) : orient2(ta, tb, s1);
-                const FT u = f0 / (f0 - f1);
+                // A strict crossing at u = f0 / (f0 - f1), f the side's orient2.
+                FilteredParam fu;
+                fu.kind = FilteredParam::Kind::Clip;
+                fu.sec = &sec;
+                fu.side = i;
+                {
+                    CGAL::Protect_FPU_rounding<true> guard;
+                    const IvPoint2& ia = triA[i];
+                    const IvPoint2& ib = triA[(i + 1) % 3];
+                    const Iv f0 = c0 ? Iv(0) : orient2Iv(ia, ib, sec.a0);
+                    const Iv f1 = c1 ? Iv(0) : orient2Iv(ia, ib, sec.a1);
+                    fu.iv = sane(f0 / (f0 - f1));
+                }
+                const int u = ps.add(fu);
                 if (o0 == CGAL::RIGHT_TURN) {  // entering
-                    if (loSide == -1 || lo < u) {
+                    if (loSide == -1 || ps.less(lo, u)) {
                         lo = u;
                         loSide = i;
                     }
-                } else if (hiSide == -1 || u < hi) {
+                } else if (hiSide == -1 || ps.less(u, hi)) {
                     hi = u;
                     hiSide = i;
                 }
             }
-            if (empty || !(lo < hi)) continue;
+            if (empty || !ps.less(lo, hi)) continue;
             // Seen edge-on from m: a cover of zero width, which cannot change the outcome.
             if (orientation(s0, s1, m2) == CGAL::COLLINEAR) continue;
-            const FT t0 = loSide == -1  ? chordParameter(m2, s0, a2, b2)
-                          : loSide == 1 ? chordParameter(m2, s0 + lo * (s1 - s0), a2, b2)
-                                        : paramOf(s0, loSide);
-            const FT t1 = hiSide == -1  ? chordParameter(m2, s1, a2, b2)
-                          : hiSide == 1 ? chordParameter(m2, s0 + hi * (s1 - s0), a2, b2)
-                                        : paramOf(s1, hiSide);
+            // The chord parameter of the clipped section's end: its own end, its meeting with
+            // the chord's line (side 1), or a chord end (sides 0 and 2).
+            auto endParam = [&](int side, const Point2& s, const IvPoint2& sa) {
+                if (side == -1) return seen(s, sa);
+                if (side == 0) return tEnd1;
+                if (side == 2) return tEnd2;
+                FilteredParam fc;
+                fc.kind = FilteredParam::Kind::ChordCrossing;
+                fc.sec = &sec;
+                {
+                    CGAL::Protect_FPU_rounding<true> guard;
+                    const Iv oa = orient2Iv(sec.a0, sec.a1, aA);
+                    const Iv ob = orient2Iv(sec.a0, sec.a1, bA);
+                    fc.iv = sane(oa / (oa - ob));
+                }
+                return ps.add(fc);
+            };
+            const int t0 = endParam(loSide, s0, sec.a0);
+            const int t1 = endParam(hiSide, s1, sec.a1);
             const int id0 = loSide == -1 ? sec.id0 : -1, id1 = hiSide == -1 ? sec.id1 : -1;
-            if (t1 < t0)
+            if (ps.less(t1, t0))
                 covers.push_back({t1, t0, id1, id0});
             else
                 covers.push_back({t0, t1, id0, id1});
@@ -290,18 +430,18 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
         // Equal ids: the same point, so the same parameter.
         auto same = [](int a, int b) { return a >= 0 && a == b; };
         std::sort(covers.begin(), covers.end(), [&](const Cover& x, const Cover& y) {
-            return !same(x.loId, y.loId) && x.lo < y.lo;
+            return !same(x.loId, y.loId) && ps.less(x.lo, y.lo);
         });
-        FT reach = tlo;
+        int reach = tlo;
         int reachId = -1;
         for (const Cover& cv : covers) {
-            if (!same(reachId, cv.loId) && reach < cv.lo) break;
-            if (!same(reachId, cv.hiId) && reach < cv.hi) {
+            if (!same(reachId, cv.loId) && ps.less(reach, cv.lo)) break;
+            if (!same(reachId, cv.hiId) && ps.less(reach, cv.hi)) {
                 reach = cv.hi;
                 reachId = cv.hiId;
             }
         }
-        if (reach < thi) return false;  // part of the chord is seen through f
+        if (ps.less(reach, thi)) return false;  // part of the chord is seen through f
     }
     return event;
 }
