@@ -22,6 +22,20 @@ Box3 chartBox(const Point2& a, const Point2& b) {
     return box;
 }
 
+/// a == b, exact: on the intervals where they decide, without the exception that a failed
+/// interval filter throws.
+bool sameChartPoint(const Point2& a, const Point2& b) {
+    const auto& ia = a.approx();
+    const auto& ib = b.approx();
+    auto apart = [](const CGAL::Interval_nt<false>& x, const CGAL::Interval_nt<false>& y) {
+        return x.sup() < y.inf() || y.sup() < x.inf();
+    };
+    if (apart(ia.x(), ib.x()) || apart(ia.y(), ib.y())) return false;
+    if (ia.x().is_point() && ia.y().is_point() && ib.x().is_point() && ib.y().is_point())
+        return true;  // equal doubles
+    return CGAL::exact(a) == CGAL::exact(b);
+}
+
 }  // namespace
 
 CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point2& r) {
@@ -561,15 +575,25 @@ std::vector<ReceiverMesh::Vertex> ReceiverMesh::sharedVertices() const {
 }
 
 std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& points) const {
-    // Chunks of points in parallel (a floor receives thousands), joined in order. Each walk
-    // starts from the face of the last point of its chunk: the points come along the shared
-    // segments, so the next is usually near (a walk from far away crosses most of the mesh).
-    // Only the kind of location is used, which does not depend on where the walk starts.
+    // Chunks of points in parallel (a floor receives thousands), joined in order.
     constexpr size_t grain = 256;
     const size_t chunks = (points.size() + grain - 1) / grain;
     std::vector<std::vector<Point2>> outs(chunks);
+    // A point on a shared segment (a boundary or D0 constraint) that is a vertex of the
+    // triangulation is a vertex of that constraint (a constrained edge holds no vertex inside),
+    // so it is looked up among the constraints' vertices, by box and then exact equality,
+    // instead of located by a walk through the triangulation (whose exact orientation tests
+    // compute the exact points of every vertex on the way).
+    std::vector<Vertex> vertices;
+    BoxTree vertexTree;
+    if (!points.empty()) {
+        vertices = sharedVertices();
+        std::vector<Box3> boxes;
+        boxes.reserve(vertices.size());
+        for (const Vertex& v : vertices) boxes.push_back(intervalBox(v->point()));
+        vertexTree = BoxTree(std::move(boxes));
+    }
     auto chunk = [&](size_t c) {
-        FaceH hint;
         for (size_t i = c * grain; i < std::min(points.size(), (c + 1) * grain); ++i) {
             const Point2& p = points[i];
             // Only the segments whose boxes hold p can hold it: testing every segment made the
@@ -581,10 +605,13 @@ std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& poi
                     break;
                 }
             if (!on) continue;
-            CdtPlus::Locate_type lt;
-            int li;
-            hint = cdt_->locate(p, lt, li, hint);
-            if (lt != CdtPlus::VERTEX) outs[c].push_back(p);
+            bool vertex = false;
+            for (int k : vertexTree.query(intervalBox(p)))
+                if (sameChartPoint(vertices[size_t(k)]->point(), p)) {
+                    vertex = true;
+                    break;
+                }
+            if (!vertex) outs[c].push_back(p);
         }
     };
     if (chunks > 1)
