@@ -15,6 +15,8 @@ dmesh_room(dmesh_io
 )
 # nlohmann_json is public: writeMeshObj and writeSolution take the JSON object to merge.
 target_link_libraries(dmesh_io PUBLIC dmesh_core dmesh_solver nlohmann_json::nlohmann_json)
+# TBB: the OBJ writer formats its lines in parallel.
+target_link_libraries(dmesh_io PRIVATE TBB::tbb)
 # Debian's libtinygltf (a shared library; tiny_gltf.h is included by gltf_writer.cpp and, for
 # its image decoder, texture_image.cpp only).
 find_package(TinyGLTF REQUIRED)

@@ -1,11 +1,18 @@
 // OBJ/MTL/JSON export of the discontinuity mesh.
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/atomic_file.h"
 #include "io/mesh_obj_writer.h"
@@ -41,6 +48,48 @@ void writeDouble(std::ostream& os, double v) {
     os << buf;
 }
 
+/// Appends v as writeDouble writes it: std::to_chars in the general format with a precision
+/// is specified as printf's %.17g in the C locale.
+void appendDouble(std::string& s, double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v + 0.0, std::chars_format::general, 17);
+    s.append(buf, r.ptr);
+}
+
+void appendInt(std::string& s, long v) {
+    char buf[24];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+}
+
+/// Writes `count` lines in order, each appended to a string by `line(i, s)`: formatted in
+/// parallel, in chunks (on `threads` threads; 0: all), a bounded batch of chunks at a time, and
+/// written in order, so the bytes are those of a serial loop. `wrote` is called once per line.
+template <class Line>
+void writeLines(std::ostream& os, size_t count, int threads, const Line& line,
+                const std::function<void()>& wrote) {
+    constexpr size_t chunk = 2048, batch = 32;
+    std::vector<std::string> text(batch);
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    for (size_t b = 0; b < count; b += chunk * batch) {
+        const size_t e = std::min(count, b + chunk * batch);
+        const size_t chunks = (e - b + chunk - 1) / chunk;
+        arena.execute([&] {
+            tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+                std::string& s = text[c];
+                s.clear();
+                for (size_t i = b + c * chunk; i < std::min(e, b + (c + 1) * chunk); ++i)
+                    line(i, s);
+            });
+        });
+        for (size_t c = 0; c < chunks; ++c) {
+            const size_t lines = std::min(e, b + (c + 1) * chunk) - (b + c * chunk);
+            for (size_t k = 0; k < lines; ++k) wrote();
+            os << text[c];
+        }
+    }
+}
+
 /// MTL: the scene's materials, unchanged.
 void writeMtl(std::ostream& mtl, const DiscontinuityMesh& mesh) {
     mtl << "# dmesh: materials of the discontinuity mesh\n";
@@ -68,30 +117,42 @@ void writeNodesAndPolygons(std::ostream& obj, const DiscontinuityMesh& mesh,
     obj << "# " << mesh.nodes.size() << " nodes, " << mesh.vertices.size() << " vertices, "
         << mesh.triangles.size() << " triangles, " << mesh.curves.size() << " curves\n";
     obj << "mtllib " << mtlName << "\n";
-    for (const auto& n : mesh.nodes) {
-        wrote();
-        const Vec3d& p = mesh.vertices[n.vertex];
-        obj << "v ";
-        writeDouble(obj, p[0]);
-        obj << ' ';
-        writeDouble(obj, p[1]);
-        obj << ' ';
-        writeDouble(obj, p[2]);
-        obj << "\n";
-    }
+    const int threads = mesh.stats.threads;
+    writeLines(
+        obj, mesh.nodes.size(), threads,
+        [&](size_t i, std::string& s) {
+            const Vec3d& p = mesh.vertices[mesh.nodes[i].vertex];
+            s += "v ";
+            appendDouble(s, p[0]);
+            s += ' ';
+            appendDouble(s, p[1]);
+            s += ' ';
+            appendDouble(s, p[2]);
+            s += '\n';
+        },
+        wrote);
+    // The triangles in the order they are written, and the lines that come before some of them
+    // (polygon and group headers) by their place in that order; the headers after the last
+    // triangle are written at the end.
+    std::vector<int> order;
+    order.reserve(mesh.triangles.size());
+    std::vector<size_t> headerAt;
+    std::vector<std::string> headers;
+    std::ostringstream header;
     for (size_t pi = 0; pi < mesh.polygons.size(); ++pi) {
         const MeshPolygon& p = mesh.polygons[pi];
-        obj << "#@polygon " << pi << " face " << p.face << " light " << (p.light ? 1 : 0) << "\n";
+        header << "#@polygon " << pi << " face " << p.face << " light " << (p.light ? 1 : 0)
+               << "\n";
         // The corners as input doubles: the solver builds occluders and patches from them.
-        obj << "#@outline " << pi << ' ' << p.outline.size();
+        header << "#@outline " << pi << ' ' << p.outline.size();
         for (const Vec3d& c : p.outline)
-            for (double x : c) writeDouble(obj << ' ', x);
-        obj << "\n";
+            for (double x : c) writeDouble(header << ' ', x);
+        header << "\n";
         // A polygon merged from several coplanar faces lists them all (its name is the first's).
         if (p.faces.size() > 1) {
-            obj << "#@faces " << pi << ' ' << p.faces.size();
-            for (int f : p.faces) obj << ' ' << f;
-            obj << "\n";
+            header << "#@faces " << pi << ' ' << p.faces.size();
+            for (int f : p.faces) header << ' ' << f;
+            header << "\n";
         }
         for (int hidden = 0; hidden < 2; ++hidden) {
             bool any = false;
@@ -99,17 +160,34 @@ void writeNodesAndPolygons(std::ostream& obj, const DiscontinuityMesh& mesh,
                 const MeshTriangle& tri = mesh.triangles[t];
                 if (tri.hidden != bool(hidden)) continue;
                 if (!any) {
-                    obj << "#@hidden " << hidden << "\n";
-                    obj << "g " << objName(p.name) << (hidden ? "_hidden" : "") << "\n";
-                    obj << "usemtl " << objName(mesh.materials[p.material].name) << "\n";
+                    header << "#@hidden " << hidden << "\n";
+                    header << "g " << objName(p.name) << (hidden ? "_hidden" : "") << "\n";
+                    header << "usemtl " << objName(mesh.materials[p.material].name) << "\n";
+                    headerAt.push_back(order.size());
+                    headers.push_back(header.str());
+                    header.str("");
                     any = true;
                 }
-                wrote();
-                obj << "f " << tri.node[0] + 1 << ' ' << tri.node[1] + 1 << ' ' << tri.node[2] + 1
-                    << "\n";
+                order.push_back(t);
             }
         }
     }
+    writeLines(
+        obj, order.size(), threads,
+        [&](size_t i, std::string& s) {
+            const auto h = std::lower_bound(headerAt.begin(), headerAt.end(), i);
+            if (h != headerAt.end() && *h == i) s += headers[size_t(h - headerAt.begin())];
+            const MeshTriangle& tri = mesh.triangles[size_t(order[i])];
+            s += "f ";
+            appendInt(s, long(tri.node[0]) + 1);
+            s += ' ';
+            appendInt(s, long(tri.node[1]) + 1);
+            s += ' ';
+            appendInt(s, long(tri.node[2]) + 1);
+            s += '\n';
+        },
+        wrote);
+    obj << header.str();
 }
 
 /// The curves as `l` polylines grouped by type, each after its "#@curve" generators line.
