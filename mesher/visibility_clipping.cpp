@@ -465,11 +465,13 @@ bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
 
 /// Whether the segment ab crosses a polygon other than the receiver, the light and the
 /// generators. Candidates come from the box tree along the segment (not its box); each is
-/// decided from interval bounds where they suffice, exactly otherwise.
-bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int receiver, int light,
-             const std::vector<int>& generators, Poller& poller) {
+/// decided from interval bounds where they suffice, exactly otherwise. `ia`, `ib`: interval
+/// bounds of a and b; `a()`, `b()`: the exact points, asked for only by the exact fallback.
+template <class ExactA, class ExactB>
+bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const ExactA& a,
+             const ExactB& b, int receiver, int light, const std::vector<int>& generators,
+             Poller& poller) {
     const ExactScene& s = cx.scene;
-    const IvPoint ia = approxPoint(a), ib = approxPoint(b);
     std::array<double, 3> da, db;
     double pad = 1e-9 * s.bounds.diagonal();
     int k = 0;
@@ -491,10 +493,56 @@ bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int recei
             case Decided::Yes:
                 return true;
             default:
-                return crossesPolygon(s.polygons[c], a, b);
+                return crossesPolygon(s.polygons[c], a(), b());
         }
     });
 }
+
+bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int receiver, int light,
+             const std::vector<int>& generators, Poller& poller) {
+    return blocked(
+        cx, approxPoint(a), approxPoint(b), [&]() -> const Point3& { return a; },
+        [&]() -> const Point3& { return b; }, receiver, light, generators, poller);
+}
+
+/// The midpoint of a piece of a curve (chart points a and b) lifted to the receiver's plane:
+/// interval bounds at once (from the points' and the plane's), the exact point only when a test
+/// asks for it.
+class PieceMidpoint {
+public:
+    /// `plane`: interval bounds of the receiver plane's coefficients a, b, c, d.
+    PieceMidpoint(const PlaneProjection& proj, const std::array<Iv, 4>& plane, const Point2& a,
+                  const Point2& b)
+        : proj_(proj), a_(a), b_(b) {
+        CGAL::Protect_FPU_rounding<true> guard;
+        const auto& ia = a.approx();
+        const auto& ib = b.approx();
+        const Iv u = (ia.x() + ib.x()) / 2, v = (ia.y() + ib.y()) / 2;
+        const auto& [A, B, C, D] = plane;
+        auto sane = [](const Iv& x) { return x.inf() <= x.sup() ? x : Iv::largest(); };
+        switch (proj.dropAxis) {
+            case 0:  // (y, z) = (u, v)
+                iv_ = {sane(-(B * u + C * v + D) / A), u, v};
+                break;
+            case 1:  // (z, x) = (u, v)
+                iv_ = {v, sane(-(A * v + C * u + D) / B), u};
+                break;
+            default:
+                iv_ = {u, v, sane(-(A * u + B * v + D) / C)};
+        }
+    }
+    const IvPoint& approx() const { return iv_; }
+    const Point3& exact() const {
+        if (!m_) m_ = proj_.lift(CGAL::midpoint(a_, b_));
+        return *m_;
+    }
+
+private:
+    const PlaneProjection& proj_;
+    const Point2 &a_, &b_;
+    IvPoint iv_;
+    mutable std::optional<Point3> m_;
+};
 
 /// Whether the critical line from receiver point m through occluder vertex w to light point q
 /// passes through the occluder's inside at w: m, or q, strictly behind every face at w. Then w
@@ -682,16 +730,20 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
 /// at m is not a discontinuity: the test of the curve's kind. `generators`: the polygons
 /// allowed on the line; `face` and `view`: the face-plane set-up (face-plane curves only).
 bool pieceHidden(const EventContext& cx, int receiver, const Curve& c, const ClipKind& kind,
-                 const Point3& m, const std::vector<int>& generators, const Polygon* face,
+                 const PieceMidpoint& mid, const std::vector<int>& generators, const Polygon* face,
                  const FacePlaneView& view, Poller& poller) {
     const ExactScene& s = cx.scene;
     const Plane3& lightPlane = s.polygons[c.gen.light].plane;
     const bool ev = kind.ev, oo = kind.oo, fp = kind.fp, eee = kind.eee;
+    if (ev) {  // on the midpoint's intervals: its exact point is rarely needed
+        const Point3& l = s.points[c.gen.lightVertex];
+        return blocked(
+            cx, mid.approx(), approxPoint(l), [&]() -> const Point3& { return mid.exact(); },
+            [&]() -> const Point3& { return l; }, receiver, c.gen.light, generators, poller);
+    }
+    const Point3& m = mid.exact();
     bool hidden = false;
-    if (ev) {
-        hidden =
-            blocked(cx, m, s.points[c.gen.lightVertex], receiver, c.gen.light, generators, poller);
-    } else if (oo) {
+    if (oo) {
         const Point3& w = s.points[c.gen.occluderVertex];
         const auto wq = m == w ? std::nullopt : toLight(lightPlane, m, Line3(m, w));
         hidden = wq && (entersCorner(s, c.gen.occluderVertex, m, *wq, receiver, c.gen.light) ||
@@ -753,6 +805,8 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                                     const std::function<void(Curve&&)>* sink) {
     const ExactScene& s = cx.scene;
     const Polygon& rec = s.polygons[receiver];
+    const std::array<Iv, 4> recPlane{rec.proj.plane.a().approx(), rec.proj.plane.b().approx(),
+                                     rec.proj.plane.c().approx(), rec.proj.plane.d().approx()};
     std::vector<CurveSegment> all;
     std::vector<Box3> allBoxes;
     std::vector<size_t> firstSegment(curves.size());  // of each curve in `all`
@@ -848,10 +902,9 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             const std::vector<Point2> cuts =
                 cutPoints(all, segTree, int(ci), int(i), p, q, segLine(ci, i), poller);
             for (size_t k = 0; k + 1 < cuts.size(); ++k) {
-                const Point2 mid = CGAL::midpoint(cuts[k], cuts[k + 1]);
-                const Point3 m = rec.proj.lift(mid);
+                const PieceMidpoint mid(rec.proj, recPlane, cuts[k], cuts[k + 1]);
                 const bool hidden =
-                    pieceHidden(cx, receiver, c, kind, m, generators, face, view, poller);
+                    pieceHidden(cx, receiver, c, kind, mid, generators, face, view, poller);
                 const double len = chartLength(rec.proj, cuts[k], cuts[k + 1]);
                 totalOf[ci] += len;
                 if (hidden) {
