@@ -261,10 +261,21 @@ int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt, const Progre
 /// vertices that land on one grid point are merged (an edge collapse: triangles that lose a corner
 /// are dropped, and a merged vertex's nodes merge where each had a single node on a polygon;
 /// a node left without triangles is dropped where its polygon has another node there).
+/// A hash of double points consistent with == (0 and -0 hash alike), for the lookups by
+/// rounding below: only found or not, so their order is that of the insertions.
+struct Vec3dHash {
+    size_t operator()(const Vec3d& p) const {
+        size_t h = 0;
+        for (double c : p) h = h * 0x9E3779B97F4A7C15ull + std::hash<double>()(c + 0.0);
+        return h;
+    }
+};
+
 void weldNearVertices(DiscontinuityMesh& m, double diagonal,
                       const std::function<void(double)>& report) {
     const double q = std::ldexp(1.0, int(std::ceil(std::log2(std::max(diagonal, 1e-300)))) - 44);
-    std::map<Vec3d, int> ids;
+    std::unordered_map<Vec3d, int, Vec3dHash> ids;
+    ids.reserve(m.vertices.size());
     std::vector<int> remap(m.vertices.size());
     std::vector<Vec3d> merged;
     for (size_t v = 0; v < m.vertices.size(); ++v) {
@@ -971,7 +982,7 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress)
     }
     // Equal exact points round alike, so vertices are told apart by their rounding first and
     // compared exactly only where two roundings coincide (on exact values already computed).
-    std::map<Vec3d, std::vector<std::pair<const Point3*, int>>> vertexIds;
+    std::unordered_map<Vec3d, std::vector<std::pair<const Point3*, int>>, Vec3dHash> vertexIds;
     auto vertexId = [&](const Point3& p, const Vec3d& d) {
         auto& same = vertexIds[d];
         for (const auto& [q, id] : same)
