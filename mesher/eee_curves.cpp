@@ -49,6 +49,7 @@ FT evalPlane(const Plane3& p, const Point3& q) {
 struct Triple {
     V3 q1, q2, a1, b1, a2, b2;
     PlaneD rec, light;
+    Real lightNorm = 0;                  ///< norm(light.n)
     std::vector<PlaneD> faces1, faces2;  ///< face planes of e1, e2 (not two: always silhouette)
     V3 lo, hi;                           ///< the receiver's box, padded
     /// Three occluder edges: q1q2 is the occluder edge e0 (not on the light), the line through
@@ -92,6 +93,10 @@ Sample evaluate(const Triple& g, Real t) {
     Sample out;
     if (!(t >= 0 && t <= 1)) return out;
     const V3 P = g.q1 + t * (g.q2 - g.q1);
+    // On a light edge the line starts at P: its conditions on P alone first (they are cheap).
+    if (!g.viaOccluder &&
+        (!(g.rec.eval(P) > 0) || !silhouetteFrom(g.faces1, P) || !silhouetteFrom(g.faces2, P)))
+        return out;
     const V3 n1 = cross(g.a1 - P, g.b1 - P), n2 = cross(g.a2 - P, g.b2 - P);
     V3 d = cross(n1, n2);
     const Real dn = norm(d);
@@ -101,7 +106,7 @@ Sample evaluate(const Triple& g, Real t) {
     V3 L = P;
     if (g.viaOccluder) {
         const Real hd = dot(g.light.n, d);
-        if (!(std::abs(hd) > 1e-12L * dn * norm(g.light.n))) return out;
+        if (!(std::abs(hd) > 1e-12L * dn * g.lightNorm)) return out;
         L = P + (-g.light.eval(P) / hd) * d;
         if (!insideLight(g, L)) return out;
     }
@@ -110,7 +115,7 @@ Sample evaluate(const Triple& g, Real t) {
         d = Real(-1) * d;
         dl = -dl;
     }
-    if (!(dl > 1e-12L * dn * norm(g.light.n))) return out;  // must go to the light's front
+    if (!(dl > 1e-12L * dn * g.lightNorm)) return out;  // must go to the light's front
     const Real hL = g.rec.eval(L), hd = dot(g.rec.n, d);
     if (!(hL > 0) || !(hd < 0)) return out;
     const Real sR = -hL / hd;
@@ -198,22 +203,83 @@ double boundary(const Triple& g, double valid, double invalid) {
     return valid;
 }
 
-void addRoot(const FT& f0, const FT& f1, std::vector<FT>& ts) {
-    if (CGAL::sign(f1) == CGAL::ZERO) return;
-    const FT t = -f0 / f1;
-    if (CGAL::sign(t) == CGAL::POSITIVE && t < 1) ts.push_back(t);
-}
-
 void addRootD(Real f0, Real f1, std::vector<Real>& ts) {
     if (f1 == 0) return;
     const Real t = -f0 / f1;
     if (t > 0 && t < 1) ts.push_back(t);
 }
 
+/// A chart point in double from its current interval: the centre and a radius that covers the
+/// interval (conservative whatever the interval is).
+struct DiscD {
+    double x = 0, y = 0, r = 0;
+};
+DiscD discOf(const Point2& p) {
+    const auto& a = p.approx();
+    const double x = 0.5 * (a.x().inf() + a.x().sup()), y = 0.5 * (a.y().inf() + a.y().sup());
+    const double hx = std::max(a.x().sup() - x, x - a.x().inf());
+    const double hy = std::max(a.y().sup() - y, y - a.y().inf());
+    return {x, y, std::sqrt(hx * hx + hy * hy) * (1 + 1e-15)};
+}
+
+/// The receiver's outline in double, to show cheaply that a chord lies inside it.
+struct OutlineD {
+    std::vector<DiscD> v;
+    double margin = 0;  ///< covers the rounding of the tests and the outline's intervals
+
+    explicit OutlineD(const Polygon& rec) {
+        double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL}, r = 0;
+        for (const Point2& p : rec.outline) {
+            v.push_back(discOf(p));
+            lo[0] = std::min(lo[0], v.back().x);
+            lo[1] = std::min(lo[1], v.back().y);
+            hi[0] = std::max(hi[0], v.back().x);
+            hi[1] = std::max(hi[1], v.back().y);
+            r = std::max(r, v.back().r);
+        }
+        margin = 1e-9 * std::hypot(hi[0] - lo[0], hi[1] - lo[1]) + r;
+    }
+
+    static double segmentDistance(double px, double py, double ax, double ay, double bx,
+                                  double by) {
+        const double ex = bx - ax, ey = by - ay, len2 = ex * ex + ey * ey;
+        double u = len2 > 0 ? ((px - ax) * ex + (py - ay) * ey) / len2 : 0;
+        u = std::clamp(u, 0.0, 1.0);
+        return std::hypot(px - (ax + u * ex), py - (ay + u * ey));
+    }
+
+    /// True only when every point of every segment between the discs of p and q is strictly
+    /// inside the outline: then the exact clip of chord pq is pq itself.
+    bool holds(const DiscD& p, const DiscD& q) const {
+        const double m = margin + std::max(p.r, q.r);
+        if (!std::isfinite(m) || !std::isfinite(p.x + p.y + q.x + q.y)) return false;
+        bool in = false;
+        for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
+            const DiscD &a = v[i], &b = v[j];
+            // Crossing the chord (double orientations), or nearer to it than the margin.
+            const double oa = (q.x - p.x) * (a.y - p.y) - (q.y - p.y) * (a.x - p.x);
+            const double ob = (q.x - p.x) * (b.y - p.y) - (q.y - p.y) * (b.x - p.x);
+            const double op = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+            const double oq = (b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x);
+            if ((oa > 0) != (ob > 0) && (op > 0) != (oq > 0)) return false;
+            if (!(segmentDistance(p.x, p.y, a.x, a.y, b.x, b.y) > m) ||
+                !(segmentDistance(q.x, q.y, a.x, a.y, b.x, b.y) > m) ||
+                !(segmentDistance(a.x, a.y, p.x, p.y, q.x, q.y) > m) ||
+                !(segmentDistance(b.x, b.y, p.x, p.y, q.x, q.y) > m))
+                return false;
+            // Crossing parity of p's horizontal ray (p is far from every edge).
+            if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
+                in = !in;
+        }
+        return in;
+    }
+};
+
 /// Splits the 2D polyline into its parts inside the receiver (chords clipped exactly) and
 /// appends them as curves.
 void emitClipped(const Polygon& rec, const std::vector<Point2>& pts, const CurveGenerators& gen,
                  std::vector<Curve>& out) {
+    const OutlineD outlineD(rec);
     Curve cur;
     cur.type = EdgeType::EEE;
     cur.gen = gen;
@@ -225,6 +291,16 @@ void emitClipped(const Polygon& rec, const std::vector<Point2>& pts, const Curve
         const Point2& p = pts[i];
         const Point2& q = pts[i + 1];
         if (p == q) continue;
+        if (outlineD.holds(discOf(p), discOf(q))) {
+            // The chord is inside: its clip is itself (the same points as the exact clip's).
+            if (cur.points.empty() ||
+                (!CGAL::identical(cur.points.back(), p) && cur.points.back() != p)) {
+                flush();
+                cur.points.push_back(p);
+            }
+            cur.points.push_back(q);
+            continue;
+        }
         for (const auto& [u0, u1] : clipLineToPolygon(rec.outline, p, q - p)) {
             const FT lo = CGAL::max(u0, FT(0)), hi = CGAL::min(u1, FT(1));
             if (!(lo < hi)) continue;
@@ -293,7 +369,102 @@ struct ShadowWedge {
 struct TripleExact {
     const Point3 *q1, *q2, *a1, *b1, *a2, *b2;
     std::vector<const Plane3*> planes;
+    /// Per plane, three input vertices of its polygon that span it (in double, exact values):
+    /// where L(t) crosses it is then found in long double from exact data.
+    std::vector<std::array<V3, 3>> planeVertices;
+
+    void addPlane(const ExactScene& s, const Polygon& p) {
+        planes.push_back(&p.plane);
+        // The first vertex, the one farthest from it, and the one farthest from their line.
+        const V3 p0 = toV3(s.pointsD[p.vertices[0]]);
+        V3 p1 = p0, p2 = p0;
+        Real best = -1;
+        for (int v : p.vertices) {
+            const V3 q = toV3(s.pointsD[v]);
+            if (dot(q - p0, q - p0) > best) best = dot(q - p0, q - p0), p1 = q;
+        }
+        best = -1;
+        for (int v : p.vertices) {
+            const V3 q = toV3(s.pointsD[v]), c = cross(p1 - p0, q - p0);
+            if (dot(c, c) > best) best = dot(c, c), p2 = q;
+        }
+        planeVertices.push_back({p0, p1, p2});
+    }
 };
+
+/// False only when no line through a point of segment ab and a point of segment cd meets the
+/// light's plane within the convex outline `target` (in the chart of the light's plane that
+/// drops axis `drop`; two points: a segment), with a wide margin: every critical line of a
+/// triple passes through each of its three edges and meets the light's plane on the light edge
+/// or in the light. For A on ab and B on cd (where the light's plane function h differs) that
+/// point is X = (h(A) B - h(B) A) / (h(A) - h(B)): with the sign of h(A) - h(B) the same at the
+/// four corners, X runs over a region inside the convex hull of the images of the corners, which
+/// is tested for a separating line with the target.
+bool pairMayReach(const PlaneD& light, int drop, const V3& a, const V3& b, const V3& c, const V3& d,
+                  const std::vector<std::array<Real, 2>>& target) {
+    const Real h[4] = {light.eval(a), light.eval(b), light.eval(c), light.eval(d)};
+    const V3* pts[4] = {&a, &b, &c, &d};
+    const Real hMax = std::max({std::abs(h[0]), std::abs(h[1]), std::abs(h[2]), std::abs(h[3])});
+    std::array<std::array<Real, 2>, 4> x;
+    int sign = 0, n = 0;
+    const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
+    Real extent = 0;
+    for (int i = 0; i < 2; ++i)
+        for (int j = 2; j < 4; ++j) {
+            const Real dh = h[i] - h[j];
+            if (!(std::abs(dh) > 1e-2L * hMax)) return true;  // near parallel: no bound
+            const int sg = dh > 0 ? 1 : -1;
+            if (sign != 0 && sg != sign) return true;  // through infinity
+            sign = sg;
+            const V3 X = (1 / dh) * (h[i] * *pts[j] - h[j] * *pts[i]);
+            const Real c3[3] = {X.x, X.y, X.z};
+            x[size_t(n++)] = {c3[u], c3[v]};
+            extent = std::max({extent, std::abs(c3[u]), std::abs(c3[v])});
+        }
+    for (const auto& t : target) extent = std::max({extent, std::abs(t[0]), std::abs(t[1])});
+    if (!std::isfinite(extent)) return true;
+    const Real margin = 1e-6L * extent;
+    // A line through p and q with every point of `in` on its left (or on it) and every point of
+    // `out` to its right by more than the margin separates them.
+    auto separates = [&](const std::array<Real, 2>& p, const std::array<Real, 2>& q, const auto& in,
+                         const auto& outside) {
+        const Real ex = q[0] - p[0], ey = q[1] - p[1], len = std::sqrt(ex * ex + ey * ey);
+        if (!(len > margin)) return false;
+        auto side = [&](const std::array<Real, 2>& r) {
+            return (ex * (r[1] - p[1]) - ey * (r[0] - p[0])) / len;
+        };
+        Real inMin = HUGE_VALL, outMax = -HUGE_VALL;
+        for (const auto& r : in) inMin = std::min(inMin, side(r));
+        for (const auto& r : outside) outMax = std::max(outMax, side(r));
+        if (inMin >= -margin && outMax < -2 * margin) return true;
+        Real inMax = -HUGE_VALL, outMin = HUGE_VALL;
+        for (const auto& r : in) inMax = std::max(inMax, side(r));
+        for (const auto& r : outside) outMin = std::min(outMin, side(r));
+        return inMax <= margin && outMin > 2 * margin;
+    };
+    for (size_t i = 0; i < target.size(); ++i)
+        if (separates(target[i], target[(i + 1) % target.size()], target, x)) return false;
+    for (size_t i = 0; i < x.size(); ++i)
+        for (size_t j = i + 1; j < x.size(); ++j)
+            if (separates(x[i], x[j], x, target)) return false;
+    return true;
+}
+
+/// False only when the triple has no critical line (pairMayReach on its pairs of edges).
+bool tripleMayReach(const Triple& g) {
+    const V3 n = g.light.n;
+    const Real ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+    const int drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+    if (!g.viaOccluder) {
+        const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
+        const Real c1[3] = {g.q1.x, g.q1.y, g.q1.z}, c2[3] = {g.q2.x, g.q2.y, g.q2.z};
+        const std::vector<std::array<Real, 2>> edge{{c1[u], c1[v]}, {c2[u], c2[v]}};
+        return pairMayReach(g.light, drop, g.a1, g.b1, g.a2, g.b2, edge);
+    }
+    return pairMayReach(g.light, drop, g.a1, g.b1, g.a2, g.b2, g.light2) &&
+           pairMayReach(g.light, drop, g.q1, g.q2, g.a1, g.b1, g.light2) &&
+           pairMayReach(g.light, drop, g.q1, g.q2, g.a2, g.b2, g.light2);
+}
 
 /// One triple (see eeeCurves): the valid t-ranges (exact bounds where a condition is linear in
 /// t: `x.planes` in exact arithmetic and `planesD` in long double, the lines through an end point
@@ -307,6 +478,7 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
                  std::vector<Curve>& out) {
     const Point3 &q1 = *x.q1, &q2 = *x.q2, &a1 = *x.a1, &b1 = *x.b1, &a2 = *x.a2, &b2 = *x.b2;
     const size_t before = out.size();
+    if (!tripleMayReach(g)) return false;
     // Bounds of the t-intervals where the linear conditions keep one value: the line through
     // L(t) and an end point of one edge meets the other's line; L(t) on one of the planes.
     auto detD = [](const V3& p, const V3& q, const V3& r) { return dot(p, cross(q, r)); };
@@ -334,45 +506,156 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         }
     if (!any) return false;
 
-    std::vector<FT> roots{FT(0), FT(1)};
-    for (const auto& [v, a, b] : {std::make_tuple(&a1, &a2, &b2), std::make_tuple(&b1, &a2, &b2),
-                                  std::make_tuple(&a2, &a1, &b1), std::make_tuple(&b2, &a1, &b1)}) {
-        const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
-        addRoot((q1 - *v) * c, (q2 - q1) * c, roots);
+    // The same bounds exactly, each with its value in long double from the double data (what
+    // the samples start from: no exact value is made for a bound that no curve ends at).
+    struct Root {
+        FT t;
+        double approx;
+        bool stable = false;  ///< approx is the exact value's double
+        double err = 0;       ///< approx is within err of t
+    };
+    std::vector<Root> roots{{FT(0), 0.0, true, 0.0}, {FT(1), 1.0, true, 0.0}};
+    // f0d, f1d: f0 and f1 in long double, both within err of them. A bound whose long double
+    // value may be off by more than 1e-12 takes its exact value's double at once.
+    auto addRootX = [&](const FT& f0, const FT& f1, Real f0d, Real f1d, Real err) {
+        if (CGAL::sign(f1) == CGAL::ZERO) return;
+        const FT t = -f0 / f1;
+        if (CGAL::sign(t) != CGAL::POSITIVE || !(t < 1)) return;
+        const Real td = std::clamp(-f0d / f1d, Real(0), Real(1));
+        const Real errT = err * 2 / std::abs(f1d);
+        if (std::abs(f1d) > 2 * err && std::isfinite(td) && errT < 1e-9L)
+            roots.push_back({t, double(td), false, double(errT)});
+        else
+            roots.push_back({t, toDoubleStable(t), true, 0.0});
+    };
+    {
+        const std::array<std::tuple<const Point3*, const Point3*, const Point3*>, 4> vx{
+            std::make_tuple(&a1, &a2, &b2), std::make_tuple(&b1, &a2, &b2),
+            std::make_tuple(&a2, &a1, &b1), std::make_tuple(&b2, &a1, &b1)};
+        const std::array<std::tuple<V3, V3, V3>, 4> vd{
+            std::make_tuple(g.a1, g.a2, g.b2), std::make_tuple(g.b1, g.a2, g.b2),
+            std::make_tuple(g.a2, g.a1, g.b1), std::make_tuple(g.b2, g.a1, g.b1)};
+        for (size_t i = 0; i < vx.size(); ++i) {
+            const auto& [v, a, b] = vx[i];
+            const auto& [vD, aD, bD] = vd[i];
+            const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
+            const Real err =
+                1e-17L * (norm(g.q1 - vD) + norm(g.q2 - g.q1)) * norm(aD - vD) * norm(bD - vD);
+            addRootX((q1 - *v) * c, (q2 - q1) * c, detD(g.q1 - vD, aD - vD, bD - vD),
+                     detD(g.q2 - g.q1, aD - vD, bD - vD), err);
+        }
     }
     // Where an edge crosses the receiver's plane, the line through the crossing point ends the
     // valid part exactly there (on the D0 curve of that contact).
-    for (const auto& [a, b, c, d] :
-         {std::make_tuple(&a1, &b1, &a2, &b2), std::make_tuple(&a2, &b2, &a1, &b1)}) {
-        const FT ha = evalPlane(rec.plane, *a), hb = evalPlane(rec.plane, *b);
-        if (CGAL::sign(ha) * CGAL::sign(hb) >= 0) continue;
-        const Point3 xp = *a + (ha / (ha - hb)) * (*b - *a);
-        const Vector3 cr = CGAL::cross_product(*c - xp, *d - xp);
-        addRoot((q1 - xp) * cr, (q2 - q1) * cr, roots);
+    {
+        const std::array<std::tuple<const Point3*, const Point3*, const Point3*, const Point3*>, 2>
+            ex{std::make_tuple(&a1, &b1, &a2, &b2), std::make_tuple(&a2, &b2, &a1, &b1)};
+        const std::array<std::tuple<V3, V3, V3, V3>, 2> ed{std::make_tuple(g.a1, g.b1, g.a2, g.b2),
+                                                           std::make_tuple(g.a2, g.b2, g.a1, g.b1)};
+        for (size_t i = 0; i < ex.size(); ++i) {
+            const auto& [a, b, c, d] = ex[i];
+            const FT ha = evalPlane(rec.plane, *a), hb = evalPlane(rec.plane, *b);
+            if (CGAL::sign(ha) * CGAL::sign(hb) >= 0) continue;
+            const Point3 xp = *a + (ha / (ha - hb)) * (*b - *a);
+            const Vector3 cr = CGAL::cross_product(*c - xp, *d - xp);
+            const auto& [aD, bD, cD, dD] = ed[i];
+            const Real haD = g.rec.eval(aD), hbD = g.rec.eval(bD);
+            const Real w = haD != hbD ? haD / (haD - hbD) : Real(0.5);
+            const V3 xpD = aD + w * (bD - aD);
+            // (rare: the exact value's double at once)
+            addRootX((q1 - xp) * cr, (q2 - q1) * cr, detD(g.q1 - xpD, cD - xpD, dD - xpD),
+                     detD(g.q2 - g.q1, cD - xpD, dD - xpD), HUGE_VALL);
+        }
     }
-    for (const Plane3* pl : x.planes) {
+    for (size_t i = 0; i < x.planes.size(); ++i) {
+        const Plane3* pl = x.planes[i];
         const FT f0 = evalPlane(*pl, q1);
-        addRoot(f0, evalPlane(*pl, q2) - f0, roots);
+        const auto& [p0, p1, p2] = x.planeVertices[i];
+        const Real err =
+            1e-17L * (norm(g.q1 - p0) + norm(g.q2 - g.q1)) * norm(p1 - p0) * norm(p2 - p0);
+        addRootX(f0, evalPlane(*pl, q2) - f0, detD(g.q1 - p0, p1 - p0, p2 - p0),
+                 detD(g.q2 - g.q1, p1 - p0, p2 - p0), err);
     }
-    std::sort(roots.begin(), roots.end());
-    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+    std::sort(roots.begin(), roots.end(), [](const Root& u, const Root& v) { return u.t < v.t; });
+    {
+        // Equal bounds are one, with the best of their values.
+        size_t n = 0;
+        for (size_t k = 0; k < roots.size(); ++k) {
+            if (n > 0 && roots[n - 1].t == roots[k].t) {
+                Root& r = roots[n - 1];
+                if (roots[k].stable || (!r.stable && roots[k].err < r.err)) r = roots[k];
+                continue;
+            }
+            roots[n++] = roots[k];
+        }
+        roots.resize(n);
+    }
+    // The first and last samples of an interval are 1e-9 of its width inside its bounds: a bound
+    // whose long double value may be off by a sizeable part of that takes its exact double.
+    for (size_t k = 0; k < roots.size(); ++k) {
+        Root& r = roots[k];
+        if (r.stable) continue;
+        double width = HUGE_VAL;
+        if (k > 0) width = std::min(width, r.approx - roots[k - 1].approx);
+        if (k + 1 < roots.size()) width = std::min(width, roots[k + 1].approx - r.approx);
+        if (!(r.err < 1e-13 * width)) {
+            r.approx = toDoubleStable(r.t);
+            r.stable = true;
+        }
+    }
 
     // Valid runs of t, each a list of knots.
     std::vector<std::vector<Knot>> runs;
     Sample lastValid;
-    for (size_t k = 0; k + 1 < roots.size(); ++k) {
-        const double t0 = toDoubleStable(roots[k]), t1 = toDoubleStable(roots[k + 1]);
-        if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
-        // Samples; the end points stand for the exact bounds, evaluated just inside.
-        std::vector<Knot> samples;
-        samples.push_back({t0 + 1e-9 * (t1 - t0), roots[k]});
+    // A bound's double from its exact value (as every double that steers the curve), made only
+    // for the bounds of intervals where some sample is valid.
+    auto stable = [&](Root& r) {
+        if (!r.stable) {
+            r.approx = toDoubleStable(r.t);
+            r.stable = true;
+        }
+    };
+    std::vector<Knot> samples;
+    std::vector<Sample> ev;
+    // Samples of [t0, t1]; the end points stand for the exact bounds, evaluated just inside.
+    auto sampleInterval = [&](double t0, double t1, size_t k) {
+        samples.clear();
+        ev.clear();
+        samples.push_back({t0 + 1e-9 * (t1 - t0), roots[k].t});
         for (int m = 1; m < kSamples; ++m) {
             const double t = t0 + (t1 - t0) * m / kSamples;
             samples.push_back({t, FT(t)});
         }
-        samples.push_back({t1 - 1e-9 * (t1 - t0), roots[k + 1]});
-        std::vector<Sample> ev;
-        for (const Knot& kn : samples) ev.push_back(evaluate(g, kn.t));
+        samples.push_back({t1 - 1e-9 * (t1 - t0), roots[k + 1].t});
+        bool anyValid = false;
+        for (const Knot& kn : samples) {
+            ev.push_back(evaluate(g, kn.t));
+            anyValid |= ev.back().valid;
+        }
+        return anyValid;
+    };
+    for (size_t k = 0; k + 1 < roots.size(); ++k) {
+        // First with the bounds' long double values, then (where a sample is valid, or the
+        // interval looks too short) again with their exact values' doubles.
+        double t0 = roots[k].approx, t1 = roots[k + 1].approx;
+        if (!(t1 - t0 > 1e-12)) {
+            stable(roots[k]);
+            stable(roots[k + 1]);
+            t0 = roots[k].approx;
+            t1 = roots[k + 1].approx;
+            if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
+        }
+        if (!sampleInterval(t0, t1, k)) continue;
+        if (!roots[k].stable || !roots[k + 1].stable) {
+            stable(roots[k]);
+            stable(roots[k + 1]);
+            if (t0 != roots[k].approx || t1 != roots[k + 1].approx) {
+                t0 = roots[k].approx;
+                t1 = roots[k + 1].approx;
+                if (!(t1 - t0 > 1e-12)) continue;
+                sampleInterval(t0, t1, k);
+            }
+        }
         std::vector<Knot> run;
         for (size_t m = 0; m < samples.size(); ++m) {
             if (ev[m].valid) {
@@ -427,6 +710,19 @@ bool shareFace(const Edge& e, const Edge& f) {
 
 }  // namespace
 
+bool eeePairMayReachLight(const std::array<double, 4>& light, const std::array<double, 3>& a,
+                          const std::array<double, 3>& b, const std::array<double, 3>& c,
+                          const std::array<double, 3>& d,
+                          const std::vector<std::array<double, 3>>& target) {
+    const PlaneD pl{{light[0], light[1], light[2]}, light[3]};
+    const Real ax = std::abs(pl.n.x), ay = std::abs(pl.n.y), az = std::abs(pl.n.z);
+    const int drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+    const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
+    std::vector<std::array<Real, 2>> t2;
+    for (const auto& p : target) t2.push_back({p[size_t(u)], p[size_t(v)]});
+    return pairMayReach(pl, drop, toV3(a), toV3(b), toV3(c), toV3(d), t2);
+}
+
 std::optional<Point3> eeePoint(const Point3& q1, const Point3& q2, const Point3& a1,
                                const Point3& b1, const Point3& a2, const Point3& b2,
                                const Plane3& plane, const FT& t) {
@@ -451,6 +747,7 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
     Triple g;
     g.rec = toPlaneD(rec.plane);
     g.light = toPlaneD(lit.plane);
+    g.lightNorm = norm(g.light.n);
     {
         const double pad = 0.02 * rec.box.diagonal();
         g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
@@ -491,6 +788,18 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
         }
         g.q1 = toV3(s.pointsD[le.a]);
         g.q2 = toV3(s.pointsD[le.b]);
+        // Per candidate, shared by its pairs: its shadow wedge from the light edge and its face
+        // planes in double.
+        std::vector<ShadowWedge> wedges;
+        std::vector<std::vector<PlaneD>> facesOf;
+        wedges.reserve(cands.size());
+        facesOf.reserve(cands.size());
+        for (const Cand& c : cands) {
+            const Edge& e = s.edges[c.eid];
+            wedges.emplace_back(g.q1, g.q2, toV3(s.pointsD[e.a]), toV3(s.pointsD[e.b]), g.rec,
+                                scale);
+            facesOf.push_back(facePlanes(e));
+        }
         // The pairs with one edge in the other's shadow box, from a box tree of the candidates
         // (not a scan of all pairs), visited in increasing (i, j) as a scan would.
         std::vector<std::pair<int, int>> pairs;
@@ -523,9 +832,7 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
                 gc.b1 = toV3(s.pointsD[e1.b]);
                 gc.a2 = toV3(s.pointsD[e2.a]);
                 gc.b2 = toV3(s.pointsD[e2.b]);
-                if (!ShadowWedge(gc.q1, gc.q2, gc.a1, gc.b1, gc.rec, scale).meets(gc.a2, gc.b2) &&
-                    !ShadowWedge(gc.q1, gc.q2, gc.a2, gc.b2, gc.rec, scale).meets(gc.a1, gc.b1))
-                    return;
+                if (!wedges[i].meets(gc.a2, gc.b2) && !wedges[j].meets(gc.a1, gc.b1)) return;
                 ++tally.eeeConsidered;
                 const Point3 &a1 = s.points[e1.a], &b1 = s.points[e1.b];
                 const Point3 &a2 = s.points[e2.a], &b2 = s.points[e2.b];
@@ -568,12 +875,12 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
                     return;
                 }
 
-                gc.faces1 = facePlanes(e1);
-                gc.faces2 = facePlanes(e2);
-                TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
+                gc.faces1 = facesOf[i];
+                gc.faces2 = facesOf[j];
+                TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
                 for (const Edge* e : {&e1, &e2})
-                    for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
-                x.planes.push_back(&rec.plane);
+                    for (int p : e->polygons) x.addPlane(s, s.polygons[p]);
+                x.addPlane(s, rec);
                 std::vector<PlaneD> planesD = gc.faces1;
                 planesD.insert(planesD.end(), gc.faces2.begin(), gc.faces2.end());
                 planesD.push_back(gc.rec);
@@ -610,6 +917,7 @@ Triple occluderTripleFrame(const ExactScene& s, const Polygon& rec, const Polygo
     g.viaOccluder = true;
     g.rec = toPlaneD(rec.plane);
     g.light = toPlaneD(lit.plane);
+    g.lightNorm = norm(g.light.n);
     const double pad = 0.02 * rec.box.diagonal();
     g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
     g.hi = {rec.box.hi[0] + pad, rec.box.hi[1] + pad, rec.box.hi[2] + pad};
@@ -640,11 +948,11 @@ bool traceOccluderTriple(const ExactScene& s, const Polygon& rec, const Polygon&
     g.faces0 = facePlanesD(s, ea);
     g.faces1 = facePlanesD(s, eb);
     g.faces2 = facePlanesD(s, ec);
-    TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}};
+    TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
     for (const Edge* e : {&eb, &ec})
-        for (int p : e->polygons) x.planes.push_back(&s.polygons[p].plane);
-    x.planes.push_back(&rec.plane);
-    x.planes.push_back(&lit.plane);
+        for (int p : e->polygons) x.addPlane(s, s.polygons[p]);
+    x.addPlane(s, rec);
+    x.addPlane(s, lit);
     std::vector<PlaneD> planesD = g.faces1;
     planesD.insert(planesD.end(), g.faces2.begin(), g.faces2.end());
     planesD.push_back(g.rec);
