@@ -10,6 +10,7 @@ dmesh_room(dmesh_mesher
   receiver_mesh.cpp
   mesher.cpp
   lazy_once.cpp
+  exact_constructions.cpp
 )
 target_link_libraries(dmesh_mesher PUBLIC dmesh_core PRIVATE CGAL::CGAL TBB::tbb)
 # CGAL's lazy numbers call pthread_once once per node they evaluate exactly; lazy_once.cpp has

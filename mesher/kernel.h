@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "core/bvh.h"
@@ -164,13 +165,19 @@ inline Box3 intervalBox(const Point3& p) {
     return box;
 }
 
+/// A plane's coefficients as integers with one common denominator, computed on first use
+/// (exact_constructions.cpp).
+struct PlaneIntegers;
+std::shared_ptr<const PlaneIntegers> planeIntegers(const Plane3& pl);
+
 /// Exact map from a plane to 2D by dropping one coordinate axis, and back through the plane.
 struct PlaneProjection {
     Plane3 plane;
-    int dropAxis = 2;  ///< the axis of the largest |normal| component
+    int dropAxis = 2;                               ///< the axis of the largest |normal| component
+    std::shared_ptr<const PlaneIntegers> integers;  ///< of `plane`, for lift()
 
     PlaneProjection() = default;
-    explicit PlaneProjection(const Plane3& pl) : plane(pl) {
+    explicit PlaneProjection(const Plane3& pl) : plane(pl), integers(planeIntegers(pl)) {
         const FT a = CGAL::abs(pl.a()), b = CGAL::abs(pl.b()), c = CGAL::abs(pl.c());
         dropAxis = (a >= b && a >= c) ? 0 : (b >= c ? 1 : 2);
     }
@@ -196,27 +203,10 @@ struct PlaneProjection {
                 return Vector2(v.x(), v.y());
         }
     }
-    /// The point of the plane whose projection is q (exact: solves the plane equation).
-    Point3 lift(const Point2& q) const {
-        const FT& A = plane.a();
-        const FT& B = plane.b();
-        const FT& C = plane.c();
-        const FT& D = plane.d();
-        switch (dropAxis) {
-            case 0: {  // (y, z) = (q.x, q.y)
-                FT y = q.x(), z = q.y();
-                return Point3(-(B * y + C * z + D) / A, y, z);
-            }
-            case 1: {  // (z, x) = (q.x, q.y)
-                FT z = q.x(), x = q.y();
-                return Point3(x, -(A * x + C * z + D) / B, z);
-            }
-            default: {
-                FT x = q.x(), y = q.y();
-                return Point3(x, y, -(A * x + B * y + D) / C);
-            }
-        }
-    }
+    /// The point of the plane whose projection is q (exact: solves the plane equation). One
+    /// lazy node: the dropped coordinate -(B u + C v + D) / A is evaluated in integers from the
+    /// plane's integer coefficients and q's exact coordinates, with one rational normalisation.
+    Point3 lift(const Point2& q) const;
     /// +1 when the projection keeps the plane's orientation (front-facing CCW stays CCW).
     int orientationSign() const {
         const FT n = dropAxis == 0 ? plane.a() : (dropAxis == 1 ? plane.b() : plane.c());
@@ -224,36 +214,35 @@ struct PlaneProjection {
     }
 };
 
-/// A line a x + b y + c = 0 of a chart, with exact coefficients. Built once from input data (a
-/// plane and the chart's plane, or two chart points) and shared by the points made on it, so
-/// that those points are a few exact steps from the input: meet() is one level of Cramer's
-/// rule over the coefficients, whatever made the lines.
+/// A line a x + b y + c = 0 of a chart, exact. Built once from input data (a plane and the
+/// chart's plane, or two chart points) and shared by the points made on it, so that those
+/// points are one exact step from the input: meet() is Cramer's rule over the coefficients,
+/// whatever made the lines. The line holds the intervals of its coefficients and computes, on
+/// first use and once for all its points, integer coefficients (a positive multiple of the
+/// rational ones, exact_constructions.cpp), so that a meet() is a few integer products and one
+/// rational normalisation per coordinate.
+struct ChartLineRep;
 struct ChartLine {
-    FT a, b, c;
+    std::shared_ptr<const ChartLineRep> rep;
 };
 
-/// The line through the chart points p and q (p != q).
-inline ChartLine lineThrough(const Point2& p, const Point2& q) {
-    return {p.y() - q.y(), q.x() - p.x(), p.x() * q.y() - q.x() * p.y()};
-}
+/// The line through the chart points p and q (p != q): coefficients (p.y - q.y, q.x - p.x,
+/// p.x q.y - q.x p.y) up to a positive factor.
+ChartLine lineThrough(const Point2& p, const Point2& q);
 
-/// The point where two chart lines meet (they are not parallel), by Cramer's rule.
-inline Point2 meet(const ChartLine& l, const ChartLine& m) {
-    const FT den = l.a * m.b - m.a * l.b;
-    return Point2((l.b * m.c - m.b * l.c) / den, (l.c * m.a - m.c * l.a) / den);
-}
+/// The point where two chart lines meet (they are not parallel), by Cramer's rule: one lazy
+/// node whose interval is Cramer's rule on the coefficients' intervals.
+Point2 meet(const ChartLine& l, const ChartLine& m);
 
 /// The chart line of the plane P0 x + P1 y + P2 z + P3 = 0 where it cuts the plane of `proj`
 /// (the planes are not parallel): P with the dropped coordinate eliminated through the chart's
 /// plane, so the coefficients are two products each of input-plane coefficients.
-inline ChartLine planeLine(const PlaneProjection& proj, const std::array<FT, 4>& P) {
-    const Plane3& R = proj.plane;
-    const std::array<FT, 4> r{R.a(), R.b(), R.c(), R.d()};
-    const int k = proj.dropAxis;
-    const int iu = k == 0 ? 1 : k == 1 ? 2 : 0;
-    const int iv = k == 0 ? 2 : k == 1 ? 0 : 1;
-    return {r[k] * P[iu] - P[k] * r[iu], r[k] * P[iv] - P[k] * r[iv], r[k] * P[3] - P[k] * r[3]};
-}
+ChartLine planeLine(const PlaneProjection& proj, const std::array<FT, 4>& P);
+
+/// The exact coefficients (a, b, c) of a chart line, as computed (a positive multiple of the
+/// rational ones), and their intervals from construction (for tests).
+std::array<FT, 3> coefficients(const ChartLine& l);
+std::array<CGAL::Interval_nt<false>, 3> coefficientIntervals(const ChartLine& l);
 
 /// The coefficients of the plane through `o` with normal `n`.
 inline std::array<FT, 4> planeCoefficients(const Vector3& n, const Point3& o) {

@@ -48,18 +48,19 @@ TEST_CASE("planeLine is the chart trace of a plane on the chart's plane for ever
             const Point3 a(rng.uniform(), rng.uniform(), rng.uniform());
             const Vector3 n(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
             const ChartLine l = planeLine(proj, planeCoefficients(n, a));
+            const std::array<FT, 3> c = coefficients(l);
             auto inter = CGAL::intersection(Plane3(a, n), rec);
             const Line3* line = inter ? boost::get<Line3>(&*inter) : nullptr;
             REQUIRE(line);
             for (int i : {0, 1, -3}) {
                 const Point2 p = proj.project(line->point(i));
-                CHECK(l.a * p.x() + l.b * p.y() + l.c == 0);
+                CHECK(c[0] * p.x() + c[1] * p.y() + c[2] == 0);
             }
             // And a point of the receiver's plane across the line is off it.
             const Vector3 nr = rec.orthogonal_vector();
             const Vector3 across = CGAL::cross_product(nr, CGAL::cross_product(n, nr));
             const Point2 off = proj.project(line->point(0) + across);
-            CHECK(l.a * off.x() + l.b * off.y() + l.c != 0);
+            CHECK(c[0] * off.x() + c[1] * off.y() + c[2] != 0);
         }
     }
 }

@@ -1,0 +1,343 @@
+// The mesher's hot exact constructions as single lazy nodes evaluated in integers: chart lines
+// (lineThrough, planeLine), their meeting points (meet) and the lift of chart points to their
+// plane (PlaneProjection::lift).
+//
+// Built from Epeck's number type, a meet() was a DAG of about ten lazy numbers (three products
+// and differences per line coefficient, Cramer's rule over them), and a lift another six, each
+// of which, evaluated exactly, is one rational operation that normalises its result with gcds.
+// Here a line keeps the intervals of its coefficients and, computed once on first exact use,
+// integer coefficients: a positive multiple of the rational ones, with one common denominator
+// dropped (Cramer's rule does not see the scale of a line). A meeting point is then one node
+// whose interval is Cramer's rule on the coefficient intervals (the same interval operations,
+// in the same order, as the DAG it replaces) and whose exact value is six integer products,
+// three differences and one normalisation per coordinate. Equal rationals are equal canonical
+// fractions, so the exact values are those of the old constructions, bit for bit.
+#include <gmpxx.h>
+
+#include <mutex>
+#include <utility>
+
+#include "kernel.h"
+
+namespace dmesh::exact {
+
+namespace {
+
+using I = CGAL::Interval_nt<false>;
+using ET = FT::ET;  // mpq_class
+using AK = K::Approximate_kernel;
+using EK = K::Exact_kernel;
+using E2A = K::E2A;
+using Protect = CGAL::Protect_FPU_rounding<true>;
+
+static_assert(std::is_same_v<ET, mpq_class>, "the integer evaluation assumes GMP rationals");
+
+/// num / den as a canonical rational (den != 0); consumes both.
+mpq_class ratio(mpz_class& num, mpz_class& den) {
+    mpq_class q;
+    mpz_swap(mpq_numref(q.get_mpq_t()), num.get_mpz_t());
+    mpz_swap(mpq_denref(q.get_mpq_t()), den.get_mpz_t());
+    mpq_canonicalize(q.get_mpq_t());
+    return q;
+}
+
+/// out[i] = v[i] * L, L the least common multiple of the denominators (positive).
+template <size_t N>
+void integerize(const std::array<const mpq_class*, N>& v, std::array<mpz_class, N>& out) {
+    bool same = true;
+    for (size_t i = 1; i < N; ++i) same = same && v[i]->get_den() == v[0]->get_den();
+    if (same) {
+        for (size_t i = 0; i < N; ++i) out[i] = v[i]->get_num();
+        return;
+    }
+    mpz_class L = v[0]->get_den();
+    for (size_t i = 1; i < N; ++i) mpz_lcm(L.get_mpz_t(), L.get_mpz_t(), v[i]->get_den_mpz_t());
+    mpz_class f;
+    for (size_t i = 0; i < N; ++i) {
+        mpz_divexact(f.get_mpz_t(), L.get_mpz_t(), v[i]->get_den_mpz_t());
+        out[i] = v[i]->get_num() * f;
+    }
+}
+
+/// The homogeneous integer coordinates (X, Y, W), W > 0, of a chart point's exact value.
+void homogeneous(const EK::Point_2& p, mpz_class& X, mpz_class& Y, mpz_class& W) {
+    const mpq_class& x = p.x();
+    const mpq_class& y = p.y();
+    if (x.get_den() == y.get_den()) {
+        X = x.get_num();
+        Y = y.get_num();
+        W = x.get_den();
+    } else {
+        X = x.get_num() * y.get_den();
+        Y = y.get_num() * x.get_den();
+        W = x.get_den() * y.get_den();
+    }
+}
+
+}  // namespace
+
+/// A plane's integer coefficients (a positive multiple of the rational ones), on first use.
+struct PlaneIntegers {
+    Plane3 plane;
+    mutable std::once_flag once;
+    mutable std::array<mpz_class, 4> c;
+
+    explicit PlaneIntegers(const Plane3& pl) : plane(pl) {}
+    const std::array<mpz_class, 4>& exact() const {
+        std::call_once(once, [this] {
+            const auto& e = CGAL::exact(plane);
+            const std::array<mpq_class, 4> q{e.a(), e.b(), e.c(), e.d()};
+            integerize<4>({&q[0], &q[1], &q[2], &q[3]}, c);
+        });
+        return c;
+    }
+};
+
+std::shared_ptr<const PlaneIntegers> planeIntegers(const Plane3& pl) {
+    return std::make_shared<const PlaneIntegers>(pl);
+}
+
+/// A chart line: its coefficients' intervals, and integer coefficients on first exact use
+/// (evaluate(), which then lets go of what it was made from).
+struct ChartLineRep {
+    std::array<I, 3> approx;
+    mutable std::once_flag once;
+    mutable std::array<mpz_class, 3> c;
+
+    explicit ChartLineRep(const std::array<I, 3>& a) : approx(a) {}
+    virtual ~ChartLineRep() = default;
+    ChartLineRep(const ChartLineRep&) = delete;
+    ChartLineRep& operator=(const ChartLineRep&) = delete;
+
+    virtual void evaluate() const = 0;
+    const std::array<mpz_class, 3>& exact() const {
+        std::call_once(once, [this] { evaluate(); });
+        return c;
+    }
+};
+
+namespace {
+
+/// The line through two chart points: the cross product of their homogeneous coordinates.
+struct ThroughLine final : ChartLineRep {
+    mutable Point2 p, q;
+    ThroughLine(const std::array<I, 3>& a, const Point2& p_, const Point2& q_)
+        : ChartLineRep(a), p(p_), q(q_) {}
+    void evaluate() const override {
+        mpz_class Xp, Yp, Wp, Xq, Yq, Wq;
+        homogeneous(CGAL::exact(p), Xp, Yp, Wp);
+        homogeneous(CGAL::exact(q), Xq, Yq, Wq);
+        c[0] = Yp * Wq - Yq * Wp;
+        c[1] = Xq * Wp - Xp * Wq;
+        c[2] = Xp * Yq - Xq * Yp;
+        p = Point2();
+        q = Point2();
+    }
+};
+
+/// The trace of the plane P on the chart's plane R: (R_k P_u - P_k R_u, R_k P_v - P_k R_v,
+/// R_k P_3 - P_k R_3) over the integer coefficients of both planes.
+struct PlaneLine final : ChartLineRep {
+    mutable std::shared_ptr<const PlaneIntegers> R;
+    mutable std::array<FT, 4> P;
+    int k, iu, iv;
+    PlaneLine(const std::array<I, 3>& a, std::shared_ptr<const PlaneIntegers> r,
+              const std::array<FT, 4>& p, int k_, int iu_, int iv_)
+        : ChartLineRep(a), R(std::move(r)), P(p), k(k_), iu(iu_), iv(iv_) {}
+    void evaluate() const override {
+        const std::array<mpz_class, 4>& r = R->exact();
+        std::array<mpz_class, 4> q;
+        integerize<4>({&P[0].exact(), &P[1].exact(), &P[2].exact(), &P[3].exact()}, q);
+        const auto K_ = size_t(k), U = size_t(iu), V = size_t(iv);
+        c[0] = r[K_] * q[U] - q[K_] * r[U];
+        c[1] = r[K_] * q[V] - q[K_] * r[V];
+        c[2] = r[K_] * q[3] - q[K_] * r[3];
+        R.reset();
+        P = {};
+    }
+};
+
+/// The chart line that old code built from these coefficients, when integers are not at hand.
+struct FtLine final : ChartLineRep {
+    mutable std::array<FT, 3> f;
+    FtLine(const std::array<I, 3>& a, const std::array<FT, 3>& f_) : ChartLineRep(a), f(f_) {}
+    void evaluate() const override {
+        integerize<3>({&f[0].exact(), &f[1].exact(), &f[2].exact()}, c);
+        f = {};
+    }
+};
+
+using PointRep2 = CGAL::Lazy_rep<AK::Point_2, EK::Point_2, E2A>;
+using PointRep3 = CGAL::Lazy_rep<AK::Point_3, EK::Point_3, E2A>;
+
+/// The meeting point of two chart lines.
+class MeetRep final : public PointRep2 {
+    mutable std::shared_ptr<const ChartLineRep> l_, m_;
+
+public:
+    MeetRep(const AK::Point_2& a, std::shared_ptr<const ChartLineRep> l,
+            std::shared_ptr<const ChartLineRep> m)
+        : PointRep2(a), l_(std::move(l)), m_(std::move(m)) {}
+    void update_exact() const override {
+        const std::array<mpz_class, 3>& L = l_->exact();
+        const std::array<mpz_class, 3>& M = m_->exact();
+        mpz_class den = L[0] * M[1] - M[0] * L[1];
+        mpz_class xn = L[1] * M[2] - M[1] * L[2];
+        mpz_class yn = L[2] * M[0] - M[2] * L[0];
+        mpz_class den2 = den;
+        auto* pet = new typename PointRep2::Indirect(EK::Point_2(ratio(xn, den), ratio(yn, den2)));
+        this->set_at(pet);
+        this->set_ptr(pet);
+        l_.reset();
+        m_.reset();
+    }
+};
+
+/// A chart point lifted to its plane: the dropped coordinate from the plane equation.
+class LiftRep final : public PointRep3 {
+    mutable Point2 q_;
+    mutable std::shared_ptr<const PlaneIntegers> plane_;
+    int axis_;
+
+public:
+    LiftRep(const AK::Point_3& a, const Point2& q, std::shared_ptr<const PlaneIntegers> plane,
+            int axis)
+        : PointRep3(a), q_(q), plane_(std::move(plane)), axis_(axis) {}
+    void update_exact() const override {
+        const std::array<mpz_class, 4>& P = plane_->exact();
+        const EK::Point_2& e = CGAL::exact(q_);
+        const mpq_class& u = e.x();
+        const mpq_class& v = e.y();
+        const int k = axis_;
+        const size_t K_ = size_t(k),
+                     U = k == 0   ? 1
+                         : k == 1 ? 2
+                                  : 0,
+                     V = k == 0   ? 2
+                         : k == 1 ? 0
+                                  : 1;
+        // -(P_u u + P_v v + P_3) / P_k with u = un / ud, v = vn / vd.
+        mpz_class num, den;
+        if (u.get_den() == v.get_den()) {
+            num = P[U] * u.get_num() + P[V] * v.get_num() + P[3] * u.get_den();
+            den = P[K_] * u.get_den();
+        } else {
+            const mpz_class w = u.get_den() * v.get_den();
+            num = P[U] * u.get_num() * v.get_den() + P[V] * v.get_num() * u.get_den() + P[3] * w;
+            den = P[K_] * w;
+        }
+        mpz_neg(num.get_mpz_t(), num.get_mpz_t());
+        mpq_class d = ratio(num, den);
+        auto point = [&]() -> EK::Point_3 {
+            switch (k) {
+                case 0:
+                    return EK::Point_3(std::move(d), u, v);
+                case 1:
+                    return EK::Point_3(v, std::move(d), u);
+                default:
+                    return EK::Point_3(u, v, std::move(d));
+            }
+        };
+        auto* pet = new typename PointRep3::Indirect(point());
+        this->set_at(pet);
+        this->set_ptr(pet);
+        q_ = Point2();
+        plane_.reset();
+    }
+};
+
+}  // namespace
+
+ChartLine lineThrough(const Point2& p, const Point2& q) {
+    const auto& a = p.approx();
+    const auto& b = q.approx();
+    std::array<I, 3> iv;
+    {
+        Protect guard;
+        iv = {a.y() - b.y(), b.x() - a.x(), a.x() * b.y() - b.x() * a.y()};
+    }
+    return {std::make_shared<const ThroughLine>(iv, p, q)};
+}
+
+ChartLine planeLine(const PlaneProjection& proj, const std::array<FT, 4>& P) {
+    const auto& R = proj.plane.approx();
+    const std::array<I, 4> r{R.a(), R.b(), R.c(), R.d()};
+    const std::array<I, 4> p{P[0].approx(), P[1].approx(), P[2].approx(), P[3].approx()};
+    const int k = proj.dropAxis;
+    const int iu = k == 0 ? 1 : k == 1 ? 2 : 0;
+    const int iv = k == 0 ? 2 : k == 1 ? 0 : 1;
+    const auto K_ = size_t(k), U = size_t(iu), V = size_t(iv);
+    std::array<I, 3> a;
+    {
+        Protect guard;
+        a = {r[K_] * p[U] - p[K_] * r[U], r[K_] * p[V] - p[K_] * r[V], r[K_] * p[3] - p[K_] * r[3]};
+    }
+    if (!proj.integers) {
+        const Plane3& pl = proj.plane;
+        const std::array<FT, 4> rf{pl.a(), pl.b(), pl.c(), pl.d()};
+        return {std::make_shared<const FtLine>(
+            a, std::array<FT, 3>{rf[K_] * P[U] - P[K_] * rf[U], rf[K_] * P[V] - P[K_] * rf[V],
+                                 rf[K_] * P[3] - P[K_] * rf[3]})};
+    }
+    return {std::make_shared<const PlaneLine>(a, proj.integers, P, k, iu, iv)};
+}
+
+Point2 meet(const ChartLine& l, const ChartLine& m) {
+    const std::array<I, 3>& a = l.rep->approx;
+    const std::array<I, 3>& b = m.rep->approx;
+    AK::Point_2 approx;
+    {
+        Protect guard;
+        const I den = a[0] * b[1] - b[0] * a[1];
+        approx = AK::Point_2((a[1] * b[2] - b[1] * a[2]) / den, (a[2] * b[0] - b[2] * a[0]) / den);
+    }
+    return Point2(Point2::Rep(new MeetRep(approx, l.rep, m.rep)));
+}
+
+Point3 PlaneProjection::lift(const Point2& q) const {
+    const auto& pa = plane.approx();
+    const I A = pa.a(), B = pa.b(), C = pa.c(), D = pa.d();
+    const auto& qa = q.approx();
+    const I u = qa.x(), v = qa.y();
+    if (!integers) {
+        // A default-constructed projection has no integer plane: the rational formula.
+        const FT a = plane.a(), b = plane.b(), c = plane.c(), d = plane.d();
+        const FT x = q.x(), y = q.y();
+        switch (dropAxis) {
+            case 0:
+                return Point3(-(b * x + c * y + d) / a, x, y);
+            case 1:
+                return Point3(y, -(a * y + c * x + d) / b, x);
+            default:
+                return Point3(x, y, -(a * x + b * y + d) / c);
+        }
+    }
+    AK::Point_3 approx;
+    {
+        // The interval operations of the rational formula, in its order (the coefficients by
+        // increasing axis).
+        Protect guard;
+        switch (dropAxis) {
+            case 0:  // (y, z) = (u, v)
+                approx = AK::Point_3(-(B * u + C * v + D) / A, u, v);
+                break;
+            case 1:  // (z, x) = (u, v)
+                approx = AK::Point_3(v, -(A * v + C * u + D) / B, u);
+                break;
+            default:
+                approx = AK::Point_3(u, v, -(A * u + B * v + D) / C);
+        }
+    }
+    return Point3(Point3::Rep(new LiftRep(approx, q, integers, dropAxis)));
+}
+
+std::array<FT, 3> coefficients(const ChartLine& l) {
+    const std::array<mpz_class, 3>& c = l.rep->exact();
+    return {FT(ET(c[0])), FT(ET(c[1])), FT(ET(c[2]))};
+}
+
+std::array<CGAL::Interval_nt<false>, 3> coefficientIntervals(const ChartLine& l) {
+    return l.rep->approx;
+}
+
+}  // namespace dmesh::exact
