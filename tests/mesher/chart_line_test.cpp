@@ -18,7 +18,200 @@ FT orient(const Point2& a, const Point2& b, const Point2& x) {
     return (b.x() - a.x()) * (x.y() - a.y()) - (b.y() - a.y()) * (x.x() - a.x());
 }
 
+// The rational constructions that the integer ones replace: lazy numbers all the way.
+struct RationalLine {
+    FT a, b, c;
+};
+RationalLine rationalThrough(const Point2& p, const Point2& q) {
+    return {p.y() - q.y(), q.x() - p.x(), p.x() * q.y() - q.x() * p.y()};
+}
+RationalLine rationalPlaneLine(const PlaneProjection& proj, const std::array<FT, 4>& P) {
+    const Plane3& R = proj.plane;
+    const std::array<FT, 4> r{R.a(), R.b(), R.c(), R.d()};
+    const int k = proj.dropAxis;
+    const int iu = k == 0 ? 1 : k == 1 ? 2 : 0;
+    const int iv = k == 0 ? 2 : k == 1 ? 0 : 1;
+    return {r[k] * P[iu] - P[k] * r[iu], r[k] * P[iv] - P[k] * r[iv], r[k] * P[3] - P[k] * r[3]};
+}
+Point2 rationalMeet(const RationalLine& l, const RationalLine& m) {
+    const FT den = l.a * m.b - m.a * l.b;
+    return Point2((l.b * m.c - m.b * l.c) / den, (l.c * m.a - m.c * l.a) / den);
+}
+Point3 rationalLift(const PlaneProjection& proj, const Point2& q) {
+    const FT A = proj.plane.a(), B = proj.plane.b(), C = proj.plane.c(), D = proj.plane.d();
+    switch (proj.dropAxis) {
+        case 0: {
+            FT y = q.x(), z = q.y();
+            return Point3(-(B * y + C * z + D) / A, y, z);
+        }
+        case 1: {
+            FT z = q.x(), x = q.y();
+            return Point3(x, -(A * x + C * z + D) / B, z);
+        }
+        default: {
+            FT x = q.x(), y = q.y();
+            return Point3(x, y, -(A * x + B * y + D) / C);
+        }
+    }
+}
+
+// Evaluated on lines of their own: an exact evaluation narrows the intervals of the numbers
+// it evaluates, and the tests compare intervals as built.
+bool parallel(const RationalLine& l, const RationalLine& m) {
+    return CGAL::sign(l.a * m.b - m.a * l.b) == CGAL::ZERO;
+}
+
+using Iv = CGAL::Interval_nt<false>;
+
+bool contains(const Iv& i, const FT::ET& v) {
+    return (!std::isfinite(i.inf()) || FT::ET(i.inf()) <= v) &&
+           (!std::isfinite(i.sup()) || v <= FT::ET(i.sup()));
+}
+bool same(const Iv& a, const Iv& b) { return a.inf() == b.inf() && a.sup() == b.sup(); }
+
+// The new point and the old one: equal intervals before any exact evaluation, equal exact
+// values, and the interval holds the exact value.
+void checkSame(const Point2& got, const Point2& old) {
+    const auto ga = got.approx(), oa = old.approx();
+    CHECK(same(ga.x(), oa.x()));
+    CHECK(same(ga.y(), oa.y()));
+    REQUIRE(got == old);
+    const auto& e = CGAL::exact(got);
+    CHECK(e.x() == CGAL::exact(old).x());
+    CHECK(e.y() == CGAL::exact(old).y());
+    CHECK(contains(ga.x(), e.x()));
+    CHECK(contains(ga.y(), e.y()));
+}
+void checkSame(const Point3& got, const Point3& old) {
+    const auto ga = got.approx(), oa = old.approx();
+    for (int i = 0; i < 3; ++i) CHECK(same(ga[i], oa[i]));
+    REQUIRE(got == old);
+    const auto& e = CGAL::exact(got);
+    for (int i = 0; i < 3; ++i) {
+        CHECK(e[i] == CGAL::exact(old)[i]);
+        CHECK(contains(ga[i], e[i]));
+    }
+}
+
+// The line's exact coefficients are a positive multiple of the rational ones, and its
+// intervals are those of the rational ones as built (and hold them).
+void checkLine(const ChartLine& l, const RationalLine& r) {
+    const std::array<Iv, 3> iv = coefficientIntervals(l);
+    CHECK(same(iv[0], r.a.approx()));
+    CHECK(same(iv[1], r.b.approx()));
+    CHECK(same(iv[2], r.c.approx()));
+    const std::array<FT, 3> c = coefficients(l);
+    const std::array<FT, 3> o{r.a, r.b, r.c};
+    int nonzero = 0;
+    for (int i = 0; i < 3; ++i) {
+        CHECK(contains(iv[i], CGAL::exact(o[i])));
+        if (CGAL::sign(o[i]) != CGAL::ZERO) nonzero = i;
+    }
+    const FT s = c[nonzero] / o[nonzero];
+    CHECK(CGAL::sign(s) == CGAL::POSITIVE);
+    for (int i = 0; i < 3; ++i) CHECK(c[i] == s * o[i]);
+}
+
+// A random chart point: doubles, or rationals with unrelated denominators (thirds, sevenths),
+// or with a shared one.
+Point2 randomPoint(SplitMix64& rng, int kind) {
+    const double x = rng.uniform() * 4 - 2, y = rng.uniform() * 4 - 2;
+    switch (kind % 3) {
+        case 0:
+            return Point2(x, y);
+        case 1:
+            return Point2(FT(x) / 3, FT(y) / 7);
+        default:
+            return Point2(FT(int(x * 64)) / 11, FT(int(y * 64)) / 11);
+    }
+}
+
 }  // namespace
+
+TEST_CASE("integer meet and lineThrough equal the rational constructions exactly") {
+    SplitMix64 rng = SplitMix64::stream(34, 0);
+    int meets = 0;
+    for (int k = 0; k < 300; ++k) {
+        Point2 s[4];
+        for (int i = 0; i < 4; ++i) s[i] = randomPoint(rng, k + i);
+        // Degenerate inputs: axis-parallel lines (a zero coefficient), a line through the
+        // origin (c = 0), points that are built by meet() themselves.
+        if (k % 5 == 1) s[1] = Point2(s[0].x(), s[1].y());
+        if (k % 5 == 2) s[3] = Point2(s[3].x(), s[2].y());
+        if (k % 5 == 3) s[0] = Point2(0, 0);
+        if (k % 7 == 4)
+            s[2] = meet(lineThrough(s[0], s[3]), lineThrough(s[1], randomPoint(rng, k)));
+        if (s[0] == s[1] || s[2] == s[3]) continue;
+        const ChartLine l = lineThrough(s[0], s[1]), m = lineThrough(s[2], s[3]);
+        const RationalLine rl = rationalThrough(s[0], s[1]), rm = rationalThrough(s[2], s[3]);
+        if (parallel(rationalThrough(s[0], s[1]), rationalThrough(s[2], s[3]))) continue;
+        // (Points first: an exact evaluation narrows the intervals of the rational coefficients.)
+        const Point2 got = meet(l, m), old = rationalMeet(rl, rm);
+        checkLine(l, rl);
+        checkLine(m, rm);
+        checkSame(got, old);
+        ++meets;
+    }
+    CHECK(meets > 250);
+    // Lines through lattice points that meet at a lattice point, and at the origin.
+    checkSame(
+        meet(lineThrough(Point2(-1, 0), Point2(1, 0)), lineThrough(Point2(0, -3), Point2(0, 5))),
+        Point2(0, 0));
+    checkSame(
+        meet(lineThrough(Point2(0, 0), Point2(2, 2)), lineThrough(Point2(4, 0), Point2(0, 4))),
+        Point2(2, 2));
+}
+
+TEST_CASE("integer planeLine meet and lift equal the rational constructions exactly") {
+    SplitMix64 rng = SplitMix64::stream(35, 0);
+    // Receiver planes whose largest normal component is x, y and z, positive and negative, one
+    // through the origin.
+    const std::array<Vector3, 6> normals{Vector3(5, 1, -2),  Vector3(1, -4, 2),
+                                         Vector3(-1, 2, 7),  Vector3(-5, 0, 0),
+                                         Vector3(0.5, 3, 0), Vector3(0, 0, -0.25)};
+    const std::array<Point3, 6> origins{Point3(0.25, -1, 3), Point3(1.0 / 3, 2, -0.5),
+                                        Point3(0, 0, 0),     Point3(0.1, 0.2, 0.3),
+                                        Point3(-2, 0.7, 1),  Point3(0, 0, 1.5)};
+    for (size_t j = 0; j < normals.size(); ++j) {
+        const Plane3 rec(origins[j], normals[j]);
+        const PlaneProjection proj(rec);
+        for (int k = 0; k < 25; ++k) {
+            const Point3 a(rng.uniform(), rng.uniform(), rng.uniform());
+            const Point3 b(rng.uniform(), rng.uniform() - 1, rng.uniform());
+            Vector3 n(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+            if (k % 6 == 0) n = Vector3(0, 1, 0);  // an axis-aligned plane
+            const Vector3 n2(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+            const std::array<FT, 4> P = planeCoefficients(n, a), Q = planeCoefficients(n2, b);
+            const ChartLine l = planeLine(proj, P), m = planeLine(proj, Q);
+            const RationalLine rl = rationalPlaneLine(proj, P), rm = rationalPlaneLine(proj, Q);
+            const RationalLine fresh = rationalPlaneLine(proj, P);
+            if (CGAL::sign(fresh.a) == CGAL::ZERO && CGAL::sign(fresh.b) == CGAL::ZERO) continue;
+            // A plane line met with a line through two chart points, and with another plane.
+            // (Points first: an exact evaluation narrows the intervals of rational numbers.)
+            const Point2 p = randomPoint(rng, k), q = randomPoint(rng, k + 1);
+            const RationalLine rt = rationalThrough(p, q);
+            std::vector<std::pair<Point2, Point2>> meets;
+            if (!parallel(rationalPlaneLine(proj, P), rationalThrough(p, q)))
+                meets.emplace_back(meet(l, lineThrough(p, q)), rationalMeet(rl, rt));
+            if (!parallel(rationalPlaneLine(proj, P), rationalPlaneLine(proj, Q)))
+                meets.emplace_back(meet(l, m), rationalMeet(rl, rm));
+            checkLine(l, rl);
+            for (const auto& [got, old] : meets) {
+                const Point3 y = proj.lift(got), oldY = rationalLift(proj, old);
+                checkSame(got, old);
+                checkSame(y, oldY);
+                CHECK(rec.has_on(y));
+            }
+            // Lifts of chart points of every kind, the origin among them.
+            for (const Point2& c : {p, q, Point2(0, 0), Point2(FT(1) / 3, 0)}) {
+                const Point3 y = proj.lift(c), old = rationalLift(proj, c);
+                checkSame(y, old);
+                CHECK(rec.has_on(y));
+                CHECK(proj.project(y) == c);
+            }
+        }
+    }
+}
 
 TEST_CASE("meet of two chart lines is the crossing p + t (q - p) of their segments") {
     SplitMix64 rng = SplitMix64::stream(31, 0);
