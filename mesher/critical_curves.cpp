@@ -56,15 +56,14 @@ void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, cons
     if (pieces.empty()) return;
     // The chart lines of the wedge's plane and of the planes that bound its trace.
     PieceEnds ends;
-    ends.line = planeLine(rec.proj, planeCoefficients(n, apex));
+    ends.line = planeLine(rec.proj, n, apex);
     std::vector<ChartLine> lines(halfspaces.size() + 1);
     for (int src : {r.loSource, r.hiSource}) {
         if (src < 0) continue;
         const size_t i = size_t(src);
-        lines[i] =
-            i < halfspaces.size()
-                ? planeLine(rec.proj, planeCoefficients(halfspaces[i].first, halfspaces[i].second))
-                : planeLine(rec.proj, planeCoefficients(lit.plane));
+        lines[i] = i < halfspaces.size()
+                       ? planeLine(rec.proj, halfspaces[i].first, halfspaces[i].second)
+                       : planeLine(rec.proj, lit.proj);
     }
     ends.range = &r;
     ends.rangeLines = &lines;
@@ -332,7 +331,7 @@ void EventPass::lightPlaneCut() {
                 CurveGenerators gen;
                 gen.light = light;
                 PieceEnds ends;
-                ends.line = planeLine(rec.proj, planeCoefficients(lit.plane));
+                ends.line = planeLine(rec.proj, lit.proj);
                 ends.clip = &clip;
                 emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out, ends);
             }
@@ -681,9 +680,8 @@ void EventPass::facePlaneCurves() {
             gen.occluder = fid;
             gen.occluderEdge = f.edges[0];
             PieceEnds ends;
-            ends.line = planeLine(rec.proj, planeCoefficients(f.plane));
-            const std::vector<ChartLine> lightLine{
-                planeLine(rec.proj, planeCoefficients(lit.plane))};
+            ends.line = planeLine(rec.proj, f.proj);
+            const std::vector<ChartLine> lightLine{planeLine(rec.proj, lit.proj)};
             ends.range = &r;
             ends.rangeLines = &lightLine;
             ends.clip = &clip;

@@ -41,13 +41,16 @@ mpq_class ratio(mpz_class& num, mpz_class& den) {
     return q;
 }
 
-/// out[i] = v[i] * L, L the least common multiple of the denominators (positive).
+/// out[i] = v[i] * L, L the least common multiple of the denominators (positive; given in
+/// `lcm` when asked for).
 template <size_t N>
-void integerize(const std::array<const mpq_class*, N>& v, std::array<mpz_class, N>& out) {
+void integerize(const std::array<const mpq_class*, N>& v, std::array<mpz_class, N>& out,
+                mpz_class* lcm = nullptr) {
     bool same = true;
     for (size_t i = 1; i < N; ++i) same = same && v[i]->get_den() == v[0]->get_den();
     if (same) {
         for (size_t i = 0; i < N; ++i) out[i] = v[i]->get_num();
+        if (lcm) *lcm = v[0]->get_den();
         return;
     }
     mpz_class L = v[0]->get_den();
@@ -57,6 +60,7 @@ void integerize(const std::array<const mpq_class*, N>& v, std::array<mpz_class, 
         mpz_divexact(f.get_mpz_t(), L.get_mpz_t(), v[i]->get_den_mpz_t());
         out[i] = v[i]->get_num() * f;
     }
+    if (lcm) *lcm = std::move(L);
 }
 
 /// The homogeneous integer coordinates (X, Y, W), W > 0, of a chart point's exact value.
@@ -135,36 +139,60 @@ struct ThroughLine final : ChartLineRep {
     }
 };
 
-/// The trace of the plane P on the chart's plane R: (R_k P_u - P_k R_u, R_k P_v - P_k R_v,
-/// R_k P_3 - P_k R_3) over the integer coefficients of both planes.
+/// The trace of a plane P on the chart's plane R: (R_k P_u - P_k R_u, R_k P_v - P_k R_v,
+/// R_k P_3 - P_k R_3) over the integer coefficients of both planes. `Source` gives P's integer
+/// coefficients (a positive multiple of the rational ones) and lets go of what it holds.
+template <class Source>
 struct PlaneLine final : ChartLineRep {
     mutable std::shared_ptr<const PlaneIntegers> R;
-    mutable std::array<FT, 4> P;
+    mutable Source P;
     int k, iu, iv;
-    PlaneLine(const std::array<I, 3>& a, std::shared_ptr<const PlaneIntegers> r,
-              const std::array<FT, 4>& p, int k_, int iu_, int iv_)
-        : ChartLineRep(a), R(std::move(r)), P(p), k(k_), iu(iu_), iv(iv_) {}
+    PlaneLine(const std::array<I, 3>& a, std::shared_ptr<const PlaneIntegers> r, Source p, int k_,
+              int iu_, int iv_)
+        : ChartLineRep(a), R(std::move(r)), P(std::move(p)), k(k_), iu(iu_), iv(iv_) {}
     void evaluate() const override {
         const std::array<mpz_class, 4>& r = R->exact();
         std::array<mpz_class, 4> q;
-        integerize<4>({&P[0].exact(), &P[1].exact(), &P[2].exact(), &P[3].exact()}, q);
+        P.integers(q);
         const auto K_ = size_t(k), U = size_t(iu), V = size_t(iv);
         c[0] = r[K_] * q[U] - q[K_] * r[U];
         c[1] = r[K_] * q[V] - q[K_] * r[V];
         c[2] = r[K_] * q[3] - q[K_] * r[3];
         R.reset();
-        P = {};
+        P = Source();
     }
 };
 
-/// The chart line that old code built from these coefficients, when integers are not at hand.
-struct FtLine final : ChartLineRep {
-    mutable std::array<FT, 3> f;
-    FtLine(const std::array<I, 3>& a, const std::array<FT, 3>& f_) : ChartLineRep(a), f(f_) {}
-    void evaluate() const override {
-        integerize<3>({&f[0].exact(), &f[1].exact(), &f[2].exact()}, c);
-        f = {};
+/// P as four lazy numbers.
+struct FromNumbers {
+    std::array<FT, 4> P;
+    void integers(std::array<mpz_class, 4>& q) const {
+        integerize<4>({&P[0].exact(), &P[1].exact(), &P[2].exact(), &P[3].exact()}, q);
     }
+};
+
+/// P as the plane through o with normal n: (N d_o, -(N . O)) with n = N / d_n, o = O / d_o.
+struct FromNormal {
+    Vector3 n;
+    Point3 o;
+    void integers(std::array<mpz_class, 4>& q) const {
+        const EK::Vector_3& en = CGAL::exact(n);
+        const EK::Point_3& eo = CGAL::exact(o);
+        std::array<mpz_class, 3> N, O;
+        mpz_class L;
+        integerize<3>({&en.x(), &en.y(), &en.z()}, N);
+        integerize<3>({&eo.x(), &eo.y(), &eo.z()}, O, &L);
+        q[0] = N[0] * L;
+        q[1] = N[1] * L;
+        q[2] = N[2] * L;
+        q[3] = -(N[0] * O[0] + N[1] * O[1] + N[2] * O[2]);
+    }
+};
+
+/// P as another polygon's plane, with its cached integers.
+struct FromPlane {
+    std::shared_ptr<const PlaneIntegers> P;
+    void integers(std::array<mpz_class, 4>& q) const { q = P->exact(); }
 };
 
 using PointRep2 = CGAL::Lazy_rep<AK::Point_2, EK::Point_2, E2A>;
@@ -259,10 +287,13 @@ ChartLine lineThrough(const Point2& p, const Point2& q) {
     return {std::make_shared<const ThroughLine>(iv, p, q)};
 }
 
-ChartLine planeLine(const PlaneProjection& proj, const std::array<FT, 4>& P) {
+namespace {
+
+/// The chart line of the plane whose coefficient intervals are p, exact from `source`.
+template <class Source>
+ChartLine planeLineOf(const PlaneProjection& proj, const std::array<I, 4>& p, Source source) {
     const auto& R = proj.plane.approx();
     const std::array<I, 4> r{R.a(), R.b(), R.c(), R.d()};
-    const std::array<I, 4> p{P[0].approx(), P[1].approx(), P[2].approx(), P[3].approx()};
     const int k = proj.dropAxis;
     const int iu = k == 0 ? 1 : k == 1 ? 2 : 0;
     const int iv = k == 0 ? 2 : k == 1 ? 0 : 1;
@@ -272,14 +303,34 @@ ChartLine planeLine(const PlaneProjection& proj, const std::array<FT, 4>& P) {
         Protect guard;
         a = {r[K_] * p[U] - p[K_] * r[U], r[K_] * p[V] - p[K_] * r[V], r[K_] * p[3] - p[K_] * r[3]};
     }
-    if (!proj.integers) {
-        const Plane3& pl = proj.plane;
-        const std::array<FT, 4> rf{pl.a(), pl.b(), pl.c(), pl.d()};
-        return {std::make_shared<const FtLine>(
-            a, std::array<FT, 3>{rf[K_] * P[U] - P[K_] * rf[U], rf[K_] * P[V] - P[K_] * rf[V],
-                                 rf[K_] * P[3] - P[K_] * rf[3]})};
+    return {std::make_shared<const PlaneLine<Source>>(
+        a, proj.integers ? proj.integers : planeIntegers(proj.plane), std::move(source), k, iu,
+        iv)};
+}
+
+}  // namespace
+
+ChartLine planeLine(const PlaneProjection& proj, const std::array<FT, 4>& P) {
+    return planeLineOf(proj, {P[0].approx(), P[1].approx(), P[2].approx(), P[3].approx()},
+                       FromNumbers{P});
+}
+
+ChartLine planeLine(const PlaneProjection& proj, const Vector3& n, const Point3& o) {
+    const auto& na = n.approx();
+    const auto& oa = o.approx();
+    I d;
+    {
+        // The interval operations of planeCoefficients(n, o), in its order.
+        Protect guard;
+        d = -(na.x() * oa.x() + na.y() * oa.y() + na.z() * oa.z());
     }
-    return {std::make_shared<const PlaneLine>(a, proj.integers, P, k, iu, iv)};
+    return planeLineOf(proj, {na.x(), na.y(), na.z(), d}, FromNormal{n, o});
+}
+
+ChartLine planeLine(const PlaneProjection& proj, const PlaneProjection& other) {
+    const auto& pa = other.plane.approx();
+    return planeLineOf(proj, {pa.a(), pa.b(), pa.c(), pa.d()},
+                       FromPlane{other.integers ? other.integers : planeIntegers(other.plane)});
 }
 
 Point2 meet(const ChartLine& l, const ChartLine& m) {
@@ -299,19 +350,6 @@ Point3 PlaneProjection::lift(const Point2& q) const {
     const I A = pa.a(), B = pa.b(), C = pa.c(), D = pa.d();
     const auto& qa = q.approx();
     const I u = qa.x(), v = qa.y();
-    if (!integers) {
-        // A default-constructed projection has no integer plane: the rational formula.
-        const FT a = plane.a(), b = plane.b(), c = plane.c(), d = plane.d();
-        const FT x = q.x(), y = q.y();
-        switch (dropAxis) {
-            case 0:
-                return Point3(-(b * x + c * y + d) / a, x, y);
-            case 1:
-                return Point3(y, -(a * y + c * x + d) / b, x);
-            default:
-                return Point3(x, y, -(a * x + b * y + d) / c);
-        }
-    }
     AK::Point_3 approx;
     {
         // The interval operations of the rational formula, in its order (the coefficients by
@@ -328,7 +366,8 @@ Point3 PlaneProjection::lift(const Point2& q) const {
                 approx = AK::Point_3(u, v, -(A * u + B * v + D) / C);
         }
     }
-    return Point3(Point3::Rep(new LiftRep(approx, q, integers, dropAxis)));
+    return Point3(
+        Point3::Rep(new LiftRep(approx, q, integers ? integers : planeIntegers(plane), dropAxis)));
 }
 
 std::array<FT, 3> coefficients(const ChartLine& l) {

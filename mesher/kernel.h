@@ -238,6 +238,10 @@ Point2 meet(const ChartLine& l, const ChartLine& m);
 /// (the planes are not parallel): P with the dropped coordinate eliminated through the chart's
 /// plane, so the coefficients are two products each of input-plane coefficients.
 ChartLine planeLine(const PlaneProjection& proj, const std::array<FT, 4>& P);
+/// The same for the plane through o with normal n (planeCoefficients(n, o)), evaluated from n
+/// and o in integers, and for the plane of another chart (with that chart's plane integers).
+ChartLine planeLine(const PlaneProjection& proj, const Vector3& n, const Point3& o);
+ChartLine planeLine(const PlaneProjection& proj, const PlaneProjection& other);
 
 /// The exact coefficients (a, b, c) of a chart line, as computed (a positive multiple of the
 /// rational ones), and their intervals from construction (for tests).

@@ -196,6 +196,11 @@ TEST_CASE("integer planeLine meet and lift equal the rational constructions exac
             if (!parallel(rationalPlaneLine(proj, P), rationalPlaneLine(proj, Q)))
                 meets.emplace_back(meet(l, m), rationalMeet(rl, rm));
             checkLine(l, rl);
+            // The plane given by a normal and a point, and by another chart's plane.
+            checkLine(planeLine(proj, n, a), rationalPlaneLine(proj, planeCoefficients(n, a)));
+            const PlaneProjection other(Plane3(b, n2));
+            checkLine(planeLine(proj, other),
+                      rationalPlaneLine(proj, planeCoefficients(other.plane)));
             for (const auto& [got, old] : meets) {
                 const Point3 y = proj.lift(got), oldY = rationalLift(proj, old);
                 checkSame(got, old);
