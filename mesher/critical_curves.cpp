@@ -23,8 +23,8 @@ namespace dmesh::exact {
 void addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, Vector3 u1,
              Vector3 u2) {
     if (CGAL::sign(CGAL::cross_product(u1, u2) * n) == CGAL::NEGATIVE) std::swap(u1, u2);
-    hs.emplace_back(CGAL::cross_product(n, u1), apex);
-    hs.emplace_back(CGAL::cross_product(u2, n), apex);
+    hs.emplace_back(cross(n, u1), apex);
+    hs.emplace_back(cross(u2, n), apex);
 }
 
 void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, const Vector3& n,
@@ -411,17 +411,14 @@ void EventPass::evCurves() {
                 if (cx.planeMisses(vid, e.a, e.b, rec)) return;
                 const Point3& a = s.points[e.a];
                 const Point3& b = s.points[e.b];
-                const Vector3 n = CGAL::cross_product(a - v, b - v);
+                const Vector3 n = cross(a - v, b - v);
                 if (n == CGAL::NULL_VECTOR) return;
                 CurveGenerators gen;
                 gen.light = light;
                 gen.lightVertex = vid;
                 gen.occluder = oid;
                 gen.occluderEdge = eid;
-                addWedge(v, n,
-                         {{CGAL::cross_product(n, a - v), v},
-                          {CGAL::cross_product(b - v, n), v},
-                          {CGAL::cross_product(b - a, n), a}},
+                addWedge(v, n, {{cross(n, a - v), v}, {cross(b - v, n), v}, {cross(b - a, n), a}},
                          EdgeType::EV, gen, into, tally);
             });
     }
@@ -451,15 +448,15 @@ void EventPass::veCurves() {
                 if (!generates) return;
                 const Point3& w = s.points[w_id];
                 const Vector3 d1 = w - q1, d2 = w - q2;
-                const Vector3 n = CGAL::cross_product(d1, d2);
+                const Vector3 n = cross(d1, d2);
                 if (n == CGAL::NULL_VECTOR) return;
                 CurveGenerators gen;
                 gen.light = light;
                 gen.lightEdge = leid;
                 gen.occluder = oid;
                 gen.occluderVertex = w_id;
-                addWedge(w, n, {{CGAL::cross_product(d2, n), w}, {CGAL::cross_product(n, d1), w}},
-                         EdgeType::VE, gen, into, tally);
+                addWedge(w, n, {{cross(d2, n), w}, {cross(n, d1), w}}, EdgeType::VE, gen, into,
+                         tally);
             });
     }
 }
@@ -544,7 +541,7 @@ void EventPass::occluderOccluderCurves() {
                         }
                     if (!vertexSil) continue;
                     ++tally.occluderPairs;
-                    const Vector3 n = CGAL::cross_product(a - w, b - w);
+                    const Vector3 n = cross(a - w, b - w);
                     if (n == CGAL::NULL_VECTOR) continue;
                     int above = 0, below = 0;
                     for (int q : lit.vertices) {
@@ -588,7 +585,7 @@ void EventPass::occluderOccluderCurves() {
                         std::vector<HalfSpace> hs;
                         addCone(hs, w, n, a - w, b - w);
                         addCone(hs, w, n, w - l1, w - l2);
-                        hs.emplace_back(CGAL::cross_product(b - a, n), a);
+                        hs.emplace_back(cross(b - a, n), a);
                         addWedge(w, n, hs, EdgeType::EV, gen, into, tally);
                     }
                 }

@@ -139,6 +139,56 @@ struct ThroughLine final : ChartLineRep {
     }
 };
 
+using VectorRep3 = CGAL::Lazy_rep<AK::Vector_3, EK::Vector_3, E2A>;
+
+/// The rep of a lazy object (CGAL keeps the pointer protected; a member pointer formed in a
+/// derived class reads it from any handle).
+struct HandleRep : CGAL::Handle {
+    static const CGAL::Rep* of(const CGAL::Handle& h) { return h.*(&HandleRep::PTR); }
+};
+
+/// The cross product u x v of two vectors: integer coordinates C over a positive denominator D
+/// (u = U / L_u, v = V / L_v, C = U x V, D = L_u L_v), computed once; the exact value is C / D.
+/// A plane line given this vector as its normal takes C itself (its scale does not matter).
+class CrossRep final : public VectorRep3 {
+    mutable Vector3 u_, v_;
+    mutable std::once_flag once_;
+    mutable std::array<mpz_class, 3> C_;
+    mutable mpz_class D_;
+
+public:
+    CrossRep(const AK::Vector_3& a, const Vector3& u, const Vector3& v)
+        : VectorRep3(a), u_(u), v_(v) {}
+    /// C, and D when asked for.
+    const std::array<mpz_class, 3>& integers(const mpz_class** D = nullptr) const {
+        std::call_once(once_, [this] {
+            const EK::Vector_3& eu = CGAL::exact(u_);
+            const EK::Vector_3& ev = CGAL::exact(v_);
+            std::array<mpz_class, 3> U, V;
+            mpz_class Lu, Lv;
+            integerize<3>({&eu.x(), &eu.y(), &eu.z()}, U, &Lu);
+            integerize<3>({&ev.x(), &ev.y(), &ev.z()}, V, &Lv);
+            C_[0] = U[1] * V[2] - U[2] * V[1];
+            C_[1] = U[2] * V[0] - U[0] * V[2];
+            C_[2] = U[0] * V[1] - U[1] * V[0];
+            D_ = Lu * Lv;
+            u_ = Vector3();
+            v_ = Vector3();
+        });
+        if (D) *D = &D_;
+        return C_;
+    }
+    void update_exact() const override {
+        const mpz_class* D;
+        const std::array<mpz_class, 3>& C = integers(&D);
+        mpz_class x = C[0], y = C[1], z = C[2], dx = *D, dy = *D, dz = *D;
+        auto* pet = new
+            typename VectorRep3::Indirect(EK::Vector_3(ratio(x, dx), ratio(y, dy), ratio(z, dz)));
+        this->set_at(pet);
+        this->set_ptr(pet);
+    }
+};
+
 /// The trace of a plane P on the chart's plane R: (R_k P_u - P_k R_u, R_k P_v - P_k R_v,
 /// R_k P_3 - P_k R_3) over the integer coefficients of both planes. `Source` gives P's integer
 /// coefficients (a positive multiple of the rational ones) and lets go of what it holds.
@@ -176,11 +226,15 @@ struct FromNormal {
     Vector3 n;
     Point3 o;
     void integers(std::array<mpz_class, 4>& q) const {
-        const EK::Vector_3& en = CGAL::exact(n);
-        const EK::Point_3& eo = CGAL::exact(o);
         std::array<mpz_class, 3> N, O;
+        if (const auto* cross = dynamic_cast<const CrossRep*>(HandleRep::of(n))) {
+            N = cross->integers();
+        } else {
+            const EK::Vector_3& en = CGAL::exact(n);
+            integerize<3>({&en.x(), &en.y(), &en.z()}, N);
+        }
+        const EK::Point_3& eo = CGAL::exact(o);
         mpz_class L;
-        integerize<3>({&en.x(), &en.y(), &en.z()}, N);
         integerize<3>({&eo.x(), &eo.y(), &eo.z()}, O, &L);
         q[0] = N[0] * L;
         q[1] = N[1] * L;
@@ -368,6 +422,15 @@ Point3 PlaneProjection::lift(const Point2& q) const {
     }
     return Point3(
         Point3::Rep(new LiftRep(approx, q, integers ? integers : planeIntegers(plane), dropAxis)));
+}
+
+Vector3 cross(const Vector3& u, const Vector3& v) {
+    AK::Vector_3 approx;
+    {
+        Protect guard;
+        approx = AK::Construct_cross_product_vector_3()(u.approx(), v.approx());
+    }
+    return Vector3(Vector3::Rep(new CrossRep(approx, u, v)));
 }
 
 std::array<FT, 3> coefficients(const ChartLine& l) {

@@ -248,6 +248,11 @@ ChartLine planeLine(const PlaneProjection& proj, const PlaneProjection& other);
 std::array<FT, 3> coefficients(const ChartLine& l);
 std::array<CGAL::Interval_nt<false>, 3> coefficientIntervals(const ChartLine& l);
 
+/// The cross product u x v (CGAL::cross_product), as one lazy node evaluated in integers. A
+/// plane line whose normal is such a product takes its integer coordinates without
+/// normalising them.
+Vector3 cross(const Vector3& u, const Vector3& v);
+
 /// The coefficients of the plane through `o` with normal `n`.
 inline std::array<FT, 4> planeCoefficients(const Vector3& n, const Point3& o) {
     return {n.x(), n.y(), n.z(), -(n.x() * o.x() + n.y() * o.y() + n.z() * o.z())};

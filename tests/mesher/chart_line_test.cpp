@@ -198,6 +198,14 @@ TEST_CASE("integer planeLine meet and lift equal the rational constructions exac
             checkLine(l, rl);
             // The plane given by a normal and a point, and by another chart's plane.
             checkLine(planeLine(proj, n, a), rationalPlaneLine(proj, planeCoefficients(n, a)));
+            // A normal made by cross(), whose integer coordinates the line takes unnormalised.
+            const Vector3 u = a - b, w = b - Point3(0.5, FT(1) / 3, 2);
+            const Vector3 nc = cross(u, w), oldN = CGAL::cross_product(u, w);
+            for (int i = 0; i < 3; ++i) CHECK(same(nc.approx()[i], oldN.approx()[i]));
+            checkLine(planeLine(proj, nc, a), rationalPlaneLine(proj, planeCoefficients(oldN, a)));
+            CHECK(nc == oldN);
+            for (int i = 0; i < 3; ++i) CHECK(CGAL::exact(nc)[i] == CGAL::exact(oldN)[i]);
+            CHECK(cross(u, u) == CGAL::NULL_VECTOR);
             const PlaneProjection other(Plane3(b, n2));
             checkLine(planeLine(proj, other),
                       rationalPlaneLine(proj, planeCoefficients(other.plane)));
