@@ -15,7 +15,8 @@ namespace dmesh::exact {
 /// EEE curves of `light` on `receiver`, appended to `out`. For each light edge e0 = q1q2 and
 /// each pair of occluder edges e1, e2 among `edges` ((edge id, polygon id), silhouettes from the
 /// light) that are silhouettes from e0, do not share a vertex or a face, and pass the
-/// shadow-box test (one lies in the other's shadow box from e0), the critical lines are the
+/// shadow-box test (one lies in the other's shadow box from e0) and have lines through both
+/// that can meet the light's plane on e0 (a double test with a margin), the critical lines are the
 /// lines through L(t) = q1 + t (q2 - q1), t in [0, 1], that meet e1 and e2. A line is valid
 /// where it crosses both segments, between the light (going to its front) and the receiver,
 /// with both edges silhouettes from L(t); its trace R(t) on the receiver plane runs along the
@@ -41,12 +42,22 @@ void eeeCurves(const EventContext& context, int receiver, int light,
 /// on the light's boundary meet the light-edge EEE curves (eeeCurves). Pruned in double before
 /// any exact work: the edges in the shaft of light and receiver, each in the shadow box of the
 /// previous one from the light and in the hull of it and the receiver, silhouettes from each
-/// other; triples with two coplanar edges are left out. Generators: lightEdge -1, occluderEdge,
+/// other, every two with lines through both that can meet the light's plane inside the light;
+/// triples with two coplanar edges are left out. Generators: lightEdge -1, occluderEdge,
 /// occluderEdge2, occluderEdge3 in order from the light, occluder = a polygon of occluderEdge.
 /// Polyline vertices are R(t) exactly (on the quadric of the three edges).
 void eeeOccluderCurves(const EventContext& context, int receiver, int light,
                        const std::vector<std::pair<int, int>>& edges, const EventOptions& options,
                        EventCounters& counters, std::vector<Curve>& out);
+
+/// The cull of EEE triples on one pair of edges, in double: false only when no line through a
+/// point of segment ab and a point of segment cd meets the plane `light` (a, b, c, d of
+/// a x + b y + c z + d = 0) inside the convex hull of `target` (points of that plane: the light
+/// polygon, or a light edge's two end points).
+bool eeePairMayReachLight(const std::array<double, 4>& light, const std::array<double, 3>& a,
+                          const std::array<double, 3>& b, const std::array<double, 3>& c,
+                          const std::array<double, 3>& d,
+                          const std::vector<std::array<double, 3>>& target);
 
 /// R(t): the point of `plane` on the line through q1 + t (q2 - q1) that meets the lines a1b1 and
 /// a2b2, exactly; nullopt where that line is not unique or is parallel to the plane.
