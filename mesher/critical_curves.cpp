@@ -24,8 +24,8 @@ bool addCone(std::vector<HalfSpace>& hs, const Point3& apex, const Vector3& n, V
              Vector3 u2) {
     const bool swapped = CGAL::sign(CGAL::cross_product(u1, u2) * n) == CGAL::NEGATIVE;
     if (swapped) std::swap(u1, u2);
-    hs.emplace_back(CGAL::cross_product(n, u1), apex);
-    hs.emplace_back(CGAL::cross_product(u2, n), apex);
+    hs.emplace_back(cross(n, u1), apex);
+    hs.emplace_back(cross(u2, n), apex);
     return swapped;
 }
 
@@ -96,15 +96,14 @@ void traceWedge(const Polygon& rec, const Polygon& lit, const Point3& apex, cons
     if (pieces.empty()) return;
     // The chart lines of the wedge's plane and of the planes that bound its trace.
     PieceEnds ends;
-    ends.line = planeLine(rec.proj, planeCoefficients(n, apex));
+    ends.line = planeLine(rec.proj, n, apex);
     std::vector<ChartLine> lines(halfspaces.size() + 1);
     for (int src : {r.loSource, r.hiSource}) {
         if (src < 0) continue;
         const size_t i = size_t(src);
-        lines[i] =
-            i < halfspaces.size()
-                ? planeLine(rec.proj, planeCoefficients(halfspaces[i].first, halfspaces[i].second))
-                : planeLine(rec.proj, planeCoefficients(lit.plane));
+        lines[i] = i < halfspaces.size()
+                       ? planeLine(rec.proj, halfspaces[i].first, halfspaces[i].second)
+                       : planeLine(rec.proj, lit.proj);
     }
     std::vector<std::optional<Point2>> points;
     if (shared && endKeys) {
@@ -385,7 +384,7 @@ void EventPass::lightPlaneCut() {
                 CurveGenerators gen;
                 gen.light = light;
                 PieceEnds ends;
-                ends.line = planeLine(rec.proj, planeCoefficients(lit.plane));
+                ends.line = planeLine(rec.proj, lit.proj);
                 ends.clip = &clip;
                 emitPieces(rec, p3, d3, pieces, EdgeType::EV, gen, out, ends);
             }
@@ -465,17 +464,14 @@ void EventPass::evCurves() {
                 if (cx.planeMisses(vid, e.a, e.b, rec)) return;
                 const Point3& a = s.points[e.a];
                 const Point3& b = s.points[e.b];
-                const Vector3 n = CGAL::cross_product(a - v, b - v);
+                const Vector3 n = cross(a - v, b - v);
                 if (n == CGAL::NULL_VECTOR) return;
                 CurveGenerators gen;
                 gen.light = light;
                 gen.lightVertex = vid;
                 gen.occluder = oid;
                 gen.occluderEdge = eid;
-                addWedge(v, n,
-                         {{CGAL::cross_product(n, a - v), v},
-                          {CGAL::cross_product(b - v, n), v},
-                          {CGAL::cross_product(b - a, n), a}},
+                addWedge(v, n, {{cross(n, a - v), v}, {cross(b - v, n), v}, {cross(b - a, n), a}},
                          EdgeType::EV, gen, into, tally, {{vid, e.a}, {vid, e.b}, {e.a, e.b}});
             });
     }
@@ -505,15 +501,15 @@ void EventPass::veCurves() {
                 if (!generates) return;
                 const Point3& w = s.points[w_id];
                 const Vector3 d1 = w - q1, d2 = w - q2;
-                const Vector3 n = CGAL::cross_product(d1, d2);
+                const Vector3 n = cross(d1, d2);
                 if (n == CGAL::NULL_VECTOR) return;
                 CurveGenerators gen;
                 gen.light = light;
                 gen.lightEdge = leid;
                 gen.occluder = oid;
                 gen.occluderVertex = w_id;
-                addWedge(w, n, {{CGAL::cross_product(d2, n), w}, {CGAL::cross_product(n, d1), w}},
-                         EdgeType::VE, gen, into, tally, {{le.b, w_id}, {le.a, w_id}});
+                addWedge(w, n, {{cross(d2, n), w}, {cross(n, d1), w}}, EdgeType::VE, gen, into,
+                         tally, {{le.b, w_id}, {le.a, w_id}});
             });
     }
 }
@@ -598,7 +594,7 @@ void EventPass::occluderOccluderCurves() {
                         }
                     if (!vertexSil) continue;
                     ++tally.occluderPairs;
-                    const Vector3 n = CGAL::cross_product(a - w, b - w);
+                    const Vector3 n = cross(a - w, b - w);
                     if (n == CGAL::NULL_VECTOR) continue;
                     int above = 0, below = 0;
                     for (int q : lit.vertices) {
@@ -649,7 +645,7 @@ void EventPass::occluderOccluderCurves() {
                         std::vector<HalfSpace> hs;
                         const bool swapped = addCone(hs, w, n, a - w, b - w);
                         addCone(hs, w, n, w - l1, w - l2);
-                        hs.emplace_back(CGAL::cross_product(b - a, n), a);
+                        hs.emplace_back(cross(b - a, n), a);
                         const std::pair<int, int> ka(wid, e.a), kb(wid, e.b);
                         addWedge(w, n, hs, EdgeType::EV, gen, into, tally,
                                  {swapped ? kb : ka, swapped ? ka : kb, none, none, {e.a, e.b}});
@@ -743,9 +739,8 @@ void EventPass::facePlaneCurves() {
             gen.occluder = fid;
             gen.occluderEdge = f.edges[0];
             PieceEnds ends;
-            ends.line = planeLine(rec.proj, planeCoefficients(f.plane));
-            const std::vector<ChartLine> lightLine{
-                planeLine(rec.proj, planeCoefficients(lit.plane))};
+            ends.line = planeLine(rec.proj, f.proj);
+            const std::vector<ChartLine> lightLine{planeLine(rec.proj, lit.proj)};
             ends.range = &r;
             ends.rangeLines = &lightLine;
             ends.clip = &clip;
