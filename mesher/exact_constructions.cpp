@@ -196,15 +196,15 @@ template <class Source>
 struct PlaneLine final : ChartLineRep {
     mutable std::shared_ptr<const PlaneIntegers> R;
     mutable Source P;
-    int k, iu, iv;
-    PlaneLine(const std::array<I, 3>& a, std::shared_ptr<const PlaneIntegers> r, Source p, int k_,
-              int iu_, int iv_)
-        : ChartLineRep(a), R(std::move(r)), P(std::move(p)), k(k_), iu(iu_), iv(iv_) {}
+    int k;  ///< the chart's dropped axis
+    PlaneLine(const std::array<I, 3>& a, std::shared_ptr<const PlaneIntegers> r, Source p, int k_)
+        : ChartLineRep(a), R(std::move(r)), P(std::move(p)), k(k_) {}
     void evaluate() const override {
         const std::array<mpz_class, 4>& r = R->exact();
         std::array<mpz_class, 4> q;
         P.integers(q);
-        const auto K_ = size_t(k), U = size_t(iu), V = size_t(iv);
+        const auto K_ = size_t(k);
+        const auto [U, V] = chartAxes(k);
         c[0] = r[K_] * q[U] - q[K_] * r[U];
         c[1] = r[K_] * q[V] - q[K_] * r[V];
         c[2] = r[K_] * q[3] - q[K_] * r[3];
@@ -291,13 +291,8 @@ public:
         const mpq_class& u = e.x();
         const mpq_class& v = e.y();
         const int k = axis_;
-        const size_t K_ = size_t(k),
-                     U = k == 0   ? 1
-                         : k == 1 ? 2
-                                  : 0,
-                     V = k == 0   ? 2
-                         : k == 1 ? 0
-                                  : 1;
+        const size_t K_ = size_t(k);
+        const auto [U, V] = chartAxes(k);
         // -(P_u u + P_v v + P_3) / P_k with u = un / ud, v = vn / vd.
         mpz_class num, den;
         if (u.get_den() == v.get_den()) {
@@ -349,17 +344,15 @@ ChartLine planeLineOf(const PlaneProjection& proj, const std::array<I, 4>& p, So
     const auto& R = proj.plane.approx();
     const std::array<I, 4> r{R.a(), R.b(), R.c(), R.d()};
     const int k = proj.dropAxis;
-    const int iu = k == 0 ? 1 : k == 1 ? 2 : 0;
-    const int iv = k == 0 ? 2 : k == 1 ? 0 : 1;
-    const auto K_ = size_t(k), U = size_t(iu), V = size_t(iv);
+    const auto K_ = size_t(k);
+    const auto [U, V] = chartAxes(k);
     std::array<I, 3> a;
     {
         Protect guard;
         a = {r[K_] * p[U] - p[K_] * r[U], r[K_] * p[V] - p[K_] * r[V], r[K_] * p[3] - p[K_] * r[3]};
     }
     return {std::make_shared<const PlaneLine<Source>>(
-        a, proj.integers ? proj.integers : planeIntegers(proj.plane), std::move(source), k, iu,
-        iv)};
+        a, proj.integers ? proj.integers : planeIntegers(proj.plane), std::move(source), k)};
 }
 
 }  // namespace

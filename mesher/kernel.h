@@ -174,6 +174,13 @@ inline Box3 intervalBox(const Point3& p) {
 struct PlaneIntegers;
 std::shared_ptr<const PlaneIntegers> planeIntegers(const Plane3& pl);
 
+/// The 3D axes of a chart's (u, v) coordinates when axis `drop` is dropped: (y, z), (z, x) or
+/// (x, y), so that the projection keeps or reverses orientation with the normal's sign.
+inline std::array<size_t, 2> chartAxes(int drop) {
+    return drop == 0 ? std::array<size_t, 2>{1, 2}
+                     : (drop == 1 ? std::array<size_t, 2>{2, 0} : std::array<size_t, 2>{0, 1});
+}
+
 /// Exact map from a plane to 2D by dropping one coordinate axis, and back through the plane.
 struct PlaneProjection {
     Plane3 plane;

@@ -580,8 +580,7 @@ double chartLength(const PlaneProjection& proj, const Point2& a, const Point2& b
     // The plane's normal components along the chart's axes (u, v) and the dropped one.
     const double n[3] = {mid(proj.plane.a().approx()), mid(proj.plane.b().approx()),
                          mid(proj.plane.c().approx())};
-    const int iu = proj.dropAxis == 0 ? 1 : proj.dropAxis == 1 ? 2 : 0;
-    const int iv = proj.dropAxis == 0 ? 2 : proj.dropAxis == 1 ? 0 : 1;
+    const auto [iu, iv] = chartAxes(proj.dropAxis);
     const double dw = -(n[iu] * du + n[iv] * dv) / n[proj.dropAxis];
     return std::sqrt(du * du + dv * dv + dw * dw);
 }
