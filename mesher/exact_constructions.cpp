@@ -380,6 +380,23 @@ ChartLine planeLine(const PlaneProjection& proj, const PlaneProjection& other) {
                        FromPlane{other.integers ? other.integers : planeIntegers(other.plane)});
 }
 
+bool sameLine(const ChartLine& l, const ChartLine& m) {
+    if (l.rep == m.rep) return true;
+    const std::array<I, 3>& a = l.rep->approx;
+    const std::array<I, 3>& b = m.rep->approx;
+    constexpr std::array<std::pair<size_t, size_t>, 3> minors{{{0, 1}, {0, 2}, {1, 2}}};
+    {
+        Protect guard;
+        for (const auto& [i, j] : minors)
+            if (!CGAL::possibly(a[i] * b[j] - a[j] * b[i] == 0)) return false;
+    }
+    const std::array<mpz_class, 3>& A = l.rep->exact();
+    const std::array<mpz_class, 3>& B = m.rep->exact();
+    for (const auto& [i, j] : minors)
+        if (A[i] * B[j] != A[j] * B[i]) return false;
+    return true;
+}
+
 Point2 meet(const ChartLine& l, const ChartLine& m) {
     const std::array<I, 3>& a = l.rep->approx;
     const std::array<I, 3>& b = m.rep->approx;

@@ -152,6 +152,22 @@ inline std::array<double, 4> toDouble(const Plane3& pl) {
     });
 }
 
+/// a == b for chart points, exact: the same object, or on the intervals where they decide
+/// (apart, or equal doubles), else on the exact values; without the exception that a failed
+/// interval filter throws.
+inline bool sameChartPoint(const Point2& a, const Point2& b) {
+    if (CGAL::identical(a, b)) return true;
+    const auto& ia = a.approx();
+    const auto& ib = b.approx();
+    auto apart = [](const CGAL::Interval_nt<false>& x, const CGAL::Interval_nt<false>& y) {
+        return x.sup() < y.inf() || y.sup() < x.inf();
+    };
+    if (apart(ia.x(), ib.x()) || apart(ia.y(), ib.y())) return false;
+    if (ia.x().is_point() && ia.y().is_point() && ib.x().is_point() && ib.y().is_point())
+        return true;  // equal doubles
+    return CGAL::exact(a) == CGAL::exact(b);
+}
+
 /// A conservative double box of an exact point, from its current intervals (chart points get
 /// z = 0). For culling only: it may be wider than the exact value's.
 inline Box3 intervalBox(const Point2& p) {
@@ -240,6 +256,12 @@ struct ChartLine {
 /// The line through the chart points p and q (p != q): coefficients (p.y - q.y, q.x - p.x,
 /// p.x q.y - q.x p.y) up to a positive factor.
 ChartLine lineThrough(const Point2& p, const Point2& q);
+
+/// Whether two chart lines (neither degenerate) are the same line, exact: the same object, or
+/// coefficients that are proportional, decided on their intervals where they can (a 2x2 minor
+/// away from zero: different lines), else on the integer coefficients, with no rational
+/// normalisation.
+bool sameLine(const ChartLine& l, const ChartLine& m);
 
 /// The point where two chart lines meet (they are not parallel), by Cramer's rule: one lazy
 /// node whose interval is Cramer's rule on the coefficients' intervals.

@@ -22,20 +22,6 @@ Box3 chartBox(const Point2& a, const Point2& b) {
     return box;
 }
 
-/// a == b, exact: on the intervals where they decide, without the exception that a failed
-/// interval filter throws.
-bool sameChartPoint(const Point2& a, const Point2& b) {
-    const auto& ia = a.approx();
-    const auto& ib = b.approx();
-    auto apart = [](const CGAL::Interval_nt<false>& x, const CGAL::Interval_nt<false>& y) {
-        return x.sup() < y.inf() || y.sup() < x.inf();
-    };
-    if (apart(ia.x(), ib.x()) || apart(ia.y(), ib.y())) return false;
-    if (ia.x().is_point() && ia.y().is_point() && ib.x().is_point() && ib.y().is_point())
-        return true;  // equal doubles
-    return CGAL::exact(a) == CGAL::exact(b);
-}
-
 }  // namespace
 
 CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point2& r) {

@@ -591,6 +591,7 @@ struct CurveSegment {
     CGAL::Bbox_2 box;
     int curve, index;
     ChartLine line;  ///< the line of ab: the curve's when known, else through a and b
+    bool curveLine;  ///< `line` is the curve's (every segment of the curve lies on it)
 };
 
 /// The kind of a curve, for its visibility test: EV from a light vertex, VE from a light edge,
@@ -710,6 +711,7 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
     bool atEnd = false;               // a cut of a one-point segment that may be p or q
     const Point2* lastEnd = nullptr;  // the second end of the last segment tested, and its side
     CGAL::Orientation lastSide = CGAL::COLLINEAR;
+    const CurveSegment& self_ = all[self];
     Box3 q3;
     q3.lo = {bb.xmin(), bb.ymin(), 0};
     q3.hi = {bb.xmax(), bb.ymax(), 0};
@@ -725,14 +727,25 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         if (CGAL::identical(o.a, p) || CGAL::identical(o.a, q) || CGAL::identical(o.b, p) ||
             CGAL::identical(o.b, q))
             continue;
+        // The same for an end equal to p or q as another object (curves built differently
+        // that end at the same place, often): tested first, since the orientations below
+        // would each need the exact points and a determinant to find it.
+        if (sameChartPoint(o.a, p) || sameChartPoint(o.a, q) || sameChartPoint(o.b, p) ||
+            sameChartPoint(o.b, q))
+            continue;
         // The point where the two segments meet, if they meet in one point, decided by
         // orientations (filtered predicates) and built only at a proper crossing; a
         // segment's own end points are cuts already, one along the other gives none.
         // Consecutive candidates are often consecutive segments of one curve, whose shared
-        // end (one point object) needs one orientation test, not two.
-        const CGAL::Orientation o1 =
-            lastEnd && CGAL::identical(*lastEnd, o.a) ? lastSide : orientation(p, q, o.a);
-        const CGAL::Orientation o2 = orientation(p, q, o.b);
+        // end (one point object) needs one orientation test, not two. Two curves on the same
+        // line (from different planes: such coincidences are common in scenes of boxes) are
+        // found from their lines' coefficients, without the points.
+        const bool alongSelf = self_.curveLine && o.curveLine && sameLine(self_.line, o.line);
+        const CGAL::Orientation o1 = alongSelf ? CGAL::COLLINEAR
+                                     : lastEnd && CGAL::identical(*lastEnd, o.a)
+                                         ? lastSide
+                                         : orientation(p, q, o.a);
+        const CGAL::Orientation o2 = alongSelf ? CGAL::COLLINEAR : orientation(p, q, o.b);
         lastEnd = &o.b;
         lastSide = o2;
         if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
@@ -871,7 +884,8 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             const auto& c = curves[ci];
             all.push_back({c.points[i], c.points[i + 1],
                            c.points[i].bbox() + c.points[i + 1].bbox(), int(ci), int(i),
-                           c.line ? *c.line : lineThrough(c.points[i], c.points[i + 1])});
+                           c.line ? *c.line : lineThrough(c.points[i], c.points[i + 1]),
+                           c.line.has_value()});
             const CGAL::Bbox_2& b = all.back().box;
             Box3 b3;
             b3.lo = {b.xmin(), b.ymin(), 0};

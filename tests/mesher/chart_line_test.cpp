@@ -292,3 +292,38 @@ TEST_CASE("exactOrientation gives CGAL's orientation on collinear and nearly col
     CHECK(counts[1] > 50);
     CHECK(counts[2] > 50);
 }
+
+TEST_CASE("sameLine tells equal chart lines from different planes apart from nearly equal ones") {
+    SplitMix64 rng = SplitMix64::stream(34, 0);
+    const Plane3 rec(Point3(0.25, -1, 3), Vector3(-1, 2, 7));
+    const PlaneProjection proj(rec);
+    int same = 0, moved = 0;
+    for (int k = 0; k < 100; ++k) {
+        // Two planes through one line of the receiver's plane (a box's bottom edge seen from
+        // two light vertices): the same chart line, with coefficients that differ.
+        const Point3 a = rec.projection(Point3(rng.uniform(), rng.uniform(), rng.uniform()));
+        const Point3 b = rec.projection(Point3(rng.uniform(), rng.uniform(), rng.uniform()));
+        const Point3 l1(rng.uniform(), rng.uniform(), 5 + rng.uniform());
+        const Point3 l2(rng.uniform(), rng.uniform(), 5 + rng.uniform());
+        const ChartLine m1 = planeLine(proj, CGAL::cross_product(b - a, l1 - a), a);
+        const ChartLine m2 = planeLine(proj, CGAL::cross_product(b - a, l2 - a), a);
+        const ChartLine through = lineThrough(proj.project(a), proj.project(b));
+        CHECK(sameLine(m1, m2));
+        CHECK(sameLine(m2, through));
+        CHECK(sameLine(m1, m1));
+        same += 3;
+        // The same with one end moved off the line by a rational step of 1e-15: different.
+        const Point2 pb = proj.project(b);
+        const Point2 off(pb.x() + FT(1) / FT(1e15), pb.y());
+        CHECK_FALSE(sameLine(through, lineThrough(proj.project(a), off)));
+        CHECK_FALSE(sameLine(m1, lineThrough(proj.project(a), off)));
+        moved += 2;
+        // sameChartPoint: the crossing of m1 with a third line, and the same point built
+        // from m2, are equal; the moved end is not b.
+        const ChartLine third = lineThrough(Point2(rng.uniform(), -3), Point2(rng.uniform(), 4));
+        CHECK(sameChartPoint(meet(m1, third), meet(m2, third)));
+        CHECK_FALSE(sameChartPoint(off, pb));
+    }
+    CHECK(same == 300);
+    CHECK(moved == 200);
+}
