@@ -48,6 +48,7 @@ void runMesh(MeshArgs& a) {
     const std::string& output = a.out.path;
     const bool quiet = a.out.quiet;
     opt.threads = a.limits.threads;
+    opt.freeExact = false;  // the process ends once the mesh is written
     // Before any work: a run of minutes must not end at an unwritable output.
     checkOutputFiles({output, withExtension(output, ".mtl"), withExtension(output, ".json")});
 

@@ -12,6 +12,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/atomic_file.h"
@@ -190,35 +191,68 @@ void writeNodesAndPolygons(std::ostream& obj, const DiscontinuityMesh& mesh,
     obj << header.str();
 }
 
-/// The curves as `l` polylines grouped by type, each after its "#@curve" generators line.
+/// The curves as `l` polylines grouped by type, each after its "#@curve" generators line,
+/// formatted in parallel (writeLines).
 void writeCurves(std::ostream& obj, const DiscontinuityMesh& mesh,
                  const std::function<void()>& wrote) {
     // A curve vertex is written as the first node of that vertex on the curve's polygon.
-    std::map<std::pair<int, int>, int> nodeOf;  // (polygon, vertex) -> node
+    auto key = [](int polygon, int vertex) {
+        return (uint64_t(uint32_t(polygon)) << 32) | uint64_t(uint32_t(vertex));
+    };
+    std::unordered_map<uint64_t, int> nodeOf;  // (polygon, vertex) -> node
+    nodeOf.reserve(mesh.nodes.size());
     for (size_t i = 0; i < mesh.nodes.size(); ++i)
-        nodeOf.emplace(std::make_pair(mesh.nodes[i].polygon, mesh.nodes[i].vertex), int(i));
+        nodeOf.emplace(key(mesh.nodes[i].polygon, mesh.nodes[i].vertex), int(i));
+    // The curves in the order they are written, and where each type's group starts.
+    std::vector<int> order;
+    std::vector<size_t> groupAt;
+    std::vector<EdgeType> groupType;
+    order.reserve(mesh.curves.size());
     for (EdgeType type : {EdgeType::D0, EdgeType::EV, EdgeType::VE, EdgeType::EEE}) {
         bool any = false;
-        for (const auto& c : mesh.curves) {
-            if (c.type != type) continue;
+        for (size_t c = 0; c < mesh.curves.size(); ++c) {
+            if (mesh.curves[c].type != type) continue;
             if (!any) {
-                obj << "g " << edgeTypeName(type) << "\n";
+                groupAt.push_back(order.size());
+                groupType.push_back(type);
                 any = true;
             }
-            wrote();
-            const CurveGenerators& g = c.gen;
-            obj << "#@curve polygon " << c.receiver << " light " << g.light << " light_vertex "
-                << g.lightVertex << " light_edge " << g.lightEdge << " occluder " << g.occluder
-                << " occluder_vertex " << g.occluderVertex << " occluder_edge " << g.occluderEdge;
-            // EEE curves name their second occluder edge; other lines keep the seven keys.
-            if (g.occluderEdge2 >= 0) obj << " occluder_edge2 " << g.occluderEdge2;
-            if (g.occluderEdge3 >= 0) obj << " occluder_edge3 " << g.occluderEdge3;
-            obj << "\n";
-            obj << "l";
-            for (int v : c.vertices) obj << ' ' << nodeOf.at({c.receiver, v}) + 1;
-            obj << "\n";
+            order.push_back(int(c));
         }
     }
+    writeLines(
+        obj, order.size(), mesh.stats.threads,
+        [&](size_t i, std::string& s) {
+            const auto h = std::lower_bound(groupAt.begin(), groupAt.end(), i);
+            if (h != groupAt.end() && *h == i) {
+                s += "g ";
+                s += edgeTypeName(groupType[size_t(h - groupAt.begin())]);
+                s += '\n';
+            }
+            const MeshCurve& c = mesh.curves[size_t(order[i])];
+            const CurveGenerators& g = c.gen;
+            auto field = [&](const char* name, long v) {
+                s += name;
+                appendInt(s, v);
+            };
+            field("#@curve polygon ", c.receiver);
+            field(" light ", g.light);
+            field(" light_vertex ", g.lightVertex);
+            field(" light_edge ", g.lightEdge);
+            field(" occluder ", g.occluder);
+            field(" occluder_vertex ", g.occluderVertex);
+            field(" occluder_edge ", g.occluderEdge);
+            // EEE curves name their second occluder edge; other lines keep the seven keys.
+            if (g.occluderEdge2 >= 0) field(" occluder_edge2 ", g.occluderEdge2);
+            if (g.occluderEdge3 >= 0) field(" occluder_edge3 ", g.occluderEdge3);
+            s += "\nl";
+            for (int v : c.vertices) {
+                s += ' ';
+                appendInt(s, long(nodeOf.at(key(c.receiver, v))) + 1);
+            }
+            s += '\n';
+        },
+        wrote);
 }
 
 /// The mesh's JSON report: counts, curves, invariants, seconds (with the write's), and `extra`

@@ -9,11 +9,10 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
-#include <map>
 #include <mutex>
 #include <numeric>
-#include <set>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "event_context.h"
 #include "mesher_internal.h"
@@ -347,17 +346,23 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal,
         m.vertices = std::move(merged);
         return;
     }
+    // (polygon, vertex) pairs as hash keys: these maps and sets are only looked up.
+    auto key = [](int polygon, int vertex) {
+        return (uint64_t(uint32_t(polygon)) << 32) | uint64_t(uint32_t(vertex));
+    };
     // Nodes: (polygon, old vertex) with one node each merge into one node per new vertex.
-    std::map<std::pair<int, int>, int> nodesPerOld;
-    for (const auto& n : m.nodes) nodesPerOld[{n.polygon, n.vertex}]++;
-    std::map<std::pair<int, int>, int> mergedNode;
+    std::unordered_map<uint64_t, int> nodesPerOld;
+    nodesPerOld.reserve(m.nodes.size());
+    for (const auto& n : m.nodes) nodesPerOld[key(n.polygon, n.vertex)]++;
+    std::unordered_map<uint64_t, int> mergedNode;
+    mergedNode.reserve(m.nodes.size());
     std::vector<int> nodeRemap(m.nodes.size());
     std::vector<MeshNode> nodes;
     for (size_t i = 0; i < m.nodes.size(); ++i) {
         const MeshNode& n = m.nodes[i];
         const int nv = remap[n.vertex];
-        if (nodesPerOld[{n.polygon, n.vertex}] == 1) {
-            auto [it, fresh] = mergedNode.emplace(std::make_pair(n.polygon, nv), int(nodes.size()));
+        if (nodesPerOld[key(n.polygon, n.vertex)] == 1) {
+            auto [it, fresh] = mergedNode.emplace(key(n.polygon, nv), int(nodes.size()));
             if (fresh) nodes.push_back({nv, n.polygon});
             nodeRemap[i] = it->second;
         } else {
@@ -389,19 +394,20 @@ void weldNearVertices(DiscontinuityMesh& m, double diagonal,
     // order of the others), unless a curve of its polygon passes through its vertex and the
     // polygon has no other node there, so that curves still find a node at each of their
     // vertices.
-    std::set<std::pair<int, int>> onCurve;  // (polygon, vertex) of curve vertices
+    std::unordered_set<uint64_t> onCurve;  // (polygon, vertex) of curve vertices
     for (const auto& c : m.curves)
-        for (int v : c.vertices) onCurve.emplace(c.receiver, v);
+        for (int v : c.vertices) onCurve.insert(key(c.receiver, v));
     std::vector<int> kept(nodes.size(), -1);
-    std::set<std::pair<int, int>> covered;  // (polygon, vertex) of the nodes with triangles
+    std::unordered_set<uint64_t> covered;  // (polygon, vertex) of the nodes with triangles
+    covered.reserve(nodes.size());
     for (const auto& t : tris)
         for (int c : t.node) {
             kept[c] = 0;
-            covered.emplace(nodes[c].polygon, nodes[c].vertex);
+            covered.insert(key(nodes[c].polygon, nodes[c].vertex));
         }
     for (size_t i = 0; i < nodes.size(); ++i)
-        if (kept[i] < 0 && onCurve.count({nodes[i].polygon, nodes[i].vertex}) &&
-            covered.emplace(nodes[i].polygon, nodes[i].vertex).second)
+        if (kept[i] < 0 && onCurve.count(key(nodes[i].polygon, nodes[i].vertex)) &&
+            covered.insert(key(nodes[i].polygon, nodes[i].vertex)).second)
             kept[i] = 0;
     std::vector<MeshNode> used;
     for (size_t i = 0; i < nodes.size(); ++i)
@@ -982,14 +988,32 @@ DiscontinuityMesh toPlainMesh(const ExactMeshing& m, const ProgressFn& progress)
     }
     // Equal exact points round alike, so vertices are told apart by their rounding first and
     // compared exactly only where two roundings coincide (on exact values already computed).
-    std::unordered_map<Vec3d, std::vector<std::pair<const Point3*, int>>, Vec3dHash> vertexIds;
+    // By rounding: the first vertex made with it, and per vertex the exact point and the next
+    // vertex of the same rounding (-1: none).
+    size_t pointCount = 0;
+    for (const Part& part : parts) pointCount += part.points.size();
+    std::unordered_map<Vec3d, int, Vec3dHash> firstOfRounding;
+    firstOfRounding.reserve(pointCount);
+    std::vector<const Point3*> pointOf;
+    std::vector<int> nextOfRounding;
+    pointOf.reserve(pointCount);
+    nextOfRounding.reserve(pointCount);
+    out.vertices.reserve(pointCount);
     auto vertexId = [&](const Point3& p, const Vec3d& d) {
-        auto& same = vertexIds[d];
-        for (const auto& [q, id] : same)
-            if (*q == p) return id;
-        same.emplace_back(&p, int(out.vertices.size()));
+        const int id = int(out.vertices.size());
+        const auto [it, fresh] = firstOfRounding.emplace(d, id);
+        if (!fresh) {
+            int k = it->second;
+            for (;; k = nextOfRounding[size_t(k)]) {
+                if (*pointOf[size_t(k)] == p) return k;
+                if (nextOfRounding[size_t(k)] < 0) break;
+            }
+            nextOfRounding[size_t(k)] = id;
+        }
+        pointOf.push_back(&p);
+        nextOfRounding.push_back(-1);
         out.vertices.push_back(d);
-        return same.back().second;
+        return id;
     };
     for (size_t r = 0; r < m.meshes.size(); ++r) {
         Part& part = parts[r];
@@ -1055,7 +1079,15 @@ DiscontinuityMesh meshScene(const Scene& scene, const MeshOptions& options, Diag
     }
     DiscontinuityMesh plain = exact::toPlainMesh(*m, progress);
     const auto t0 = std::chrono::steady_clock::now();
-    exact::releaseMeshing(m);  // the exact numbers' DAGs: milliseconds to seconds on large scenes
+    if (options.freeExact) {
+        exact::releaseMeshing(m);  // the exact numbers' DAGs: milliseconds to seconds
+    } else {
+        // Kept reachable (not a leak) until the process ends.
+        static auto* kept = new std::vector<std::unique_ptr<exact::ExactMeshing>>;
+        static std::mutex keptMutex;
+        const std::lock_guard<std::mutex> lock(keptMutex);
+        kept->push_back(std::move(m));
+    }
     plain.stats.secondsRelease =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return plain;

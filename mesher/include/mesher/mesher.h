@@ -31,6 +31,10 @@ struct MeshOptions {
     bool clipHidden = true;       ///< drop EV/VE/EEE curve pieces whose generators are hidden
     double eeeTolerance = 1e-3;   ///< largest chordal deviation of an EEE polyline from its
                                   ///< conic, relative to the receiver's bounding-box diagonal
+    /// Free the exact numbers before meshScene returns; off: they are kept, reachable, until
+    /// the process ends (a command that exits once the mesh is written saves freeing them, up
+    /// to seconds on large scenes; memory stays at its peak until then).
+    bool freeExact = true;
 };
 
 /// Meshes every polygon of the scene along its discontinuity curves. Throws LimitError when a
