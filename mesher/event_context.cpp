@@ -2,6 +2,8 @@
 
 #include <CGAL/FPU.h>
 
+#include <algorithm>
+
 namespace dmesh::exact {
 
 IvPoint approxPoint(const Point3& p) {
@@ -59,6 +61,40 @@ EventContext::EventContext(const ExactScene& s) : scene(s) {
     }
 }
 
+namespace {
+
+/// Whether the chart point (u, v), known by intervals, is strictly inside the outline of `f`
+/// (any simple outline, convex or not), by the parity of the outline's crossings with the ray
+/// from the point towards +u. Decided only when every step is: no vertex at the ray's height
+/// within the intervals, and the point certainly off every edge whose box it may meet (so it is
+/// not on the boundary, where only the exact test can tell). Called under protected rounding.
+Decided insideByCrossings(const PolygonFilter& f, const Iv& u, const Iv& v) {
+    bool inside = false;
+    const size_t n = f.outline.size();
+    for (size_t i = 0; i < n; ++i) {
+        const auto& p = f.outline[i];
+        const auto& q = f.outline[(i + 1) % n];
+        // Above the ray: certain either way, or unknown.
+        auto above = [&](double y) { return v.sup() < y ? 1 : (v.inf() >= y ? 0 : -1); };
+        const int pa = above(p[1]), qa = above(q[1]);
+        if (pa < 0 || qa < 0) return Decided::Unknown;
+        const bool nearEdge = !(u.sup() < std::min(p[0], q[0]) || u.inf() > std::max(p[0], q[0]) ||
+                                v.sup() < std::min(p[1], q[1]) || v.inf() > std::max(p[1], q[1]));
+        if (pa == qa && !nearEdge) continue;
+        // The point's side of the edge's line (positive: left of p -> q).
+        const Iv cr =
+            (Iv(q[0]) - Iv(p[0])) * (v - Iv(p[1])) - (Iv(q[1]) - Iv(p[1])) * (u - Iv(p[0]));
+        const bool pos = cr.inf() > 0, neg = cr.sup() < 0;
+        if (!pos && !neg) return Decided::Unknown;  // maybe on the edge
+        // The edge crosses the ray (to the right of the point) when it goes up with the point
+        // on its left, or down with the point on its right.
+        if (pa != qa && (qa ? pos : neg)) inside = !inside;
+    }
+    return inside ? Decided::Yes : Decided::No;
+}
+
+}  // namespace
+
 Decided crossesFiltered(const PolygonFilter& f, const IvPoint& a, const IvPoint& b) {
     CGAL::Protect_FPU_rounding<true> guard;
     const Iv sa = f.a * a.x + f.b * a.y + f.c * a.z + f.d;
@@ -79,7 +115,7 @@ Decided crossesFiltered(const PolygonFilter& f, const IvPoint& a, const IvPoint&
     const Iv& v = f.dropAxis == 0 ? z : (f.dropAxis == 1 ? x : y);
     if (u.sup() < f.lo0 || u.inf() > f.hi0 || v.sup() < f.lo1 || v.inf() > f.hi1)
         return Decided::No;
-    if (!f.convex) return Decided::Unknown;
+    if (!f.convex) return insideByCrossings(f, u, v);
     // Convex and counter-clockwise: strictly inside iff strictly left of every edge.
     bool inside = true;
     const size_t n = f.outline.size();

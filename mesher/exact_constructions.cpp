@@ -392,6 +392,10 @@ bool sameLine(const ChartLine& l, const ChartLine& m) {
     }
     const std::array<mpz_class, 3>& A = l.rep->exact();
     const std::array<mpz_class, 3>& B = m.rep->exact();
+    auto degenerate = [](const std::array<mpz_class, 3>& c) {
+        return sgn(c[0]) == 0 && sgn(c[1]) == 0;
+    };
+    if (degenerate(A) || degenerate(B)) return false;  // through two equal points: no line
     for (const auto& [i, j] : minors)
         if (A[i] * B[j] != A[j] * B[i]) return false;
     return true;

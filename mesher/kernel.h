@@ -257,10 +257,10 @@ struct ChartLine {
 /// p.x q.y - q.x p.y) up to a positive factor.
 ChartLine lineThrough(const Point2& p, const Point2& q);
 
-/// Whether two chart lines (neither degenerate) are the same line, exact: the same object, or
-/// coefficients that are proportional, decided on their intervals where they can (a 2x2 minor
-/// away from zero: different lines), else on the integer coefficients, with no rational
-/// normalisation.
+/// Whether two chart lines are the same line, exact: the same object, or coefficients that are
+/// proportional, decided on their intervals where they can (a 2x2 minor away from zero:
+/// different lines), else on the integer coefficients, with no rational normalisation. False
+/// when either is not a line (lineThrough two equal points).
 bool sameLine(const ChartLine& l, const ChartLine& m);
 
 /// The point where two chart lines meet (they are not parallel), by Cramer's rule: one lazy

@@ -466,6 +466,15 @@ bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
                                 MeshTraits()) == CGAL::ON_BOUNDED_SIDE;
 }
 
+/// The intersection of two interval boxes of one point, coordinate by coordinate.
+IvPoint narrower(const IvPoint& p, const IvPoint& q) {
+    auto meet = [](const Iv& x, const Iv& y) {
+        const double lo = std::max(x.inf(), y.inf()), hi = std::min(x.sup(), y.sup());
+        return lo <= hi ? Iv(lo, hi) : x;
+    };
+    return {meet(p.x, q.x), meet(p.y, q.y), meet(p.z, q.z)};
+}
+
 /// Whether the segment ab crosses a polygon other than the receiver, the light and the
 /// generators. Candidates come from the box tree along the segment (not its box); each is
 /// decided from interval bounds where they suffice, exactly otherwise. `ia`, `ib`: interval
@@ -486,17 +495,28 @@ bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const
         ++k;
     }
     if (!std::isfinite(pad)) pad = 1e300;  // unbounded intervals: every box is a candidate
+    // The intervals the candidates are filtered with. After an exact test, the exact points'
+    // own intervals, which that test may have narrowed (ends far from the input, or
+    // ill-conditioned ones such as a line from a receiver point through an occluder vertex
+    // right next to it, can be wide enough to leave every candidate to the exact test).
+    IvPoint fa = ia, fb = ib;
     return s.tree.anyOnSegment(da, db, pad, [&](int c) {
         if (c == receiver || c == light) return false;
         if (std::find(generators.begin(), generators.end(), c) != generators.end()) return false;
         poller.tick();
-        switch (crossesFiltered(cx.filter(c), ia, ib)) {
+        switch (crossesFiltered(cx.filter(c), fa, fb)) {
             case Decided::No:
                 return false;
             case Decided::Yes:
                 return true;
-            default:
-                return crossesPolygon(s.polygons[c], a(), b());
+            default: {
+                const Point3& ea = a();
+                const Point3& eb = b();
+                const bool crosses = crossesPolygon(s.polygons[c], ea, eb);
+                fa = narrower(fa, approxPoint(ea));
+                fb = narrower(fb, approxPoint(eb));
+                return crosses;
+            }
         }
     });
 }
@@ -590,8 +610,7 @@ struct CurveSegment {
     Point2 a, b;
     CGAL::Bbox_2 box;
     int curve, index;
-    ChartLine line;  ///< the line of ab: the curve's when known, else through a and b
-    bool curveLine;  ///< `line` is the curve's (every segment of the curve lies on it)
+    ChartLine line;  ///< a line holding ab: the curve's when known, else through a and b
 };
 
 /// The kind of a curve, for its visibility test: EV from a light vertex, VE from a light edge,
@@ -737,10 +756,11 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         // orientations (filtered predicates) and built only at a proper crossing; a
         // segment's own end points are cuts already, one along the other gives none.
         // Consecutive candidates are often consecutive segments of one curve, whose shared
-        // end (one point object) needs one orientation test, not two. Two curves on the same
-        // line (from different planes: such coincidences are common in scenes of boxes) are
-        // found from their lines' coefficients, without the points.
-        const bool alongSelf = self_.curveLine && o.curveLine && sameLine(self_.line, o.line);
+        // end (one point object) needs one orientation test, not two. Two segments on the same
+        // line (curves from different planes, or a straight EEE curve along an EV one: such
+        // coincidences are common in scenes of boxes) are found from their lines'
+        // coefficients.
+        const bool alongSelf = sameLine(self_.line, o.line);
         const CGAL::Orientation o1 = alongSelf ? CGAL::COLLINEAR
                                      : lastEnd && CGAL::identical(*lastEnd, o.a)
                                          ? lastSide
@@ -884,8 +904,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             const auto& c = curves[ci];
             all.push_back({c.points[i], c.points[i + 1],
                            c.points[i].bbox() + c.points[i + 1].bbox(), int(ci), int(i),
-                           c.line ? *c.line : lineThrough(c.points[i], c.points[i + 1]),
-                           c.line.has_value()});
+                           c.line ? *c.line : lineThrough(c.points[i], c.points[i + 1])});
             const CGAL::Bbox_2& b = all.back().box;
             Box3 b3;
             b3.lo = {b.xmin(), b.ymin(), 0};

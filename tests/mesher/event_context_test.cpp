@@ -215,3 +215,85 @@ TEST_CASE("the poll hook reaches inside the events and the clipping of one recei
     CHECK(polls >= 3);
     CHECK(polls <= 2 + int(tbb::this_task_arena::max_concurrency()));
 }
+
+TEST_CASE("filtered crossings of non-convex polygons agree with the exact test",
+          "[mesher][events]") {
+    // The notched face of awkwardScene and a comb of five teeth at z = 5 (facing +z), crossed by
+    // segments through random points of their planes and through points on their edges and at
+    // their vertices (the cases only exact arithmetic decides).
+    Scene scene = awkwardScene();
+    {
+        Face f;
+        const std::vector<Vec3d> comb = {{0, 0, 5}, {10, 0, 5}, {10, 4, 5},  {9, 4, 5},  {9, 1, 5},
+                                         {7, 1, 5}, {7, 4, 5},  {5, 4, 5},   {5, 1, 5},  {3, 1, 5},
+                                         {3, 4, 5}, {1, 4, 5},  {1, 1, 5.0}, {0.5, 1, 5}};
+        for (const auto& p : comb) {
+            f.vertices.push_back(int(scene.positions.size()));
+            scene.positions.push_back(p);
+        }
+        f.where = {"test.obj", int(scene.faces.size()) + 1};
+        scene.faces.push_back(f);
+    }
+    Diagnostics diag;
+    const ExactScene s = buildExactScene(scene, diag);
+    REQUIRE(s.polygons.size() == 4);
+    const EventContext cx(s);
+    REQUIRE_FALSE(cx.filter(0).convex);
+    REQUIRE_FALSE(cx.filter(3).convex);
+    std::mt19937 rng(777);
+    std::uniform_real_distribution<double> unit(0, 1);
+    long decided = 0, unknown = 0, wrong = 0, inside = 0, outside = 0;
+    for (int poly : {0, 3}) {
+        const Polygon& P = s.polygons[size_t(poly)];
+        const Vector3 n = P.plane.orthogonal_vector();
+        const size_t nv = P.vertices.size();
+        for (int i = 0; i < 3000; ++i) {
+            // A point of the plane: random in the box, on an edge, or at a vertex.
+            Point3 x;
+            const size_t e = size_t(i) % nv;
+            const Point3& v0 = s.points[P.vertices[e]];
+            const Point3& v1 = s.points[P.vertices[(e + 1) % nv]];
+            if (i % 5 == 0) {
+                x = v0;
+            } else if (i % 5 == 1) {
+                x = v0 + FT(unit(rng)) * (v1 - v0);
+            } else {
+                // In the polygon's box grown by a quarter on each side.
+                Vec3d lo = s.pointsD[size_t(P.vertices[0])], hi = lo;
+                for (int v : P.vertices)
+                    for (int k = 0; k < 3; ++k) {
+                        lo[k] = std::min(lo[k], s.pointsD[size_t(v)][k]);
+                        hi[k] = std::max(hi[k], s.pointsD[size_t(v)][k]);
+                    }
+                double c[3];
+                for (int k = 0; k < 3; ++k)
+                    c[k] = lo[k] + (1.5 * unit(rng) - 0.25) * (hi[k] - lo[k]);
+                x = P.plane.projection(Point3(c[0], c[1], c[2]));
+            }
+            const Vector3 tilt(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
+            const Point3 a = x + (n + tilt) * FT(0.7), b = x - (n + tilt) * FT(1.3);
+            const bool exact = crossesExactly(P, a, b);
+            (exact ? inside : outside)++;
+            switch (crossesFiltered(cx.filter(poly), approxPoint(a), approxPoint(b))) {
+                case Decided::No:
+                    ++decided;
+                    wrong += exact;
+                    break;
+                case Decided::Yes:
+                    ++decided;
+                    wrong += !exact;
+                    break;
+                case Decided::Unknown:
+                    ++unknown;
+                    break;
+            }
+        }
+    }
+    CHECK(wrong == 0);
+    CHECK(inside > 500);
+    CHECK(outside > 500);
+    INFO("decided " << decided << ", unknown " << unknown);
+    // Only the segments through an edge or a vertex (two in five) may stay undecided.
+    CHECK(decided >= 3 * 6000 / 5);
+    CHECK(unknown > 0);
+}
