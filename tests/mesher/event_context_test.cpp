@@ -34,6 +34,19 @@ bool crossesExactly(const Polygon& poly, const Point3& a, const Point3& b) {
                                      poly.proj.project(*p), K()) == CGAL::ON_BOUNDED_SIDE;
 }
 
+/// Counts of a filter's answers against the exact ones.
+struct Tally {
+    long decided = 0, unknown = 0, wrong = 0;
+};
+void tally(Decided d, bool exact, Tally& t) {
+    if (d == Decided::Unknown) {
+        ++t.unknown;
+        return;
+    }
+    ++t.decided;
+    t.wrong += (d == Decided::Yes) != exact;
+}
+
 /// A scene with a non-convex face whose first three vertices turn the other way from the face
 /// (the orientation sign must come out negative there), a face whose first three vertices are
 /// collinear, and a light.
@@ -102,7 +115,8 @@ TEST_CASE("filtered segment-polygon crossings agree with the exact test", "[mesh
     const EventContext cx(s);
     std::mt19937 rng(12345);
     std::uniform_int_distribution<int> pick(0, int(s.points.size()) - 1);
-    long decided = 0, unknown = 0, wrong = 0, crossings = 0;
+    Tally t;
+    long crossings = 0;
     for (int i = 0; i < 400; ++i) {
         // End points: input vertices, and constructed points (thirds of two vertices), so that
         // both exact leaves and lazy constructions are filtered.
@@ -116,27 +130,15 @@ TEST_CASE("filtered segment-polygon crossings agree with the exact test", "[mesh
         for (size_t c = 0; c < s.polygons.size(); ++c) {
             const bool exact = crossesExactly(s.polygons[c], a, b);
             crossings += exact;
-            switch (crossesFiltered(cx.filter(int(c)), ia, ib)) {
-                case Decided::No:
-                    ++decided;
-                    wrong += exact;
-                    break;
-                case Decided::Yes:
-                    ++decided;
-                    wrong += !exact;
-                    break;
-                case Decided::Unknown:
-                    ++unknown;
-                    break;
-            }
+            tally(crossesFiltered(cx.filter(int(c)), ia, ib), exact, t);
         }
     }
-    CHECK(wrong == 0);
+    CHECK(t.wrong == 0);
     CHECK(crossings > 100);
-    INFO("decided " << decided << ", unknown " << unknown);
+    INFO("decided " << t.decided << ", unknown " << t.unknown);
     // Most pairs are decided on intervals; those left are mostly segments ending on the
     // polygon's plane (a vertex of it), which only exact arithmetic can tell from crossing.
-    CHECK(decided > 3 * unknown);
+    CHECK(t.decided > 3 * t.unknown);
 }
 
 TEST_CASE("box tree segment traversal visits every box the slab test accepts", "[mesher][events]") {
@@ -242,7 +244,8 @@ TEST_CASE("filtered crossings of non-convex polygons agree with the exact test",
     REQUIRE_FALSE(cx.filter(3).convex);
     std::mt19937 rng(777);
     std::uniform_real_distribution<double> unit(0, 1);
-    long decided = 0, unknown = 0, wrong = 0, inside = 0, outside = 0;
+    Tally t;
+    long inside = 0, outside = 0;
     for (int poly : {0, 3}) {
         const Polygon& P = s.polygons[size_t(poly)];
         const Vector3 n = P.plane.orthogonal_vector();
@@ -274,26 +277,14 @@ TEST_CASE("filtered crossings of non-convex polygons agree with the exact test",
             const Point3 a = x + (n + tilt) * FT(0.7), b = x - (n + tilt) * FT(1.3);
             const bool exact = crossesExactly(P, a, b);
             (exact ? inside : outside)++;
-            switch (crossesFiltered(cx.filter(poly), approxPoint(a), approxPoint(b))) {
-                case Decided::No:
-                    ++decided;
-                    wrong += exact;
-                    break;
-                case Decided::Yes:
-                    ++decided;
-                    wrong += !exact;
-                    break;
-                case Decided::Unknown:
-                    ++unknown;
-                    break;
-            }
+            tally(crossesFiltered(cx.filter(poly), approxPoint(a), approxPoint(b)), exact, t);
         }
     }
-    CHECK(wrong == 0);
+    CHECK(t.wrong == 0);
     CHECK(inside > 500);
     CHECK(outside > 500);
-    INFO("decided " << decided << ", unknown " << unknown);
+    INFO("decided " << t.decided << ", unknown " << t.unknown);
     // Only the segments through an edge or a vertex (two in five) may stay undecided.
-    CHECK(decided >= 3 * 6000 / 5);
-    CHECK(unknown > 0);
+    CHECK(t.decided >= 3 * 6000 / 5);
+    CHECK(t.unknown > 0);
 }
