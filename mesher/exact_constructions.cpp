@@ -15,6 +15,7 @@
 #include <gmpxx.h>
 
 #include <mutex>
+#include <typeinfo>
 #include <utility>
 
 #include "kernel.h"
@@ -252,14 +253,16 @@ struct FromPlane {
 using PointRep2 = CGAL::Lazy_rep<AK::Point_2, EK::Point_2, E2A>;
 using PointRep3 = CGAL::Lazy_rep<AK::Point_3, EK::Point_3, E2A>;
 
-/// The meeting point of two chart lines.
+/// The meeting point of two chart lines. It keeps its lines (onLine, sameMeet).
 class MeetRep final : public PointRep2 {
-    mutable std::shared_ptr<const ChartLineRep> l_, m_;
+    const std::shared_ptr<const ChartLineRep> l_, m_;
 
 public:
     MeetRep(const AK::Point_2& a, std::shared_ptr<const ChartLineRep> l,
             std::shared_ptr<const ChartLineRep> m)
         : PointRep2(a), l_(std::move(l)), m_(std::move(m)) {}
+    const ChartLineRep& l() const { return *l_; }
+    const ChartLineRep& m() const { return *m_; }
     void update_exact() const override {
         const std::array<mpz_class, 3>& L = l_->exact();
         const std::array<mpz_class, 3>& M = m_->exact();
@@ -270,8 +273,6 @@ public:
         auto* pet = new typename PointRep2::Indirect(EK::Point_2(ratio(xn, den), ratio(yn, den2)));
         this->set_at(pet);
         this->set_ptr(pet);
-        l_.reset();
-        m_.reset();
     }
 };
 
@@ -455,5 +456,36 @@ std::array<FT, 3> coefficients(const ChartLine& l) {
 std::array<CGAL::Interval_nt<false>, 3> coefficientIntervals(const ChartLine& l) {
     return l.rep->approx;
 }
+
+namespace {
+
+/// The sign of the determinant of three lines' integer coefficients: zero when the lines meet
+/// in one point (or two of them are one line).
+int det3(const std::array<mpz_class, 3>& a, const std::array<mpz_class, 3>& b,
+         const std::array<mpz_class, 3>& c) {
+    const mpz_class d = a[0] * (b[1] * c[2] - c[1] * b[2]) - a[1] * (b[0] * c[2] - c[0] * b[2]) +
+                        a[2] * (b[0] * c[1] - c[0] * b[1]);
+    return sgn(d);
+}
+
+bool degenerate(const std::array<mpz_class, 3>& c) { return sgn(c[0]) == 0 && sgn(c[1]) == 0; }
+
+}  // namespace
+
+int onLine(const ChartLine& l, const Point2& x) {
+    const CGAL::Rep* r = HandleRep::of(x);
+    if (r == nullptr || typeid(*r) != typeid(MeetRep)) return -1;
+    const auto* m = static_cast<const MeetRep*>(r);
+    const std::array<mpz_class, 3>& S = l.rep->exact();
+    if (degenerate(S)) return -1;
+    return det3(S, m->l().exact(), m->m().exact()) == 0 ? 0 : 1;
+}
+
+bool sameMeet(const ChartLine& l, const ChartLine& a, const ChartLine& b) {
+    if (a.rep == b.rep) return true;
+    return det3(l.rep->exact(), a.rep->exact(), b.rep->exact()) == 0;
+}
+
+bool isLine(const ChartLine& l) { return !degenerate(l.rep->exact()); }
 
 }  // namespace dmesh::exact

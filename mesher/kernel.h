@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/bvh.h"
@@ -57,38 +58,67 @@ struct MeshTraits;
 /// CGAL::orientation.
 CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point2& r);
 
+/// CGAL::compare_x (axis 0) or compare_y (axis 1) of two chart points, with the same object
+/// equal at once: CGAL's filtered predicate cannot decide a non-degenerate interval against
+/// itself and compares exact values.
+inline CGAL::Comparison_result compareCoordinate(const Point2& p, const Point2& q, int axis) {
+    if (CGAL::identical(p, q)) return CGAL::EQUAL;
+    return axis == 0 ? CGAL::compare_x(p, q) : CGAL::compare_y(p, q);
+}
+
+template <int Axis>
+struct CompareCoordinate2 {
+    using result_type = CGAL::Comparison_result;
+    CGAL::Comparison_result operator()(const Point2& p, const Point2& q) const {
+        return compareCoordinate(p, q, Axis);
+    }
+};
+
+/// The orientation of three chart points where it is cheap: two of them one object, the points
+/// doubles (Epick's static filter), or their intervals decide; else nothing.
+inline std::optional<CGAL::Orientation> filteredOrientation(const Point2& p, const Point2& q,
+                                                            const Point2& r) {
+    // Two of the points one object (curves that share an end, a point inserted where it
+    // already is): collinear, with no arithmetic.
+    if (CGAL::identical(p, q) || CGAL::identical(q, r) || CGAL::identical(p, r))
+        return CGAL::COLLINEAR;
+    const auto& a = p.approx();
+    const auto& b = q.approx();
+    const auto& c = r.approx();
+    // Points that are doubles (input vertices and their projections): Epick's exact
+    // orientation of doubles, whose static filter needs no rounding-mode switch.
+    if (a.x().is_point() && a.y().is_point() && b.x().is_point() && b.y().is_point() &&
+        c.x().is_point() && c.y().is_point()) {
+        using P = CGAL::Epick::Point_2;
+        return CGAL::Epick().orientation_2_object()(
+            P(a.x().inf(), a.y().inf()), P(b.x().inf(), b.y().inf()), P(c.x().inf(), c.y().inf()));
+    }
+    {
+        CGAL::Protect_FPU_rounding<true> guard;
+        const CGAL::Uncertain<CGAL::Orientation> o =
+            CGAL::orientationC2(a.x(), a.y(), b.x(), b.y(), c.x(), c.y());
+        if (CGAL::is_certain(o)) return CGAL::get_certain(o);
+    }
+    return std::nullopt;
+}
+
 struct ExactOrientation2 {
     using result_type = CGAL::Orientation;
     CGAL::Orientation operator()(const Point2& p, const Point2& q, const Point2& r) const {
-        // Two of the points one object (curves that share an end, a point inserted where it
-        // already is): collinear, with no arithmetic.
-        if (CGAL::identical(p, q) || CGAL::identical(q, r) || CGAL::identical(p, r))
-            return CGAL::COLLINEAR;
-        const auto& a = p.approx();
-        const auto& b = q.approx();
-        const auto& c = r.approx();
-        // Points that are doubles (input vertices and their projections): Epick's exact
-        // orientation of doubles, whose static filter needs no rounding-mode switch.
-        if (a.x().is_point() && a.y().is_point() && b.x().is_point() && b.y().is_point() &&
-            c.x().is_point() && c.y().is_point()) {
-            using P = CGAL::Epick::Point_2;
-            return CGAL::Epick().orientation_2_object()(P(a.x().inf(), a.y().inf()),
-                                                        P(b.x().inf(), b.y().inf()),
-                                                        P(c.x().inf(), c.y().inf()));
-        }
-        {
-            CGAL::Protect_FPU_rounding<true> guard;
-            const CGAL::Uncertain<CGAL::Orientation> o =
-                CGAL::orientationC2(a.x(), a.y(), b.x(), b.y(), c.x(), c.y());
-            if (CGAL::is_certain(o)) return CGAL::get_certain(o);
-        }
+        if (const auto o = filteredOrientation(p, q, r)) return *o;
         return exactOrientation(p, q, r);
     }
 };
 
+/// Epeck with the orientation and coordinate comparisons above: the triangulation compares a
+/// vertex's point with itself in every lookup of its constraint map.
 struct MeshTraits : public K {
     using Orientation_2 = ExactOrientation2;
+    using Compare_x_2 = CompareCoordinate2<0>;
+    using Compare_y_2 = CompareCoordinate2<1>;
     Orientation_2 orientation_2_object() const { return {}; }
+    Compare_x_2 compare_x_2_object() const { return {}; }
+    Compare_y_2 compare_y_2_object() const { return {}; }
 };
 
 /// CGAL::orientation of three chart points with the exact fallback of ExactOrientation2.
@@ -264,8 +294,21 @@ ChartLine lineThrough(const Point2& p, const Point2& q);
 bool sameLine(const ChartLine& l, const ChartLine& m);
 
 /// The point where two chart lines meet (they are not parallel), by Cramer's rule: one lazy
-/// node whose interval is Cramer's rule on the coefficients' intervals.
+/// node whose interval is Cramer's rule on the coefficients' intervals. The point keeps both
+/// lines, for onLine().
 Point2 meet(const ChartLine& l, const ChartLine& m);
+
+/// Whether the point x lies on line l, exact, when x was made by meet() and l is a line: 0 on
+/// it, 1 not on it, from the determinant of l and x's two lines (integer coefficients, no
+/// evaluation of x); -1 when it cannot tell that way.
+int onLine(const ChartLine& l, const Point2& x);
+
+/// Whether meet(l, a) and meet(l, b) are one point (a and b cross l, which is a line): the
+/// three lines meet in one point, from the determinant of their integer coefficients.
+bool sameMeet(const ChartLine& l, const ChartLine& a, const ChartLine& b);
+
+/// Whether l is a line (not lineThrough two equal points), exact.
+bool isLine(const ChartLine& l);
 
 /// The chart line of the plane P0 x + P1 y + P2 z + P3 = 0 where it cuts the plane of `proj`
 /// (the planes are not parallel): P with the dropped coordinate eliminated through the chart's

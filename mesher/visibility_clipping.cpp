@@ -656,11 +656,24 @@ public:
         }
         increasing_ = r == CGAL::SMALLER;
     }
+    /// The order of a and b from p where their intervals decide it; else nothing.
+    std::optional<CGAL::Comparison_result> filtered(const Point2& a, const Point2& b) const {
+        const auto& x = a.approx()[axis_];
+        const auto& y = b.approx()[axis_];
+        CGAL::Comparison_result r;
+        if (x.sup() < y.inf())
+            r = CGAL::SMALLER;
+        else if (y.sup() < x.inf())
+            r = CGAL::LARGER;
+        else if (x.is_point() && y.is_point())
+            r = CGAL::EQUAL;
+        else
+            return std::nullopt;
+        return increasing_ ? r : CGAL::opposite(r);
+    }
     /// The order of a and b from p (SMALLER: a nearer p).
     CGAL::Comparison_result compare(const Point2& a, const Point2& b) const {
-        if (CGAL::identical(a, b)) return CGAL::EQUAL;
-        const CGAL::Comparison_result r =
-            axis_ == 0 ? CGAL::compare_x(a, b) : CGAL::compare_y(a, b);
+        const CGAL::Comparison_result r = compareCoordinate(a, b, axis_);
         return increasing_ ? r : CGAL::opposite(r);
     }
 
@@ -711,6 +724,23 @@ private:
     std::unordered_map<uint64_t, Point2> points_;
 };
 
+/// orientation(a, b, x) where `line` holds a and b. A point x that the filters cannot place
+/// is most often exactly on the line (an end of another curve there, or a crossing of three
+/// curves at one point: common in scenes of boxes), and when x was made by meet() that is found
+/// from the lines' coefficients, with no exact evaluation of x.
+CGAL::Orientation orientationOn(const ChartLine& line, const Point2& a, const Point2& b,
+                                const Point2& x) {
+    if (const auto o = filteredOrientation(a, b, x)) return *o;
+    if (onLine(line, x) == 0) return CGAL::COLLINEAR;
+    return exactOrientation(a, b, x);
+}
+
+/// A cut point of a segment and the line of the other segment it is on (null: none known).
+struct Cut {
+    Point2 p;
+    const ChartLine* line;
+};
+
 /// The points where the segment pq (segment i of curve ci, all[self]) meets the other curve
 /// segments, with p and q, ordered from p and each once. The meeting point of two segments is
 /// decided by orientations (filtered predicates) and built only at a proper crossing, once for
@@ -722,11 +752,11 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
                               int i, const Point2& p, const Point2& q, size_t self,
                               Crossings& crossings, Poller& poller) {
     const CGAL::Bbox_2 bb = p.bbox() + q.bbox();
-    if (CGAL::identical(p, q) || p == q) return {p};
+    if (sameChartPoint(p, q)) return {p};
     // Cut points strictly between p and q: crossings with every other curve segment, and the
     // ends of other curves on pq. (p and q are the first and last cuts; a cut known to be
     // strictly inside is never compared with them.)
-    std::vector<Point2> cuts;
+    std::vector<Cut> cuts;
     bool atEnd = false;               // a cut of a one-point segment that may be p or q
     const Point2* lastEnd = nullptr;  // the second end of the last segment tested, and its side
     CGAL::Orientation lastSide = CGAL::COLLINEAR;
@@ -764,52 +794,63 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         const CGAL::Orientation o1 = alongSelf ? CGAL::COLLINEAR
                                      : lastEnd && CGAL::identical(*lastEnd, o.a)
                                          ? lastSide
-                                         : orientation(p, q, o.a);
-        const CGAL::Orientation o2 = alongSelf ? CGAL::COLLINEAR : orientation(p, q, o.b);
+                                         : orientationOn(self_.line, p, q, o.a);
+        const CGAL::Orientation o2 =
+            alongSelf ? CGAL::COLLINEAR : orientationOn(self_.line, p, q, o.b);
         lastEnd = &o.b;
         lastSide = o2;
         if (o1 == CGAL::COLLINEAR && o2 == CGAL::COLLINEAR) {
-            if (o.a == o.b && CGAL::collinear_are_ordered_along_line(p, o.a, q)) {
-                cuts.push_back(o.a);  // a segment of one point, on this one
+            if (sameChartPoint(o.a, o.b) && CGAL::collinear_are_ordered_along_line(p, o.a, q)) {
+                cuts.push_back({o.a, nullptr});  // a segment of one point, on this one
                 atEnd = true;
             }
             continue;
         }
         if (o1 * o2 == CGAL::POSITIVE) continue;
-        const CGAL::Orientation o3 = orientation(o.a, o.b, p);
-        const CGAL::Orientation o4 = orientation(o.a, o.b, q);
+        const CGAL::Orientation o3 = orientationOn(o.line, o.a, o.b, p);
+        const CGAL::Orientation o4 = orientationOn(o.line, o.a, o.b, q);
         if (o3 * o4 == CGAL::POSITIVE) continue;
         // p or q on the other segment: the point where they meet is that end.
         if (o3 == CGAL::COLLINEAR || o4 == CGAL::COLLINEAR) continue;
         // An end of the other curve on this segment: one point object, often found
         // from both segments at it, kept once (cheap identity, not an exact test).
         auto addEnd = [&](const Point2& x) {
-            for (const Point2& y : cuts)
-                if (CGAL::identical(x, y)) return;
-            cuts.push_back(x);
+            for (const Cut& y : cuts)
+                if (CGAL::identical(x, y.p)) return;
+            cuts.push_back({x, &o.line});
         };
         if (o1 == CGAL::COLLINEAR)
             addEnd(o.a);
         else if (o2 == CGAL::COLLINEAR)
             addEnd(o.b);
         else
-            cuts.push_back(crossings.at(self, size_t(oi)));  // a proper crossing
+            cuts.push_back({crossings.at(self, size_t(oi)), &o.line});  // a proper crossing
     }
+    // Every cut is on pq and on the line of its other segment: two cuts that the intervals
+    // cannot order are most often one point (three curves through it), which the three lines'
+    // coefficients show without evaluating either point.
     const AlongSegment along(p, q);
-    std::sort(cuts.begin(), cuts.end(), [&](const Point2& a, const Point2& b) {
-        return along.compare(a, b) == CGAL::SMALLER;
-    });
-    cuts.erase(std::unique(cuts.begin(), cuts.end(),
-                           [&](const Point2& a, const Point2& b) {
-                               return along.compare(a, b) == CGAL::EQUAL;
-                           }),
-               cuts.end());
+    const bool selfLine = !cuts.empty() && isLine(self_.line);
+    auto compare = [&](const Cut& a, const Cut& b) {
+        if (CGAL::identical(a.p, b.p)) return CGAL::EQUAL;
+        if (const auto r = along.filtered(a.p, b.p)) return *r;
+        if (selfLine && a.line && b.line && sameMeet(self_.line, *a.line, *b.line))
+            return CGAL::EQUAL;
+        return along.compare(a.p, b.p);
+    };
+    std::sort(cuts.begin(), cuts.end(),
+              [&](const Cut& a, const Cut& b) { return compare(a, b) == CGAL::SMALLER; });
+    cuts.erase(
+        std::unique(cuts.begin(), cuts.end(),
+                    [&](const Cut& a, const Cut& b) { return compare(a, b) == CGAL::EQUAL; }),
+        cuts.end());
     std::vector<Point2> out;
     out.reserve(cuts.size() + 2);
     out.push_back(p);
-    for (Point2& c : cuts)
-        if (!atEnd || (along.compare(c, p) != CGAL::EQUAL && along.compare(c, q) != CGAL::EQUAL))
-            out.push_back(std::move(c));
+    for (Cut& c : cuts)
+        if (!atEnd ||
+            (along.compare(c.p, p) != CGAL::EQUAL && along.compare(c.p, q) != CGAL::EQUAL))
+            out.push_back(std::move(c.p));
     out.push_back(q);
     return out;
 }

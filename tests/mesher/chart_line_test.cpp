@@ -327,3 +327,79 @@ TEST_CASE("sameLine tells equal chart lines from different planes apart from nea
     CHECK(same == 300);
     CHECK(moved == 200);
 }
+
+TEST_CASE("onLine and sameMeet equal exact tests on concurrent and nearly concurrent lines") {
+    SplitMix64 rng = SplitMix64::stream(35, 0);
+    int on = 0, off = 0, meets = 0, apart = 0;
+    for (int k = 0; k < 200; ++k) {
+        const Point2 p = randomPoint(rng, k), q = randomPoint(rng, k + 1);
+        const Point2 r = randomPoint(rng, k + 2), s = randomPoint(rng, k);
+        if (parallel(rationalThrough(p, q), rationalThrough(r, s))) continue;
+        const ChartLine l = lineThrough(p, q);
+        const ChartLine a = lineThrough(r, s);
+        const Point2 x = meet(l, a);
+        // x as a plain rational point, a line through it, and one through a point 1e-15 beside
+        // it.
+        const Point2 xe(FT(CGAL::exact(x).x()), FT(CGAL::exact(x).y()));
+        const Point2 beside(xe.x() + FT(1) / FT(1e15), xe.y());
+        const Point2 t = randomPoint(rng, k + 1);
+        for (const Point2& end : {xe, beside}) {
+            if (CGAL::exact(t) == CGAL::exact(end) ||
+                parallel(rationalThrough(p, q), rationalThrough(t, end)))
+                continue;
+            const ChartLine b = lineThrough(t, end);
+            const bool equal = CGAL::exact(x) == CGAL::exact(meet(l, b));
+            CHECK(sameMeet(l, a, b) == equal);
+            CHECK(sameMeet(l, b, a) == equal);
+            (equal ? meets : apart) += 1;
+        }
+        // onLine of the meet point against lines through it or beside it, against CGAL's exact
+        // orientation of the point and the line's two points.
+        for (const Point2& u : {t, xe, Point2(xe.x(), xe.y() + FT(1) / FT(3e15))}) {
+            const Point2 v = CGAL::exact(u) == CGAL::exact(xe) ? randomPoint(rng, k + 2) : xe;
+            if (CGAL::exact(u) == CGAL::exact(v)) continue;
+            const bool expected = CGAL::orientation(u, v, xe) == CGAL::COLLINEAR;
+            CHECK(onLine(lineThrough(u, v), x) == (expected ? 0 : 1));
+            (expected ? on : off) += 1;
+            const Point2 w = randomPoint(rng, k);
+            if (CGAL::exact(u) == CGAL::exact(w)) continue;
+            const bool expectedW = CGAL::orientation(u, w, xe) == CGAL::COLLINEAR;
+            CHECK(onLine(lineThrough(u, w), x) == (expectedW ? 0 : 1));
+            (expectedW ? on : off) += 1;
+        }
+        // A point not made by meet(), and a line through two equal points: no answer.
+        CHECK(onLine(l, p) == -1);
+        CHECK(onLine(lineThrough(r, r), x) == -1);
+        CHECK(isLine(l));
+        CHECK_FALSE(isLine(lineThrough(r, r)));
+    }
+    CHECK(meets > 100);
+    CHECK(apart > 100);
+    CHECK(on > 100);
+    CHECK(off > 200);
+}
+
+TEST_CASE("compareCoordinate equals CGAL's coordinate comparisons and the same object is equal") {
+    SplitMix64 rng = SplitMix64::stream(36, 0);
+    int equal = 0;
+    for (int k = 0; k < 300; ++k) {
+        const Point2 p = randomPoint(rng, k);
+        // One coordinate equal to p's, as a number of its own.
+        const Point2 q = k % 2 ? Point2(FT(CGAL::exact(p).x()), randomPoint(rng, k).y())
+                               : Point2(randomPoint(rng, k + 1).x(), FT(CGAL::exact(p).y()));
+        const Point2 r = randomPoint(rng, k + 2);
+        for (const Point2* b : {&p, &q, &r}) {
+            for (int axis = 0; axis < 2; ++axis) {
+                const CGAL::Comparison_result expected =
+                    axis == 0 ? CGAL::compare(CGAL::exact(p).x(), CGAL::exact(b->x()))
+                              : CGAL::compare(CGAL::exact(p).y(), CGAL::exact(b->y()));
+                CHECK(compareCoordinate(p, *b, axis) == expected);
+                CHECK(compareCoordinate(*b, p, axis) == CGAL::opposite(expected));
+                if (expected == CGAL::EQUAL) ++equal;
+            }
+        }
+        CHECK(CompareCoordinate2<0>()(p, p) == CGAL::EQUAL);
+        CHECK(CompareCoordinate2<1>()(q, r) == compareCoordinate(q, r, 1));
+    }
+    CHECK(equal >= 900);
+}
