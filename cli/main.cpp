@@ -76,18 +76,19 @@ void runMesh(MeshArgs& a) {
     const MeshStats& st = mesh.stats;
     {
         char buf[600];
-        std::snprintf(buf, sizeof buf,
-                      "mesh   %d polygons (%d lights): curves d0 %d, ev %d, ve %d, eee %d (hidden "
-                      "pieces removed: %.3g of %.3g in length); %d vertices, %d nodes, %d "
-                      "triangles\n"
-                      "       seconds: exact scene %.2f, contacts %.2f, events %.2f, "
-                      "triangulation %.2f, refinement %.2f, exchange %.2f, invariants %.2f, "
-                      "nodes %.2f, release %.2f",
-                      st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE, st.curvesEEE,
-                      st.curveLengthRemoved, st.curveLengthTotal, st.vertices, st.nodes,
-                      st.triangles, st.secondsExactScene, st.secondsContacts, st.secondsEvents,
-                      st.secondsTriangulation, st.secondsRefinement, st.secondsExchange,
-                      st.secondsInvariants, st.secondsNodes, st.secondsRelease);
+        std::snprintf(
+            buf, sizeof buf,
+            "mesh   %d polygons (%d lights): curves d0 %d, ev %d, ve %d, eee %d (hidden "
+            "pieces removed: %.3g of %.3g in length); %d vertices, %d nodes, %d "
+            "triangles\n"
+            "       seconds: exact scene %.2f, contacts %.2f, events %.2f, clipping %.2f, "
+            "triangulation %.2f, refinement %.2f, exchange %.2f, invariants %.2f, "
+            "nodes %.2f, release %.2f",
+            st.polygons, st.lights, st.curvesD0, st.curvesEV, st.curvesVE, st.curvesEEE,
+            st.curveLengthRemoved, st.curveLengthTotal, st.vertices, st.nodes, st.triangles,
+            st.secondsExactScene, st.secondsContacts, st.secondsEvents, st.secondsClipping,
+            st.secondsTriangulation, st.secondsRefinement, st.secondsExchange, st.secondsInvariants,
+            st.secondsNodes, st.secondsRelease);
         progress.line(buf);
     }
     if (opt.checkInvariants && !inv.ok()) {

@@ -168,12 +168,13 @@ struct LiftedShared {
     BoxTree tree;
 };
 
-LiftedShared liftedSharedVertices(const ExactScene& s, const ReceiverMesh& mesh) {
+/// The points `points` of polygon `polygon`'s chart lifted to 3D, with their box tree.
+LiftedShared liftedPoints(const ExactScene& s, int polygon, const std::vector<Point2>& points) {
     LiftedShared out;
-    const auto& proj = s.polygons[mesh.polygon()].proj;
+    const auto& proj = s.polygons[polygon].proj;
     std::vector<Box3> boxes;
-    for (auto v : mesh.sharedVertices()) {
-        out.points.push_back(proj.lift(v->point()));
+    for (const Point2& p : points) {
+        out.points.push_back(proj.lift(p));
         boxes.push_back(intervalBox(out.points.back()));
     }
     out.tree = BoxTree(std::move(boxes));
@@ -183,8 +184,11 @@ LiftedShared liftedSharedVertices(const ExactScene& s, const ReceiverMesh& mesh)
 /// The shared vertices of every polygon, lifted to 3D.
 std::vector<LiftedShared> liftedSharedVertices(const ExactMeshing& m) {
     std::vector<LiftedShared> lifted(m.meshes.size());
-    forEachLongestFirst(largestFirst(m),
-                        [&](int i) { lifted[i] = liftedSharedVertices(m.scene, *m.meshes[i]); });
+    forEachLongestFirst(largestFirst(m), [&](int i) {
+        std::vector<Point2> points;
+        for (auto v : m.meshes[i]->sharedVertices()) points.push_back(v->point());
+        lifted[i] = liftedPoints(m.scene, m.meshes[i]->polygon(), points);
+    });
     return lifted;
 }
 
@@ -207,24 +211,27 @@ std::vector<Point2> incomingShared(const ExactMeshing& m, int b,
 }
 
 /// One exchange: every polygon receives the shared vertices of the polygons it touches that
-/// lie on its own boundary or D0 segments. Returns the number of vertices inserted. `report`
-/// gets the fraction of polygons done.
-long exchangeOnce(ExactMeshing& m, const std::function<void(double)>& report) {
-    const auto lifted = liftedSharedVertices(m);
-    std::atomic<long> inserted{0};
+/// lie on its own boundary or D0 segments; `lifted` holds the vertices offered (all shared
+/// vertices, or those a previous round added). `inserted[b]` gets the points inserted into
+/// polygon b. Returns how many were inserted. `report` gets the fraction of polygons done.
+long exchangeOnce(ExactMeshing& m, const std::vector<LiftedShared>& lifted,
+                  std::vector<std::vector<Point2>>& inserted,
+                  const std::function<void(double)>& report) {
+    std::atomic<long> count{0};
     const int n = int(m.meshes.size());
+    inserted.assign(size_t(n), {});
     std::mutex mutex;
     int done = 0;
     // Each polygon only receives (into its own mesh) from the vertices lifted before.
     forEachLongestFirst(largestFirst(m), [&](int b) {
         const auto incoming = incomingShared(m, b, lifted);
-        if (!incoming.empty()) inserted += m.meshes[b]->insertOnShared(incoming);
+        if (!incoming.empty()) count += m.meshes[b]->insertOnShared(incoming, &inserted[b]);
         if (report) {
             std::lock_guard<std::mutex> lock(mutex);
             report(double(++done) / n);
         }
     });
-    return inserted;
+    return count;
 }
 
 /// Total vertex count; throws LimitError past `maxVertices`.
@@ -245,11 +252,18 @@ long totalVertices(const ExactMeshing& m, long maxVertices) {
 /// settles in one round since it adds no vertex of its own; a second round verifies it.
 /// Returns the number of rounds, -1 if unsettled.
 int exchangeSharedVertices(ExactMeshing& m, const MeshOptions& opt, const ProgressFn& progress) {
+    // A vertex offered in one round is, after it, a vertex of every polygon whose shared
+    // segments hold it, so a later round offers only the vertices the round before added.
+    std::vector<LiftedShared> lifted = liftedSharedVertices(m);
+    std::vector<std::vector<Point2>> inserted;
     for (int round = 1; round <= opt.maxSyncRounds; ++round) {
         auto report = [&](double f) {
             if (progress) progress("exchange", (round - 1 + f) / opt.maxSyncRounds);
         };
-        if (exchangeOnce(m, report) == 0) return round;
+        if (exchangeOnce(m, lifted, inserted, report) == 0) return round;
+        forEachLongestFirst(largestFirst(m), [&](int i) {
+            lifted[size_t(i)] = liftedPoints(m.scene, m.meshes[i]->polygon(), inserted[size_t(i)]);
+        });
     }
     return -1;
 }

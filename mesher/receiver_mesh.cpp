@@ -624,13 +624,15 @@ std::vector<Point2> ReceiverMesh::missingOnShared(const std::vector<Point2>& poi
     return out;
 }
 
-int ReceiverMesh::insertOnShared(const std::vector<Point2>& points) {
+int ReceiverMesh::insertOnShared(const std::vector<Point2>& points,
+                                 std::vector<Point2>* insertedPoints) {
     int inserted = 0;
     for (const auto& p : missingOnShared(points)) {
         const auto before = cdt_->number_of_vertices();
         cdt_->insert(p);  // a point given twice is inserted once
         if (cdt_->number_of_vertices() == before) continue;
         received_.push_back(p);
+        if (insertedPoints) insertedPoints->push_back(p);
         ++inserted;
     }
     if (inserted) {

@@ -120,8 +120,9 @@ public:
     /// where another polygon's vertices would make T-junctions here.
     std::vector<Point2> missingOnShared(const std::vector<Point2>& points) const;
 
-    /// Inserts missingOnShared(points); returns how many vertices were added.
-    int insertOnShared(const std::vector<Point2>& points);
+    /// Inserts missingOnShared(points); returns how many vertices were added, and appends
+    /// their points to `inserted` when given.
+    int insertOnShared(const std::vector<Point2>& points, std::vector<Point2>* inserted = nullptr);
 
     /// Splits every shared segment (boundary edges, D0 curves) into equal pieces no longer than
     /// `maxEdge`. The points depend only on the segment's 3D end points, so polygons that share

@@ -735,6 +735,17 @@ CGAL::Orientation orientationOn(const ChartLine& line, const Point2& a, const Po
     return exactOrientation(a, b, x);
 }
 
+/// Whether a and b lie strictly on one side of the line with coefficient intervals l, certainly
+/// (false when the intervals cannot tell).
+bool apartOnIntervals(const std::array<Iv, 3>& l, const Point2& a, const Point2& b) {
+    const auto& ia = a.approx();
+    const auto& ib = b.approx();
+    CGAL::Protect_FPU_rounding<true> guard;
+    const Iv sa = l[0] * ia.x() + l[1] * ia.y() + l[2];
+    const Iv sb = l[0] * ib.x() + l[1] * ib.y() + l[2];
+    return (sa.inf() > 0 && sb.inf() > 0) || (sa.sup() < 0 && sb.sup() < 0);
+}
+
 /// A cut point of a segment and the line of the other segment it is on (null: none known).
 struct Cut {
     Point2 p;
@@ -764,6 +775,7 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
     Box3 q3;
     q3.lo = {bb.xmin(), bb.ymin(), 0};
     q3.hi = {bb.xmax(), bb.ymax(), 0};
+    const std::array<Iv, 3> selfCoeffs = coefficientIntervals(self_.line);
     for (int oi : segTree.query(q3)) {
         const CurveSegment& o = all[oi];
         poller.tick();
@@ -775,6 +787,12 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
         // meets pq there or along it, which gives no cut point other than p or q.
         if (CGAL::identical(o.a, p) || CGAL::identical(o.a, q) || CGAL::identical(o.b, p) ||
             CGAL::identical(o.b, q))
+            continue;
+        // Both ends of o certainly on one side of pq's line, or p and q on one side of o's:
+        // the segments do not meet. Decided on the lines' coefficient intervals, before the
+        // tests below that may need exact values; most candidates of the box tree end here.
+        if (apartOnIntervals(selfCoeffs, o.a, o.b) ||
+            apartOnIntervals(coefficientIntervals(o.line), p, q))
             continue;
         // The same for an end equal to p or q as another object (curves built differently
         // that end at the same place, often): tested first, since the orientations below
