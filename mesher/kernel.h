@@ -63,7 +63,14 @@ CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point
 /// itself and compares exact values.
 inline CGAL::Comparison_result compareCoordinate(const Point2& p, const Point2& q, int axis) {
     if (CGAL::identical(p, q)) return CGAL::EQUAL;
-    return axis == 0 ? CGAL::compare_x(p, q) : CGAL::compare_y(p, q);
+    // The intervals' bounds decide without a change of rounding mode.
+    const auto& a = axis == 0 ? p.approx().x() : p.approx().y();
+    const auto& b = axis == 0 ? q.approx().x() : q.approx().y();
+    if (a.sup() < b.inf()) return CGAL::SMALLER;
+    if (b.sup() < a.inf()) return CGAL::LARGER;
+    if (a.is_point() && b.is_point()) return CGAL::EQUAL;  // one double
+    return axis == 0 ? CGAL::compare(CGAL::exact(p).x(), CGAL::exact(q).x())
+                     : CGAL::compare(CGAL::exact(p).y(), CGAL::exact(q).y());
 }
 
 template <int Axis>

@@ -24,6 +24,30 @@ Box3 chartBox(const Point2& a, const Point2& b) {
 
 }  // namespace
 
+int insideOnIntervals(const std::vector<Point2>& poly, const IvPoint2& c) {
+    int winding = 0;
+    const size_t n = poly.size();
+    for (size_t i = 0; i < n; ++i) {
+        const auto& a = poly[i].approx();
+        const auto& b = poly[(i + 1) % n].approx();
+        // Above (1), below (0) c's horizontal line, or unknown.
+        auto above = [&](const CGAL::Interval_nt<false>& y) {
+            return y.inf() > c.y().sup() ? 1 : y.sup() < c.y().inf() ? 0 : -1;
+        };
+        const int ua = above(a.y()), ub = above(b.y());
+        if (ua < 0 || ub < 0) return -1;
+        if (ua == ub) continue;
+        const CGAL::Interval_nt<false> o =
+            (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+        if (!(o.inf() > 0) && !(o.sup() < 0)) return -1;
+        // An upward edge with c on its left, or a downward one with c on its right, winds
+        // around c.
+        if (ub == 1 && o.inf() > 0) ++winding;
+        if (ua == 1 && o.sup() < 0) --winding;
+    }
+    return winding != 0 ? 1 : 0;
+}
+
 CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point2& r) {
     const auto& a = CGAL::exact(p);
     const auto& b = CGAL::exact(q);
@@ -233,6 +257,38 @@ void ReceiverMesh::markFace(FaceH f) {
     if (cdt_->is_infinite(f)) {
         f->set_in_domain(false);
         return;
+    }
+    // The centroid on intervals first: it decides nearly every face with no exact point.
+    {
+        const auto& a = f->vertex(0)->point().approx();
+        const auto& b = f->vertex(1)->point().approx();
+        const auto& d = f->vertex(2)->point().approx();
+        CGAL::Protect_FPU_rounding<true> guard;
+        const IvPoint2 c((a.x() + b.x() + d.x()) / 3, (a.y() + b.y() + d.y()) / 3);
+        int in = insideOnIntervals(poly.outline, c);
+        bool hidden = false;
+        if (in == 1) {
+            Box3 box;
+            box.lo = {c.x().inf(), c.y().inf(), 0};
+            box.hi = {c.x().sup(), c.y().sup(), 0};
+            for (int k : coverTree_.query(box)) {
+                const int inCover = insideOnIntervals(covers_[k], c);
+                if (inCover < 0) {
+                    in = -1;
+                    break;
+                }
+                if (inCover == 1) {
+                    hidden = true;
+                    break;
+                }
+            }
+        }
+        if (in >= 0) {
+            info.inReceiver = in == 1;
+            info.hidden = hidden;
+            f->set_in_domain(info.inReceiver && !info.hidden);
+            return;
+        }
     }
     const Point2 c =
         CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
