@@ -3,6 +3,9 @@
 #include <CGAL/FPU.h>
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
 
 namespace dmesh::exact {
 
@@ -58,6 +61,52 @@ EventContext::EventContext(const ExactScene& s) : scene(s) {
                                          CGAL::Epick::Point_2(o1[0], o1[1]),
                                          CGAL::Epick::Point_2(o2[0], o2[1])) != CGAL::RIGHT_TURN;
         }
+    }
+    // Plane classes: polygons sorted by a rounding of their unit plane (the largest normal
+    // component made positive), then, among equal roundings, each in the class of the first
+    // polygon whose plane holds its three spanning vertices exactly.
+    const double scale = std::max(s.bounds.diagonal(), 1e-300);
+    std::vector<std::pair<std::array<double, 4>, int>> keyed;
+    keyed.reserve(s.polygons.size());
+    for (size_t pid = 0; pid < s.polygons.size(); ++pid) {
+        const auto& t = filters_[pid].tri;
+        const auto& p0 = s.pointsD[size_t(t[0])];
+        const auto& p1 = s.pointsD[size_t(t[1])];
+        const auto& p2 = s.pointsD[size_t(t[2])];
+        const std::array<double, 3> u{p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+        const std::array<double, 3> v{p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+        std::array<double, 3> n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                                u[0] * v[1] - u[1] * v[0]};
+        size_t big = 0;
+        for (size_t k = 1; k < 3; ++k)
+            if (std::abs(n[k]) > std::abs(n[big])) big = k;
+        const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        const double sgn = n[big] < 0 ? -1.0 : 1.0;
+        for (double& c : n) c = len > 0 ? sgn * c / len : 0;
+        const double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]) / scale;
+        auto round = [](double x) { return std::round(x * 1048576.0) + 0.0; };
+        keyed.push_back({{round(n[0]), round(n[1]), round(n[2]), round(d)}, int(pid)});
+    }
+    std::sort(keyed.begin(), keyed.end());
+    planeClass_.assign(s.polygons.size(), -1);
+    for (size_t i = 0; i < keyed.size();) {
+        size_t j = i;
+        while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
+        std::vector<int> reps;  // the first polygon of each class of this run
+        for (size_t k = i; k < j; ++k) {
+            const int pid = keyed[k].second;
+            const auto& t = filters_[size_t(pid)].tri;
+            for (int r : reps)
+                if (side(r, t[0]) == 0 && side(r, t[1]) == 0 && side(r, t[2]) == 0) {
+                    planeClass_[size_t(pid)] = planeClass_[size_t(r)];
+                    break;
+                }
+            if (planeClass_[size_t(pid)] < 0) {
+                planeClass_[size_t(pid)] = pid;
+                reps.push_back(pid);
+            }
+        }
+        i = j;
     }
 }
 

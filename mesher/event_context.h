@@ -63,6 +63,10 @@ public:
     }
     const PolygonFilter& filter(int p) const { return filters_[p]; }
 
+    /// Polygons of one class lie in one plane (either orientation), exactly; polygons of one
+    /// plane nearly always share a class (grouped by a rounding of the plane first).
+    int planeClass(int p) const { return planeClass_[size_t(p)]; }
+
     /// isSilhouette (critical_curves.h) seen from input vertices: false only when both faces
     /// of the edge keep one common strict side for all of `from`. Free and non-manifold edges
     /// are silhouettes; flat edges (Edge::flat) never are.
@@ -115,7 +119,13 @@ public:
 private:
     std::vector<CGAL::Epick::Point_3> pts_;
     std::vector<PolygonFilter> filters_;
+    std::vector<int> planeClass_;
 };
+
+/// True when the open segment (a, b) passes through the interior of polygon `poly` of scene
+/// `s`, exactly: from the orientations of (a, b) with the sides and fan diagonals of the
+/// polygon, and by constructing the crossing point where one of them is zero.
+bool crossesPolygon(const ExactScene& s, const Polygon& poly, const Point3& a, const Point3& b);
 
 /// Answer of a filtered test: decided, or left to exact arithmetic.
 enum class Decided { No, Yes, Unknown };

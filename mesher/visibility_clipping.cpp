@@ -451,13 +451,38 @@ bool facePlaneEventHidden(const Polygon& f, const Point3& m, const FacePlaneView
 
 }  // namespace
 
-namespace {
-
-/// True when the open segment (a, b) passes through the interior of polygon `poly`.
-bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
+bool crossesPolygon(const ExactScene& s, const Polygon& poly, const Point3& a, const Point3& b) {
     const CGAL::Oriented_side sa = poly.plane.oriented_side(a), sb = poly.plane.oriented_side(b);
     if (sa == CGAL::ON_ORIENTED_BOUNDARY || sb == CGAL::ON_ORIENTED_BOUNDARY || sa == sb)
         return false;
+    // Where ab meets the plane, at X, without constructing X: X is strictly inside the fan
+    // triangle (v0, vi, vi+1) when the line ab passes its three directed sides on one hand,
+    // the orientations of (a, b, u, v) for the sides uv all equal; X is inside the polygon when
+    // the signed count of the triangles holding it is not zero. A zero orientation (X on a side
+    // or a diagonal's line) is left to the construction below.
+    {
+        const size_t n = poly.vertices.size();
+        auto P = [&](size_t i) -> const Point3& { return s.points[size_t(poly.vertices[i])]; };
+        bool decided = n >= 3;
+        std::vector<int> side(n);  // side[i]: of (vi, vi+1)
+        for (size_t i = 0; i < n && decided; ++i) {
+            side[i] = int(CGAL::orientation(a, b, P(i), P((i + 1) % n)));
+            decided = side[i] != 0;
+        }
+        int winding = 0;
+        int diagonal = decided ? side[0] : 0;  // of (v0, vi); (v0, v1) is side 0
+        for (size_t i = 1; decided && i + 1 < n; ++i) {
+            const int next =
+                i + 2 == n ? -side[n - 1] : int(CGAL::orientation(a, b, P(0), P(i + 1)));
+            if (next == 0) {
+                decided = false;
+                break;
+            }
+            if (diagonal == side[i] && side[i] == -next) winding += side[i];
+            diagonal = next;
+        }
+        if (decided) return winding != 0;
+    }
     auto inter = CGAL::intersection(poly.plane, Segment3(a, b));
     if (!inter) return false;
     const Point3* p = boost::get<Point3>(&*inter);
@@ -465,6 +490,8 @@ bool crossesPolygon(const Polygon& poly, const Point3& a, const Point3& b) {
     return CGAL::bounded_side_2(poly.outline.begin(), poly.outline.end(), poly.proj.project(*p),
                                 MeshTraits()) == CGAL::ON_BOUNDED_SIDE;
 }
+
+namespace {
 
 /// The intersection of two interval boxes of one point, coordinate by coordinate.
 IvPoint narrower(const IvPoint& p, const IvPoint& q) {
@@ -475,10 +502,11 @@ IvPoint narrower(const IvPoint& p, const IvPoint& q) {
     return {meet(p.x, q.x), meet(p.y, q.y), meet(p.z, q.z)};
 }
 
-/// Whether the segment ab crosses a polygon other than the receiver, the light and the
-/// generators. Candidates come from the box tree along the segment (not its box); each is
-/// decided from interval bounds where they suffice, exactly otherwise. `ia`, `ib`: interval
-/// bounds of a and b; `a()`, `b()`: the exact points, asked for only by the exact fallback.
+/// Whether the segment ab, from a point a of the receiver's plane, crosses a polygon other
+/// than the receiver, the light and the generators. Candidates come from the box tree along the
+/// segment (not its box); each is decided from interval bounds where they suffice, exactly
+/// otherwise. `ia`, `ib`: interval bounds of a and b; `a()`, `b()`: the exact points, asked for
+/// only by the exact fallback.
 template <class ExactA, class ExactB>
 bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const ExactA& a,
              const ExactB& b, int receiver, int light, const std::vector<int>& generators,
@@ -503,6 +531,11 @@ bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const
     return s.tree.anyOnSegment(da, db, pad, [&](int c) {
         if (c == receiver || c == light) return false;
         if (std::find(generators.begin(), generators.end(), c) != generators.end()) return false;
+        // a is on the receiver's plane: the segment meets the plane of a polygon of that plane
+        // only at a, which is no crossing (crossesPolygon), though a's intervals leave the
+        // filter undecided and the exact test evaluates both ends (on models with coplanar
+        // neighbours, such as regr01, three quarters of the exact tests).
+        if (cx.planeClass(c) == cx.planeClass(receiver)) return false;
         poller.tick();
         switch (crossesFiltered(cx.filter(c), fa, fb)) {
             case Decided::No:
@@ -512,7 +545,7 @@ bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const
             default: {
                 const Point3& ea = a();
                 const Point3& eb = b();
-                const bool crosses = crossesPolygon(s.polygons[c], ea, eb);
+                const bool crosses = crossesPolygon(s, s.polygons[c], ea, eb);
                 fa = narrower(fa, approxPoint(ea));
                 fb = narrower(fb, approxPoint(eb));
                 return crosses;

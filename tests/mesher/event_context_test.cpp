@@ -245,7 +245,7 @@ TEST_CASE("filtered crossings of non-convex polygons agree with the exact test",
     std::mt19937 rng(777);
     std::uniform_real_distribution<double> unit(0, 1);
     Tally t;
-    long inside = 0, outside = 0;
+    long inside = 0, outside = 0, fanWrong = 0;
     for (int poly : {0, 3}) {
         const Polygon& P = s.polygons[size_t(poly)];
         const Vector3 n = P.plane.orthogonal_vector();
@@ -278,13 +278,68 @@ TEST_CASE("filtered crossings of non-convex polygons agree with the exact test",
             const bool exact = crossesExactly(P, a, b);
             (exact ? inside : outside)++;
             tally(crossesFiltered(cx.filter(poly), approxPoint(a), approxPoint(b)), exact, t);
+            fanWrong += crossesPolygon(s, P, a, b) != exact;
         }
     }
     CHECK(t.wrong == 0);
+    CHECK(fanWrong == 0);  // the exact test without the crossing point, where it decides
     CHECK(inside > 500);
     CHECK(outside > 500);
     INFO("decided " << t.decided << ", unknown " << t.unknown);
     // Only the segments through an edge or a vertex (two in five) may stay undecided.
     CHECK(t.decided >= 3 * 6000 / 5);
     CHECK(t.unknown > 0);
+}
+
+TEST_CASE("plane classes join exactly the polygons of one plane", "[mesher][events]") {
+    // Four unit squares on the plane x + 2y + 3z = 6 (two facing each way, apart), one moved
+    // off it by 1e-12, one parallel plane, and the table scene's own faces.
+    Scene scene;
+    scene.path = "test.obj";
+    scene.materials.push_back(Material{"default"});
+    auto onPlane = [](double u, double v, double off) {
+        // x = 6 - 2y - 3z + off, with (y, z) = (u, v).
+        return Vec3d{6 - 2 * u - 3 * v + off, u, v};
+    };
+    auto square = [&](double u0, double v0, double off, bool flip) {
+        Face f;
+        std::vector<Vec3d> pts{onPlane(u0, v0, off), onPlane(u0 + 1, v0, off),
+                               onPlane(u0 + 1, v0 + 1, off), onPlane(u0, v0 + 1, off)};
+        if (flip) std::reverse(pts.begin(), pts.end());
+        for (const auto& p : pts) {
+            f.vertices.push_back(int(scene.positions.size()));
+            scene.positions.push_back(p);
+        }
+        f.where = {"test.obj", int(scene.faces.size()) + 1};
+        scene.faces.push_back(f);
+    };
+    square(0, 0, 0, false);
+    square(5, 0, 0, true);
+    square(0, 7, 0, false);
+    square(9, 9, 0, true);
+    square(0, 20, 1e-12, false);
+    square(30, 0, 1, false);
+    Diagnostics diag;
+    const ExactScene s = buildExactScene(scene, diag);
+    REQUIRE(s.polygons.size() == 6);
+    const EventContext cx(s);
+    for (int p = 1; p < 4; ++p) CHECK(cx.planeClass(p) == cx.planeClass(0));
+    CHECK(cx.planeClass(4) != cx.planeClass(0));
+    CHECK(cx.planeClass(5) != cx.planeClass(0));
+    CHECK(cx.planeClass(5) != cx.planeClass(4));
+    // On a real scene: equal classes only for exactly coplanar polygons (every vertex of one on
+    // the other's plane), and the table's coplanar faces found.
+    const Scene table = loadScene(scenePath("table"), diag);
+    const ExactScene t = buildExactScene(table, diag);
+    const EventContext tx(t);
+    long joined = 0, wrong = 0;
+    for (size_t p = 0; p < t.polygons.size(); ++p)
+        for (size_t q = p + 1; q < t.polygons.size(); ++q) {
+            if (tx.planeClass(int(p)) != tx.planeClass(int(q))) continue;
+            ++joined;
+            for (int v : t.polygons[q].vertices)
+                wrong += side(t.polygons[p], t.points[size_t(v)]) != 0;
+        }
+    CHECK(wrong == 0);
+    CHECK(joined > 0);
 }
