@@ -457,6 +457,30 @@ std::array<CGAL::Interval_nt<false>, 3> coefficientIntervals(const ChartLine& l)
     return l.rep->approx;
 }
 
+CGAL::Orientation exactOrientation3(const Point3& p, const Point3& q, const Point3& r,
+                                    const Point3& t) {
+    // Homogeneous integer rows (X, Y, Z, W), W > 0, and the 4x4 determinant by the 2x2 minors
+    // of the first two rows and the last two: det [p 1; q 1; r 1; t 1] is
+    // -det [q - p, r - p, t - p], CGAL's orientation, and the rows' positive W do not change
+    // its sign.
+    std::array<std::array<mpz_class, 4>, 4> R;
+    const Point3* pts[4] = {&p, &q, &r, &t};
+    for (size_t i = 0; i < 4; ++i) {
+        const EK::Point_3& e = CGAL::exact(*pts[i]);
+        std::array<mpz_class, 3> xyz;
+        integerize<3>({&e.x(), &e.y(), &e.z()}, xyz, &R[i][3]);
+        for (size_t k = 0; k < 3; ++k) R[i][k] = std::move(xyz[k]);
+    }
+    auto minor = [&](size_t a, size_t b, size_t i, size_t j) {
+        return mpz_class(R[a][i] * R[b][j] - R[a][j] * R[b][i]);
+    };
+    const mpz_class det =
+        minor(0, 1, 0, 1) * minor(2, 3, 2, 3) - minor(0, 1, 0, 2) * minor(2, 3, 1, 3) +
+        minor(0, 1, 0, 3) * minor(2, 3, 1, 2) + minor(0, 1, 1, 2) * minor(2, 3, 0, 3) -
+        minor(0, 1, 1, 3) * minor(2, 3, 0, 2) + minor(0, 1, 2, 3) * minor(2, 3, 0, 1);
+    return CGAL::Orientation(-sgn(det));
+}
+
 namespace {
 
 /// The sign of the determinant of three lines' integer coefficients: zero when the lines meet

@@ -314,6 +314,28 @@ int onLine(const ChartLine& l, const Point2& x);
 /// three lines meet in one point, from the determinant of their integer coefficients.
 bool sameMeet(const ChartLine& l, const ChartLine& a, const ChartLine& b);
 
+/// CGAL::orientation of four points, exactly, as the sign of an integer determinant of their
+/// homogeneous coordinates (no rational normalised at each step).
+CGAL::Orientation exactOrientation3(const Point3& p, const Point3& q, const Point3& r,
+                                    const Point3& t);
+
+/// CGAL::orientation of four points: on their intervals when those decide, else
+/// exactOrientation3.
+inline CGAL::Orientation orientation3(const Point3& p, const Point3& q, const Point3& r,
+                                      const Point3& t) {
+    {
+        const auto& a = p.approx();
+        const auto& b = q.approx();
+        const auto& c = r.approx();
+        const auto& d = t.approx();
+        CGAL::Protect_FPU_rounding<true> guard;
+        const CGAL::Uncertain<CGAL::Orientation> o = CGAL::orientationC3(
+            a.x(), a.y(), a.z(), b.x(), b.y(), b.z(), c.x(), c.y(), c.z(), d.x(), d.y(), d.z());
+        if (CGAL::is_certain(o)) return CGAL::get_certain(o);
+    }
+    return exactOrientation3(p, q, r, t);
+}
+
 /// Whether l is a line (not lineThrough two equal points), exact.
 bool isLine(const ChartLine& l);
 

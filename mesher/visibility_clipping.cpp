@@ -466,14 +466,13 @@ bool crossesPolygon(const ExactScene& s, const Polygon& poly, const Point3& a, c
         bool decided = n >= 3;
         std::vector<int> side(n);  // side[i]: of (vi, vi+1)
         for (size_t i = 0; i < n && decided; ++i) {
-            side[i] = int(CGAL::orientation(a, b, P(i), P((i + 1) % n)));
+            side[i] = int(orientation3(a, b, P(i), P((i + 1) % n)));
             decided = side[i] != 0;
         }
         int winding = 0;
         int diagonal = decided ? side[0] : 0;  // of (v0, vi); (v0, v1) is side 0
         for (size_t i = 1; decided && i + 1 < n; ++i) {
-            const int next =
-                i + 2 == n ? -side[n - 1] : int(CGAL::orientation(a, b, P(0), P(i + 1)));
+            const int next = i + 2 == n ? -side[n - 1] : int(orientation3(a, b, P(0), P(i + 1)));
             if (next == 0) {
                 decided = false;
                 break;

@@ -403,3 +403,29 @@ TEST_CASE("compareCoordinate equals CGAL's coordinate comparisons and the same o
     }
     CHECK(equal >= 900);
 }
+
+TEST_CASE("exactOrientation3 gives CGAL's orientation on coplanar and nearly coplanar points") {
+    SplitMix64 rng = SplitMix64::stream(37, 0);
+    int counts[3] = {0, 0, 0};
+    auto rnd = [&](int kind) {
+        const double x = rng.uniform() * 4 - 2, y = rng.uniform() * 4 - 2, z = rng.uniform();
+        return kind % 2 ? Point3(x, y, z) : Point3(FT(x) / 3, FT(y) / 7, FT(z) / 11);
+    };
+    for (int k = 0; k < 300; ++k) {
+        const Point3 p = rnd(k), q = rnd(k + 1), r = rnd(k);
+        // A point of pqr's plane with rational weights (coplanar: intervals cannot decide),
+        // moved by a tiny rational step off it or not.
+        const FT u = FT(int(rng.uniform() * 1000) - 300) / 7, v = FT(int(rng.uniform() * 90)) / 13;
+        const Point3 on = p + u * (q - p) + v * (r - p);
+        const FT eps = FT(k % 3 - 1) / FT(1e15);
+        const Point3 t(on.x() + eps, on.y() - eps / 3, on.z() + eps / 5);
+        const CGAL::Orientation expected = CGAL::orientation(p, q, r, t);
+        CHECK(exactOrientation3(p, q, r, t) == expected);
+        CHECK(orientation3(p, q, r, t) == expected);
+        CHECK(exactOrientation3(q, p, r, t) == -expected);
+        ++counts[int(expected) + 1];
+    }
+    CHECK(counts[0] > 50);
+    CHECK(counts[1] > 50);
+    CHECK(counts[2] > 50);
+}
