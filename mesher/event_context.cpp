@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/geometry.h"
+
 namespace dmesh::exact {
 
 IvPoint approxPoint(const Point3& p) {
@@ -73,17 +75,14 @@ EventContext::EventContext(const ExactScene& s) : scene(s) {
         const auto& p0 = s.pointsD[size_t(t[0])];
         const auto& p1 = s.pointsD[size_t(t[1])];
         const auto& p2 = s.pointsD[size_t(t[2])];
-        const std::array<double, 3> u{p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
-        const std::array<double, 3> v{p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-        std::array<double, 3> n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                                u[0] * v[1] - u[1] * v[0]};
+        Vec3d n = geo::cross(geo::sub(p1, p0), geo::sub(p2, p0));
         size_t big = 0;
         for (size_t k = 1; k < 3; ++k)
             if (std::abs(n[k]) > std::abs(n[big])) big = k;
-        const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        const double len = geo::norm(n);
         const double sgn = n[big] < 0 ? -1.0 : 1.0;
         for (double& c : n) c = len > 0 ? sgn * c / len : 0;
-        const double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]) / scale;
+        const double d = -geo::dot(n, p0) / scale;
         auto round = [](double x) { return std::round(x * 1048576.0) + 0.0; };
         keyed.push_back({{round(n[0]), round(n[1]), round(n[2]), round(d)}, int(pid)});
     }

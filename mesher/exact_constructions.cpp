@@ -381,6 +381,14 @@ ChartLine planeLine(const PlaneProjection& proj, const PlaneProjection& other) {
                        FromPlane{other.integers ? other.integers : planeIntegers(other.plane)});
 }
 
+namespace {
+
+/// Whether integer line coefficients (a, b, c) are no line (a = b = 0: through two equal
+/// points).
+bool degenerate(const std::array<mpz_class, 3>& c) { return sgn(c[0]) == 0 && sgn(c[1]) == 0; }
+
+}  // namespace
+
 bool sameLine(const ChartLine& l, const ChartLine& m) {
     if (l.rep == m.rep) return true;
     const std::array<I, 3>& a = l.rep->approx;
@@ -393,9 +401,6 @@ bool sameLine(const ChartLine& l, const ChartLine& m) {
     }
     const std::array<mpz_class, 3>& A = l.rep->exact();
     const std::array<mpz_class, 3>& B = m.rep->exact();
-    auto degenerate = [](const std::array<mpz_class, 3>& c) {
-        return sgn(c[0]) == 0 && sgn(c[1]) == 0;
-    };
     if (degenerate(A) || degenerate(B)) return false;  // through two equal points: no line
     for (const auto& [i, j] : minors)
         if (A[i] * B[j] != A[j] * B[i]) return false;
@@ -491,8 +496,6 @@ int det3(const std::array<mpz_class, 3>& a, const std::array<mpz_class, 3>& b,
                         a[2] * (b[0] * c[1] - c[0] * b[1]);
     return sgn(d);
 }
-
-bool degenerate(const std::array<mpz_class, 3>& c) { return sgn(c[0]) == 0 && sgn(c[1]) == 0; }
 
 }  // namespace
 

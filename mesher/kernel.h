@@ -58,17 +58,27 @@ struct MeshTraits;
 /// CGAL::orientation.
 CGAL::Orientation exactOrientation(const Point2& p, const Point2& q, const Point2& r);
 
+/// A chart point of intervals.
+using IvPoint2 = CGAL::Simple_cartesian<CGAL::Interval_nt<false>>::Point_2;
+
 /// CGAL::compare_x (axis 0) or compare_y (axis 1) of two chart points, with the same object
 /// equal at once: CGAL's filtered predicate cannot decide a non-degenerate interval against
 /// itself and compares exact values.
-inline CGAL::Comparison_result compareCoordinate(const Point2& p, const Point2& q, int axis) {
-    if (CGAL::identical(p, q)) return CGAL::EQUAL;
-    // The intervals' bounds decide without a change of rounding mode.
-    const auto& a = axis == 0 ? p.approx().x() : p.approx().y();
-    const auto& b = axis == 0 ? q.approx().x() : q.approx().y();
+/// compare_x (axis 0) or compare_y (axis 1) of two chart points where their intervals' bounds
+/// decide it (no change of rounding mode); else nothing.
+inline std::optional<CGAL::Comparison_result> filteredCompare(const Point2& p, const Point2& q,
+                                                              int axis) {
+    const auto& a = p.approx()[axis];
+    const auto& b = q.approx()[axis];
     if (a.sup() < b.inf()) return CGAL::SMALLER;
     if (b.sup() < a.inf()) return CGAL::LARGER;
     if (a.is_point() && b.is_point()) return CGAL::EQUAL;  // one double
+    return std::nullopt;
+}
+
+inline CGAL::Comparison_result compareCoordinate(const Point2& p, const Point2& q, int axis) {
+    if (CGAL::identical(p, q)) return CGAL::EQUAL;
+    if (const auto r = filteredCompare(p, q, axis)) return *r;
     return axis == 0 ? CGAL::compare(CGAL::exact(p).x(), CGAL::exact(q).x())
                      : CGAL::compare(CGAL::exact(p).y(), CGAL::exact(q).y());
 }

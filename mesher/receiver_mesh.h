@@ -34,9 +34,6 @@ struct RefineCriteria {
 /// was evaluated exactly before, and when. False when it is not finite.
 bool roundedCircumcentre(const Point2& a, const Point2& b, const Point2& c, Point2& out);
 
-/// A chart point of intervals.
-using IvPoint2 = CGAL::Simple_cartesian<CGAL::Interval_nt<false>>::Point_2;
-
 /// Whether c lies inside the simple polygon `poly` (either orientation), by its winding
 /// number, when every comparison and orientation the count needs is certain on intervals:
 /// 1 inside, 0 outside, -1 undecided (c may be on the boundary, or too close to tell). Where it

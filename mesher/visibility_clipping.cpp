@@ -134,8 +134,6 @@ struct FacePlaneView {
     std::vector<FaceSection> sections;
 };
 
-using IvPoint2 = CGAL::Simple_cartesian<Iv>::Point_2;
-
 /// An interval that encloses a result also when an input was unbounded (no NaN bounds).
 Iv sane(const Iv& x) { return x.inf() <= x.sup() ? x : Iv::largest(); }
 
@@ -690,18 +688,9 @@ public:
     }
     /// The order of a and b from p where their intervals decide it; else nothing.
     std::optional<CGAL::Comparison_result> filtered(const Point2& a, const Point2& b) const {
-        const auto& x = a.approx()[axis_];
-        const auto& y = b.approx()[axis_];
-        CGAL::Comparison_result r;
-        if (x.sup() < y.inf())
-            r = CGAL::SMALLER;
-        else if (y.sup() < x.inf())
-            r = CGAL::LARGER;
-        else if (x.is_point() && y.is_point())
-            r = CGAL::EQUAL;
-        else
-            return std::nullopt;
-        return increasing_ ? r : CGAL::opposite(r);
+        const auto r = filteredCompare(a, b, axis_);
+        if (!r) return std::nullopt;
+        return increasing_ ? *r : CGAL::opposite(*r);
     }
     /// The order of a and b from p (SMALLER: a nearer p).
     CGAL::Comparison_result compare(const Point2& a, const Point2& b) const {
