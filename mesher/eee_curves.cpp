@@ -80,6 +80,10 @@ struct Sample {
     V3 r;                 ///< R(t), on the receiver plane
     Real s1 = 0, s2 = 0;  ///< line parameters of the crossings with e1, e2 (0 at the light)
     Real s0 = 0;          ///< ... with e0 (three occluder edges; 0 on a light edge)
+    /// Invalid by a condition that keeps its value between two consecutive bounds of t (see
+    /// traceTriple): L(t) on the wrong side of the receiver's or a face's plane, or the line
+    /// missing an edge between its ends. Then every t between those bounds is invalid.
+    bool steady = false;
 };
 
 bool silhouetteFrom(const std::vector<PlaneD>& faces, const V3& p) {
@@ -95,8 +99,10 @@ Sample evaluate(const Triple& g, Real t) {
     const V3 P = g.q1 + t * (g.q2 - g.q1);
     // On a light edge the line starts at P: its conditions on P alone first (they are cheap).
     if (!g.viaOccluder &&
-        (!(g.rec.eval(P) > 0) || !silhouetteFrom(g.faces1, P) || !silhouetteFrom(g.faces2, P)))
+        (!(g.rec.eval(P) > 0) || !silhouetteFrom(g.faces1, P) || !silhouetteFrom(g.faces2, P))) {
+        out.steady = true;
         return out;
+    }
     const V3 n1 = cross(g.a1 - P, g.b1 - P), n2 = cross(g.a2 - P, g.b2 - P);
     V3 d = cross(n1, n2);
     const Real dn = norm(d);
@@ -125,7 +131,11 @@ Sample evaluate(const Triple& g, Real t) {
         if (!(den > 0)) return false;
         s = dot(cross(w, e), dxe) / den;
         const Real u = dot(cross(w, d), dxe) / den;
-        return u >= 0 && u <= 1 && s > 0 && s < sR;
+        if (!(u >= 0 && u <= 1)) {
+            out.steady = true;
+            return false;
+        }
+        return s > 0 && s < sR;
     };
     if (!crosses(g.a1, g.b1, out.s1) || !crosses(g.a2, g.b2, out.s2)) return out;
     if (!silhouetteFrom(g.faces1, L) || !silhouetteFrom(g.faces2, L)) return out;
@@ -499,11 +509,20 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     // Cheap rejection in long double before any exact work.
     constexpr int kSamples = 24;
     bool any = false;
-    for (size_t k = 0; k + 1 < rootsD.size() && !any; ++k)
-        for (int m = 0; m <= kSamples && !any; ++m) {
-            const Real f = (m + Real(0.5)) / (kSamples + 1);
-            any = evaluate(g, rootsD[k] + f * (rootsD[k + 1] - rootsD[k])).valid;
-        }
+    // The middle sample first: invalid by a steady condition, it rules out its interval (unless
+    // the interval is too short for its samples to tell its inside from its bounds).
+    for (size_t k = 0; k + 1 < rootsD.size() && !any; ++k) {
+        constexpr int middle = kSamples / 2;
+        auto at = [&](int m) {
+            return evaluate(
+                g, rootsD[k] + (m + Real(0.5)) / (kSamples + 1) * (rootsD[k + 1] - rootsD[k]));
+        };
+        const Sample sm = at(middle);
+        any = sm.valid;
+        if (any || (sm.steady && rootsD[k + 1] - rootsD[k] > 1e-12L)) continue;
+        for (int m = 0; m <= kSamples && !any; ++m)
+            if (m != middle) any = at(m).valid;
+    }
     if (!any) return false;
 
     // The same bounds exactly, each with its value in long double from the double data (what
@@ -627,9 +646,16 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
             samples.push_back({t, FT(t)});
         }
         samples.push_back({t1 - 1e-9 * (t1 - t0), roots[k + 1].t});
+        // The middle sample first: invalid by a steady condition, so are all.
+        const size_t middle = samples.size() / 2;
+        const Sample sm = evaluate(g, samples[middle].t);
+        if (!sm.valid && sm.steady) {
+            ev.assign(samples.size(), sm);
+            return false;
+        }
         bool anyValid = false;
-        for (const Knot& kn : samples) {
-            ev.push_back(evaluate(g, kn.t));
+        for (size_t m = 0; m < samples.size(); ++m) {
+            ev.push_back(m == middle ? sm : evaluate(g, samples[m].t));
             anyValid |= ev.back().valid;
         }
         return anyValid;
