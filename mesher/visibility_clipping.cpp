@@ -661,18 +661,21 @@ ClipKind clipKindOf(const Curve& c) {
 
 /// What a curve's critical lines pass through, for telling which curves can change its
 /// visibility: the light, the light and occluder vertices, the light and occluder edges; `all`
-/// for the curves that bound every curve's runs (D0 and face-plane curves).
+/// for the curves that bound every curve's runs (D0 and face-plane curves), and a face-plane
+/// curve's face.
 struct CurveFeatures {
     int light = -1;
     bool all = false;
     std::array<int, 2> vertices{-1, -1};
     std::array<int, 4> edges{-1, -1, -1, -1};
+    const Polygon* face = nullptr;  ///< a face-plane curve's face
 };
 
-CurveFeatures featuresOf(const Curve& c) {
+CurveFeatures featuresOf(const ExactScene& s, const Curve& c) {
     CurveFeatures f;
     f.light = c.gen.light;
     f.all = c.type == EdgeType::D0 || isFacePlane(c);
+    if (isFacePlane(c)) f.face = &s.polygons[size_t(c.gen.occluder)];
     f.vertices = {c.gen.lightVertex, c.gen.occluderVertex};
     f.edges = {c.gen.lightEdge, c.gen.occluderEdge, c.gen.occluderEdge2, c.gen.occluderEdge3};
     return f;
@@ -685,10 +688,23 @@ CurveFeatures featuresOf(const Curve& c) {
 /// generators taken from a's (EV with the same light vertex or edge, occluder-occluder EV with
 /// the same occluder vertex, EEE with two of a's edges), and b crosses a at m. Where m crosses
 /// a contact (D0) curve, or the line comes to lie in a face's plane (the face-plane curve), the
-/// blockers change for any curve. Curves of another light never change it.
+/// blockers change for any curve. A face-plane curve of face f is seen through f from the
+/// receiver point: what it sees changes where the lines from there through f's vertices and
+/// over f's edges reach the light's chord, on the curves made by f's vertices and edges.
+/// Curves of another light never change it.
 bool related(const CurveFeatures& a, const CurveFeatures& b) {
-    if (a.all || b.all) return true;
+    if (b.all) return true;
     if (a.light != b.light) return false;
+    if (a.face) {
+        const auto& fv = a.face->vertices;
+        const auto& fe = a.face->edges;
+        for (int x : b.vertices)
+            if (x >= 0 && std::find(fv.begin(), fv.end(), x) != fv.end()) return true;
+        for (int x : b.edges)
+            if (x >= 0 && std::find(fe.begin(), fe.end(), x) != fe.end()) return true;
+        return false;
+    }
+    if (a.all) return true;
     int own = 0, shared = 0;
     for (int x : b.vertices)
         if (x >= 0) {
@@ -1061,7 +1077,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     Crossings crossings(all);
     std::vector<CurveFeatures> features;
     features.reserve(curves.size());
-    for (const Curve& c : curves) features.push_back(featuresOf(c));
+    for (const Curve& c : curves) features.push_back(featuresOf(s, c));
     // Each curve is clipped on its own (against the segments of all), curves in parallel, and
     // the pieces are joined in curve order with their lengths summed in that order.
     const size_t nc = curves.size();
