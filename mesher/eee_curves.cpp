@@ -715,8 +715,8 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         knots.push_back(last);
         std::vector<Point2> pts;
         for (const Knot& kn : knots)
-            if (auto r = eeePoint(q1, q2, a1, b1, a2, b2, rec.plane, kn.exact)) {
-                const Point2 p = rec.proj.project(*r);
+            if (auto r = eeeChartPoint(q1, q2, a1, b1, a2, b2, rec.proj, kn.exact)) {
+                const Point2& p = *r;
                 if (pts.empty() || pts.back() != p) pts.push_back(p);
             }
         emitClipped(rec, pts, gen, out);

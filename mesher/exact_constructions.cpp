@@ -444,6 +444,116 @@ Point3 PlaneProjection::lift(const Point2& q) const {
         Point3::Rep(new LiftRep(approx, q, integers ? integers : planeIntegers(plane), dropAxis)));
 }
 
+namespace {
+
+/// The inputs of an EEE curve point, their common integer scale, and its exact evaluation.
+struct EeeInputs {
+    std::array<Point3, 6> points;  // q1, q2, a1, b1, a2, b2
+    FT t;
+    std::shared_ptr<const PlaneIntegers> plane;
+
+    /// Homogeneous integer coordinates (X0, X1, X2, W) of R(t), W != 0, and Dp = P . d (zero:
+    /// no point).
+    void evaluate(std::array<mpz_class, 3>& X, mpz_class& W, mpz_class& Dp) const {
+        std::array<const mpq_class*, 18> v;
+        for (size_t i = 0; i < 6; ++i) {
+            const EK::Point_3& e = CGAL::exact(points[i]);
+            v[3 * i] = &e.x();
+            v[3 * i + 1] = &e.y();
+            v[3 * i + 2] = &e.z();
+        }
+        const mpq_class& et = CGAL::exact(t);
+        // The points over one denominator S, t = tn / td: the points are S-multiples, and L's
+        // multiple S td is Lh = q1 td + tn (q2 - q1).
+        std::array<mpz_class, 18> c;
+        mpz_class S;
+        integerize<18>(v, c, &S);
+        const mpz_class& tn = et.get_num();
+        const mpz_class& td = et.get_den();
+        auto P = [&](size_t i, size_t k) -> const mpz_class& { return c[3 * i + k]; };
+        std::array<mpz_class, 3> Lh;
+        for (size_t k = 0; k < 3; ++k) Lh[k] = P(0, k) * td + tn * (P(1, k) - P(0, k));
+        // (a - L) S td for the edge ends, their cross products (multiples of n1, n2) and d.
+        auto rel = [&](size_t i) {
+            std::array<mpz_class, 3> r;
+            for (size_t k = 0; k < 3; ++k) r[k] = P(i, k) * td - Lh[k];
+            return r;
+        };
+        auto crossZ = [](const std::array<mpz_class, 3>& x, const std::array<mpz_class, 3>& y) {
+            return std::array<mpz_class, 3>{x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2],
+                                            x[0] * y[1] - x[1] * y[0]};
+        };
+        const auto n1 = crossZ(rel(2), rel(3));
+        const auto n2 = crossZ(rel(4), rel(5));
+        const auto d = crossZ(n1, n2);
+        const std::array<mpz_class, 4>& Pl = plane->exact();
+        Dp = Pl[0] * d[0] + Pl[1] * d[1] + Pl[2] * d[2];
+        // h(L) S td = Pl . Lh + Pl3 S td; R = L - h(L) / (Pl . d) d, over S td Dp.
+        const mpz_class H = Pl[0] * Lh[0] + Pl[1] * Lh[1] + Pl[2] * Lh[2] + Pl[3] * S * td;
+        for (size_t k = 0; k < 3; ++k) X[k] = Lh[k] * Dp - H * d[k];
+        W = S * td * Dp;
+    }
+};
+
+/// An EEE curve point in a chart (eeeChartPoint).
+class EeeRep final : public PointRep2 {
+    mutable std::unique_ptr<EeeInputs> in_;
+    int axis_;
+
+public:
+    EeeRep(const AK::Point_2& a, std::unique_ptr<EeeInputs> in, int axis)
+        : PointRep2(a), in_(std::move(in)), axis_(axis) {}
+    void update_exact() const override {
+        std::array<mpz_class, 3> X;
+        mpz_class W, Dp;
+        in_->evaluate(X, W, Dp);
+        const auto [U, V] = chartAxes(axis_);
+        mpz_class W2 = W;
+        auto* pet = new typename PointRep2::Indirect(
+            EK::Point_2(ratio(X[size_t(U)], W), ratio(X[size_t(V)], W2)));
+        this->set_at(pet);
+        this->set_ptr(pet);
+        in_.reset();
+    }
+};
+
+}  // namespace
+
+std::optional<Point2> eeeChartPoint(const Point3& q1, const Point3& q2, const Point3& a1,
+                                    const Point3& b1, const Point3& a2, const Point3& b2,
+                                    const PlaneProjection& proj, const FT& t) {
+    // The intervals of eeePoint's rational formula, operation by operation.
+    AK::Point_3 r;
+    bool zero = false;
+    {
+        Protect guard;
+        const AK::Point_3 &Q1 = q1.approx(), &Q2 = q2.approx(), &A1 = a1.approx(),
+                          &B1 = b1.approx(), &A2 = a2.approx(), &B2 = b2.approx();
+        const I ti = t.approx();
+        const AK::Point_3 L = Q1 + ti * (Q2 - Q1);
+        const AK::Vector_3 n1 = CGAL::cross_product(A1 - L, B1 - L);
+        const AK::Vector_3 n2 = CGAL::cross_product(A2 - L, B2 - L);
+        const AK::Vector_3 d = CGAL::cross_product(n1, n2);
+        const AK::Plane_3& pl = proj.plane.approx();
+        const I hd = pl.orthogonal_vector() * d;
+        zero = CGAL::possibly(hd == 0);
+        const I h = pl.a() * L.x() + pl.b() * L.y() + pl.c() * L.z() + pl.d();
+        r = L + (-h / hd) * d;
+    }
+    auto in = std::make_unique<EeeInputs>(EeeInputs{
+        {q1, q2, a1, b1, a2, b2}, t, proj.integers ? proj.integers : planeIntegers(proj.plane)});
+    if (zero) {  // the intervals cannot tell: the sign of P . d in integers
+        std::array<mpz_class, 3> X;
+        mpz_class W, Dp;
+        in->evaluate(X, W, Dp);
+        if (sgn(Dp) == 0) return std::nullopt;
+    }
+    const auto [U, V] = chartAxes(proj.dropAxis);
+    const I c[3] = {r.x(), r.y(), r.z()};
+    const AK::Point_2 approx(c[U], c[V]);
+    return Point2(Point2::Rep(new EeeRep(approx, std::move(in), proj.dropAxis)));
+}
+
 Vector3 cross(const Vector3& u, const Vector3& v) {
     AK::Vector_3 approx;
     {

@@ -368,6 +368,17 @@ std::array<CGAL::Interval_nt<false>, 3> coefficientIntervals(const ChartLine& l)
 /// normalising them.
 Vector3 cross(const Vector3& u, const Vector3& v);
 
+/// The point R(t) on the plane of `proj` of the line through L = q1 + t (q2 - q1) that meets
+/// the lines a1b1 and a2b2 (an EEE curve point), in the chart of `proj`: one lazy node whose
+/// intervals are those of the rational formula (the same interval operations in the same order)
+/// and whose exact value is evaluated in integers, homogeneous coordinates over one common
+/// denominator of the inputs and t, normalised once per coordinate: the same value as the
+/// rational formula, which is a DAG of some forty lazy operations. Nothing where the line is
+/// not unique or is parallel to the plane.
+std::optional<Point2> eeeChartPoint(const Point3& q1, const Point3& q2, const Point3& a1,
+                                    const Point3& b1, const Point3& a2, const Point3& b2,
+                                    const PlaneProjection& proj, const FT& t);
+
 /// The coefficients of the plane through `o` with normal `n`.
 inline std::array<FT, 4> planeCoefficients(const Vector3& n, const Point3& o) {
     return {n.x(), n.y(), n.z(), -(n.x() * o.x() + n.y() * o.y() + n.z() * o.z())};

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
 
 #include "common/test_support.h"
 #include "io/scene_obj.h"
@@ -191,6 +192,46 @@ TEST_CASE("eeePoint is on the line through the light edge point and both occlude
     CHECK(CGAL::coplanar(L, *r, a1, b1));
     CHECK(CGAL::coplanar(L, *r, a2, b2));
     CHECK(quadric({Segment3(q1, q2), Segment3(a1, b1), Segment3(a2, b2)}, *r) == 0);
+}
+
+TEST_CASE("eeeChartPoint is eeePoint in the chart: same exact value and intervals",
+          "[mesher][exact]") {
+    // Random triples over receivers of each chart axis, with t a double, a third, and 0 and 1;
+    // the exact values are compared as rationals and the intervals bound for bound.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-2, 2);
+    auto point = [&] { return Point3(u(rng), u(rng) + 3, u(rng)); };
+    const std::array<Plane3, 3> planes{Plane3(1, 0.25, 0.125, 0.5), Plane3(0.3, 1, -0.2, 0.7),
+                                       Plane3(0.1, -0.3, 1, 0.9)};
+    int compared = 0;
+    for (int k = 0; k < 60; ++k) {
+        const Point3 q1 = point(), q2 = point(), a1 = point(), b1 = point(), a2 = point(),
+                     b2 = point();
+        const PlaneProjection proj(planes[size_t(k % 3)]);
+        REQUIRE(proj.dropAxis == k % 3);
+        for (const FT& t : {FT(0), FT(1), FT(1) / 3, FT(u(rng) / 4 + 0.5)}) {
+            const auto r = eeePoint(q1, q2, a1, b1, a2, b2, proj.plane, t);
+            const auto p = eeeChartPoint(q1, q2, a1, b1, a2, b2, proj, t);
+            REQUIRE(r.has_value() == p.has_value());
+            if (!r) continue;
+            const Point2 want = proj.project(*r);
+            const auto& wa = want.approx();
+            const auto& pa = p->approx();
+            CHECK(wa.x().inf() == pa.x().inf());
+            CHECK(wa.x().sup() == pa.x().sup());
+            CHECK(wa.y().inf() == pa.y().inf());
+            CHECK(wa.y().sup() == pa.y().sup());
+            CHECK(CGAL::exact(want) == CGAL::exact(*p));
+            ++compared;
+        }
+    }
+    CHECK(compared > 200);
+    // The light edge and both edges in the plane y = 2: the planes through L and each edge are
+    // that plane, so the line is not unique; no point either way.
+    const Point3 q1(-1, 2, -1), q2(1, 2, -1), a1(-1, 2, 1), b1(1, 2, 2), a2(0, 2, 3), b2(2, 2, 0);
+    const PlaneProjection floor(Plane3(Point3(0, 0, 0), Vector3(0, 1, 0)));
+    CHECK_FALSE(eeePoint(q1, q2, a1, b1, a2, b2, floor.plane, FT(1) / 2).has_value());
+    CHECK_FALSE(eeeChartPoint(q1, q2, a1, b1, a2, b2, floor, FT(1) / 2).has_value());
 }
 
 TEST_CASE("overlapping-shadows: occluder-occluder EV curves bound the overlap of the penumbrae",
