@@ -901,6 +901,7 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
                     return;
                 }
 
+                if (!tripleMayReach(gc)) return;  // (traceTriple's first test, before the set-up)
                 gc.faces1 = facesOf[i];
                 gc.faces2 = facesOf[j];
                 TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
@@ -971,6 +972,7 @@ bool traceOccluderTriple(const ExactScene& s, const Polygon& rec, const Polygon&
     g.b1 = toV3(s.pointsD[eb.b]);
     g.a2 = toV3(s.pointsD[ec.a]);
     g.b2 = toV3(s.pointsD[ec.b]);
+    if (!tripleMayReach(g)) return false;  // (traceTriple's first test, before the set-up)
     g.faces0 = facePlanesD(s, ea);
     g.faces1 = facePlanesD(s, eb);
     g.faces2 = facePlanesD(s, ec);
