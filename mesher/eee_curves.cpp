@@ -536,10 +536,15 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     std::vector<Root> roots{{FT(0), 0.0, true, 0.0}, {FT(1), 1.0, true, 0.0}};
     // f0d, f1d: f0 and f1 in long double, both within err of them. A bound whose long double
     // value may be off by more than 1e-12 takes its exact value's double at once.
-    auto addRootX = [&](const FT& f0, const FT& f1, Real f0d, Real f1d, Real err) {
-        if (CGAL::sign(f1) == CGAL::ZERO) return;
+    // A root t = -f0 / f1 in (0, 1) of the function f0 + t f1 that is f(q1) at 0 and f(q2) at 1
+    // (`separated`: known to be there, from the signs of f(q1) and f(q2), which are
+    // orientations of input points: f1 is often exactly zero, a light edge parallel to a
+    // plane, which the lazy f1 finds only by evaluating it exactly).
+    auto addRootX = [&](const FT& f0, const FT& f1, Real f0d, Real f1d, Real err,
+                        bool separated = false) {
+        if (!separated && CGAL::sign(f1) == CGAL::ZERO) return;
         const FT t = -f0 / f1;
-        if (CGAL::sign(t) != CGAL::POSITIVE || !(t < 1)) return;
+        if (!separated && (CGAL::sign(t) != CGAL::POSITIVE || !(t < 1))) return;
         const Real td = std::clamp(-f0d / f1d, Real(0), Real(1));
         const Real errT = err * 2 / std::abs(f1d);
         if (std::abs(f1d) > 2 * err && std::isfinite(td) && errT < 1e-9L)
@@ -557,11 +562,15 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         for (size_t i = 0; i < vx.size(); ++i) {
             const auto& [v, a, b] = vx[i];
             const auto& [vD, aD, bD] = vd[i];
+            // f(x) = (x - v) . c, of the sign of orientation(v, a, b, x).
+            const int s1 = int(CGAL::orientation(*v, *a, *b, q1));
+            const int s2 = int(CGAL::orientation(*v, *a, *b, q2));
+            if (s1 * s2 >= 0) continue;  // no root strictly inside (0, 1)
             const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
             const Real err =
                 1e-17L * (norm(g.q1 - vD) + norm(g.q2 - g.q1)) * norm(aD - vD) * norm(bD - vD);
             addRootX((q1 - *v) * c, (q2 - q1) * c, detD(g.q1 - vD, aD - vD, bD - vD),
-                     detD(g.q2 - g.q1, aD - vD, bD - vD), err);
+                     detD(g.q2 - g.q1, aD - vD, bD - vD), err, true);
         }
     }
     // Where an edge crosses the receiver's plane, the line through the crossing point ends the
@@ -588,12 +597,14 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     }
     for (size_t i = 0; i < x.planes.size(); ++i) {
         const Plane3* pl = x.planes[i];
+        const int s1 = int(pl->oriented_side(q1)), s2 = int(pl->oriented_side(q2));
+        if (s1 * s2 >= 0) continue;  // no root strictly inside (0, 1)
         const FT f0 = evalPlane(*pl, q1);
         const auto& [p0, p1, p2] = x.planeVertices[i];
         const Real err =
             1e-17L * (norm(g.q1 - p0) + norm(g.q2 - g.q1)) * norm(p1 - p0) * norm(p2 - p0);
         addRootX(f0, evalPlane(*pl, q2) - f0, detD(g.q1 - p0, p1 - p0, p2 - p0),
-                 detD(g.q2 - g.q1, p1 - p0, p2 - p0), err);
+                 detD(g.q2 - g.q1, p1 - p0, p2 - p0), err, true);
     }
     std::sort(roots.begin(), roots.end(), [](const Root& u, const Root& v) { return u.t < v.t; });
     {
