@@ -534,17 +534,10 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         double err = 0;       ///< approx is within err of t
     };
     std::vector<Root> roots{{FT(0), 0.0, true, 0.0}, {FT(1), 1.0, true, 0.0}};
-    // f0d, f1d: f0 and f1 in long double, both within err of them. A bound whose long double
-    // value may be off by more than 1e-12 takes its exact value's double at once.
-    // A root t = -f0 / f1 in (0, 1) of the function f0 + t f1 that is f(q1) at 0 and f(q2) at 1
-    // (`separated`: known to be there, from the signs of f(q1) and f(q2), which are
-    // orientations of input points: f1 is often exactly zero, a light edge parallel to a
-    // plane, which the lazy f1 finds only by evaluating it exactly).
-    auto addRootX = [&](const FT& f0, const FT& f1, Real f0d, Real f1d, Real err,
-                        bool separated = false) {
-        if (!separated && CGAL::sign(f1) == CGAL::ZERO) return;
-        const FT t = -f0 / f1;
-        if (!separated && (CGAL::sign(t) != CGAL::POSITIVE || !(t < 1))) return;
+    // A bound t = -f0 / f1 in (0, 1), with f0d and f1d: f0 and f1 in long double, both within
+    // err of them. A bound whose long double value may be off by more than 1e-12 takes its
+    // exact value's double at once.
+    auto pushRoot = [&](const FT& t, Real f0d, Real f1d, Real err) {
         const Real td = std::clamp(-f0d / f1d, Real(0), Real(1));
         const Real errT = err * 2 / std::abs(f1d);
         if (std::abs(f1d) > 2 * err && std::isfinite(td) && errT < 1e-9L)
@@ -552,6 +545,17 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         else
             roots.push_back({t, toDoubleStable(t), true, 0.0});
     };
+    // The root t = -f0 / f1 of f0 + t f1, when it lies in (0, 1).
+    auto addRootX = [&](const FT& f0, const FT& f1, Real f0d, Real f1d, Real err) {
+        if (CGAL::sign(f1) == CGAL::ZERO) return;
+        const FT t = -f0 / f1;
+        if (CGAL::sign(t) != CGAL::POSITIVE || !(t < 1)) return;
+        pushRoot(t, f0d, f1d, err);
+    };
+    // The bounds from planes through input points are kept when the plane strictly separates
+    // q1 and q2, told by orientations of input points (filtered predicates): f1 is often exactly
+    // zero (a light edge parallel to a plane), which the lazy f1 finds only by evaluating itself
+    // exactly.
     {
         const std::array<std::tuple<const Point3*, const Point3*, const Point3*>, 4> vx{
             std::make_tuple(&a1, &a2, &b2), std::make_tuple(&b1, &a2, &b2),
@@ -562,15 +566,15 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         for (size_t i = 0; i < vx.size(); ++i) {
             const auto& [v, a, b] = vx[i];
             const auto& [vD, aD, bD] = vd[i];
-            // f(x) = (x - v) . c, of the sign of orientation(v, a, b, x).
+            // f(x) = (x - v) . ((a - v) x (b - v)) has the sign of orientation(v, a, b, x).
             const int s1 = int(CGAL::orientation(*v, *a, *b, q1));
             const int s2 = int(CGAL::orientation(*v, *a, *b, q2));
             if (s1 * s2 >= 0) continue;  // no root strictly inside (0, 1)
             const Vector3 c = CGAL::cross_product(*a - *v, *b - *v);
             const Real err =
                 1e-17L * (norm(g.q1 - vD) + norm(g.q2 - g.q1)) * norm(aD - vD) * norm(bD - vD);
-            addRootX((q1 - *v) * c, (q2 - q1) * c, detD(g.q1 - vD, aD - vD, bD - vD),
-                     detD(g.q2 - g.q1, aD - vD, bD - vD), err, true);
+            pushRoot(-((q1 - *v) * c) / ((q2 - q1) * c), detD(g.q1 - vD, aD - vD, bD - vD),
+                     detD(g.q2 - g.q1, aD - vD, bD - vD), err);
         }
     }
     // Where an edge crosses the receiver's plane, the line through the crossing point ends the
@@ -603,8 +607,8 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         const auto& [p0, p1, p2] = x.planeVertices[i];
         const Real err =
             1e-17L * (norm(g.q1 - p0) + norm(g.q2 - g.q1)) * norm(p1 - p0) * norm(p2 - p0);
-        addRootX(f0, evalPlane(*pl, q2) - f0, detD(g.q1 - p0, p1 - p0, p2 - p0),
-                 detD(g.q2 - g.q1, p1 - p0, p2 - p0), err, true);
+        pushRoot(-f0 / (evalPlane(*pl, q2) - f0), detD(g.q1 - p0, p1 - p0, p2 - p0),
+                 detD(g.q2 - g.q1, p1 - p0, p2 - p0), err);
     }
     std::sort(roots.begin(), roots.end(), [](const Root& u, const Root& v) { return u.t < v.t; });
     {

@@ -674,8 +674,9 @@ struct CurveFeatures {
 CurveFeatures featuresOf(const ExactScene& s, const Curve& c) {
     CurveFeatures f;
     f.light = c.gen.light;
-    f.all = c.type == EdgeType::D0 || isFacePlane(c);
-    if (isFacePlane(c)) f.face = &s.polygons[size_t(c.gen.occluder)];
+    const bool facePlane = isFacePlane(c);
+    f.all = c.type == EdgeType::D0 || facePlane;
+    if (facePlane) f.face = &s.polygons[size_t(c.gen.occluder)];
     f.vertices = {c.gen.lightVertex, c.gen.occluderVertex};
     f.edges = {c.gen.lightEdge, c.gen.occluderEdge, c.gen.occluderEdge2, c.gen.occluderEdge3};
     return f;
