@@ -274,6 +274,7 @@ nlohmann::ordered_json meshReport(const DiscontinuityMesh& mesh, const MeshInvar
                    {"eee_triples_kept", st.eeeKept},
                    {"eee_occluder_triples_considered", st.eeeOccluderConsidered},
                    {"eee_occluder_triples_kept", st.eeeOccluderKept},
+                   {"curves_hidden_whole", st.curvesHiddenWhole},
                    {"t_junctions", st.tJunctions},
                    {"sync_rounds", st.syncRounds},
                    {"curve_segments", st.curveSegments},

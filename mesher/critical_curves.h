@@ -207,10 +207,12 @@ bool isFacePlane(const Curve& c);
 /// face to the light's chord): it is kept unless the sections of the other polygons with that
 /// plane hide all of them (the face and the polygons of its edges are generators). Exact.
 /// `removedLength` and `totalLength` (scene units, in double) add the length of the dropped
-/// pieces and of all EV/VE/EEE curves.
+/// pieces and of all EV/VE/EEE curves. A curve whose critical line at the midpoint of its
+/// longest chord is blocked by a polygon that provably blocks it along the whole curve is
+/// dropped at once, without its cut points; `hiddenWhole`, when given, adds the number of them.
 std::vector<Curve> clipHiddenCurves(const ExactScene& scene, int receiver,
                                     std::vector<Curve> curves, double& removedLength,
-                                    double& totalLength);
+                                    double& totalLength, long* hiddenWhole = nullptr);
 
 /// clipHiddenCurves with the scene's per-scene filters built once (see event_context.h), and
 /// `poll` (when set and non-empty) called every few hundred tests, so that a caller can report
@@ -221,7 +223,8 @@ std::vector<Curve> clipHiddenCurves(const EventContext& context, int receiver,
                                     std::vector<Curve> curves, double& removedLength,
                                     double& totalLength,
                                     const std::function<void()>* poll = nullptr,
-                                    const std::function<void(Curve&&)>* sink = nullptr);
+                                    const std::function<void(Curve&&)>* sink = nullptr,
+                                    long* hiddenWhole = nullptr);
 
 /// Parameter intervals [u0, u1] (u0 < u1) where the line p + u d lies in the closed polygon.
 /// `sources`, when given, receives every parameter made with where it comes from: i for the

@@ -92,8 +92,10 @@ bool silhouetteFrom(const std::vector<PlaneD>& faces, const V3& p) {
     return f0 == 0 || f1 == 0 || (f0 > 0) != (f1 > 0);
 }
 
-/// The critical line through L(t) and its validity (see eeeCurves), in long double.
-Sample evaluate(const Triple& g, Real t) {
+/// The critical line through L(t) and its validity (see eeeCurves), in long double. With
+/// `lightSteady`, a line missing the light counts as steady (see lightRuns: the caller's bounds
+/// include those where the line crosses the light's outline).
+Sample evaluate(const Triple& g, Real t, bool lightSteady = false) {
     Sample out;
     if (!(t >= 0 && t <= 1)) return out;
     const V3 P = g.q1 + t * (g.q2 - g.q1);
@@ -114,7 +116,10 @@ Sample evaluate(const Triple& g, Real t) {
         const Real hd = dot(g.light.n, d);
         if (!(std::abs(hd) > 1e-12L * dn * g.lightNorm)) return out;
         L = P + (-g.light.eval(P) / hd) * d;
-        if (!insideLight(g, L)) return out;
+        if (!insideLight(g, L)) {
+            out.steady = lightSteady;
+            return out;
+        }
     }
     Real dl = dot(d, g.light.n);
     if (dl < 0) {
@@ -402,6 +407,135 @@ struct TripleExact {
     }
 };
 
+/// Polynomials in t of degree at most 3 (c[0] + c[1] t + ...): the products below never
+/// exceed it.
+using Poly = std::array<Real, 4>;
+Poly operator+(const Poly& a, const Poly& b) {
+    return {a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]};
+}
+Poly operator-(const Poly& a, const Poly& b) {
+    return {a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]};
+}
+Poly operator*(const Poly& a, const Poly& b) {
+    Poly r{};
+    for (size_t i = 0; i < 4; ++i)
+        for (size_t j = 0; i + j < 4; ++j) r[i + j] += a[i] * b[j];
+    return r;
+}
+Poly constant(Real c) { return {c, 0, 0, 0}; }
+Real at(const Poly& p, Real t) { return ((p[3] * t + p[2]) * t + p[1]) * t + p[0]; }
+struct VP {
+    Poly x, y, z;
+};
+VP operator-(const VP& a, const VP& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+VP operator*(const Poly& s, const VP& a) { return {s * a.x, s * a.y, s * a.z}; }
+VP cross(const VP& a, const VP& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+Poly dot(const V3& n, const VP& a) {
+    return constant(n.x) * a.x + constant(n.y) * a.y + constant(n.z) * a.z;
+}
+VP constantV(const V3& v) { return {constant(v.x), constant(v.y), constant(v.z)}; }
+
+/// Appends the roots of p in (0, 1) where it changes sign: between the roots of its
+/// derivative, by regula falsi.
+void signChanges(const Poly& p, std::vector<Real>& out) {
+    const Real scale = std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2]), std::abs(p[3])});
+    if (!(scale > 0) || !std::isfinite(scale)) return;
+    std::vector<Real> cuts{0};
+    // p' = 3 c3 t^2 + 2 c2 t + c1.
+    const Real a = 3 * p[3], b = 2 * p[2], c = p[1];
+    if (std::abs(a) > 1e-30L * scale) {
+        const Real disc = b * b - 4 * a * c;
+        if (disc >= 0) {
+            const Real q = -0.5L * (b + std::copysign(std::sqrt(disc), b));
+            for (Real r : {q / a, q != 0 ? c / q : Real(-1)})
+                if (r > 0 && r < 1) cuts.push_back(r);
+        }
+    } else if (b != 0) {
+        const Real r = -c / b;
+        if (r > 0 && r < 1) cuts.push_back(r);
+    }
+    std::sort(cuts.begin(), cuts.end());
+    cuts.push_back(1);
+    for (size_t i = 0; i + 1 < cuts.size(); ++i) {
+        Real lo = cuts[i], hi = cuts[i + 1];
+        Real flo = at(p, lo), fhi = at(p, hi);
+        if (!((flo < 0 && fhi > 0) || (flo > 0 && fhi < 0))) continue;
+        // Regula falsi, Illinois variant: superlinear, and the root stays bracketed.
+        Real m = lo;
+        int kept = 0;  // which end stayed last time: -1 lo, 1 hi
+        for (int k = 0; k < 100; ++k) {
+            Real next = (lo * fhi - hi * flo) / (fhi - flo);
+            if (!(next > lo && next < hi)) next = 0.5L * (lo + hi);
+            if (!(next > lo && next < hi)) break;
+            const bool done = std::abs(next - m) <= 1e-15L;
+            m = next;
+            const Real fm = at(p, m);
+            if (fm == 0 || done) break;
+            if ((fm < 0) == (flo < 0)) {
+                lo = m;
+                flo = fm;
+                if (kept == 1) fhi *= 0.5L;
+                kept = 1;
+            } else {
+                hi = m;
+                fhi = fm;
+                if (kept == -1) flo *= 0.5L;
+                kept = -1;
+            }
+        }
+        out.push_back(m);
+    }
+}
+
+/// Three occluder edges: the t where the line through L(t) crosses the light's outline or runs
+/// parallel to the light's plane, appended to `bounds`; false when the line misses the light at
+/// every t (tested between those t). The line's point on the light's plane is N(t) / W(t), N a
+/// cubic and W a quadratic in t (P(t) linear, the line's direction d(t) = n1 x n2 quadratic):
+/// each side of the light's outline is crossed where a cubic changes sign.
+bool lightRuns(const Triple& g, std::vector<Real>& bounds) {
+    const VP P{{g.q1.x, g.q2.x - g.q1.x, 0, 0},
+               {g.q1.y, g.q2.y - g.q1.y, 0, 0},
+               {g.q1.z, g.q2.z - g.q1.z, 0, 0}};
+    const VP n1 = cross(constantV(g.a1) - P, constantV(g.b1) - P);
+    const VP n2 = cross(constantV(g.a2) - P, constantV(g.b2) - P);
+    const VP d = cross(n1, n2);
+    const Poly W = dot(g.light.n, d);
+    const Poly h = dot(g.light.n, P) + constant(g.light.d);
+    const VP N = W * P - h * d;
+    const int u = g.drop == 0 ? 1 : 0, v = g.drop == 2 ? 1 : 2;
+    const Poly* Nc[3] = {&N.x, &N.y, &N.z};
+    const Poly &Nu = *Nc[u], &Nv = *Nc[v];
+    std::vector<Real> ts;
+    signChanges(W, ts);
+    for (size_t i = 0, j = g.light2.size() - 1; i < g.light2.size(); j = i++) {
+        const auto& a = g.light2[j];
+        const auto& b = g.light2[i];
+        signChanges(constant(b[0] - a[0]) * (Nv - constant(a[1]) * W) -
+                        constant(b[1] - a[1]) * (Nu - constant(a[0]) * W),
+                    ts);
+    }
+    std::sort(ts.begin(), ts.end());
+    bool any = false;
+    Real prev = 0;
+    ts.push_back(1);
+    for (Real t : ts) {
+        if (t > prev) {
+            const Real m = 0.5L * (prev + t), w = at(W, m);
+            if (w != 0) {
+                const Real c3[3] = {at(N.x, m) / w, at(N.y, m) / w, at(N.z, m) / w};
+                any |= insideLight(g, {c3[0], c3[1], c3[2]});
+            }
+        }
+        prev = t;
+    }
+    ts.pop_back();
+    if (!any) return false;
+    bounds.insert(bounds.end(), ts.begin(), ts.end());
+    return true;
+}
+
 /// False only when no line through a point of segment ab and a point of segment cd meets the
 /// light's plane within the convex outline `target` (in the chart of the light's plane that
 /// drops axis `drop`; two points: a segment), with a wide margin: every critical line of a
@@ -505,6 +639,9 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         addRootD(detD(g.q1 - xp, c - xp, d - xp), detD(g.q2 - g.q1, c - xp, d - xp), rootsD);
     }
     for (const auto& pl : planesD) addRootD(pl.eval(g.q1), pl.eval(g.q2) - pl.eval(g.q1), rootsD);
+    // Three occluder edges: where the line crosses the light's outline, so that a line missing
+    // the light rules out its interval as a steady condition does.
+    if (g.viaOccluder && !lightRuns(g, rootsD)) return false;
     std::sort(rootsD.begin(), rootsD.end());
     // Cheap rejection in long double before any exact work.
     constexpr int kSamples = 24;
@@ -515,7 +652,8 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         constexpr int middle = kSamples / 2;
         auto at = [&](int m) {
             return evaluate(
-                g, rootsD[k] + (m + Real(0.5)) / (kSamples + 1) * (rootsD[k + 1] - rootsD[k]));
+                g, rootsD[k] + (m + Real(0.5)) / (kSamples + 1) * (rootsD[k + 1] - rootsD[k]),
+                true);
         };
         const Sample sm = at(middle);
         any = sm.valid;

@@ -541,6 +541,7 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
         EventCounters counters;
         int curvesD0 = 0;
         double lengthRemoved = 0, lengthTotal = 0;
+        long hiddenWhole = 0;
         /// Seconds of contacts, events, clipping, triangulation and refinement (the calling
         /// thread's wall time; clipping is helped by other threads when they are free).
         double seconds[5] = {0, 0, 0, 0, 0};
@@ -601,7 +602,7 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
                     insertSeconds += secondsSince(a);
                 };
                 clipHiddenCurves(eventContext, r, std::move(curves), w.lengthRemoved, w.lengthTotal,
-                                 taskOptions.poll, &insert);
+                                 taskOptions.poll, &insert, &w.hiddenWhole);
                 lap(2);
                 w.seconds[2] -= insertSeconds;
                 w.seconds[3] += insertSeconds;
@@ -640,6 +641,7 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
         counters.eeeOccluderKept += w.counters.eeeOccluderKept;
         st.curvesD0 += w.curvesD0;
         st.curveLengthRemoved += w.lengthRemoved;
+        st.curvesHiddenWhole += w.hiddenWhole;
         st.curveLengthTotal += w.lengthTotal;
         for (int k = 0; k < 5; ++k) busy[k] += w.seconds[k];
         for (const auto& c : m->meshes[r]->curves()) {

@@ -7,6 +7,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -507,7 +508,7 @@ IvPoint narrower(const IvPoint& p, const IvPoint& q) {
 template <class ExactA, class ExactB>
 bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const ExactA& a,
              const ExactB& b, int receiver, int light, const std::vector<int>& generators,
-             Poller& poller) {
+             Poller& poller, int* blocker = nullptr) {
     const ExactScene& s = cx.scene;
     std::array<double, 3> da, db;
     double pad = 1e-9 * s.bounds.diagonal();
@@ -538,6 +539,7 @@ bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const
             case Decided::No:
                 return false;
             case Decided::Yes:
+                if (blocker) *blocker = c;
                 return true;
             default: {
                 const Point3& ea = a();
@@ -545,6 +547,7 @@ bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const
                 const bool crosses = crossesPolygon(s, s.polygons[c], ea, eb);
                 fa = narrower(fa, approxPoint(ea));
                 fb = narrower(fb, approxPoint(eb));
+                if (crosses && blocker) *blocker = c;
                 return crosses;
             }
         }
@@ -552,15 +555,32 @@ bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const
 }
 
 bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int receiver, int light,
-             const std::vector<int>& generators, Poller& poller) {
+             const std::vector<int>& generators, Poller& poller, int* blocker = nullptr) {
     return blocked(
         cx, approxPoint(a), approxPoint(b), [&]() -> const Point3& { return a; },
-        [&]() -> const Point3& { return b; }, receiver, light, generators, poller);
+        [&]() -> const Point3& { return b; }, receiver, light, generators, poller, blocker);
 }
 
 /// The midpoint of a piece of a curve (chart points a and b) lifted to the receiver's plane:
 /// interval bounds at once (from the points' and the plane's), the exact point only when a test
 /// asks for it.
+/// Interval bounds of the receiver point with chart coordinates (u, v); `plane`: interval
+/// bounds of the receiver plane's coefficients a, b, c, d. Under a
+/// CGAL::Protect_FPU_rounding<true>.
+IvPoint liftIv(const PlaneProjection& proj, const std::array<Iv, 4>& plane, const Iv& u,
+               const Iv& v) {
+    const auto& [A, B, C, D] = plane;
+    auto sane = [](const Iv& x) { return x.inf() <= x.sup() ? x : Iv::largest(); };
+    switch (proj.dropAxis) {
+        case 0:  // (y, z) = (u, v)
+            return {sane(-(B * u + C * v + D) / A), u, v};
+        case 1:  // (z, x) = (u, v)
+            return {v, sane(-(A * v + C * u + D) / B), u};
+        default:
+            return {u, v, sane(-(A * u + B * v + D) / C)};
+    }
+}
+
 class PieceMidpoint {
 public:
     /// `plane`: interval bounds of the receiver plane's coefficients a, b, c, d.
@@ -570,19 +590,7 @@ public:
         CGAL::Protect_FPU_rounding<true> guard;
         const auto& ia = a.approx();
         const auto& ib = b.approx();
-        const Iv u = (ia.x() + ib.x()) / 2, v = (ia.y() + ib.y()) / 2;
-        const auto& [A, B, C, D] = plane;
-        auto sane = [](const Iv& x) { return x.inf() <= x.sup() ? x : Iv::largest(); };
-        switch (proj.dropAxis) {
-            case 0:  // (y, z) = (u, v)
-                iv_ = {sane(-(B * u + C * v + D) / A), u, v};
-                break;
-            case 1:  // (z, x) = (u, v)
-                iv_ = {v, sane(-(A * v + C * u + D) / B), u};
-                break;
-            default:
-                iv_ = {u, v, sane(-(A * u + B * v + D) / C)};
-        }
+        iv_ = liftIv(proj, plane, (ia.x() + ib.x()) / 2, (ia.y() + ib.y()) / 2);
     }
     const IvPoint& approx() const { return iv_; }
     const Point3& exact() const {
@@ -972,12 +980,39 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
     return out;
 }
 
+/// Interval bounds of the point where the line through receiver point m (bounds `m`) meeting
+/// the lines of edges e1 and e2 meets the light's plane, when the intervals show that this
+/// line is unique, not parallel to that plane, and m is off it; nullopt otherwise.
+std::optional<IvPoint> eeeLightPointIv(const ExactScene& s, const Plane3& lightPlane,
+                                       const IvPoint& m, const Edge& e1, const Edge& e2) {
+    CGAL::Protect_FPU_rounding<true> guard;
+    auto input = [&](int v) {
+        const auto& p = s.pointsD[size_t(v)];
+        return IvPoint{Iv(p[0]) - m.x, Iv(p[1]) - m.y, Iv(p[2]) - m.z};
+    };
+    auto cross = [](const IvPoint& a, const IvPoint& b) {
+        return IvPoint{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+    };
+    const IvPoint n1 = cross(input(e1.a), input(e1.b)), n2 = cross(input(e2.a), input(e2.b));
+    const IvPoint d = cross(n1, n2);
+    const Iv a = lightPlane.a().approx(), b = lightPlane.b().approx(), c = lightPlane.c().approx();
+    const Iv h = a * m.x + b * m.y + c * m.z + lightPlane.d().approx();
+    const Iv den = a * d.x + b * d.y + c * d.z;
+    auto certain = [](const Iv& x) { return x.inf() > 0 || x.sup() < 0; };
+    if (!certain(h) || !certain(den)) return std::nullopt;
+    const Iv lambda = -h / den;
+    const IvPoint q{m.x + lambda * d.x, m.y + lambda * d.y, m.z + lambda * d.z};
+    for (const Iv& x : {q.x, q.y, q.z})
+        if (!std::isfinite(x.inf()) || !std::isfinite(x.sup())) return std::nullopt;
+    return q;
+}
+
 /// Whether the critical line of curve c at receiver point m is blocked, so that the piece of c
 /// at m is not a discontinuity: the test of the curve's kind. `generators`: the polygons
 /// allowed on the line; `face` and `view`: the face-plane set-up (face-plane curves only).
 bool pieceHidden(const EventContext& cx, int receiver, const Curve& c, const ClipKind& kind,
                  const PieceMidpoint& mid, const std::vector<int>& generators, const Polygon* face,
-                 const FacePlaneView& view, Poller& poller) {
+                 const FacePlaneView& view, Poller& poller, int* blocker = nullptr) {
     const ExactScene& s = cx.scene;
     const Plane3& lightPlane = s.polygons[c.gen.light].plane;
     const bool ev = kind.ev, oo = kind.oo, fp = kind.fp, eee = kind.eee;
@@ -985,7 +1020,32 @@ bool pieceHidden(const EventContext& cx, int receiver, const Curve& c, const Cli
         const Point3& l = s.points[c.gen.lightVertex];
         return blocked(
             cx, mid.approx(), approxPoint(l), [&]() -> const Point3& { return mid.exact(); },
-            [&]() -> const Point3& { return l; }, receiver, c.gen.light, generators, poller);
+            [&]() -> const Point3& { return l; }, receiver, c.gen.light, generators, poller,
+            blocker);
+    }
+    if (eee) {
+        const Edge& e1 = s.edges[c.gen.occluderEdge];
+        const Edge& e2 = s.edges[c.gen.occluderEdge2];
+        // The critical line at m (below) meets the light's plane at m + lambda d, d = n1 x n2 for
+        // the normals n1, n2 of the planes through m and each edge, lambda = -h(m) / (nl . d) for
+        // the light's plane h: in intervals straight from m's, tight where Epeck's chain (two
+        // planes, their line, its meet with the light's plane) spreads wide enough to leave every
+        // candidate to an exact test; the exact point is built only for such a test.
+        if (const auto iq = eeeLightPointIv(s, lightPlane, mid.approx(), e1, e2)) {
+            std::optional<Point3> eq;
+            return blocked(
+                cx, mid.approx(), *iq, [&]() -> const Point3& { return mid.exact(); },
+                [&]() -> const Point3& {
+                    if (!eq) {
+                        const Point3& me = mid.exact();
+                        auto inter = CGAL::intersection(Plane3(me, s.points[e1.a], s.points[e1.b]),
+                                                        Plane3(me, s.points[e2.a], s.points[e2.b]));
+                        eq = toLight(lightPlane, me, boost::get<Line3>(*inter));
+                    }
+                    return *eq;
+                },
+                receiver, c.gen.light, generators, poller, blocker);
+        }
     }
     const Point3& m = mid.exact();
     bool hidden = false;
@@ -993,7 +1053,7 @@ bool pieceHidden(const EventContext& cx, int receiver, const Curve& c, const Cli
         const Point3& w = s.points[c.gen.occluderVertex];
         const auto wq = m == w ? std::nullopt : toLight(lightPlane, m, Line3(m, w));
         hidden = wq && (entersCorner(s, c.gen.occluderVertex, m, *wq, receiver, c.gen.light) ||
-                        blocked(cx, m, *wq, receiver, c.gen.light, generators, poller));
+                        blocked(cx, m, *wq, receiver, c.gen.light, generators, poller, blocker));
     } else if (fp) {
         hidden = facePlaneEventHidden(*face, m, view, poller);
     } else if (eee) {
@@ -1009,7 +1069,7 @@ bool pieceHidden(const EventContext& cx, int receiver, const Curve& c, const Cli
             const Line3* l = inter ? boost::get<Line3>(&*inter) : nullptr;
             if (l) eq = toLight(lightPlane, m, *l);
         }
-        hidden = eq && blocked(cx, m, *eq, receiver, c.gen.light, generators, poller);
+        hidden = eq && blocked(cx, m, *eq, receiver, c.gen.light, generators, poller, blocker);
     } else {
         const Edge& le = s.edges[c.gen.lightEdge];
         const Point3& w = s.points[c.gen.occluderVertex];
@@ -1027,9 +1087,142 @@ bool pieceHidden(const EventContext& cx, int receiver, const Curve& c, const Cli
             lqv = q1 + (-(CGAL::cross_product(q1 - m, mw) * n) / den) * (q2 - q1);
         const Point3* lq = lqv ? &*lqv : nullptr;
         hidden = lq && (entersCorner(s, c.gen.occluderVertex, m, *lq, receiver, c.gen.light) ||
-                        blocked(cx, m, *lq, receiver, c.gen.light, generators, poller));
+                        blocked(cx, m, *lq, receiver, c.gen.light, generators, poller, blocker));
     }
     return hidden;
+}
+
+/// The sign that a quadratic f keeps on [s0, s1], +1 or -1, from its Bernstein coefficients on
+/// intervals (f0 = f(s0), f1 = f(s1)), halving the range up to `depth` times; 0 when they do
+/// not show one. For linear functions too.
+template <class F>
+int keptSign(const F& f, double s0, double s1, const Iv& f0, const Iv& f1, int depth) {
+    const double sm = 0.5 * (s0 + s1);
+    const Iv fm = f(sm);
+    const Iv b1 = 2 * fm - (f0 + f1) / 2;
+    if (f0.inf() > 0 && f1.inf() > 0 && b1.inf() > 0) return 1;
+    if (f0.sup() < 0 && f1.sup() < 0 && b1.sup() < 0) return -1;
+    if (depth == 0 || !(f0.inf() > 0 || f0.sup() < 0)) return 0;
+    const int left = keptSign(f, s0, sm, f0, fm, depth - 1);
+    return left != 0 && left == keptSign(f, sm, s1, fm, f1, depth - 1) ? left : 0;
+}
+
+Iv detIv(const IvPoint& a, const IvPoint& b, const IvPoint& c) {
+    return a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) +
+           a.z * (b.x * c.y - b.y * c.x);
+}
+IvPoint subIv(const IvPoint& a, const IvPoint& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+IvPoint crossIv(const IvPoint& a, const IvPoint& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+Iv dotIv(const IvPoint& a, const IvPoint& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+/// Whether polygon `q`, which blocks the critical line of curve c (EV, VE, occluder-occluder EV
+/// or EEE; see pieceHidden) at one point, blocks it at every point of c; decided on intervals,
+/// false when they do not tell. `pts`: interval bounds of c's points, lifted to the receiver's
+/// plane. With every vertex of q strictly on one side of the receiver's plane and of the light's,
+/// the segment from a receiver point m to its light point meets q's plane inside q only away
+/// from its ends, so as m moves along c the segment stops crossing q only by passing over an edge
+/// uw of q, or by a jump of its light point through infinity. Along a chord of c those happen
+/// where a function of m vanishes: EV, the orientation of (l, u, w, m) for light vertex l; VE
+/// and occluder-occluder EV, the orientation of (v, u, w, m) for occluder vertex v (the line
+/// through m and v meets uw's line), and for the jump a linear function too; EEE, where the line
+/// through m meeting the lines of both occluder edges meets uw's line or runs parallel to the
+/// light's plane, two quadratics. Each must keep one sign along every chord.
+bool blocksWhole(const EventContext& cx, int receiver, const Curve& c, const ClipKind& kind, int q,
+                 const std::vector<IvPoint>& pts) {
+    const ExactScene& s = cx.scene;
+    const Polygon& poly = s.polygons[size_t(q)];
+    const int light = c.gen.light;
+    int recSide = 0, lightSide = 0;
+    for (int v : poly.vertices) {
+        const int r = cx.side(receiver, v), l = cx.side(light, v);
+        if (r == 0 || l == 0 || (recSide != 0 && r != recSide) ||
+            (lightSide != 0 && l != lightSide))
+            return false;
+        recSide = r;
+        lightSide = l;
+    }
+    CGAL::Protect_FPU_rounding<true> guard;
+    auto input = [&](int v) {
+        const auto& p = s.pointsD[size_t(v)];
+        return IvPoint{Iv(p[0]), Iv(p[1]), Iv(p[2])};
+    };
+    const IvPoint nl = [&] {
+        const Plane3& pl = s.polygons[size_t(light)].plane;
+        return IvPoint{pl.a().approx(), pl.b().approx(), pl.c().approx()};
+    }();
+    std::vector<std::pair<IvPoint, IvPoint>> sides;
+    for (size_t i = 0; i < poly.vertices.size(); ++i)
+        sides.emplace_back(input(poly.vertices[i]),
+                           input(poly.vertices[(i + 1) % poly.vertices.size()]));
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+        const IvPoint &p0 = pts[i], &p1 = pts[i + 1];
+        const IvPoint dp = subIv(p1, p0);
+        auto at = [&](double t) {
+            return IvPoint{p0.x + t * dp.x, p0.y + t * dp.y, p0.z + t * dp.z};
+        };
+        // One sign on the chord: a linear function's at both ends, a quadratic's from its
+        // Bernstein coefficients.
+        auto steady = [&](const auto& f, bool linear) {
+            const Iv f0 = f(0.0), f1 = f(1.0);
+            if (linear) return (f0.inf() > 0 && f1.inf() > 0) || (f0.sup() < 0 && f1.sup() < 0);
+            return keptSign(f, 0.0, 1.0, f0, f1, 3) != 0;
+        };
+        if (kind.ev || kind.ve || kind.oo) {
+            const IvPoint apex = input(kind.ev ? c.gen.lightVertex : c.gen.occluderVertex);
+            for (const auto& [u, w] : sides) {
+                const IvPoint uu = subIv(u, apex), ww = subIv(w, apex);
+                if (!steady([&](double t) { return detIv(uu, ww, subIv(at(t), apex)); }, true))
+                    return false;
+            }
+            if (kind.ve) {  // the light point on the light edge's line, from the wedge's plane
+                const Edge& le = s.edges[size_t(c.gen.lightEdge)];
+                const IvPoint q1 = input(le.a), q2 = input(le.b);
+                const IvPoint n = crossIv(subIv(apex, q1), subIv(apex, q2)), e = subIv(q2, q1);
+                if (!steady([&](double t) { return dotIv(crossIv(e, subIv(apex, at(t))), n); },
+                            true))
+                    return false;
+            } else if (kind.oo) {  // the light point where the line meets the light's plane
+                if (!steady([&](double t) { return dotIv(nl, subIv(apex, at(t))); }, true))
+                    return false;
+            }
+            continue;
+        }
+        // EEE: n1 = (a1 - m) x (b1 - m) and n2 are the normals of the planes through m and each
+        // occluder edge; the line is their meet, with direction n1 x n2. It meets uw's line where
+        // X, the point of that line in the first plane, lies in the second:
+        // den (n2 . u - n2 . m) - (n1 . u - n1 . m) (n2 . (w - u)) = 0, den = n1 . (w - u).
+        const Edge& e1 = s.edges[size_t(c.gen.occluderEdge)];
+        const Edge& e2 = s.edges[size_t(c.gen.occluderEdge2)];
+        const IvPoint a1 = input(e1.a), b1 = input(e1.b), a2 = input(e2.a), b2 = input(e2.b);
+        auto normals = [&](double t, IvPoint& m, IvPoint& n1, IvPoint& n2) {
+            m = at(t);
+            n1 = crossIv(subIv(a1, m), subIv(b1, m));
+            n2 = crossIv(subIv(a2, m), subIv(b2, m));
+        };
+        if (!steady(
+                [&](double t) {
+                    IvPoint m, n1, n2;
+                    normals(t, m, n1, n2);
+                    return dotIv(nl, crossIv(n1, n2));
+                },
+                false))
+            return false;
+        for (const auto& [u, w] : sides) {
+            const IvPoint wu = subIv(w, u);
+            if (!steady(
+                    [&](double t) {
+                        IvPoint m, n1, n2;
+                        normals(t, m, n1, n2);
+                        const IvPoint um = subIv(u, m);
+                        return dotIv(n1, wu) * dotIv(n2, um) - dotIv(n1, um) * dotIv(n2, wu);
+                    },
+                    false))
+                return false;
+        }
+    }
+    return true;
 }
 
 }  // namespace
@@ -1040,15 +1233,16 @@ bool isFacePlane(const Curve& c) {
 }
 
 std::vector<Curve> clipHiddenCurves(const ExactScene& s, int receiver, std::vector<Curve> curves,
-                                    double& removedLength, double& totalLength) {
+                                    double& removedLength, double& totalLength, long* hiddenWhole) {
     const EventContext cx(s);
-    return clipHiddenCurves(cx, receiver, std::move(curves), removedLength, totalLength);
+    return clipHiddenCurves(cx, receiver, std::move(curves), removedLength, totalLength, nullptr,
+                            nullptr, hiddenWhole);
 }
 
 std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::vector<Curve> curves,
                                     double& removedLength, double& totalLength,
                                     const std::function<void()>* poll,
-                                    const std::function<void(Curve&&)>* sink) {
+                                    const std::function<void(Curve&&)>* sink, long* hiddenWhole) {
     const ExactScene& s = cx.scene;
     const Polygon& rec = s.polygons[receiver];
     const std::array<Iv, 4> recPlane{rec.proj.plane.a().approx(), rec.proj.plane.b().approx(),
@@ -1084,6 +1278,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     const size_t nc = curves.size();
     std::vector<std::vector<Curve>> outs(nc);
     std::vector<double> removedOf(nc, 0.0), totalOf(nc, 0.0);
+    std::atomic<long> wholeCount{0};
     auto clipOne = [&](size_t ci, Poller& poller) {
         std::vector<Curve>& out = outs[ci];
         auto& c = curves[ci];
@@ -1131,6 +1326,43 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                                          s.polygons[c.gen.light].plane, poller);
             for (const auto& [l1, l2] : chords)
                 view.chords.push_back({face->proj.project(l1), face->proj.project(l2)});
+        }
+        // Most curves are hidden whole by one polygon (regr01: 92k of 131k): the polygon that
+        // blocks the line at the midpoint of the longest chord, when it blocks every line of the
+        // curve (blocksWhole), spares the cut points and the test of each run.
+        if (!fp && c.points.size() >= 2) {
+            size_t longest = 0;
+            std::vector<double> lengths;
+            for (size_t i = 0; i + 1 < c.points.size(); ++i) {
+                lengths.push_back(chartLength(rec.proj, c.points[i], c.points[i + 1]));
+                if (lengths[i] > lengths[longest]) longest = i;
+            }
+            const PieceMidpoint mid(rec.proj, recPlane, c.points[longest], c.points[longest + 1]);
+            // The polygons blocking the line there, one after another (each found with those
+            // before it among the allowed ones), until one blocks the whole curve.
+            std::vector<int> allowed = generators;
+            std::vector<IvPoint> pts;
+            for (int attempt = 0; attempt < 3; ++attempt) {
+                int blocker = -1;
+                if (!pieceHidden(cx, receiver, c, kind, mid, allowed, face, view, poller,
+                                 &blocker) ||
+                    blocker < 0)
+                    break;
+                if (pts.empty()) {
+                    CGAL::Protect_FPU_rounding<true> guard;
+                    for (const Point2& p : c.points)
+                        pts.push_back(liftIv(rec.proj, recPlane, p.approx().x(), p.approx().y()));
+                }
+                if (blocksWhole(cx, receiver, c, kind, blocker, pts)) {
+                    ++wholeCount;
+                    for (double l : lengths) {
+                        totalOf[ci] += l;
+                        removedOf[ci] += l;
+                    }
+                    return;
+                }
+                allowed.push_back(blocker);
+            }
         }
         Curve current;
         current.type = c.type;
@@ -1195,6 +1427,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             totalLength += totalOf[ci];
             for (Curve& piece : outs[ci]) give(std::move(piece));
         }
+        if (hiddenWhole) *hiddenWhole += wholeCount;
         return out;
     }
     tbb::enumerable_thread_specific<Poller> pollers([&] { return Poller(poll); });
@@ -1229,6 +1462,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
                     std::vector<Curve>().swap(outs[ci]);
                 }
             }));
+    if (hiddenWhole) *hiddenWhole += wholeCount;
     return out;
 }
 

@@ -399,3 +399,76 @@ TEST_CASE("curves through one point cut each other there exactly once", "[mesher
         }
     }
 }
+
+TEST_CASE("a plate under the whole light hides the curves of eee-bars whole without cut points",
+          "[mesher][exact]") {
+    // eee-bars with a plate at y = 3, between the bars (y <= 2.65) and the tilted light
+    // (y = 4 + x / 4 >= 3.75), wider than the light's view of the floor and below the light's
+    // plane everywhere (x >= -3.5): every critical line from the floor to the light crosses it.
+    // Each EV, VE and EEE curve is then found hidden whole by the plate (blocked at one point, and
+    // no line of the curve passes over the plate's edges), and dropped without its cut points;
+    // face-plane curves take their own test and are dropped too. Without the plate, the bars hide
+    // parts of each other's curves.
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("eee-bars"), diag);
+    const bool withPlate = GENERATE(false, true);
+    INFO((withPlate ? "with the plate" : "without the plate"));
+    if (withPlate) {
+        Face plate;
+        for (const Vec3d& p :
+             {Vec3d{-3.5, 3, -3.5}, Vec3d{3.5, 3, -3.5}, Vec3d{3.5, 3, 3.5}, Vec3d{-3.5, 3, 3.5}}) {
+            scene.positions.push_back(p);
+            plate.vertices.push_back(int(scene.positions.size()) - 1);
+        }
+        plate.material = scene.faces[0].material;
+        plate.group = "plate";
+        plate.where = {"test.obj", 1};
+        scene.faces.push_back(plate);
+    }
+    ExactScene s = buildExactScene(scene, diag);
+    const int floor = polygonNamed(s, "floor"), light = polygonNamed(s, "light");
+    REQUIRE(floor >= 0);
+    REQUIRE(light >= 0);
+    EventCounters counters;
+    const auto curves = criticalCurves(s, floor, light, counters);
+    int ev = 0, ve = 0, eee = 0, fp = 0;
+    for (const auto& c : curves) {
+        if (isFacePlane(c))
+            ++fp;
+        else if (c.type == EdgeType::EV)
+            ++ev;
+        else if (c.type == EdgeType::VE)
+            ++ve;
+        else if (c.type == EdgeType::EEE)
+            ++eee;
+    }
+    INFO("curves: ev " << ev << ", ve " << ve << ", eee " << eee << ", face plane " << fp);
+    REQUIRE(ev > 0);
+    REQUIRE(ve > 0);
+    REQUIRE(eee > 0);
+    double removed = 0, total = 0;
+    long whole = 0;
+    const auto out = clipHiddenCurves(s, floor, curves, removed, total, &whole);
+    if (withPlate) {
+        CHECK(out.empty());
+        CHECK(removed == Approx(total).epsilon(1e-12));
+        // Some VE lines enter a bar's corner at their occluder vertex, which hides them first
+        // (entersCorner): all others are hidden whole by the plate.
+        CHECK(whole >= ev + eee);
+        CHECK(whole <= ev + ve + eee);
+        std::vector<Curve> evEee;
+        for (const auto& c : curves)
+            if (!isFacePlane(c) && (c.type == EdgeType::EV || c.type == EdgeType::EEE))
+                evEee.push_back(c);
+        long wholeEvEee = 0;
+        double r2 = 0, t2 = 0;
+        CHECK(clipHiddenCurves(s, floor, evEee, r2, t2, &wholeEvEee).empty());
+        CHECK(wholeEvEee == ev + eee);
+    } else {
+        int kept = 0;
+        for (const auto& c : out) kept += c.type != EdgeType::D0;
+        CHECK(kept > 0);
+        CHECK(whole < ev + ve + eee);
+        CHECK(removed < total);
+    }
+}

@@ -94,6 +94,8 @@ struct MeshStats {
     long eeeKept = 0;            ///< ... of which gave an EEE curve (before visibility clipping)
     long eeeOccluderConsidered = 0;  ///< (occluder edge x3) triples computed exactly, after pruning
     long eeeOccluderKept = 0;        ///< ... of which gave an EEE curve (before clipping)
+    long curvesHiddenWhole = 0;      ///< curves found hidden whole by one polygon in clipping, with
+                                     ///< no cut points computed
     int vertices = 0, nodes = 0, triangles = 0, hiddenTriangles = 0;
     int threads = 1;                ///< threads the mesher ran on
     long curveSegments = 0;         ///< polyline segments of the curves as computed (after
