@@ -59,21 +59,45 @@ struct Triple {
     std::vector<PlaneD> faces0;
     std::vector<std::array<Real, 2>> light2;
     int drop = 0;
+    /// The receiver's outline in the chart dropping axis `recDrop`, when it has few vertices
+    /// (else empty): the cheap rejection then asks for R(t) inside it (see outlineCrossings).
+    std::vector<std::array<Real, 2>> rec2;
+    int recDrop = 0;
 };
 
-bool insideLight(const Triple& g, const V3& p) {
-    const int u = g.drop == 0 ? 1 : 0, v = g.drop == 2 ? 1 : 2;
+/// The outline of polygon p (input doubles) in the chart dropping axis `drop`.
+std::vector<std::array<Real, 2>> outline2(const ExactScene& s, const Polygon& p, int drop) {
+    const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
+    std::vector<std::array<Real, 2>> out;
+    for (int vid : p.vertices) out.push_back({s.pointsD[vid][u], s.pointsD[vid][v]});
+    return out;
+}
+
+/// The receiver's outline for the cheap rejection (Triple::rec2): up to this many vertices.
+constexpr size_t kOutlineRejection = 12;
+
+/// The axis a chart of a plane with normal n drops (its largest component).
+int dropOf(const V3& n) {
+    const Real ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+    return ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+}
+
+/// Whether p is inside the outline (in the chart dropping axis `drop`), by crossing parity.
+bool insideOutline(const std::vector<std::array<Real, 2>>& outline, int drop, const V3& p) {
+    const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
     const Real c[3] = {p.x, p.y, p.z};
     const Real x = c[u], y = c[v];
     bool in = false;
-    for (size_t i = 0, j = g.light2.size() - 1; i < g.light2.size(); j = i++) {
-        const auto& a = g.light2[i];
-        const auto& b = g.light2[j];
+    for (size_t i = 0, j = outline.size() - 1; i < outline.size(); j = i++) {
+        const auto& a = outline[i];
+        const auto& b = outline[j];
         if ((a[1] > y) != (b[1] > y) && x < (b[0] - a[0]) * (y - a[1]) / (b[1] - a[1]) + a[0])
             in = !in;
     }
     return in;
 }
+
+bool insideLight(const Triple& g, const V3& p) { return insideOutline(g.light2, g.drop, p); }
 
 struct Sample {
     bool valid = false;
@@ -93,8 +117,8 @@ bool silhouetteFrom(const std::vector<PlaneD>& faces, const V3& p) {
 }
 
 /// The critical line through L(t) and its validity (see eeeCurves), in long double. With
-/// `lightSteady`, a line missing the light counts as steady (see lightRuns: the caller's bounds
-/// include those where the line crosses the light's outline).
+/// `lightSteady`, a line missing the light counts as steady (see outlineCrossings: the caller's
+/// bounds include those where the line crosses the light's outline).
 Sample evaluate(const Triple& g, Real t, bool lightSteady = false) {
     Sample out;
     if (!(t >= 0 && t <= 1)) return out;
@@ -388,22 +412,12 @@ struct TripleExact {
     /// where L(t) crosses it is then found in long double from exact data.
     std::vector<std::array<V3, 3>> planeVertices;
 
-    void addPlane(const ExactScene& s, const Polygon& p) {
-        planes.push_back(&p.plane);
-        // The first vertex, the one farthest from it, and the one farthest from their line.
-        const V3 p0 = toV3(s.pointsD[p.vertices[0]]);
-        V3 p1 = p0, p2 = p0;
-        Real best = -1;
-        for (int v : p.vertices) {
-            const V3 q = toV3(s.pointsD[v]);
-            if (dot(q - p0, q - p0) > best) best = dot(q - p0, q - p0), p1 = q;
-        }
-        best = -1;
-        for (int v : p.vertices) {
-            const V3 q = toV3(s.pointsD[v]), c = cross(p1 - p0, q - p0);
-            if (dot(c, c) > best) best = dot(c, c), p2 = q;
-        }
-        planeVertices.push_back({p0, p1, p2});
+    void addPlane(const EventContext& cx, int pid) {
+        const ExactScene& s = cx.scene;
+        planes.push_back(&s.polygons[size_t(pid)].plane);
+        const auto& v = cx.filter(pid).span;
+        planeVertices.push_back({toV3(s.pointsD[size_t(v[0])]), toV3(s.pointsD[size_t(v[1])]),
+                                 toV3(s.pointsD[size_t(v[2])])});
     }
 };
 
@@ -489,51 +503,50 @@ void signChanges(const Poly& p, std::vector<Real>& out) {
     }
 }
 
-/// Three occluder edges: the t where the line through L(t) crosses the light's outline or runs
-/// parallel to the light's plane, appended to `bounds`; false when the line misses the light at
-/// every t (tested between those t). The line's point on the light's plane is N(t) / W(t), N a
-/// cubic and W a quadratic in t (P(t) linear, the line's direction d(t) = n1 x n2 quadratic):
-/// each side of the light's outline is crossed where a cubic changes sign.
-bool lightRuns(const Triple& g, std::vector<Real>& bounds) {
-    const VP P{{g.q1.x, g.q2.x - g.q1.x, 0, 0},
-               {g.q1.y, g.q2.y - g.q1.y, 0, 0},
-               {g.q1.z, g.q2.z - g.q1.z, 0, 0}};
-    const VP n1 = cross(constantV(g.a1) - P, constantV(g.b1) - P);
-    const VP n2 = cross(constantV(g.a2) - P, constantV(g.b2) - P);
-    const VP d = cross(n1, n2);
-    const Poly W = dot(g.light.n, d);
-    const Poly h = dot(g.light.n, P) + constant(g.light.d);
-    const VP N = W * P - h * d;
-    const int u = g.drop == 0 ? 1 : 0, v = g.drop == 2 ? 1 : 2;
-    const Poly* Nc[3] = {&N.x, &N.y, &N.z};
+/// Where the line through P(t) with direction d(t) meets a plane: N(t) / W(t), N a cubic and W
+/// a quadratic in t for P linear and d quadratic.
+struct PlaneTrace {
+    VP N;
+    Poly W;
+
+    PlaneTrace(const VP& P, const VP& d, const PlaneD& pl) {
+        W = dot(pl.n, d);
+        N = W * P - (dot(pl.n, P) + constant(pl.d)) * d;
+    }
+    V3 at(Real t) const {
+        const Real w = dmesh::exact::at(W, t);
+        return {dmesh::exact::at(N.x, t) / w, dmesh::exact::at(N.y, t) / w,
+                dmesh::exact::at(N.z, t) / w};
+    }
+};
+
+/// The t in (0, 1) where the trace crosses a side of `outline` (in the chart dropping axis
+/// `drop`) or runs off to infinity, sorted, in `ts`; false when the trace is outside the
+/// outline between every two of them (tested at the middles).
+bool outlineCrossings(const PlaneTrace& tr, int drop,
+                      const std::vector<std::array<Real, 2>>& outline, std::vector<Real>& ts) {
+    const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
+    const Poly* Nc[3] = {&tr.N.x, &tr.N.y, &tr.N.z};
     const Poly &Nu = *Nc[u], &Nv = *Nc[v];
-    std::vector<Real> ts;
-    signChanges(W, ts);
-    for (size_t i = 0, j = g.light2.size() - 1; i < g.light2.size(); j = i++) {
-        const auto& a = g.light2[j];
-        const auto& b = g.light2[i];
-        signChanges(constant(b[0] - a[0]) * (Nv - constant(a[1]) * W) -
-                        constant(b[1] - a[1]) * (Nu - constant(a[0]) * W),
+    ts.clear();
+    signChanges(tr.W, ts);
+    for (size_t i = 0, j = outline.size() - 1; i < outline.size(); j = i++) {
+        const auto& a = outline[j];
+        const auto& b = outline[i];
+        signChanges(constant(b[0] - a[0]) * (Nv - constant(a[1]) * tr.W) -
+                        constant(b[1] - a[1]) * (Nu - constant(a[0]) * tr.W),
                     ts);
     }
     std::sort(ts.begin(), ts.end());
     bool any = false;
     Real prev = 0;
-    ts.push_back(1);
-    for (Real t : ts) {
-        if (t > prev) {
-            const Real m = 0.5L * (prev + t), w = at(W, m);
-            if (w != 0) {
-                const Real c3[3] = {at(N.x, m) / w, at(N.y, m) / w, at(N.z, m) / w};
-                any |= insideLight(g, {c3[0], c3[1], c3[2]});
-            }
-        }
+    for (size_t k = 0; k <= ts.size() && !any; ++k) {
+        const Real t = k < ts.size() ? ts[k] : Real(1);
+        if (t > prev && at(tr.W, 0.5L * (prev + t)) != 0)
+            any = insideOutline(outline, drop, tr.at(0.5L * (prev + t)));
         prev = t;
     }
-    ts.pop_back();
-    if (!any) return false;
-    bounds.insert(bounds.end(), ts.begin(), ts.end());
-    return true;
+    return any;
 }
 
 /// False only when no line through a point of segment ab and a point of segment cd meets the
@@ -639,29 +652,63 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         addRootD(detD(g.q1 - xp, c - xp, d - xp), detD(g.q2 - g.q1, c - xp, d - xp), rootsD);
     }
     for (const auto& pl : planesD) addRootD(pl.eval(g.q1), pl.eval(g.q2) - pl.eval(g.q1), rootsD);
+    // Where the line crosses the light's outline (three occluder edges) and R(t) the
+    // receiver's: those bounds make missing the light and missing the receiver steady
+    // conditions, and a triple whose line misses either at every t gives no curve.
+    // The line's direction d(t) = n1 x n2 as a polynomial, for where it crosses outlines.
+    const VP P{{g.q1.x, g.q2.x - g.q1.x, 0, 0},
+               {g.q1.y, g.q2.y - g.q1.y, 0, 0},
+               {g.q1.z, g.q2.z - g.q1.z, 0, 0}};
+    const VP dir = cross(cross(constantV(g.a1) - P, constantV(g.b1) - P),
+                         cross(constantV(g.a2) - P, constantV(g.b2) - P));
+    std::vector<Real> ts;
     // Three occluder edges: where the line crosses the light's outline, so that a line missing
-    // the light rules out its interval as a steady condition does.
-    if (g.viaOccluder && !lightRuns(g, rootsD)) return false;
-    std::sort(rootsD.begin(), rootsD.end());
-    // Cheap rejection in long double before any exact work.
-    constexpr int kSamples = 24;
-    bool any = false;
-    // The middle sample first: invalid by a steady condition, it rules out its interval (unless
-    // the interval is too short for its samples to tell its inside from its bounds).
-    for (size_t k = 0; k + 1 < rootsD.size() && !any; ++k) {
-        constexpr int middle = kSamples / 2;
-        auto at = [&](int m) {
-            return evaluate(
-                g, rootsD[k] + (m + Real(0.5)) / (kSamples + 1) * (rootsD[k + 1] - rootsD[k]),
-                true);
-        };
-        const Sample sm = at(middle);
-        any = sm.valid;
-        if (any || (sm.steady && rootsD[k + 1] - rootsD[k] > 1e-12L)) continue;
-        for (int m = 0; m <= kSamples && !any; ++m)
-            if (m != middle) any = at(m).valid;
+    // the light rules out its interval as a steady condition does; no curve when it misses the
+    // light at every t.
+    if (g.viaOccluder) {
+        if (!outlineCrossings(PlaneTrace(P, dir, g.light), g.drop, g.light2, ts)) return false;
+        rootsD.insert(rootsD.end(), ts.begin(), ts.end());
     }
-    if (!any) return false;
+    std::sort(rootsD.begin(), rootsD.end());
+    // Cheap rejection in long double before any exact work: some sample valid, and with
+    // `recTrace`, R(t) in the receiver's outline (outside it is then steady too: the bounds
+    // include where R(t) crosses it).
+    constexpr int kSamples = 24;
+    std::optional<PlaneTrace> recTrace;
+    auto anyUseful = [&] {
+        bool any = false;
+        // The middle sample first: invalid by a steady condition, it rules out its interval
+        // (unless the interval is too short for its samples to tell its inside from its
+        // bounds).
+        for (size_t k = 0; k + 1 < rootsD.size() && !any; ++k) {
+            constexpr int middle = kSamples / 2;
+            auto tAt = [&](int m) {
+                return rootsD[k] + (m + Real(0.5)) / (kSamples + 1) * (rootsD[k + 1] - rootsD[k]);
+            };
+            auto useful = [&](int m) {
+                const Sample sm = evaluate(g, tAt(m), true);
+                const bool in = sm.valid && (!recTrace || insideOutline(g.rec2, g.recDrop,
+                                                                        recTrace->at(tAt(m))));
+                return std::make_pair(in, sm.steady || sm.valid);
+            };
+            const auto [in, steady] = useful(middle);
+            any = in;
+            if (any || (steady && rootsD[k + 1] - rootsD[k] > 1e-12L)) continue;
+            for (int m = 0; m <= kSamples && !any; ++m)
+                if (m != middle) any = useful(m).first;
+        }
+        return any;
+    };
+    if (!anyUseful()) return false;
+    // A valid line: then whether its R(t) reaches the receiver's outline (few vertices), which
+    // many triples of a small receiver (its box is all the samples look at) never do.
+    if (!g.rec2.empty()) {
+        recTrace.emplace(P, dir, g.rec);
+        if (!outlineCrossings(*recTrace, g.recDrop, g.rec2, ts)) return false;
+        rootsD.insert(rootsD.end(), ts.begin(), ts.end());
+        std::sort(rootsD.begin(), rootsD.end());
+        if (!anyUseful()) return false;
+    }
 
     // The same bounds exactly, each with its value in long double from the double data (what
     // the samples start from: no exact value is made for a bound that no curve ends at).
@@ -927,6 +974,10 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
     g.rec = toPlaneD(rec.plane);
     g.light = toPlaneD(lit.plane);
     g.lightNorm = norm(g.light.n);
+    if (rec.vertices.size() <= kOutlineRejection) {
+        g.recDrop = dropOf(g.rec.n);
+        g.rec2 = outline2(s, rec, g.recDrop);
+    }
     {
         const double pad = 0.02 * rec.box.diagonal();
         g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
@@ -1059,8 +1110,8 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
                 gc.faces2 = facesOf[j];
                 TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
                 for (const Edge* e : {&e1, &e2})
-                    for (int p : e->polygons) x.addPlane(s, s.polygons[p]);
-                x.addPlane(s, rec);
+                    for (int p : e->polygons) x.addPlane(cx, p);
+                x.addPlane(cx, receiver);
                 std::vector<PlaneD> planesD = gc.faces1;
                 planesD.insert(planesD.end(), gc.faces2.begin(), gc.faces2.end());
                 planesD.push_back(gc.rec);
@@ -1098,6 +1149,10 @@ Triple occluderTripleFrame(const ExactScene& s, const Polygon& rec, const Polygo
     g.rec = toPlaneD(rec.plane);
     g.light = toPlaneD(lit.plane);
     g.lightNorm = norm(g.light.n);
+    if (rec.vertices.size() <= kOutlineRejection) {
+        g.recDrop = dropOf(g.rec.n);
+        g.rec2 = outline2(s, rec, g.recDrop);
+    }
     const double pad = 0.02 * rec.box.diagonal();
     g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
     g.hi = {rec.box.hi[0] + pad, rec.box.hi[1] + pad, rec.box.hi[2] + pad};
@@ -1110,11 +1165,13 @@ Triple occluderTripleFrame(const ExactScene& s, const Polygon& rec, const Polygo
 }
 
 /// Traces the EEE curve of three occluder edges `eids` (of occluders `oids`, in any order from
-/// the light) on `rec`; `g` is the frame of occluderTripleFrame, its edges set here. Returns
+/// the light) on `receiver`; `g` is the frame of occluderTripleFrame, its edges set here. Returns
 /// whether a curve was kept.
-bool traceOccluderTriple(const ExactScene& s, const Polygon& rec, const Polygon& lit, int light,
-                         const Real& tol, const std::array<int, 3>& eids,
-                         const std::array<int, 3>& oids, Triple& g, std::vector<Curve>& out) {
+bool traceOccluderTriple(const EventContext& cx, int receiver, int light, const Real& tol,
+                         const std::array<int, 3>& eids, const std::array<int, 3>& oids, Triple& g,
+                         std::vector<Curve>& out) {
+    const ExactScene& s = cx.scene;
+    const Polygon& rec = s.polygons[size_t(receiver)];
     const Edge &ea = s.edges[eids[0]], &eb = s.edges[eids[1]], &ec = s.edges[eids[2]];
     const Point3 &q1 = s.points[ea.a], &q2 = s.points[ea.b];
     const Point3 &a1 = s.points[eb.a], &b1 = s.points[eb.b];
@@ -1131,9 +1188,9 @@ bool traceOccluderTriple(const ExactScene& s, const Polygon& rec, const Polygon&
     g.faces2 = facePlanesD(s, ec);
     TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
     for (const Edge* e : {&eb, &ec})
-        for (int p : e->polygons) x.addPlane(s, s.polygons[p]);
-    x.addPlane(s, rec);
-    x.addPlane(s, lit);
+        for (int p : e->polygons) x.addPlane(cx, p);
+    x.addPlane(cx, receiver);
+    x.addPlane(cx, light);
     std::vector<PlaneD> planesD = g.faces1;
     planesD.insert(planesD.end(), g.faces2.begin(), g.faces2.end());
     planesD.push_back(g.rec);
@@ -1261,7 +1318,7 @@ void eeeOccluderCurves(const EventContext& cx, int receiver, int light,
                     continue;
                 ++counters.eeeOccluderConsidered;
                 const bool kept =
-                    traceOccluderTriple(s, rec, lit, light, tol, {ca.eid, cb.eid, cc.eid},
+                    traceOccluderTriple(cx, receiver, light, tol, {ca.eid, cb.eid, cc.eid},
                                         {ca.oid, cb.oid, cc.oid}, g, out);
                 if (kept) ++counters.eeeOccluderKept;
             }

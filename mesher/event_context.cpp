@@ -33,6 +33,34 @@ EventContext::EventContext(const ExactScene& s) : scene(s) {
                     f.tri = {vs[0], vs[i], vs[j]};
                     found = true;
                 }
+        {
+            using R = long double;
+            auto at = [&](int v) {
+                const auto& p = s.pointsD[size_t(v)];
+                return std::array<R, 3>{R(p[0]), R(p[1]), R(p[2])};
+            };
+            auto minus = [](const std::array<R, 3>& a, const std::array<R, 3>& b) {
+                return std::array<R, 3>{a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+            };
+            auto dot = [](const std::array<R, 3>& a, const std::array<R, 3>& b) {
+                return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            };
+            const auto q0 = at(vs[0]);
+            f.span = {vs[0], vs[0], vs[0]};
+            R best = -1;
+            for (int v : vs) {
+                const auto d = minus(at(v), q0);
+                if (dot(d, d) > best) best = dot(d, d), f.span[1] = v;
+            }
+            best = -1;
+            const auto e = minus(at(f.span[1]), q0);
+            for (int v : vs) {
+                const auto d = minus(at(v), q0);
+                const std::array<R, 3> c{e[1] * d[2] - e[2] * d[1], e[2] * d[0] - e[0] * d[2],
+                                         e[0] * d[1] - e[1] * d[0]};
+                if (dot(c, c) > best) best = dot(c, c), f.span[2] = v;
+            }
+        }
         const Point3 &p0 = s.points[f.tri[0]], &p1 = s.points[f.tri[1]], &p2 = s.points[f.tri[2]];
         f.triSign =
             int(CGAL::sign(CGAL::cross_product(p1 - p0, p2 - p0) * poly.plane.orthogonal_vector()));

@@ -33,10 +33,14 @@ IvPoint approxPoint(const Point3& p);
 /// A polygon in forms that decide most tests without exact arithmetic.
 struct PolygonFilter {
     std::array<int, 3> tri{};  ///< three non-collinear vertices spanning the plane
-    int triSign = 1;           ///< side(q) = triSign * orientation(tri, q)
-    Iv a, b, c, d;             ///< interval bounds of the exact plane's coefficients
-    int dropAxis = 2;          ///< as the polygon's PlaneProjection
-    bool convex = false;       ///< the chart outline turns left (or goes straight) everywhere
+    /// The first vertex, the one farthest from it and the one farthest from their line
+    /// (distances in long double from the input doubles): a well-conditioned basis for error
+    /// bounds on values of the plane's function computed from vertices.
+    std::array<int, 3> span{};
+    int triSign = 1;      ///< side(q) = triSign * orientation(tri, q)
+    Iv a, b, c, d;        ///< interval bounds of the exact plane's coefficients
+    int dropAxis = 2;     ///< as the polygon's PlaneProjection
+    bool convex = false;  ///< the chart outline turns left (or goes straight) everywhere
     std::vector<std::array<double, 2>> outline;  ///< the chart outline (input doubles, exact)
     double lo0 = 0, hi0 = 0, lo1 = 0, hi1 = 0;   ///< its box in the chart
 };
