@@ -826,8 +826,8 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     // Valid runs of t, each a list of knots.
     std::vector<std::vector<Knot>> runs;
     Sample lastValid;
-    // A bound's double from its exact value (as every double that steers the curve), made only
-    // for the bounds of intervals where some sample is valid.
+    // A bound's double from its exact value, made only for the bounds of intervals that look
+    // too short to tell from their long double values.
     auto stable = [&](Root& r) {
         if (!r.stable) {
             r.approx = toDoubleStable(r.t);
@@ -861,8 +861,8 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         return anyValid;
     };
     for (size_t k = 0; k + 1 < roots.size(); ++k) {
-        // First with the bounds' long double values, then (where a sample is valid, or the
-        // interval looks too short) again with their exact values' doubles.
+        // With the bounds' long double values (within 1e-13 of the interval's width of the exact
+        // ones, see above), or their exact values' doubles where the interval looks too short.
         double t0 = roots[k].approx, t1 = roots[k + 1].approx;
         if (!(t1 - t0 > 1e-12)) {
             stable(roots[k]);
@@ -872,16 +872,6 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
             if (!(t1 - t0 > 1e-12)) continue;  // too short to carry a curve
         }
         if (!sampleInterval(t0, t1, k)) continue;
-        if (!roots[k].stable || !roots[k + 1].stable) {
-            stable(roots[k]);
-            stable(roots[k + 1]);
-            if (t0 != roots[k].approx || t1 != roots[k + 1].approx) {
-                t0 = roots[k].approx;
-                t1 = roots[k + 1].approx;
-                if (!(t1 - t0 > 1e-12)) continue;
-                sampleInterval(t0, t1, k);
-            }
-        }
         std::vector<Knot> run;
         for (size_t m = 0; m < samples.size(); ++m) {
             if (ev[m].valid) {
