@@ -1120,10 +1120,11 @@ Iv dotIv(const IvPoint& a, const IvPoint& b) { return a.x * b.x + a.y * b.y + a.
 /// Whether polygon `q`, which blocks the critical line of curve c (EV, VE, occluder-occluder EV
 /// or EEE; see pieceHidden) at one point, blocks it at every point of c; decided on intervals,
 /// false when they do not tell. `pts`: interval bounds of c's points, lifted to the receiver's
-/// plane. With every vertex of q strictly on one side of the receiver's plane and of the light's,
-/// the segment from a receiver point m to its light point meets q's plane inside q only away
-/// from its ends, so as m moves along c the segment stops crossing q only by passing over an edge
-/// uw of q, or by a jump of its light point through infinity. Along a chord of c those happen
+/// plane. With q on one closed side of the receiver's plane and of the light's (not in either),
+/// q meets them only on its boundary, so as m moves along c the segment from m to its light point
+/// stops crossing q only where that crossing passes over an edge uw of q (an end of the segment
+/// reaching q's plane inside q would put it on q's boundary), or where its light point jumps
+/// through infinity. Along a chord of c those happen
 /// where a function of m vanishes: EV, the orientation of (l, u, w, m) for light vertex l; VE
 /// and occluder-occluder EV, the orientation of (v, u, w, m) for occluder vertex v (the line
 /// through m and v meets uw's line), and for the jump a linear function too; EEE, where the line
@@ -1134,14 +1135,16 @@ bool blocksWhole(const EventContext& cx, int receiver, const Curve& c, const Cli
     const ExactScene& s = cx.scene;
     const Polygon& poly = s.polygons[size_t(q)];
     const int light = c.gen.light;
-    int recSide = 0, lightSide = 0;
-    for (int v : poly.vertices) {
-        const int r = cx.side(receiver, v), l = cx.side(light, v);
-        if (r == 0 || l == 0 || (recSide != 0 && r != recSide) ||
-            (lightSide != 0 && l != lightSide))
-            return false;
-        recSide = r;
-        lightSide = l;
+    // q on one closed side of each plane (touching it, as a neighbour of the receiver does, is
+    // fine), and not in it.
+    for (const int plane : {receiver, light}) {
+        bool pos = false, neg = false;
+        for (int v : poly.vertices) {
+            const int sd = cx.side(plane, v);
+            pos |= sd > 0;
+            neg |= sd < 0;
+        }
+        if (pos == neg) return false;
     }
     CGAL::Protect_FPU_rounding<true> guard;
     auto input = [&](int v) {
