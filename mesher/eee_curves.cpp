@@ -926,6 +926,13 @@ bool shareFace(const Edge& e, const Edge& f) {
 
 }  // namespace
 
+std::vector<double> cubicSignChanges(const std::array<double, 4>& c) {
+    std::vector<Real> ts;
+    signChanges({c[0], c[1], c[2], c[3]}, ts);
+    std::sort(ts.begin(), ts.end());
+    return std::vector<double>(ts.begin(), ts.end());
+}
+
 bool eeePairMayReachLight(const std::array<double, 4>& light, const std::array<double, 3>& a,
                           const std::array<double, 3>& b, const std::array<double, 3>& c,
                           const std::array<double, 3>& d,

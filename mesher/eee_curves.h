@@ -59,6 +59,11 @@ bool eeePairMayReachLight(const std::array<double, 4>& light, const std::array<d
                           const std::array<double, 3>& d,
                           const std::vector<std::array<double, 3>>& target);
 
+/// The t in (0, 1) where the cubic c[0] + c[1] t + c[2] t^2 + c[3] t^3 changes sign, ascending:
+/// regula falsi between its turning points, in long double. The EEE rejection bounds its
+/// intervals with these where a line's trace crosses the light's or the receiver's outline.
+std::vector<double> cubicSignChanges(const std::array<double, 4>& c);
+
 /// R(t): the point of `plane` on the line through q1 + t (q2 - q1) that meets the lines a1b1 and
 /// a2b2, exactly; nullopt where that line is not unique or is parallel to the plane.
 std::optional<Point3> eeePoint(const Point3& q1, const Point3& q2, const Point3& a1,

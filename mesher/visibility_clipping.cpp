@@ -561,9 +561,6 @@ bool blocked(const EventContext& cx, const Point3& a, const Point3& b, int recei
         [&]() -> const Point3& { return b; }, receiver, light, generators, poller, blocker);
 }
 
-/// The midpoint of a piece of a curve (chart points a and b) lifted to the receiver's plane:
-/// interval bounds at once (from the points' and the plane's), the exact point only when a test
-/// asks for it.
 /// Interval bounds of the receiver point with chart coordinates (u, v); `plane`: interval
 /// bounds of the receiver plane's coefficients a, b, c, d. Under a
 /// CGAL::Protect_FPU_rounding<true>.
@@ -581,6 +578,9 @@ IvPoint liftIv(const PlaneProjection& proj, const std::array<Iv, 4>& plane, cons
     }
 }
 
+/// The midpoint of a piece of a curve (chart points a and b) lifted to the receiver's plane:
+/// interval bounds at once (from the points' and the plane's), the exact point only when a test
+/// asks for it.
 class PieceMidpoint {
 public:
     /// `plane`: interval bounds of the receiver plane's coefficients a, b, c, d.
@@ -1124,12 +1124,12 @@ Iv dotIv(const IvPoint& a, const IvPoint& b) { return a.x * b.x + a.y * b.y + a.
 /// q meets them only on its boundary, so as m moves along c the segment from m to its light point
 /// stops crossing q only where that crossing passes over an edge uw of q (an end of the segment
 /// reaching q's plane inside q would put it on q's boundary), or where its light point jumps
-/// through infinity. Along a chord of c those happen
-/// where a function of m vanishes: EV, the orientation of (l, u, w, m) for light vertex l; VE
-/// and occluder-occluder EV, the orientation of (v, u, w, m) for occluder vertex v (the line
-/// through m and v meets uw's line), and for the jump a linear function too; EEE, where the line
-/// through m meeting the lines of both occluder edges meets uw's line or runs parallel to the
-/// light's plane, two quadratics. Each must keep one sign along every chord.
+/// through infinity. Along a chord of c those happen where a function of m vanishes: EV, the
+/// orientation of (l, u, w, m) for light vertex l; VE and occluder-occluder EV, the orientation
+/// of (v, u, w, m) for occluder vertex v (the line through m and v meets uw's line), and for the
+/// jump a linear function too; EEE, where the line through m meeting the lines of both occluder
+/// edges meets uw's line or runs parallel to the light's plane, two quadratics. Each must keep
+/// one sign along every chord.
 bool blocksWhole(const EventContext& cx, int receiver, const Curve& c, const ClipKind& kind, int q,
                  const std::vector<IvPoint>& pts) {
     const ExactScene& s = cx.scene;

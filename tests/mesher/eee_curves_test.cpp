@@ -507,3 +507,43 @@ TEST_CASE("EEE cull: never drops a pair with a line to a small target around its
     }
     CHECK(tested > 1000);
 }
+
+TEST_CASE("cubicSignChanges finds the sign changes of a cubic in (0 1) and nothing else",
+          "[mesher]") {
+    // (t - a)(t - b)(t - c) expanded, times a scale.
+    auto cubic = [](double a, double b, double c, double k) {
+        return std::array<double, 4>{-k * a * b * c, k * (a * b + b * c + a * c), -k * (a + b + c),
+                                     k};
+    };
+    SECTION("three simple roots") {
+        const auto r = cubicSignChanges(cubic(0.2, 0.5, 0.9, 3.0));
+        REQUIRE(r.size() == 3);
+        CHECK(r[0] == Approx(0.2).margin(1e-13));
+        CHECK(r[1] == Approx(0.5).margin(1e-13));
+        CHECK(r[2] == Approx(0.9).margin(1e-13));
+    }
+    SECTION("a double root is no sign change") {
+        // Dyadic roots: the coefficients are exact, so 0.5 is a true double root (and a
+        // turning point, found exactly).
+        const auto r = cubicSignChanges(cubic(0.5, 0.5, 0.125, -2.0));
+        REQUIRE(r.size() == 1);
+        CHECK(r[0] == Approx(0.125).margin(1e-13));
+    }
+    SECTION("roots outside (0, 1) are left out") {
+        CHECK(cubicSignChanges(cubic(-1.0, 2.0, 3.0, 1.0)).empty());
+        const auto r = cubicSignChanges(cubic(-0.5, 0.75, 1.5, 1e-6));
+        REQUIRE(r.size() == 1);
+        CHECK(r[0] == Approx(0.75).margin(1e-13));
+    }
+    SECTION("lower degrees, and a leading coefficient near zero") {
+        const auto lin = cubicSignChanges({-0.3, 1.0, 0.0, 0.0});
+        REQUIRE(lin.size() == 1);
+        CHECK(lin[0] == Approx(0.3).margin(1e-14));
+        const auto quad = cubicSignChanges({0.08, -0.6, 1.0, 1e-40});  // (t - 0.2)(t - 0.4)
+        REQUIRE(quad.size() == 2);
+        CHECK(quad[0] == Approx(0.2).margin(1e-13));
+        CHECK(quad[1] == Approx(0.4).margin(1e-13));
+        CHECK(cubicSignChanges({0.0, 0.0, 0.0, 0.0}).empty());
+        CHECK(cubicSignChanges({1.0, 0.0, 0.0, 0.0}).empty());
+    }
+}
