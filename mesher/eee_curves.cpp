@@ -609,9 +609,7 @@ bool pairMayReach(const PlaneD& light, int drop, const V3& a, const V3& b, const
 
 /// False only when the triple has no critical line (pairMayReach on its pairs of edges).
 bool tripleMayReach(const Triple& g) {
-    const V3 n = g.light.n;
-    const Real ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
-    const int drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+    const int drop = dropOf(g.light.n);
     if (!g.viaOccluder) {
         const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
         const Real c1[3] = {g.q1.x, g.q1.y, g.q1.z}, c2[3] = {g.q2.x, g.q2.y, g.q2.z};
@@ -652,21 +650,24 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         addRootD(detD(g.q1 - xp, c - xp, d - xp), detD(g.q2 - g.q1, c - xp, d - xp), rootsD);
     }
     for (const auto& pl : planesD) addRootD(pl.eval(g.q1), pl.eval(g.q2) - pl.eval(g.q1), rootsD);
-    // Where the line crosses the light's outline (three occluder edges) and R(t) the
-    // receiver's: those bounds make missing the light and missing the receiver steady
-    // conditions, and a triple whose line misses either at every t gives no curve.
-    // The line's direction d(t) = n1 x n2 as a polynomial, for where it crosses outlines.
+    // L(t) and the line's direction d(t) = n1 x n2 as polynomials in t, made when a trace on
+    // the light's or the receiver's plane is asked for.
     const VP P{{g.q1.x, g.q2.x - g.q1.x, 0, 0},
                {g.q1.y, g.q2.y - g.q1.y, 0, 0},
                {g.q1.z, g.q2.z - g.q1.z, 0, 0}};
-    const VP dir = cross(cross(constantV(g.a1) - P, constantV(g.b1) - P),
-                         cross(constantV(g.a2) - P, constantV(g.b2) - P));
+    std::optional<VP> dir;
+    auto traceOn = [&](const PlaneD& pl) {
+        if (!dir)
+            dir = cross(cross(constantV(g.a1) - P, constantV(g.b1) - P),
+                        cross(constantV(g.a2) - P, constantV(g.b2) - P));
+        return PlaneTrace(P, *dir, pl);
+    };
     std::vector<Real> ts;
     // Three occluder edges: where the line crosses the light's outline, so that a line missing
     // the light rules out its interval as a steady condition does; no curve when it misses the
     // light at every t.
     if (g.viaOccluder) {
-        if (!outlineCrossings(PlaneTrace(P, dir, g.light), g.drop, g.light2, ts)) return false;
+        if (!outlineCrossings(traceOn(g.light), g.drop, g.light2, ts)) return false;
         rootsD.insert(rootsD.end(), ts.begin(), ts.end());
     }
     std::sort(rootsD.begin(), rootsD.end());
@@ -703,7 +704,7 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     // A valid line: then whether its R(t) reaches the receiver's outline (few vertices), which
     // many triples of a small receiver (its box is all the samples look at) never do.
     if (!g.rec2.empty()) {
-        recTrace.emplace(P, dir, g.rec);
+        recTrace = traceOn(g.rec);
         if (!outlineCrossings(*recTrace, g.recDrop, g.rec2, ts)) return false;
         rootsD.insert(rootsD.end(), ts.begin(), ts.end());
         std::sort(rootsD.begin(), rootsD.end());
@@ -938,8 +939,7 @@ bool eeePairMayReachLight(const std::array<double, 4>& light, const std::array<d
                           const std::array<double, 3>& d,
                           const std::vector<std::array<double, 3>>& target) {
     const PlaneD pl{{light[0], light[1], light[2]}, light[3]};
-    const Real ax = std::abs(pl.n.x), ay = std::abs(pl.n.y), az = std::abs(pl.n.z);
-    const int drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
+    const int drop = dropOf(pl.n);
     const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
     std::vector<std::array<Real, 2>> t2;
     for (const auto& p : target) t2.push_back({p[size_t(u)], p[size_t(v)]});
@@ -1153,11 +1153,8 @@ Triple occluderTripleFrame(const ExactScene& s, const Polygon& rec, const Polygo
     const double pad = 0.02 * rec.box.diagonal();
     g.lo = {rec.box.lo[0] - pad, rec.box.lo[1] - pad, rec.box.lo[2] - pad};
     g.hi = {rec.box.hi[0] + pad, rec.box.hi[1] + pad, rec.box.hi[2] + pad};
-    const V3 n = g.light.n;
-    const Real ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
-    g.drop = ax >= ay && ax >= az ? 0 : ay >= az ? 1 : 2;
-    const int u = g.drop == 0 ? 1 : 0, v = g.drop == 2 ? 1 : 2;
-    for (int vid : lit.vertices) g.light2.push_back({s.pointsD[vid][u], s.pointsD[vid][v]});
+    g.drop = dropOf(g.light.n);
+    g.light2 = outline2(s, lit, g.drop);
     return g;
 }
 

@@ -980,6 +980,17 @@ std::vector<Point2> cutPoints(const std::vector<CurveSegment>& all, const BoxTre
     return out;
 }
 
+/// Interval vector operations (under a CGAL::Protect_FPU_rounding<true>).
+Iv detIv(const IvPoint& a, const IvPoint& b, const IvPoint& c) {
+    return a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) +
+           a.z * (b.x * c.y - b.y * c.x);
+}
+IvPoint subIv(const IvPoint& a, const IvPoint& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+IvPoint crossIv(const IvPoint& a, const IvPoint& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+Iv dotIv(const IvPoint& a, const IvPoint& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
 /// Interval bounds of the point where the line through receiver point m (bounds `m`) meeting
 /// the lines of edges e1 and e2 meets the light's plane, when the intervals show that this
 /// line is unique, not parallel to that plane, and m is off it; nullopt otherwise.
@@ -990,11 +1001,8 @@ std::optional<IvPoint> eeeLightPointIv(const ExactScene& s, const Plane3& lightP
         const auto& p = s.pointsD[size_t(v)];
         return IvPoint{Iv(p[0]) - m.x, Iv(p[1]) - m.y, Iv(p[2]) - m.z};
     };
-    auto cross = [](const IvPoint& a, const IvPoint& b) {
-        return IvPoint{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-    };
-    const IvPoint n1 = cross(input(e1.a), input(e1.b)), n2 = cross(input(e2.a), input(e2.b));
-    const IvPoint d = cross(n1, n2);
+    const IvPoint n1 = crossIv(input(e1.a), input(e1.b)), n2 = crossIv(input(e2.a), input(e2.b));
+    const IvPoint d = crossIv(n1, n2);
     const Iv a = lightPlane.a().approx(), b = lightPlane.b().approx(), c = lightPlane.c().approx();
     const Iv h = a * m.x + b * m.y + c * m.z + lightPlane.d().approx();
     const Iv den = a * d.x + b * d.y + c * d.z;
@@ -1106,16 +1114,6 @@ int keptSign(const F& f, double s0, double s1, const Iv& f0, const Iv& f1, int d
     const int left = keptSign(f, s0, sm, f0, fm, depth - 1);
     return left != 0 && left == keptSign(f, sm, s1, fm, f1, depth - 1) ? left : 0;
 }
-
-Iv detIv(const IvPoint& a, const IvPoint& b, const IvPoint& c) {
-    return a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) +
-           a.z * (b.x * c.y - b.y * c.x);
-}
-IvPoint subIv(const IvPoint& a, const IvPoint& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-IvPoint crossIv(const IvPoint& a, const IvPoint& b) {
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-Iv dotIv(const IvPoint& a, const IvPoint& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
 /// Whether polygon `q`, which blocks the critical line of curve c (EV, VE, occluder-occluder EV
 /// or EEE; see pieceHidden) at one point, blocks it at every point of c; decided on intervals,
@@ -1330,7 +1328,7 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             for (const auto& [l1, l2] : chords)
                 view.chords.push_back({face->proj.project(l1), face->proj.project(l2)});
         }
-        // Most curves are hidden whole by one polygon (regr01: 92k of 131k): the polygon that
+        // Most curves are hidden whole by one polygon (regr01: 93k of 128k): the polygon that
         // blocks the line at the midpoint of the longest chord, when it blocks every line of the
         // curve (blocksWhole), spares the cut points and the test of each run.
         if (!fp && c.points.size() >= 2) {
