@@ -443,6 +443,20 @@ void EventPass::collectCandidates() {
                     vertices.emplace_back(e.b, oid);
             }
     }
+    // Edges and vertices that one polygon hides from the whole light generate no visible
+    // event (every critical line through them is blocked before them): left out for every
+    // receiver.
+    if (!options.cullShadowed) return;
+    auto hidden = [&](const std::pair<int, int>& c, bool edge) {
+        const int a = edge ? s.edges[c.first].a : c.first, b = edge ? s.edges[c.first].b : c.first;
+        return cx.shadowedFromLight(light, a, b);
+    };
+    edges.erase(
+        std::remove_if(edges.begin(), edges.end(), [&](const auto& c) { return hidden(c, true); }),
+        edges.end());
+    vertices.erase(std::remove_if(vertices.begin(), vertices.end(),
+                                  [&](const auto& c) { return hidden(c, false); }),
+                   vertices.end());
 }
 
 void EventPass::evCurves() {

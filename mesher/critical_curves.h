@@ -44,6 +44,10 @@ struct EventOptions {
     /// Called (when set and non-empty) every few hundred candidate tests inside one receiver:
     /// progress reports and the time limit reach into long per-receiver work.
     const std::function<void()>* poll = nullptr;
+    /// Leave out the occluder edges and vertices that one polygon hides from the whole light
+    /// (EventContext::shadowedFromLight): their events are hidden on every receiver, so the
+    /// visibility clipping would drop them. Off when hidden curves are kept.
+    bool cullShadowed = true;
 };
 
 /// Work counters of the event computation.

@@ -63,6 +63,8 @@ struct Triple {
     /// (else empty): the cheap rejection then asks for R(t) inside it (see outlineCrossings).
     std::vector<std::array<Real, 2>> rec2;
     int recDrop = 0;
+    /// Validity for any receiver (see tripleLives): the conditions on the receiver are left out.
+    bool anyReceiver = false;
 };
 
 /// The outline of polygon p (input doubles) in the chart dropping axis `drop`.
@@ -124,8 +126,8 @@ Sample evaluate(const Triple& g, Real t, bool lightSteady = false) {
     if (!(t >= 0 && t <= 1)) return out;
     const V3 P = g.q1 + t * (g.q2 - g.q1);
     // On a light edge the line starts at P: its conditions on P alone first (they are cheap).
-    if (!g.viaOccluder &&
-        (!(g.rec.eval(P) > 0) || !silhouetteFrom(g.faces1, P) || !silhouetteFrom(g.faces2, P))) {
+    if (!g.viaOccluder && ((!g.anyReceiver && !(g.rec.eval(P) > 0)) ||
+                           !silhouetteFrom(g.faces1, P) || !silhouetteFrom(g.faces2, P))) {
         out.steady = true;
         return out;
     }
@@ -151,9 +153,13 @@ Sample evaluate(const Triple& g, Real t, bool lightSteady = false) {
         dl = -dl;
     }
     if (!(dl > 1e-12L * dn * g.lightNorm)) return out;  // must go to the light's front
-    const Real hL = g.rec.eval(L), hd = dot(g.rec.n, d);
-    if (!(hL > 0) || !(hd < 0)) return out;
-    const Real sR = -hL / hd;
+    // The line's parameter at the receiver's plane (no bound for any receiver).
+    Real sR = HUGE_VALL;
+    if (!g.anyReceiver) {
+        const Real hL = g.rec.eval(L), hd = dot(g.rec.n, d);
+        if (!(hL > 0) || !(hd < 0)) return out;
+        sR = -hL / hd;
+    }
     auto crosses = [&](const V3& a, const V3& b, Real& s) {
         const V3 e = b - a, w = a - L, dxe = cross(d, e);
         const Real den = dot(dxe, dxe);
@@ -171,6 +177,10 @@ Sample evaluate(const Triple& g, Real t, bool lightSteady = false) {
     if (g.viaOccluder) {
         out.s0 = dot(P - L, d) / dot(d, d);
         if (!(out.s0 > 0 && out.s0 < sR) || !silhouetteFrom(g.faces0, L)) return out;
+    }
+    if (g.anyReceiver) {
+        out.valid = true;
+        return out;
     }
     out.r = L + sR * d;
     if (out.r.x < g.lo.x || out.r.y < g.lo.y || out.r.z < g.lo.z || out.r.x > g.hi.x ||
@@ -621,6 +631,83 @@ bool tripleMayReach(const Triple& g) {
            pairMayReach(g.light, drop, g.q1, g.q2, g.a2, g.b2, g.light2);
 }
 
+/// Bounds of the t-intervals where the line through L(t) and an end point of one edge meets
+/// the other's line (appended to `ts`).
+void endpointBoundsD(const Triple& g, std::vector<Real>& ts) {
+    auto detD = [](const V3& p, const V3& q, const V3& r) { return dot(p, cross(q, r)); };
+    for (const auto& [v, a, b] :
+         {std::make_tuple(g.a1, g.a2, g.b2), std::make_tuple(g.b1, g.a2, g.b2),
+          std::make_tuple(g.a2, g.a1, g.b1), std::make_tuple(g.b2, g.a1, g.b1)})
+        addRootD(detD(g.q1 - v, a - v, b - v), detD(g.q2 - g.q1, a - v, b - v), ts);
+}
+
+/// L(t) and the critical line's direction d(t) = n1 x n2 as polynomials in t.
+VP pointPoly(const Triple& g) {
+    return {{g.q1.x, g.q2.x - g.q1.x, 0, 0},
+            {g.q1.y, g.q2.y - g.q1.y, 0, 0},
+            {g.q1.z, g.q2.z - g.q1.z, 0, 0}};
+}
+VP directionPoly(const Triple& g, const VP& P) {
+    return cross(cross(constantV(g.a1) - P, constantV(g.b1) - P),
+                 cross(constantV(g.a2) - P, constantV(g.b2) - P));
+}
+
+/// Samples per interval of the cheap rejection.
+constexpr int kSamples = 24;
+
+/// The cheap rejection in long double before any exact work: whether some sample of the
+/// intervals between consecutive `bounds` is valid, and with `recTrace`, has R(t) in the
+/// receiver's outline (outside it is then steady too: the bounds include where R(t) crosses
+/// it). `samples` + 1 samples per interval.
+bool anyValidSample(const Triple& g, const std::vector<Real>& bounds, const PlaneTrace* recTrace,
+                    int samples) {
+    // The middle sample first: invalid by a steady condition, it rules out its interval
+    // (unless the interval is too short for its samples to tell its inside from its bounds).
+    const int middle = samples / 2;
+    for (size_t k = 0; k + 1 < bounds.size(); ++k) {
+        auto tAt = [&](int m) {
+            return bounds[k] + (m + Real(0.5)) / (samples + 1) * (bounds[k + 1] - bounds[k]);
+        };
+        auto useful = [&](int m) {
+            const Sample sm = evaluate(g, tAt(m), true);
+            const bool in =
+                sm.valid && (!recTrace || insideOutline(g.rec2, g.recDrop, recTrace->at(tAt(m))));
+            return std::make_pair(in, sm.steady || sm.valid);
+        };
+        const auto [in, steady] = useful(middle);
+        if (in) return true;
+        if (steady && bounds[k + 1] - bounds[k] > 1e-12L) continue;
+        for (int m = 0; m <= samples; ++m)
+            if (m != middle && useful(m).first) return true;
+    }
+    return false;
+}
+
+/// Whether some line of the triple may be valid for some receiver: the cheap rejection of
+/// traceTriple without the conditions on the receiver (its plane, box and outline) and their
+/// bounds, so that a triple it rejects has no valid sample for any receiver. It is the same
+/// for every receiver, so it is asked once per light (EventContext::tripleMemo): a triple of
+/// one light is met again on most receivers behind it.
+bool tripleLives(Triple g) {
+    g.anyReceiver = true;
+    if (!tripleMayReach(g)) return false;
+    std::vector<Real> rootsD{0, 1};
+    endpointBoundsD(g, rootsD);
+    for (const std::vector<PlaneD>* faces : {&g.faces1, &g.faces2})
+        for (const PlaneD& pl : *faces)
+            addRootD(pl.eval(g.q1), pl.eval(g.q2) - pl.eval(g.q1), rootsD);
+    if (g.viaOccluder) {
+        addRootD(g.light.eval(g.q1), g.light.eval(g.q2) - g.light.eval(g.q1), rootsD);
+        const VP P = pointPoly(g);
+        std::vector<Real> ts;
+        if (!outlineCrossings(PlaneTrace(P, directionPoly(g, P), g.light), g.drop, g.light2, ts))
+            return false;
+        rootsD.insert(rootsD.end(), ts.begin(), ts.end());
+    }
+    std::sort(rootsD.begin(), rootsD.end());
+    return anyValidSample(g, rootsD, nullptr, kSamples);
+}
+
 /// One triple (see eeeCurves): the valid t-ranges (exact bounds where a condition is linear in
 /// t: `x.planes` in exact arithmetic and `planesD` in long double, the lines through an end point
 /// of one edge, the crossings of the edges with the receiver plane; bisection elsewhere), sampled
@@ -638,10 +725,7 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     // L(t) and an end point of one edge meets the other's line; L(t) on one of the planes.
     auto detD = [](const V3& p, const V3& q, const V3& r) { return dot(p, cross(q, r)); };
     std::vector<Real> rootsD{0, 1};
-    for (const auto& [v, a, b] :
-         {std::make_tuple(g.a1, g.a2, g.b2), std::make_tuple(g.b1, g.a2, g.b2),
-          std::make_tuple(g.a2, g.a1, g.b1), std::make_tuple(g.b2, g.a1, g.b1)})
-        addRootD(detD(g.q1 - v, a - v, b - v), detD(g.q2 - g.q1, a - v, b - v), rootsD);
+    endpointBoundsD(g, rootsD);
     for (const auto& [a, b, c, d] :
          {std::make_tuple(g.a1, g.b1, g.a2, g.b2), std::make_tuple(g.a2, g.b2, g.a1, g.b1)}) {
         const Real ha = g.rec.eval(a), hb = g.rec.eval(b);
@@ -652,14 +736,10 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
     for (const auto& pl : planesD) addRootD(pl.eval(g.q1), pl.eval(g.q2) - pl.eval(g.q1), rootsD);
     // L(t) and the line's direction d(t) = n1 x n2 as polynomials in t, made when a trace on
     // the light's or the receiver's plane is asked for.
-    const VP P{{g.q1.x, g.q2.x - g.q1.x, 0, 0},
-               {g.q1.y, g.q2.y - g.q1.y, 0, 0},
-               {g.q1.z, g.q2.z - g.q1.z, 0, 0}};
+    const VP P = pointPoly(g);
     std::optional<VP> dir;
     auto traceOn = [&](const PlaneD& pl) {
-        if (!dir)
-            dir = cross(cross(constantV(g.a1) - P, constantV(g.b1) - P),
-                        cross(constantV(g.a2) - P, constantV(g.b2) - P));
+        if (!dir) dir = directionPoly(g, P);
         return PlaneTrace(P, *dir, pl);
     };
     std::vector<Real> ts;
@@ -671,34 +751,10 @@ bool traceTriple(const Polygon& rec, const Triple& g, const TripleExact& x,
         rootsD.insert(rootsD.end(), ts.begin(), ts.end());
     }
     std::sort(rootsD.begin(), rootsD.end());
-    // Cheap rejection in long double before any exact work: some sample valid, and with
-    // `recTrace`, R(t) in the receiver's outline (outside it is then steady too: the bounds
-    // include where R(t) crosses it).
-    constexpr int kSamples = 24;
+    // Cheap rejection in long double before any exact work.
     std::optional<PlaneTrace> recTrace;
     auto anyUseful = [&] {
-        bool any = false;
-        // The middle sample first: invalid by a steady condition, it rules out its interval
-        // (unless the interval is too short for its samples to tell its inside from its
-        // bounds).
-        for (size_t k = 0; k + 1 < rootsD.size() && !any; ++k) {
-            constexpr int middle = kSamples / 2;
-            auto tAt = [&](int m) {
-                return rootsD[k] + (m + Real(0.5)) / (kSamples + 1) * (rootsD[k + 1] - rootsD[k]);
-            };
-            auto useful = [&](int m) {
-                const Sample sm = evaluate(g, tAt(m), true);
-                const bool in = sm.valid && (!recTrace || insideOutline(g.rec2, g.recDrop,
-                                                                        recTrace->at(tAt(m))));
-                return std::make_pair(in, sm.steady || sm.valid);
-            };
-            const auto [in, steady] = useful(middle);
-            any = in;
-            if (any || (steady && rootsD[k + 1] - rootsD[k] > 1e-12L)) continue;
-            for (int m = 0; m <= kSamples && !any; ++m)
-                if (m != middle) any = useful(m).first;
-        }
-        return any;
+        return anyValidSample(g, rootsD, recTrace ? &*recTrace : nullptr, kSamples);
     };
     if (!anyUseful()) return false;
     // A valid line: then whether its R(t) reaches the receiver's outline (few vertices), which
@@ -1105,6 +1161,23 @@ void eeeCurves(const EventContext& cx, int receiver, int light,
                 if (!tripleMayReach(gc)) return;  // (traceTriple's first test, before the set-up)
                 gc.faces1 = facesOf[i];
                 gc.faces2 = facesOf[j];
+                {
+                    // Asked with the edges in increasing id, the same on every receiver.
+                    const bool ordered = cands[i].eid < cands[j].eid;
+                    const EventContext::TripleKey key{light, leid,
+                                                      ordered ? cands[i].eid : cands[j].eid,
+                                                      ordered ? cands[j].eid : cands[i].eid, -1};
+                    if (!cx.tripleMemo(key, [&] {
+                            Triple o = gc;
+                            if (!ordered) {
+                                std::swap(o.a1, o.a2);
+                                std::swap(o.b1, o.b2);
+                                std::swap(o.faces1, o.faces2);
+                            }
+                            return tripleLives(std::move(o));
+                        }))
+                        return;
+                }
                 TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
                 for (const Edge* e : {&e1, &e2})
                     for (int p : e->polygons) x.addPlane(cx, p);
@@ -1180,6 +1253,12 @@ bool traceOccluderTriple(const EventContext& cx, int receiver, int light, const 
     g.faces0 = facePlanesD(s, ea);
     g.faces1 = facePlanesD(s, eb);
     g.faces2 = facePlanesD(s, ec);
+    // Asked with the edge that carries t first (the lines through nearly coplanar edges are
+    // told apart differently from each of them: see the degenerate quadric below), the same
+    // on every receiver that meets the triple in that order.
+    if (!cx.tripleMemo({light, -1, eids[0], std::min(eids[1], eids[2]), std::max(eids[1], eids[2])},
+                       [&] { return tripleLives(g); }))
+        return false;
     TripleExact x{&q1, &q2, &a1, &b1, &a2, &b2, {}, {}};
     for (const Edge* e : {&eb, &ec})
         for (int p : e->polygons) x.addPlane(cx, p);

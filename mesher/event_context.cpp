@@ -11,6 +11,65 @@
 
 namespace dmesh::exact {
 
+bool EventContext::shadowedFromLight(int light, int b0, int b1) const {
+    const TripleKey key{light, std::min(b0, b1), std::max(b0, b1), 0, 0};
+    const auto it = shadowMemo_.find(key);
+    if (it != shadowMemo_.end()) return it->second;
+    const bool value = computeShadowed(light, key[1], key[2]);
+    shadowMemo_.emplace(key, value);
+    return value;
+}
+
+bool EventContext::computeShadowed(int light, int b0, int b1) const {
+    const ExactScene& s = scene;
+    const Polygon& lit = s.polygons[size_t(light)];
+    const std::vector<int> to = b0 == b1 ? std::vector<int>{b0} : std::vector<int>{b0, b1};
+    // A blocker contains the point where the segment from the light's centroid to the middle
+    // of b crosses its plane: its box meets one of the boxes along that segment.
+    std::array<double, 3> c{0, 0, 0}, m{0, 0, 0};
+    for (int v : lit.vertices)
+        for (int k = 0; k < 3; ++k) c[k] += s.pointsD[size_t(v)][k] / double(lit.vertices.size());
+    for (int v : to)
+        for (int k = 0; k < 3; ++k) m[k] += s.pointsD[size_t(v)][k] / double(to.size());
+    constexpr int kPieces = 16;
+    std::vector<int> tried;
+    for (int piece = 0; piece < kPieces; ++piece) {
+        Box3 box;
+        for (int end = 0; end < 2; ++end) {
+            const double u = double(piece + end) / kPieces;
+            box.add(std::array<double, 3>{c[0] + u * (m[0] - c[0]), c[1] + u * (m[1] - c[1]),
+                                          c[2] + u * (m[2] - c[2])});
+        }
+        for (int q : s.tree.query(box.padded())) {
+            if (q == light || !filters_[size_t(q)].convex) continue;
+            if (std::find(tried.begin(), tried.end(), q) != tried.end()) continue;
+            tried.push_back(q);
+            const Polygon& poly = s.polygons[size_t(q)];
+            // The plane strictly between the light and b.
+            const int sideLight = side(q, lit.vertices[0]);
+            if (sideLight == 0) continue;
+            bool separates = true;
+            for (int v : lit.vertices) separates = separates && side(q, v) == sideLight;
+            for (int v : to) separates = separates && side(q, v) == -sideLight;
+            if (!separates) continue;
+            // Every segment's line inside every side of the polygon.
+            bool inside = true;
+            int sign = 0;
+            const size_t n = poly.vertices.size();
+            for (int l : lit.vertices)
+                for (int x : to)
+                    for (size_t i = 0; i < n && inside; ++i) {
+                        const int o =
+                            orientation(l, x, poly.vertices[i], poly.vertices[(i + 1) % n]);
+                        if (o == 0 || (sign != 0 && o != sign)) inside = false;
+                        sign = o;
+                    }
+            if (inside) return true;
+        }
+    }
+    return false;
+}
+
 IvPoint approxPoint(const Point3& p) {
     const auto& ap = CGAL::approx(p);
     return {ap.x(), ap.y(), ap.z()};

@@ -5,11 +5,14 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Interval_nt.h>
+#include <tbb/concurrent_unordered_map.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <initializer_list>
 #include <vector>
@@ -120,7 +123,40 @@ public:
         return false;
     }
 
+    /// A triple of edges for an EEE event from one light: (light polygon, light edge or -1,
+    /// three edge ids; for a light edge, the third is -1).
+    using TripleKey = std::array<int, 5>;
+    /// The receiver-independent answer `compute()` for `key`, computed once for all receivers
+    /// (thread-safe; two threads may both compute it, which gives the same answer).
+    template <class Compute>
+    bool tripleMemo(const TripleKey& key, Compute&& compute) const {
+        const auto it = tripleMemo_.find(key);
+        if (it != tripleMemo_.end()) return it->second;
+        const bool value = compute();
+        tripleMemo_.emplace(key, value);
+        return value;
+    }
+
+    /// True when one convex polygon blocks every segment from the light polygon `light` to the
+    /// point or edge (input vertices b0, b1; b0 == b1 for a point): its plane strictly
+    /// separates them, and the line of every segment from a light vertex to b0 or b1 passes
+    /// inside each of its sides (orientations of input vertices). The hull of the light and
+    /// the point or edge then crosses the polygon's plane inside it: every critical line from
+    /// the light through that vertex or edge is blocked before it, for every receiver. Exact;
+    /// memoized per (light, b0, b1) (thread-safe).
+    bool shadowedFromLight(int light, int b0, int b1) const;
+
 private:
+    bool computeShadowed(int light, int b0, int b1) const;
+    struct KeyHash {
+        size_t operator()(const TripleKey& k) const {
+            uint64_t h = 1469598103934665603ull;
+            for (int v : k) h = (h ^ uint64_t(uint32_t(v))) * 1099511628211ull;
+            return size_t(h ^ (h >> 29));
+        }
+    };
+    mutable tbb::concurrent_unordered_map<TripleKey, bool, KeyHash> tripleMemo_;
+    mutable tbb::concurrent_unordered_map<TripleKey, bool, KeyHash> shadowMemo_;
     std::vector<CGAL::Epick::Point_3> pts_;
     std::vector<PolygonFilter> filters_;
     std::vector<int> planeClass_;

@@ -535,6 +535,7 @@ std::unique_ptr<ExactMeshing> meshExactHere(const Scene& scene, const MeshOption
     t0 = Clock::now();
     EventOptions eventOptions;
     eventOptions.eeeTolerance = opt.eeeTolerance;
+    eventOptions.cullShadowed = opt.clipHidden && opt.cullShadowed;
     const EventContext eventContext(s);
     const double contextSeconds = secondsSince(t0);
     struct PolygonWork {

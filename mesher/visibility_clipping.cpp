@@ -656,7 +656,29 @@ struct CurveSegment {
 struct ClipKind {
     bool ev, ve, oo, eee, fp;
     bool any() const { return ev || ve || oo || eee || fp; }  ///< clipped at all
+    /// EEE of a light edge and two coplanar occluder edges: every critical line lies in their
+    /// plane and passes through this point, where the light edge crosses it (see eeeCurves).
+    std::optional<Point3> apex;
 };
+
+/// ClipKind::apex of curve c (nothing unless its occluder edges are coplanar).
+std::optional<Point3> coplanarEeeApex(const ExactScene& s, const Curve& c) {
+    if (c.gen.lightEdge < 0 || c.gen.occluderEdge3 >= 0) return std::nullopt;
+    const Edge& e1 = s.edges[size_t(c.gen.occluderEdge)];
+    const Edge& e2 = s.edges[size_t(c.gen.occluderEdge2)];
+    const Point3 &a1 = s.points[e1.a], &b1 = s.points[e1.b];
+    const Point3 &a2 = s.points[e2.a], &b2 = s.points[e2.b];
+    if (!CGAL::coplanar(a1, b1, a2, b2)) return std::nullopt;
+    Vector3 n = CGAL::cross_product(b1 - a1, a2 - a1);
+    if (n == CGAL::NULL_VECTOR) n = CGAL::cross_product(b1 - a1, b2 - a1);
+    if (n == CGAL::NULL_VECTOR) return std::nullopt;
+    const Edge& le = s.edges[size_t(c.gen.lightEdge)];
+    const Point3 &q1 = s.points[le.a], &q2 = s.points[le.b];
+    const Vector3 d1 = q1 - a1, d2 = q2 - a1;
+    const FT f1 = d1 * n, f2 = d2 * n;
+    if (CGAL::sign(f1) == CGAL::ZERO || CGAL::sign(f1) == CGAL::sign(f2)) return std::nullopt;
+    return q1 + (f1 / (f1 - f2)) * (q2 - q1);
+}
 
 ClipKind clipKindOf(const Curve& c) {
     const bool ev = c.type == EdgeType::EV && c.gen.lightVertex >= 0;
@@ -664,7 +686,7 @@ ClipKind clipKindOf(const Curve& c) {
     const bool oo = c.type == EdgeType::EV && c.gen.lightVertex < 0 && c.gen.occluderVertex >= 0 &&
                     c.gen.occluderEdge >= 0;
     const bool eee = c.type == EdgeType::EEE && c.gen.occluderEdge >= 0 && c.gen.occluderEdge2 >= 0;
-    return {ev, ve, oo, eee, isFacePlane(c)};
+    return {ev, ve, oo, eee, isFacePlane(c), std::nullopt};
 }
 
 /// What a curve's critical lines pass through, for telling which curves can change its
@@ -1031,6 +1053,13 @@ bool pieceHidden(const EventContext& cx, int receiver, const Curve& c, const Cli
             [&]() -> const Point3& { return l; }, receiver, c.gen.light, generators, poller,
             blocker);
     }
+    if (eee && kind.apex) {  // the line from m through the apex, which is on the light edge
+        const Point3& p = *kind.apex;
+        return blocked(
+            cx, mid.approx(), approxPoint(p), [&]() -> const Point3& { return mid.exact(); },
+            [&]() -> const Point3& { return p; }, receiver, c.gen.light, generators, poller,
+            blocker);
+    }
     if (eee) {
         const Edge& e1 = s.edges[c.gen.occluderEdge];
         const Edge& e2 = s.edges[c.gen.occluderEdge2];
@@ -1170,8 +1199,12 @@ bool blocksWhole(const EventContext& cx, int receiver, const Curve& c, const Cli
             if (linear) return (f0.inf() > 0 && f1.inf() > 0) || (f0.sup() < 0 && f1.sup() < 0);
             return keptSign(f, 0.0, 1.0, f0, f1, 3) != 0;
         };
-        if (kind.ev || kind.ve || kind.oo) {
-            const IvPoint apex = input(kind.ev ? c.gen.lightVertex : c.gen.occluderVertex);
+        if (kind.ev || kind.ve || kind.oo || kind.apex) {
+            // (coplanar EEE: the lines through the apex on the light edge, as from a light
+            // vertex)
+            const IvPoint apex = kind.apex
+                                     ? approxPoint(*kind.apex)
+                                     : input(kind.ev ? c.gen.lightVertex : c.gen.occluderVertex);
             for (const auto& [u, w] : sides) {
                 const IvPoint uu = subIv(u, apex), ww = subIv(w, apex);
                 if (!steady([&](double t) { return detIv(uu, ww, subIv(at(t), apex)); }, true))
@@ -1283,7 +1316,8 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
     auto clipOne = [&](size_t ci, Poller& poller) {
         std::vector<Curve>& out = outs[ci];
         auto& c = curves[ci];
-        const ClipKind kind = clipKindOf(c);
+        ClipKind kind = clipKindOf(c);
+        if (kind.eee) kind.apex = coplanarEeeApex(s, c);
         const bool ev = kind.ev, ve = kind.ve, oo = kind.oo, eee = kind.eee, fp = kind.fp;
         if (!kind.any()) {
             out.push_back(std::move(c));

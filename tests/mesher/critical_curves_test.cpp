@@ -430,7 +430,17 @@ TEST_CASE("a plate under the whole light hides the curves of eee-bars whole with
     REQUIRE(floor >= 0);
     REQUIRE(light >= 0);
     EventCounters counters;
-    const auto curves = criticalCurves(s, floor, light, counters);
+    // With the plate, the bars' edges and vertices are hidden from the whole light by it: the
+    // events leave them out at once, and only the plate's own face-plane curves remain.
+    if (withPlate) {
+        const auto culled = criticalCurves(s, floor, light, counters);
+        for (const auto& c : culled) CHECK(isFacePlane(c));
+        CHECK(!culled.empty());
+    }
+    // Without that culling, the clipping is to drop them.
+    EventOptions keepShadowed;
+    keepShadowed.cullShadowed = false;
+    const auto curves = criticalCurves(s, floor, light, counters, keepShadowed);
     int ev = 0, ve = 0, eee = 0, fp = 0;
     for (const auto& c : curves) {
         if (isFacePlane(c))
@@ -471,4 +481,62 @@ TEST_CASE("a plate under the whole light hides the curves of eee-bars whole with
         CHECK(whole < ev + ve + eee);
         CHECK(removed < total);
     }
+}
+
+TEST_CASE("eee curves of two coplanar occluder edges are clipped like the others",
+          "[mesher][exact]") {
+    // Two triangles with edges e1, e2 in the plane z = 0 (not parallel, one above the other)
+    // under eee-bars' light, whose edges along z cross that plane: the critical lines of the
+    // light edge with e1 and e2 lie in z = 0 and pass through the light edge's crossing point
+    // (a fan, not a quadric). A plate just under the light blocks every one of them, so the
+    // clipping must drop those curves too: the line through a receiver point and the two
+    // edges' lines is not unique there, and the clipping takes it through the fan's apex.
+    Diagnostics diag;
+    Scene scene = loadScene(scenePath("eee-bars"), diag);
+    std::vector<Face> kept;
+    for (const Face& f : scene.faces)
+        if (f.group == "floor" || f.group == "light") kept.push_back(f);
+    const int material = kept[0].material;
+    scene.faces = kept;
+    auto add = [&](const std::string& group, std::initializer_list<Vec3d> points) {
+        Face f;
+        for (const Vec3d& p : points) {
+            scene.positions.push_back(p);
+            f.vertices.push_back(int(scene.positions.size()) - 1);
+        }
+        f.material = material;
+        f.group = group;
+        f.where = {"test.obj", 1};
+        scene.faces.push_back(f);
+    };
+    add("upper", {Vec3d{-0.5, 3.0, 0}, Vec3d{0.5, 3.1, 0}, Vec3d{0, 3.05, 0.5}});
+    add("lower", {Vec3d{-1.0, 2.0, 0}, Vec3d{1.0, 1.9, 0}, Vec3d{0, 1.95, -0.5}});
+    add("plate", {Vec3d{-3.5, 3.5, -3.5}, Vec3d{-3.5, 3.5, 3.5}, Vec3d{3.5, 3.5, 3.5},
+                  Vec3d{3.5, 3.5, -3.5}});
+    ExactScene s = buildExactScene(scene, diag);
+    const int floor = polygonNamed(s, "floor"), light = polygonNamed(s, "light");
+    REQUIRE(floor >= 0);
+    REQUIRE(light >= 0);
+    EventCounters counters;
+    EventOptions keepShadowed;
+    keepShadowed.cullShadowed = false;
+    const auto curves = criticalCurves(s, floor, light, counters, keepShadowed);
+    int coplanar = 0;
+    for (const auto& c : curves) {
+        if (c.type != EdgeType::EEE || c.gen.occluderEdge2 < 0) continue;
+        const Edge& e1 = s.edges[size_t(c.gen.occluderEdge)];
+        const Edge& e2 = s.edges[size_t(c.gen.occluderEdge2)];
+        coplanar += CGAL::coplanar(s.points[e1.a], s.points[e1.b], s.points[e2.a], s.points[e2.b]);
+    }
+    INFO("curves " << curves.size() << ", eee of coplanar edges " << coplanar);
+    REQUIRE(coplanar > 0);
+    double removed = 0, total = 0;
+    const auto out = clipHiddenCurves(s, floor, curves, removed, total);
+    int eeeLeft = 0;
+    for (const auto& c : out) eeeLeft += c.type == EdgeType::EEE;
+    CHECK(eeeLeft == 0);
+    // With the culling, the plate hides the triangles' edges from the whole light: no curve
+    // of theirs is made at all.
+    const auto culled = criticalCurves(s, floor, light, counters);
+    for (const auto& c : culled) CHECK(c.gen.occluder == polygonNamed(s, "plate"));
 }

@@ -663,9 +663,10 @@ TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the 
     Diagnostics diag;
     const Scene scene =
         loadScene(std::string(DMESH_FIXTURES_DIR) + "/visibility/hidden-shadow.obj", diag);
-    auto curvesOf = [&](bool clip, double& removed) {
+    auto curvesOf = [&](bool clip, double& removed, bool cull = false) {
         MeshOptions opt;
         opt.clipHidden = clip;
+        opt.cullShadowed = cull;
         const auto m = exact::meshExact(scene, opt, diag);
         const int floor = polygonNamed(*m, "floor");
         const int small = polygonNamed(*m, "small");
@@ -690,6 +691,13 @@ TEST_CASE("a shadow boundary inside a nearer object's full shadow is not in the 
     CHECK(on.second > 0);
     CHECK(removedOff == 0);
     CHECK(removedOn > 0);
+    // The plate hides the small square's edges and vertices from the whole light: the events
+    // leave them out, so the clipping has none of its curves to remove.
+    double removedCulled = 0;
+    const auto culled = curvesOf(true, removedCulled, true);
+    CHECK(culled.first == 0);
+    CHECK(culled.second == on.second);
+    CHECK(removedCulled < removedOn);
 }
 
 TEST_CASE("mesh size follows the curves: no refinement cascade", "[mesher][size]") {

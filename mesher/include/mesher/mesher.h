@@ -29,8 +29,11 @@ struct MeshOptions {
     bool curves = true;           ///< compute curves; off: outlines only (for size
                                   ///< comparisons: the same receivers with no curves)
     bool clipHidden = true;       ///< drop EV/VE/EEE curve pieces whose generators are hidden
-    double eeeTolerance = 1e-3;   ///< largest chordal deviation of an EEE polyline from its
-                                  ///< conic, relative to the receiver's bounding-box diagonal
+    /// With clipHidden: leave out before the events the occluder edges and vertices one polygon
+    /// hides from the whole light (their curves would all be clipped away).
+    bool cullShadowed = true;
+    double eeeTolerance = 1e-3;  ///< largest chordal deviation of an EEE polyline from its
+                                 ///< conic, relative to the receiver's bounding-box diagonal
     /// Free the exact numbers before meshScene returns; off: they are kept, reachable, until
     /// the process ends (a command that exits once the mesh is written saves freeing them, up
     /// to seconds on large scenes; memory stays at its peak until then).
