@@ -7,6 +7,7 @@
 #include "common/test_support.h"
 #include "io/scene_obj.h"
 #include "mesher/critical_curves.h"
+#include "mesher/event_context.h"
 #include "mesher/mesher_internal.h"
 
 using namespace dmesh;
@@ -431,7 +432,7 @@ TEST_CASE("a plate under the whole light hides the curves of eee-bars whole with
     REQUIRE(light >= 0);
     EventCounters counters;
     // With the plate, the bars' edges and vertices are hidden from the whole light by it: the
-    // events leave them out at once, and only the plate's own face-plane curves remain.
+    // events leave them out at once, and only face-plane curves are made.
     if (withPlate) {
         const auto culled = criticalCurves(s, floor, light, counters);
         for (const auto& c : culled) CHECK(isFacePlane(c));
@@ -539,4 +540,53 @@ TEST_CASE("eee curves of two coplanar occluder edges are clipped like the others
     // of theirs is made at all.
     const auto culled = criticalCurves(s, floor, light, counters);
     for (const auto& c : culled) CHECK(c.gen.occluder == polygonNamed(s, "plate"));
+}
+
+TEST_CASE(
+    "an edge is hidden from the whole light only by a polygon that covers the light's view "
+    "of it strictly",
+    "[mesher][exact]") {
+    // A square light at y = 4 over [-1, 1]^2 facing down and a small triangle at the origin:
+    // the segments from the light's corners to the vertex (0, 0, 0) cross y = 2 at
+    // (+-0.5, 2, +-0.5). A plate at y = 2 over [-h, h]^2 hides that vertex from the whole light
+    // when h > 0.5; at h = 0.5 those segments meet its corners, which is not its interior.
+    const double h = GENERATE(0.4, 0.5, 0.6);
+    INFO("plate half-width " << h);
+    Scene scene;
+    scene.materials.push_back({});
+    scene.materials.back().name = "grey";
+    scene.materials.push_back({});
+    scene.materials.back().name = "light";
+    scene.materials.back().ke = {1, 1, 1};
+    auto add = [&](const std::string& group, int material, std::initializer_list<Vec3d> points) {
+        Face f;
+        for (const Vec3d& p : points) {
+            scene.positions.push_back(p);
+            f.vertices.push_back(int(scene.positions.size()) - 1);
+        }
+        f.material = material;
+        f.group = group;
+        f.where = {"test.obj", 1};
+        scene.faces.push_back(f);
+    };
+    add("light", 1, {Vec3d{-1, 4, -1}, Vec3d{1, 4, -1}, Vec3d{1, 4, 1}, Vec3d{-1, 4, 1}});
+    add("plate", 0, {Vec3d{-h, 2, -h}, Vec3d{-h, 2, h}, Vec3d{h, 2, h}, Vec3d{h, 2, -h}});
+    add("tip", 0, {Vec3d{0, 0, 0}, Vec3d{0.05, -0.5, 0}, Vec3d{0, -0.5, 0.05}});
+    Diagnostics diag;
+    ExactScene s = buildExactScene(scene, diag);
+    const int light = polygonNamed(s, "light"), tip = polygonNamed(s, "tip");
+    REQUIRE(light >= 0);
+    REQUIRE(tip >= 0);
+    int w = -1, u = -1;
+    for (int v : s.polygons[size_t(tip)].vertices) {
+        if (s.points[size_t(v)] == Point3(0, 0, 0)) w = v;
+        if (s.points[size_t(v)] == Point3(0.05, -0.5, 0)) u = v;
+    }
+    REQUIRE(w >= 0);
+    REQUIRE(u >= 0);
+    const EventContext cx(s);
+    CHECK(cx.shadowedFromLight(light, w, w) == (h > 0.5));
+    // The edge to (0.05, -0.5, 0): the crossings from its far end reach |x| = 5.2 / 9 < 0.6.
+    CHECK(cx.shadowedFromLight(light, w, u) == (h > 0.5));
+    CHECK(cx.shadowedFromLight(light, u, w) == (h > 0.5));
 }
