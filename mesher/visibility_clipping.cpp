@@ -39,11 +39,82 @@ struct FaceSection {
 /// of plane(q) ∩ plane(f) inside q, for the polygons q whose boxes meet `box` other than `skip`,
 /// in increasing polygon id. They do not depend on the receiver point, so one list serves every
 /// piece of a curve (each piece's triangle to the light lies in `box`). Exact.
+/// A convex region of f's chart (counter-clockwise, input-double precision) that holds every
+/// triangle from a curve point to the chords, and a distance beyond the rounding of the tests
+/// below: a section certainly outside it cannot hide any event of the curve.
+struct SectionRegion {
+    std::vector<std::array<double, 2>> hull;
+    double margin = 0;
+};
+
+/// The convex hull (counter-clockwise) of points in the plane, in double.
+std::vector<std::array<double, 2>> convexHull2(std::vector<std::array<double, 2>> p) {
+    std::sort(p.begin(), p.end());
+    p.erase(std::unique(p.begin(), p.end()), p.end());
+    if (p.size() < 3) return p;
+    auto cross = [](const std::array<double, 2>& o, const std::array<double, 2>& a,
+                    const std::array<double, 2>& b) {
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    };
+    std::vector<std::array<double, 2>> h(2 * p.size());
+    size_t k = 0;
+    for (size_t i = 0; i < p.size(); ++i) {
+        while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+        h[k++] = p[i];
+    }
+    for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+        while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+        h[k++] = p[i - 1];
+    }
+    h.resize(k - 1);
+    return h;
+}
+
+/// True when the points `pts` (a section's crossings, in f's chart) certainly lie apart from
+/// `region`: beyond one side of its hull, or with the whole hull on one side of their line, by
+/// more than its margin.
+bool apartFrom(const SectionRegion& region, const std::vector<std::array<double, 2>>& pts) {
+    const auto& h = region.hull;
+    if (h.size() < 3 || pts.empty()) return false;
+    auto dist = [](const std::array<double, 2>& a, const std::array<double, 2>& b,
+                   const std::array<double, 2>& x) {
+        const double ex = b[0] - a[0], ey = b[1] - a[1], len = std::hypot(ex, ey);
+        return len > 0 ? (ex * (x[1] - a[1]) - ey * (x[0] - a[0])) / len : 0.0;
+    };
+    for (size_t i = 0; i < h.size(); ++i) {
+        bool allOut = true;
+        for (const auto& x : pts)
+            if (!(dist(h[i], h[(i + 1) % h.size()], x) < -region.margin)) allOut = false;
+        if (allOut) return true;
+    }
+    if (pts.size() >= 2) {
+        const auto &a = pts.front(), &b = pts.back();
+        if (std::hypot(b[0] - a[0], b[1] - a[1]) > 0) {
+            bool above = true, below = true;
+            for (const auto& x : h) {
+                const double d = dist(a, b, x);
+                above = above && d > region.margin;
+                below = below && d < -region.margin;
+            }
+            if (above || below) return true;
+        }
+    }
+    return false;
+}
+
 std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box3& box,
                                       const std::vector<int>& skip, const Plane3& lightPlane,
-                                      Poller& poller) {
+                                      const SectionRegion& region, Poller& poller) {
     const ExactScene& s = cx.scene;
     const Polygon& f = s.polygons[fid];
+    // f's plane and chart in double, for the region test.
+    const PolygonFilter& ff = cx.filter(fid);
+    const double fA = 0.5 * (ff.a.inf() + ff.a.sup()), fB = 0.5 * (ff.b.inf() + ff.b.sup()),
+                 fC = 0.5 * (ff.c.inf() + ff.c.sup()), fD = 0.5 * (ff.d.inf() + ff.d.sup());
+    const double fN = std::abs(fA) + std::abs(fB) + std::abs(fC);
+    const int cu = f.proj.dropAxis == 0 ? 1 : f.proj.dropAxis == 1 ? 2 : 0;
+    const int cv = f.proj.dropAxis == 0 ? 2 : f.proj.dropAxis == 1 ? 0 : 1;
+    std::vector<std::array<double, 2>> crossD;
     const Vector3 nf = f.plane.orthogonal_vector();
     const FT fa = f.plane.a(), fb = f.plane.b(), fc = f.plane.c(), fd = f.plane.d();
     std::vector<FaceSection> out;
@@ -66,6 +137,30 @@ std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box
         // input points, before any construction).
         if (cx.planeMisses(fid, s.polygons[c])) continue;
         const Polygon& q = s.polygons[c];
+        // In double first: the section's crossings far from the region rule q out (a vertex
+        // near f's plane leaves it to the exact test).
+        {
+            crossD.clear();
+            bool near = false;
+            const size_t n = q.vertices.size();
+            for (size_t i = 0; i < n && !near; ++i) {
+                const auto& u = s.pointsD[size_t(q.vertices[i])];
+                const auto& w = s.pointsD[size_t(q.vertices[(i + 1) % n])];
+                const double hu = fA * u[0] + fB * u[1] + fC * u[2] + fD;
+                const double hw = fA * w[0] + fB * w[1] + fC * w[2] + fD;
+                const double scale = fN * (std::abs(u[0]) + std::abs(u[1]) + std::abs(u[2]) +
+                                           std::abs(w[0]) + std::abs(w[1]) + std::abs(w[2]) + 1);
+                if (std::abs(hu) <= 1e-9 * scale || std::abs(hw) <= 1e-9 * scale) {
+                    near = true;
+                    break;
+                }
+                if ((hu > 0) == (hw > 0)) continue;
+                const double t = hu / (hu - hw);
+                crossD.push_back({u[size_t(cu)] + t * (w[size_t(cu)] - u[size_t(cu)]),
+                                  u[size_t(cv)] + t * (w[size_t(cv)] - u[size_t(cv)])});
+            }
+            if (!near && apartFrom(region, crossD)) continue;
+        }
         const Vector3 d3 = CGAL::cross_product(q.plane.orthogonal_vector(), nf);
         if (d3 == CGAL::NULL_VECTOR) continue;
         const size_t n = q.vertices.size();
@@ -1347,18 +1442,31 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             chords = facePlaneChords(s, rec, s.polygons[c.gen.light], *face);
             // Every piece's triangle to the chords lies in the box of the curve and the chords.
             Box3 box;
+            // The same points in f's chart, whose hull holds those triangles.
+            SectionRegion region;
+            std::vector<std::array<double, 2>> chartPts;
+            double spread = 0;
+            const int du = face->proj.dropAxis == 0 ? 1 : face->proj.dropAxis == 1 ? 2 : 0;
+            const int dv = face->proj.dropAxis == 0 ? 2 : face->proj.dropAxis == 1 ? 0 : 1;
             auto addApprox = [&](const Point3& p) {
                 const IvPoint a = approxPoint(p);
                 box.add(std::array<double, 3>{a.x.inf(), a.y.inf(), a.z.inf()});
                 box.add(std::array<double, 3>{a.x.sup(), a.y.sup(), a.z.sup()});
+                const Iv* xyz[3] = {&a.x, &a.y, &a.z};
+                auto mid = [](const Iv& x) { return 0.5 * (x.inf() + x.sup()); };
+                chartPts.push_back({mid(*xyz[du]), mid(*xyz[dv])});
+                for (const Iv* x : xyz) spread = std::max(spread, x->sup() - x->inf());
             };
             for (const Point2& p : c.points) addApprox(rec.proj.lift(p));
             for (const auto& [l1, l2] : chords) {
                 addApprox(l1);
                 addApprox(l2);
             }
+            region.hull = convexHull2(chartPts);
+            region.margin = 1e-7 * s.bounds.diagonal() + 2 * spread;
+            if (!std::isfinite(region.margin)) region.hull.clear();
             view.sections = faceSections(cx, c.gen.occluder, box.padded(), generators,
-                                         s.polygons[c.gen.light].plane, poller);
+                                         s.polygons[c.gen.light].plane, region, poller);
             for (const auto& [l1, l2] : chords)
                 view.chords.push_back({face->proj.project(l1), face->proj.project(l2)});
         }
