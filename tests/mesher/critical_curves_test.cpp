@@ -47,6 +47,20 @@ struct SceneBuilder {
     }
 };
 
+/// Appends a face of the given material and group with new vertices at `points`.
+void addFace(Scene& scene, int material, const std::string& group,
+             std::initializer_list<Vec3d> points) {
+    Face f;
+    for (const Vec3d& p : points) {
+        scene.positions.push_back(p);
+        f.vertices.push_back(int(scene.positions.size()) - 1);
+    }
+    f.material = material;
+    f.group = group;
+    f.where = {"test.obj", int(scene.faces.size()) + 1};
+    scene.faces.push_back(f);
+}
+
 using Seg = std::pair<Point3, Point3>;
 
 Seg normalized(Point3 a, Point3 b) {
@@ -500,15 +514,7 @@ TEST_CASE("eee curves of two coplanar occluder edges are clipped like the others
     const int material = kept[0].material;
     scene.faces = kept;
     auto add = [&](const std::string& group, std::initializer_list<Vec3d> points) {
-        Face f;
-        for (const Vec3d& p : points) {
-            scene.positions.push_back(p);
-            f.vertices.push_back(int(scene.positions.size()) - 1);
-        }
-        f.material = material;
-        f.group = group;
-        f.where = {"test.obj", 1};
-        scene.faces.push_back(f);
+        addFace(scene, material, group, points);
     };
     add("upper", {Vec3d{-0.5, 3.0, 0}, Vec3d{0.5, 3.1, 0}, Vec3d{0, 3.05, 0.5}});
     add("lower", {Vec3d{-1.0, 2.0, 0}, Vec3d{1.0, 1.9, 0}, Vec3d{0, 1.95, -0.5}});
@@ -552,26 +558,13 @@ TEST_CASE(
     // when h > 0.5; at h = 0.5 those segments meet its corners, which is not its interior.
     const double h = GENERATE(0.4, 0.5, 0.6);
     INFO("plate half-width " << h);
-    Scene scene;
-    scene.materials.push_back({});
-    scene.materials.back().name = "grey";
-    scene.materials.push_back({});
-    scene.materials.back().name = "light";
-    scene.materials.back().ke = {1, 1, 1};
-    auto add = [&](const std::string& group, int material, std::initializer_list<Vec3d> points) {
-        Face f;
-        for (const Vec3d& p : points) {
-            scene.positions.push_back(p);
-            f.vertices.push_back(int(scene.positions.size()) - 1);
-        }
-        f.material = material;
-        f.group = group;
-        f.where = {"test.obj", 1};
-        scene.faces.push_back(f);
-    };
-    add("light", 1, {Vec3d{-1, 4, -1}, Vec3d{1, 4, -1}, Vec3d{1, 4, 1}, Vec3d{-1, 4, 1}});
-    add("plate", 0, {Vec3d{-h, 2, -h}, Vec3d{-h, 2, h}, Vec3d{h, 2, h}, Vec3d{h, 2, -h}});
-    add("tip", 0, {Vec3d{0, 0, 0}, Vec3d{0.05, -0.5, 0}, Vec3d{0, -0.5, 0.05}});
+    SceneBuilder b;
+    Scene& scene = b.scene;
+    addFace(scene, 1, "light",
+            {Vec3d{-1, 4, -1}, Vec3d{1, 4, -1}, Vec3d{1, 4, 1}, Vec3d{-1, 4, 1}});
+    addFace(scene, 0, "plate",
+            {Vec3d{-h, 2, -h}, Vec3d{-h, 2, h}, Vec3d{h, 2, h}, Vec3d{h, 2, -h}});
+    addFace(scene, 0, "tip", {Vec3d{0, 0, 0}, Vec3d{0.05, -0.5, 0}, Vec3d{0, -0.5, 0.05}});
     Diagnostics diag;
     ExactScene s = buildExactScene(scene, diag);
     const int light = polygonNamed(s, "light"), tip = polygonNamed(s, "tip");
