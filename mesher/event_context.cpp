@@ -13,11 +13,7 @@ namespace dmesh::exact {
 
 bool EventContext::shadowedFromLight(int light, int b0, int b1) const {
     const TripleKey key{light, std::min(b0, b1), std::max(b0, b1), 0, 0};
-    const auto it = shadowMemo_.find(key);
-    if (it != shadowMemo_.end()) return it->second;
-    const bool value = computeShadowed(light, key[1], key[2]);
-    shadowMemo_.emplace(key, value);
-    return value;
+    return memoized(shadowMemo_, key, [&] { return computeShadowed(light, key[1], key[2]); });
 }
 
 bool EventContext::computeShadowed(int light, int b0, int b1) const {

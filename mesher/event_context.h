@@ -130,11 +130,7 @@ public:
     /// (thread-safe; two threads may both compute it, which gives the same answer).
     template <class Compute>
     bool tripleMemo(const TripleKey& key, Compute&& compute) const {
-        const auto it = tripleMemo_.find(key);
-        if (it != tripleMemo_.end()) return it->second;
-        const bool value = compute();
-        tripleMemo_.emplace(key, value);
-        return value;
+        return memoized(tripleMemo_, key, compute);
     }
 
     /// True when one convex polygon blocks every segment from the light polygon `light` to the
@@ -155,8 +151,18 @@ private:
             return size_t(h ^ (h >> 29));
         }
     };
-    mutable tbb::concurrent_unordered_map<TripleKey, bool, KeyHash> tripleMemo_;
-    mutable tbb::concurrent_unordered_map<TripleKey, bool, KeyHash> shadowMemo_;
+    /// Boolean answers that depend on no receiver, keyed by five ids.
+    using Memo = tbb::concurrent_unordered_map<TripleKey, bool, KeyHash>;
+    template <class Compute>
+    static bool memoized(Memo& memo, const TripleKey& key, Compute&& compute) {
+        const auto it = memo.find(key);
+        if (it != memo.end()) return it->second;
+        const bool value = compute();
+        memo.emplace(key, value);
+        return value;
+    }
+    mutable Memo tripleMemo_;
+    mutable Memo shadowMemo_;  ///< shadowedFromLight: (light, b0, b1, 0, 0), b0 <= b1
     std::vector<CGAL::Epick::Point_3> pts_;
     std::vector<PolygonFilter> filters_;
     std::vector<int> planeClass_;

@@ -35,10 +35,9 @@ struct FaceSection {
     int id0 = -1, id1 = -1;  ///< keys of s0, s1: equal keys are equal points (sections that meet)
 };
 
-/// The sections with f's plane of the polygons that may hide face-plane events of f: the pieces
-/// of plane(q) ∩ plane(f) inside q, for the polygons q whose boxes meet `box` other than `skip`,
-/// in increasing polygon id. They do not depend on the receiver point, so one list serves every
-/// piece of a curve (each piece's triangle to the light lies in `box`). Exact.
+/// The centre of an interval.
+double centre(const Iv& x) { return 0.5 * (x.inf() + x.sup()); }
+
 /// A convex region of f's chart (counter-clockwise, input-double precision) that holds every
 /// triangle from a curve point to the chords, and a distance beyond the rounding of the tests
 /// below: a section certainly outside it cannot hide any event of the curve.
@@ -102,6 +101,11 @@ bool apartFrom(const SectionRegion& region, const std::vector<std::array<double,
     return false;
 }
 
+/// The sections with f's plane of the polygons that may hide face-plane events of f: the pieces
+/// of plane(q) ∩ plane(f) inside q, for the polygons q whose boxes meet `box` other than `skip`,
+/// in increasing polygon id. They do not depend on the receiver point, so one list serves every
+/// piece of a curve (each piece's triangle to the light lies in `box`). Exact; polygons certainly
+/// apart from `region` are skipped in double first.
 std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box3& box,
                                       const std::vector<int>& skip, const Plane3& lightPlane,
                                       const SectionRegion& region, Poller& poller) {
@@ -109,11 +113,9 @@ std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box
     const Polygon& f = s.polygons[fid];
     // f's plane and chart in double, for the region test.
     const PolygonFilter& ff = cx.filter(fid);
-    const double fA = 0.5 * (ff.a.inf() + ff.a.sup()), fB = 0.5 * (ff.b.inf() + ff.b.sup()),
-                 fC = 0.5 * (ff.c.inf() + ff.c.sup()), fD = 0.5 * (ff.d.inf() + ff.d.sup());
+    const double fA = centre(ff.a), fB = centre(ff.b), fC = centre(ff.c), fD = centre(ff.d);
     const double fN = std::abs(fA) + std::abs(fB) + std::abs(fC);
-    const int cu = f.proj.dropAxis == 0 ? 1 : f.proj.dropAxis == 1 ? 2 : 0;
-    const int cv = f.proj.dropAxis == 0 ? 2 : f.proj.dropAxis == 1 ? 0 : 1;
+    const auto [cu, cv] = chartAxes(f.proj.dropAxis);
     std::vector<std::array<double, 2>> crossD;
     const Vector3 nf = f.plane.orthogonal_vector();
     const FT fa = f.plane.a(), fb = f.plane.b(), fc = f.plane.c(), fd = f.plane.d();
@@ -156,8 +158,7 @@ std::vector<FaceSection> faceSections(const EventContext& cx, int fid, const Box
                 }
                 if ((hu > 0) == (hw > 0)) continue;
                 const double t = hu / (hu - hw);
-                crossD.push_back({u[size_t(cu)] + t * (w[size_t(cu)] - u[size_t(cu)]),
-                                  u[size_t(cv)] + t * (w[size_t(cv)] - u[size_t(cv)])});
+                crossD.push_back({u[cu] + t * (w[cu] - u[cu]), u[cv] + t * (w[cv] - u[cv])});
             }
             if (!near && apartFrom(region, crossD)) continue;
         }
@@ -610,8 +611,8 @@ bool blocked(const EventContext& cx, const IvPoint& ia, const IvPoint& ib, const
     int k = 0;
     for (const auto& [pa, pb] :
          {std::make_pair(ia.x, ib.x), std::make_pair(ia.y, ib.y), std::make_pair(ia.z, ib.z)}) {
-        da[k] = 0.5 * (pa.inf() + pa.sup());
-        db[k] = 0.5 * (pb.inf() + pb.sup());
+        da[k] = centre(pa);
+        db[k] = centre(pb);
         pad = std::max({pad, pa.sup() - pa.inf(), pb.sup() - pb.inf()});
         ++k;
     }
@@ -726,13 +727,12 @@ bool entersCorner(const ExactScene& s, int w, const Point3& m, const Point3& q, 
 /// points and the plane: it is only reported (the removed and total lengths of the curves), so
 /// neither a lifted point nor an exact value is made for it.
 double chartLength(const PlaneProjection& proj, const Point2& a, const Point2& b) {
-    auto mid = [](const CGAL::Interval_nt<false>& x) { return 0.5 * (x.inf() + x.sup()); };
     const auto& ia = a.approx();
     const auto& ib = b.approx();
-    const double du = mid(ia.x()) - mid(ib.x()), dv = mid(ia.y()) - mid(ib.y());
+    const double du = centre(ia.x()) - centre(ib.x()), dv = centre(ia.y()) - centre(ib.y());
     // The plane's normal components along the chart's axes (u, v) and the dropped one.
-    const double n[3] = {mid(proj.plane.a().approx()), mid(proj.plane.b().approx()),
-                         mid(proj.plane.c().approx())};
+    const double n[3] = {centre(proj.plane.a().approx()), centre(proj.plane.b().approx()),
+                         centre(proj.plane.c().approx())};
     const auto [iu, iv] = chartAxes(proj.dropAxis);
     const double dw = -(n[iu] * du + n[iv] * dv) / n[proj.dropAxis];
     return std::sqrt(du * du + dv * dv + dw * dw);
@@ -861,9 +861,8 @@ public:
     AlongSegment(const Point2& p, const Point2& q) {
         const auto& ap = p.approx();
         const auto& aq = q.approx();
-        auto mid = [](const CGAL::Interval_nt<false>& x) { return 0.5 * (x.inf() + x.sup()); };
-        const double dx = std::abs(mid(aq.x()) - mid(ap.x()));
-        const double dy = std::abs(mid(aq.y()) - mid(ap.y()));
+        const double dx = std::abs(centre(aq.x()) - centre(ap.x()));
+        const double dy = std::abs(centre(aq.y()) - centre(ap.y()));
         axis_ = dx >= dy ? 0 : 1;
         CGAL::Comparison_result r = compare(p, q);
         if (r == CGAL::EQUAL) {  // pq is parallel to the other axis
@@ -1446,15 +1445,13 @@ std::vector<Curve> clipHiddenCurves(const EventContext& cx, int receiver, std::v
             SectionRegion region;
             std::vector<std::array<double, 2>> chartPts;
             double spread = 0;
-            const int du = face->proj.dropAxis == 0 ? 1 : face->proj.dropAxis == 1 ? 2 : 0;
-            const int dv = face->proj.dropAxis == 0 ? 2 : face->proj.dropAxis == 1 ? 0 : 1;
+            const auto [du, dv] = chartAxes(face->proj.dropAxis);
             auto addApprox = [&](const Point3& p) {
                 const IvPoint a = approxPoint(p);
                 box.add(std::array<double, 3>{a.x.inf(), a.y.inf(), a.z.inf()});
                 box.add(std::array<double, 3>{a.x.sup(), a.y.sup(), a.z.sup()});
                 const Iv* xyz[3] = {&a.x, &a.y, &a.z};
-                auto mid = [](const Iv& x) { return 0.5 * (x.inf() + x.sup()); };
-                chartPts.push_back({mid(*xyz[du]), mid(*xyz[dv])});
+                chartPts.push_back({centre(*xyz[du]), centre(*xyz[dv])});
                 for (const Iv* x : xyz) spread = std::max(spread, x->sup() - x->inf());
             };
             for (const Point2& p : c.points) addApprox(rec.proj.lift(p));
